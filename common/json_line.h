@@ -1,0 +1,29 @@
+#pragma once
+
+#include <string>
+
+namespace flotilla {
+
+// Builds one flat JSON object for `--json` output (one object per line on stdout).
+class JsonLine {
+ public:
+  JsonLine& Add(const std::string& key, double value);
+  JsonLine& Add(const std::string& key, long long value);
+  JsonLine& Add(const std::string& key, int value) {
+    return Add(key, static_cast<long long>(value));
+  }
+  JsonLine& Add(const std::string& key, const std::string& value);
+  JsonLine& Add(const std::string& key, const char* value) { return Add(key, std::string(value)); }
+  JsonLine& Add(const std::string& key, bool value);
+  // The object, without a trailing newline.
+  std::string str() const { return "{" + body_ + "}"; }
+
+ private:
+  void Key(const std::string& key);
+  std::string body_;
+};
+
+// JSON string literal for `s`, quotes included.
+std::string JsonQuote(const std::string& s);
+
+}  // namespace flotilla

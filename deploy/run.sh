@@ -1,0 +1,70 @@
+#!/usr/bin/env bash
+# Flotilla set-up and entry points, for a fresh Debian 12 machine (run as root to install).
+#   deploy/run.sh setup   install the Debian packages the project needs (idempotent)
+#   deploy/run.sh build   configure and build (Release, ccache when present) into build/
+#   deploy/run.sh test    setup + build + the whole test suite (ctest)
+# Environment: BUILD_DIR (default <repo>/build), JOBS (default: number of cores),
+#   CTEST_ARGS (extra ctest arguments, e.g. "-LE long" to skip long tests).
+set -euo pipefail
+
+ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
+BUILD_DIR="${BUILD_DIR:-$ROOT/build}"
+JOBS="${JOBS:-$(nproc)}"
+
+# Exactly what the project builds and runs with, all from Debian 12.
+PACKAGES=(
+  build-essential cmake pkg-config ccache git
+  cyclonedds-dev cyclonedds-tools
+  libeigen3-dev
+  libtorch-dev libopenblas0-pthread
+  libprotobuf-dev protobuf-compiler
+  libcli11-dev
+  libgtest-dev libgmock-dev libbenchmark-dev
+  libcairo2-dev
+)
+
+log() { echo "[run.sh] $*" >&2; }
+
+setup() {
+  local missing=()
+  for p in "${PACKAGES[@]}"; do
+    if ! dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed"; then
+      missing+=("$p")
+    fi
+  done
+  if [ "${#missing[@]}" -eq 0 ]; then
+    log "all ${#PACKAGES[@]} packages present"
+    return 0
+  fi
+  if [ "$(id -u)" -ne 0 ]; then
+    log "missing packages: ${missing[*]}; run as root (or: sudo apt-get install ${missing[*]})"
+    exit 1
+  fi
+  log "installing: ${missing[*]}"
+  export DEBIAN_FRONTEND=noninteractive
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${missing[@]}"
+}
+
+build() {
+  cmake -S "$ROOT" -B "$BUILD_DIR" -DCMAKE_BUILD_TYPE=Release >/dev/null
+  cmake --build "$BUILD_DIR" -j "$JOBS"
+  log "binaries in $BUILD_DIR/bin"
+}
+
+run_tests() {
+  # Each test uses its own DDS domain and temp files, so tests run in parallel.
+  # shellcheck disable=SC2086
+  (cd "$BUILD_DIR" && ctest --output-on-failure -j "$JOBS" ${CTEST_ARGS:-})
+}
+
+case "${1:-}" in
+  setup) setup ;;
+  build) build ;;
+  test) setup; build; run_tests ;;
+  *)
+    sed -n '2,7p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+    [ -n "${1:-}" ] && { log "unknown verb '$1'"; exit 2; }
+    exit 2
+    ;;
+esac

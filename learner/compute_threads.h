@@ -1,0 +1,14 @@
+#pragma once
+
+namespace flotilla::learner {
+
+// Holds LibTorch's intra-op and inter-op pools and OpenBLAS's pool to `threads` each.
+// OpenBLAS threads and torch threads oversubscribe a small machine (a training step ran 5x
+// slower with two of each on 2 cores), so each worker thread gets one BLAS thread.
+// Returns the OpenBLAS thread count now in force, or -1 if OpenBLAS is not the BLAS loaded.
+int ConfigureComputeThreads(int threads);
+
+// The number of OpenBLAS threads in force, or -1 if OpenBLAS is not loaded.
+int OpenBlasThreads();
+
+}  // namespace flotilla::learner

@@ -1,0 +1,7 @@
+# The USV world: scenario, dynamics, assignment, rewards, observations, vectorised env,
+# classical controllers. Depends only on Eigen and common/ (no DDS, no LibTorch).
+add_library(flotilla_sim STATIC
+  apf_controller.cc assignment.cc comm_graph.cc controller.cc env.cc evaluate.cc
+  observation.cc reward.cc scenario.cc vec_env.cc)
+target_link_libraries(flotilla_sim PUBLIC flotilla_common flotilla_idl Eigen3::Eigen)
+target_compile_options(flotilla_sim PRIVATE ${FLOTILLA_WARNINGS})

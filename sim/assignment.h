@@ -1,0 +1,16 @@
+#pragma once
+
+namespace flotilla::sim {
+
+// Minimum-cost perfect matching of n rows (USVs) to n columns (targets): the Hungarian
+// method with potentials, O(n^3). Its workspace lives on the stack, so Solve() never
+// allocates.
+class Assignment {
+ public:
+  static constexpr int kMaxSize = 32;
+
+  // cost is row-major n x n, 1 <= n <= kMaxSize. Writes row_to_col[n]; returns the total.
+  static float Solve(const float* cost, int n, int* row_to_col);
+};
+
+}  // namespace flotilla::sim

@@ -1,0 +1,282 @@
+#include "sim/env.h"
+
+#include <algorithm>
+#include <cmath>
+
+#include "sim/reward.h"
+
+namespace flotilla::sim {
+namespace {
+
+// Rejection sampling gives up after this many draws and keeps the last one, so a crowded
+// but valid scenario can never hang a step.
+constexpr int kPlacementTries = 64;
+// logaddexp(0, x) for x below this contributes < 1e-13 of the contact force: skip it.
+constexpr float kNegligibleContact = -30.0f;
+
+float Clip(float a) { return std::min(1.0f, std::max(-1.0f, a)); }
+
+}  // namespace
+
+Env::Env(const ScenarioConfig& cfg, uint64_t seed, uint64_t index)
+    : cfg_(cfg),
+      rng_(seed, index),
+      obs_(cfg),
+      force_(cfg.num_usvs),
+      cost_(static_cast<size_t>(cfg.num_usvs) * cfg.num_usvs) {
+  const int k = cfg.num_usvs;
+  world_.pos.resize(k);
+  world_.vel.resize(k);
+  world_.assigned.resize(k);
+  world_.targets = cfg.targets;
+  world_.targets.resize(k);
+  for (const Circle& c : cfg.static_obstacles) {
+    world_.obstacles.push_back({c.center, c.radius, {}, false});
+  }
+  for (int i = 0; i < cfg.num_dynamic_obstacles; ++i) {
+    world_.obstacles.push_back({{}, cfg.obstacle_size, {}, true});
+  }
+}
+
+void Env::PlaceTargets() {
+  const float hw = cfg_.arena_half_width;
+  if (cfg_.kind == ScenarioConfig::Kind::kMpeSimpleSpread) {
+    for (Vec2& t : world_.targets) t = {rng_.Uniform(-hw, hw), rng_.Uniform(-hw, hw)};
+    return;
+  }
+  const float ts = cfg_.target_size;
+  for (int i = 0; i < cfg_.num_usvs; ++i) {
+    Vec2 c;
+    for (int attempt = 0; attempt < kPlacementTries; ++attempt) {
+      c = {rng_.Uniform(-hw + ts, hw - ts), rng_.Uniform(-hw + ts, hw - ts)};
+      bool clear = Distance(c, cfg_.start) >= ts + cfg_.start_jitter + cfg_.usv_size;
+      for (int j = 0; j < i && clear; ++j) clear = Distance(c, world_.targets[j]) >= 2.0f * ts;
+      for (const Circle& o : cfg_.static_obstacles) {
+        clear = clear && Distance(c, o.center) >= o.radius + ts;
+      }
+      if (clear) break;
+    }
+    world_.targets[i] = c;
+  }
+}
+
+void Env::PlaceUsvs() {
+  const int k = cfg_.num_usvs;
+  const float hw = cfg_.arena_half_width;
+  if (cfg_.kind == ScenarioConfig::Kind::kMpeSimpleSpread) {
+    for (int i = 0; i < k; ++i) world_.pos[i] = {rng_.Uniform(-hw, hw), rng_.Uniform(-hw, hw)};
+    return;
+  }
+  const float j = cfg_.start_jitter;
+  for (int i = 0; i < k; ++i) {
+    Vec2 p;
+    for (int attempt = 0; attempt < kPlacementTries; ++attempt) {
+      // Uniform in the disc of radius start_jitter around the start point.
+      const float r = j * std::sqrt(rng_.Uniform());
+      const float a = rng_.Uniform(0.0f, 6.2831853f);
+      p = {cfg_.start.x + r * std::cos(a), cfg_.start.y + r * std::sin(a)};
+      bool clear = true;
+      for (int o = 0; o < i && clear; ++o) {
+        clear = Distance(p, world_.pos[o]) >= 2.0f * cfg_.usv_size;
+      }
+      if (clear) break;
+    }
+    world_.pos[i] = p;
+  }
+}
+
+void Env::PlaceDynamicObstacles(bool avoid_usvs) {
+  const float hw = cfg_.arena_half_width;
+  const size_t first = cfg_.static_obstacles.size();
+  for (size_t i = first; i < world_.obstacles.size(); ++i) {
+    Obstacle& ob = world_.obstacles[i];
+    const float r = ob.radius;
+    const float margin = std::min(r, hw * 0.5f);
+    for (int attempt = 0; attempt < kPlacementTries; ++attempt) {
+      ob.pos = {rng_.Uniform(-hw + margin, hw - margin), rng_.Uniform(-hw + margin, hw - margin)};
+      bool clear = true;
+      for (const Vec2& t : world_.targets)
+        clear = clear && Distance(ob.pos, t) >= r + cfg_.target_size;
+      const float keep_off = r + cfg_.usv_size + cfg_.sigma;
+      if (avoid_usvs) {
+        for (const Vec2& p : world_.pos) clear = clear && Distance(ob.pos, p) >= keep_off;
+      } else {
+        clear = clear && Distance(ob.pos, cfg_.start) >= keep_off + cfg_.start_jitter;
+      }
+      for (size_t o = 0; o < i; ++o) {
+        clear =
+            clear && Distance(ob.pos, world_.obstacles[o].pos) >= r + world_.obstacles[o].radius;
+      }
+      if (clear) break;
+    }
+    const float heading = rng_.Uniform(0.0f, 6.2831853f);
+    ob.vel = {cfg_.drift_speed * std::cos(heading), cfg_.drift_speed * std::sin(heading)};
+  }
+}
+
+void Env::Reset(float* obs) {
+  if (cfg_.random_targets) PlaceTargets();
+  PlaceUsvs();
+  PlaceDynamicObstacles(/*avoid_usvs=*/false);
+  for (Vec2& v : world_.vel) v = {};
+  world_.step = 0;
+  metrics_.Clear();
+  info_ = StepInfo();
+  UpdateAssignmentAndGraph();
+  obs_.Write(world_, obs);
+}
+
+void Env::ResetTo(const std::vector<Vec2>& usv_pos, const std::vector<Vec2>& targets, float* obs) {
+  Reset(obs);
+  std::copy_n(usv_pos.begin(), std::min<size_t>(usv_pos.size(), world_.pos.size()),
+              world_.pos.begin());
+  if (cfg_.random_targets) {
+    std::copy_n(targets.begin(), std::min(targets.size(), world_.targets.size()),
+                world_.targets.begin());
+  }
+  UpdateAssignmentAndGraph();
+  obs_.Write(world_, obs);
+}
+
+void Env::ApplyForces(const float* actions) {
+  const int k = cfg_.num_usvs;
+  for (int i = 0; i < k; ++i) {
+    force_[i] = {cfg_.force_scale * Clip(actions[2 * i]),
+                 cfg_.force_scale * Clip(actions[2 * i + 1])};
+  }
+  if (cfg_.contact_force <= 0.0f) return;
+  // MPE's soft contact: f = c * (pa - pb)/|pa - pb| * logaddexp(0, -(d - dmin)/k) * k.
+  const float margin = cfg_.contact_margin;
+  auto contact = [&](Vec2 delta, float dmin, Vec2* on_a, Vec2* on_b) {
+    const float d = Norm(delta);
+    const float x = -(d - dmin) / margin;
+    if (x < kNegligibleContact || d <= 0.0f) return;
+    const float penetration = (std::max(x, 0.0f) + std::log1p(std::exp(-std::fabs(x)))) * margin;
+    const Vec2 f = (cfg_.contact_force * penetration / d) * delta;
+    *on_a += f;
+    if (on_b != nullptr) *on_b += -1.0f * f;
+  };
+  for (int i = 0; i < k; ++i) {
+    for (int j = i + 1; j < k; ++j) {
+      contact(world_.pos[i] - world_.pos[j], 2.0f * cfg_.usv_size, &force_[i], &force_[j]);
+    }
+    for (const Obstacle& o : world_.obstacles) {
+      contact(world_.pos[i] - o.pos, cfg_.usv_size + o.radius, &force_[i], nullptr);
+    }
+  }
+}
+
+void Env::MoveObstacles() {
+  const float hw = cfg_.arena_half_width;
+  if (cfg_.drift_speed > 0.0f) {
+    for (Obstacle& ob : world_.obstacles) {
+      if (!ob.dynamic) continue;
+      ob.pos += cfg_.dt * ob.vel;
+      // Bounce: reflect the velocity and the overshoot at the arena edge.
+      const float lim = std::max(0.0f, hw - ob.radius);
+      if (ob.pos.x > lim || ob.pos.x < -lim) {
+        ob.vel.x = -ob.vel.x;
+        ob.pos.x = std::clamp(ob.pos.x > 0 ? 2 * lim - ob.pos.x : -2 * lim - ob.pos.x, -lim, lim);
+      }
+      if (ob.pos.y > lim || ob.pos.y < -lim) {
+        ob.vel.y = -ob.vel.y;
+        ob.pos.y = std::clamp(ob.pos.y > 0 ? 2 * lim - ob.pos.y : -2 * lim - ob.pos.y, -lim, lim);
+      }
+    }
+  }
+  if (cfg_.relocate_every > 0 && cfg_.num_dynamic_obstacles > 0 &&
+      world_.step % cfg_.relocate_every == 0) {
+    PlaceDynamicObstacles(/*avoid_usvs=*/true);
+  }
+}
+
+void Env::UpdateAssignmentAndGraph() {
+  const int k = cfg_.num_usvs;
+  if (cfg_.kind == ScenarioConfig::Kind::kMpeSimpleSpread || k == 1) {
+    for (int i = 0; i < k; ++i) world_.assigned[i] = i;
+  } else {
+    for (int i = 0; i < k; ++i) {
+      for (int t = 0; t < k; ++t) cost_[i * k + t] = Distance(world_.pos[i], world_.targets[t]);
+    }
+    Assignment::Solve(cost_.data(), k, world_.assigned.data());
+  }
+  world_.graph.Build(world_.pos.data(), k, cfg_.rho_c);
+}
+
+StepResult Env::Step(const float* actions, float* obs, float* rewards) {
+  const int k = cfg_.num_usvs;
+  ApplyForces(actions);
+  const float keep = 1.0f - cfg_.damping;
+  const float accel = cfg_.dt / cfg_.usv_mass;
+  const float cap2 = cfg_.max_speed * cfg_.max_speed;
+  for (int i = 0; i < k; ++i) {
+    Vec2& p = world_.pos[i];
+    Vec2& v = world_.vel[i];
+    p += cfg_.dt * v;
+    metrics_.path_length[i] += cfg_.dt * Norm(v);
+    v = keep * v + accel * force_[i];
+    if (cfg_.max_speed > 0.0f) {
+      const float s2 = Norm2(v);
+      if (s2 > cap2) v = (cfg_.max_speed / std::sqrt(s2)) * v;
+    }
+  }
+  ++world_.step;
+  if (cfg_.num_dynamic_obstacles > 0) MoveObstacles();
+  UpdateAssignmentAndGraph();
+
+  info_.usv_collisions = info_.obstacle_collisions = info_.threat_intrusions = 0;
+  info_.out_of_arena = 0;
+  ComputeRewards(cfg_, world_, &info_, rewards);
+  info_.connected = world_.graph.connected();
+
+  // Success: every target area holds a USV and every USV sits in a target area; with
+  // non-overlapping targets that makes the USVs distinct.
+  const float ts2 = cfg_.target_size * cfg_.target_size;
+  uint32_t covered = 0;
+  int inside = 0;
+  for (int i = 0; i < k; ++i) {
+    bool in_any = false;
+    for (int t = 0; t < k; ++t) {
+      if (Norm2(world_.pos[i] - world_.targets[t]) <= ts2) {
+        covered |= 1u << t;
+        in_any = true;
+      }
+    }
+    inside += in_any ? 1 : 0;
+  }
+  bool success = inside == k && __builtin_popcount(covered) == k;
+  if (success && cfg_.targets_may_overlap()) {
+    for (int i = 0; i < k; ++i) {
+      for (int t = 0; t < k; ++t) {
+        cost_[i * k + t] = Norm2(world_.pos[i] - world_.targets[t]) <= ts2 ? 0.0f : 1.0f;
+      }
+    }
+    int match[kMaxUsvs];
+    success = Assignment::Solve(cost_.data(), k, match) == 0.0f;
+  }
+  info_.success = success;
+
+  metrics_.steps = world_.step;
+  metrics_.usv_collisions += info_.usv_collisions;
+  metrics_.obstacle_collisions += info_.obstacle_collisions;
+  metrics_.threat_intrusions += info_.threat_intrusions;
+  metrics_.out_of_arena_steps += info_.out_of_arena;
+  metrics_.disconnected_steps += info_.connected ? 0 : 1;
+  if (success && metrics_.steps_to_success < 0) metrics_.steps_to_success = world_.step;
+  for (int i = 0; i < k; ++i) {
+    metrics_.usv_return[i] += rewards[i];
+    for (int c = 0; c < kNumRewardComponents; ++c) {
+      metrics_.component_return[c] += info_.components[i][c];
+    }
+  }
+
+  StepResult result;
+  result.terminal = cfg_.end_on_success && success;
+  result.truncated = !result.terminal && world_.step >= cfg_.max_steps;
+  // An episode succeeds when it ends with the targets taken (or ended because of it).
+  if (result.done()) metrics_.success = success;
+  obs_.Write(world_, obs);
+  return result;
+}
+
+}  // namespace flotilla::sim

@@ -1,0 +1,49 @@
+#include "sim/evaluate.h"
+
+#include <vector>
+
+namespace flotilla::sim {
+
+EvalSummary Evaluate(const ScenarioConfig& cfg, Controller& controller, int episodes,
+                     uint64_t seed) {
+  Env env(cfg, seed, 0);
+  const int k = cfg.num_usvs;
+  std::vector<float> obs(static_cast<size_t>(k) * env.obs_dim());
+  std::vector<float> actions(static_cast<size_t>(k) * Env::kActionDim);
+  std::vector<float> rewards(k);
+  EvalSummary s;
+  s.episodes = episodes;
+  for (int ep = 0; ep < episodes; ++ep) {
+    env.Reset(obs.data());
+    controller.Reset();
+    StepResult r;
+    do {
+      controller.Act(env, obs.data(), actions.data());
+      r = env.Step(actions.data(), obs.data(), rewards.data());
+    } while (!r.done());
+    const EpisodeMetrics& m = env.metrics();
+    s.success_rate += m.success ? 1 : 0;
+    s.usv_collision_rate += m.usv_collisions > 0 ? 1 : 0;
+    s.obstacle_collision_rate += m.obstacle_collisions > 0 ? 1 : 0;
+    s.threat_rate += m.threat_intrusions > 0 ? 1 : 0;
+    s.disconnect_rate += m.disconnected_steps > 0 ? 1 : 0;
+    s.mean_steps += m.steps;
+    double ret = 0, path = 0;
+    for (int i = 0; i < k; ++i) {
+      ret += m.usv_return[i];
+      path += m.path_length[i];
+    }
+    s.mean_return += ret / k;
+    s.mean_path_length += path / k;
+  }
+  if (episodes > 0) {
+    for (double* v :
+         {&s.success_rate, &s.usv_collision_rate, &s.obstacle_collision_rate, &s.threat_rate,
+          &s.disconnect_rate, &s.mean_return, &s.mean_steps, &s.mean_path_length}) {
+      *v /= episodes;
+    }
+  }
+  return s;
+}
+
+}  // namespace flotilla::sim

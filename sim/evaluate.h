@@ -1,0 +1,29 @@
+#pragma once
+
+#include <cstdint>
+
+#include "sim/controller.h"
+#include "sim/scenario.h"
+
+namespace flotilla::sim {
+
+// Episode metrics averaged over an evaluation. Rates are the share of episodes in which the
+// event happened at least once, in [0, 1].
+struct EvalSummary {
+  int episodes = 0;
+  double success_rate = 0;
+  double usv_collision_rate = 0;
+  double obstacle_collision_rate = 0;
+  double threat_rate = 0;
+  double disconnect_rate = 0;
+  double mean_return = 0;       // per USV, undiscounted
+  double mean_steps = 0;        // episode length
+  double mean_path_length = 0;  // m, per USV
+};
+
+// Runs `episodes` episodes of one env seeded (seed, 0) under `controller`. The episodes
+// depend only on the scenario and seed, so controllers are compared on the same ones.
+EvalSummary Evaluate(const ScenarioConfig& cfg, Controller& controller, int episodes,
+                     uint64_t seed);
+
+}  // namespace flotilla::sim

@@ -1,0 +1,159 @@
+#include "sim/observation.h"
+
+#include <algorithm>
+#include <cmath>
+
+namespace flotilla::sim {
+
+int ObservationWriter::Dim(const ScenarioConfig& cfg) {
+  const int k = cfg.num_usvs;
+  switch (cfg.observation) {
+    case ScenarioConfig::Observation::kPaper:
+      return 5;
+    case ScenarioConfig::Observation::kMpe:
+      return 4 + 2 * k + 4 * (k - 1);
+    case ScenarioConfig::Observation::kLocal:
+      break;
+  }
+  return 6 + 2 * (k - 1) + 6 * cfg.observed_obstacles + 5 * (k - 1);
+}
+
+ObservationWriter::ObservationWriter(const ScenarioConfig& cfg) : cfg_(cfg), dim_(Dim(cfg)) {
+  const size_t n = std::max<size_t>(cfg.num_usvs, cfg.num_obstacles()) + 1;
+  key_.resize(n);
+  index_.resize(n);
+  order_.resize(n);
+}
+
+void ObservationWriter::RankOrder(const float* key, int n, int* rank_order) {
+  for (int a = 0; a < n; ++a) {
+    int rank = 0;
+    for (int b = 0; b < n; ++b) {
+      rank += (key[b] < key[a]) | ((key[b] == key[a]) & (b < a));
+    }
+    rank_order[rank] = a;
+  }
+}
+
+void ObservationWriter::Write(const WorldState& world, float* out) {
+  const int k = world.num_usvs();
+  for (int i = 0; i < k; ++i) {
+    float* row = out + static_cast<size_t>(i) * dim_;
+    switch (cfg_.observation) {
+      case ScenarioConfig::Observation::kLocal:
+        WriteLocal(world, i, row);
+        break;
+      case ScenarioConfig::Observation::kPaper:
+        WritePaper(world, i, row);
+        break;
+      case ScenarioConfig::Observation::kMpe:
+        WriteMpe(world, i, row);
+        break;
+    }
+  }
+}
+
+void ObservationWriter::WriteLocal(const WorldState& w, int i, float* row) {
+  const int k = w.num_usvs();
+  const Vec2 p = w.pos[i];
+  const Vec2 v = w.vel[i];
+  float* o = row;
+  *o++ = p.x;
+  *o++ = p.y;
+  *o++ = v.x;
+  *o++ = v.y;
+  const int mine = w.assigned[i];
+  const Vec2 t = w.targets[mine] - p;
+  *o++ = t.x;
+  *o++ = t.y;
+
+  int n = 0;
+  for (int j = 0; j < k; ++j) {
+    if (j == mine) continue;
+    key_[n] = Norm2(w.targets[j] - p);
+    index_[n++] = j;
+  }
+  RankOrder(key_.data(), n, order_.data());
+  for (int a = 0; a < n; ++a) {
+    const Vec2 r = w.targets[index_[order_[a]]] - p;
+    *o++ = r.x;
+    *o++ = r.y;
+  }
+
+  const int m = cfg_.observed_obstacles;
+  if (m > 0) {
+    n = static_cast<int>(w.obstacles.size());
+    for (int j = 0; j < n; ++j) key_[j] = Distance(w.obstacles[j].pos, p) - w.obstacles[j].radius;
+    RankOrder(key_.data(), n, order_.data());
+    for (int a = 0; a < m; ++a) {
+      if (a < n) {
+        const Obstacle& ob = w.obstacles[order_[a]];
+        *o++ = ob.pos.x - p.x;
+        *o++ = ob.pos.y - p.y;
+        *o++ = ob.radius;
+        *o++ = ob.vel.x;
+        *o++ = ob.vel.y;
+        *o++ = 1.0f;
+      } else {
+        for (int z = 0; z < 6; ++z) *o++ = 0.0f;
+      }
+    }
+  }
+
+  n = 0;
+  for (int j = 0; j < k; ++j) {
+    if (j == i) continue;
+    key_[n] = Norm2(w.pos[j] - p);
+    index_[n++] = j;
+  }
+  RankOrder(key_.data(), n, order_.data());
+  const float rho2 = cfg_.rho_c * cfg_.rho_c;
+  for (int a = 0; a < n; ++a) {
+    const int j = index_[order_[a]];
+    const Vec2 r = w.pos[j] - p;
+    const Vec2 rv = w.vel[j] - v;
+    *o++ = r.x;
+    *o++ = r.y;
+    *o++ = rv.x;
+    *o++ = rv.y;
+    *o++ = key_[order_[a]] <= rho2 ? 1.0f : 0.0f;
+  }
+}
+
+void ObservationWriter::WritePaper(const WorldState& w, int i, float* row) const {
+  const float diagonal = 2.0f * std::sqrt(2.0f) * cfg_.arena_half_width;
+  const Vec2 p = w.pos[i];
+  float d_u = diagonal;
+  for (int j = 0; j < w.num_usvs(); ++j) {
+    if (j != i) d_u = std::min(d_u, Distance(p, w.pos[j]));
+  }
+  float d_o = diagonal;
+  for (const Obstacle& ob : w.obstacles) d_o = std::min(d_o, Distance(p, ob.pos) - ob.radius);
+  row[0] = p.x;
+  row[1] = p.y;
+  row[2] = d_u;
+  row[3] = d_o;
+  row[4] = Distance(p, w.targets[w.assigned[i]]);
+}
+
+void ObservationWriter::WriteMpe(const WorldState& w, int i, float* row) const {
+  const int k = w.num_usvs();
+  const Vec2 p = w.pos[i];
+  float* o = row;
+  *o++ = w.vel[i].x;
+  *o++ = w.vel[i].y;
+  *o++ = p.x;
+  *o++ = p.y;
+  for (const Vec2& t : w.targets) {
+    *o++ = t.x - p.x;
+    *o++ = t.y - p.y;
+  }
+  for (int j = 0; j < k; ++j) {
+    if (j == i) continue;
+    *o++ = w.pos[j].x - p.x;
+    *o++ = w.pos[j].y - p.y;
+  }
+  for (int j = 0; j < 2 * (k - 1); ++j) *o++ = 0.0f;
+}
+
+}  // namespace flotilla::sim

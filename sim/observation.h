@@ -1,0 +1,52 @@
+#pragma once
+
+#include <vector>
+
+#include "sim/scenario.h"
+#include "sim/world_state.h"
+
+namespace flotilla::sim {
+
+// Writes every USV's observation row (K rows of dim() floats) from the world state.
+// Layouts (the one place they are defined; relative = other minus own, in metres / m/s):
+//
+// LOCAL (default), for USV i:
+//   [0,2)  own position x, y            [2,4) own velocity vx, vy
+//   [4,6)  matched target, relative x, y
+//   then K-1 other targets, relative x, y each, nearest first
+//   then M obstacle slots (M = observed_obstacles), nearest surface first, 6 each:
+//          relative x, y, radius, vx, vy, mask (1 = slot filled; empty slots are all 0)
+//   then K-1 other USVs, nearest first, 5 each:
+//          relative x, y, relative vx, vy, mask (1 = within communication distance rho_c)
+//   dim = 6 + 2(K-1) + 6M + 5(K-1)
+// PAPER: [x, y, d_U, d_O, d_T]: own position, distance to the nearest other USV, to the
+//   nearest obstacle surface, to the matched target centre (a missing entity reads as the
+//   arena's diagonal). dim = 5
+// MPE (simple_spread_v3): own velocity, own position, every landmark relative, every other
+//   agent relative (index order), 2 zeros of communication per other agent.
+//   dim = 4 + 2K + 4(K-1)
+class ObservationWriter {
+ public:
+  explicit ObservationWriter(const ScenarioConfig& cfg);
+
+  int dim() const { return dim_; }
+  static int Dim(const ScenarioConfig& cfg);
+  // out holds K * dim() floats.
+  void Write(const WorldState& world, float* out);
+
+ private:
+  void WriteLocal(const WorldState& w, int i, float* row);
+  void WritePaper(const WorldState& w, int i, float* row) const;
+  void WriteMpe(const WorldState& w, int i, float* row) const;
+  // Writes into rank_order the positions 0..n) ordered by key ascending (ties: lower index
+  // first). Counts ranks without branches: for the few entities here that beats sorting.
+  static void RankOrder(const float* key, int n, int* rank_order);
+
+  const ScenarioConfig& cfg_;
+  const int dim_;
+  std::vector<float> key_;
+  std::vector<int> index_;
+  std::vector<int> order_;
+};
+
+}  // namespace flotilla::sim

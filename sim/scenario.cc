@@ -1,0 +1,234 @@
+#include "sim/scenario.h"
+
+#include <cmath>
+
+#include "common/textproto.h"
+#include "idl/scenario.pb.h"
+
+namespace flotilla::sim {
+namespace {
+
+constexpr float kPi = 3.14159265358979f;
+// Random placement must leave most of the arena free, or rejection sampling may stall.
+constexpr float kMaxFillFraction = 0.5f;
+
+// Collects the first validation error; checks read as a list of rules.
+class Checker {
+ public:
+  explicit Checker(const TextProtoFile& where) : where_(where) {}
+  bool ok() const { return error_.empty(); }
+  const std::string& error() const { return error_; }
+
+  void Require(bool condition, const std::string& field, const std::string& what) {
+    if (ok() && !condition) error_ = where_.Error(field, what);
+  }
+  void Positive(float value, const std::string& field) {
+    Require(std::isfinite(value) && value > 0.0f, field,
+            "must be a finite number > 0 (got " + Str(value) + ")");
+  }
+  void NonNegative(float value, const std::string& field) {
+    Require(std::isfinite(value) && value >= 0.0f, field,
+            "must be a finite number >= 0 (got " + Str(value) + ")");
+  }
+  static std::string Str(float v) {
+    char buf[32];
+    std::snprintf(buf, sizeof(buf), "%g", v);
+    return buf;
+  }
+
+ private:
+  const TextProtoFile& where_;
+  std::string error_;
+};
+
+Vec2 ToVec(const proto::Point& p) { return {p.x(), p.y()}; }
+
+bool Inside(Vec2 c, float radius, float half_width) {
+  return std::fabs(c.x) + radius <= half_width && std::fabs(c.y) + radius <= half_width;
+}
+
+Result<ScenarioConfig> Validate(const proto::Scenario& p, const TextProtoFile& where) {
+  Checker check(where);
+  ScenarioConfig c;
+  c.name = p.name();
+  c.kind = p.kind() == proto::Scenario::MPE_SIMPLE_SPREAD ? ScenarioConfig::Kind::kMpeSimpleSpread
+                                                          : ScenarioConfig::Kind::kUsvNavigation;
+  check.Require(p.num_usvs() >= 1 && p.num_usvs() <= static_cast<uint32_t>(kMaxUsvs), "num_usvs",
+                "must be between 1 and " + std::to_string(kMaxUsvs) + " (got " +
+                    std::to_string(p.num_usvs()) + ")");
+  c.num_usvs = static_cast<int>(p.num_usvs());
+  check.Positive(p.arena_half_width(), "arena_half_width");
+  c.arena_half_width = p.arena_half_width();
+  c.start = ToVec(p.start());
+  check.NonNegative(p.start_jitter(), "start_jitter");
+  c.start_jitter = p.start_jitter();
+  check.Positive(p.usv_size(), "usv_size");
+  check.Positive(p.usv_mass(), "usv_mass");
+  check.Require(std::isfinite(p.damping()) && p.damping() >= 0.0f && p.damping() < 1.0f, "damping",
+                "must be in [0, 1) (got " + Checker::Str(p.damping()) + ")");
+  check.NonNegative(p.max_speed(), "max_speed");
+  check.Positive(p.force_scale(), "force_scale");
+  check.Positive(p.dt(), "dt");
+  check.NonNegative(p.contact_force(), "contact_force");
+  check.Positive(p.contact_margin(), "contact_margin");
+  c.usv_size = p.usv_size();
+  c.usv_mass = p.usv_mass();
+  c.damping = p.damping();
+  c.max_speed = p.max_speed();
+  c.force_scale = p.force_scale();
+  c.dt = p.dt();
+  c.contact_force = p.contact_force();
+  c.contact_margin = p.contact_margin();
+
+  check.Positive(p.target_size(), "target_size");
+  c.target_size = p.target_size();
+  c.random_targets = p.random_targets() || c.kind == ScenarioConfig::Kind::kMpeSimpleSpread;
+  if (c.kind == ScenarioConfig::Kind::kMpeSimpleSpread) {
+    check.Require(p.targets_size() == 0, "targets",
+                  "MPE_SIMPLE_SPREAD draws its landmarks every episode; remove the targets");
+    check.Require(p.static_obstacles_size() == 0 && p.num_dynamic_obstacles() == 0,
+                  "static_obstacles", "MPE_SIMPLE_SPREAD has no obstacles; remove them");
+  } else if (!c.random_targets) {
+    check.Require(p.targets_size() == static_cast<int>(p.num_usvs()), "targets",
+                  "needs exactly num_usvs (" + std::to_string(p.num_usvs()) +
+                      ") target areas, got " + std::to_string(p.targets_size()) +
+                      " (or set random_targets: true)");
+  } else {
+    check.Require(p.targets_size() == 0, "targets",
+                  "random_targets is set, so fixed targets would be ignored; remove one of them");
+  }
+  for (int i = 0; i < p.targets_size() && check.ok(); ++i) {
+    const Vec2 t = ToVec(p.targets(i));
+    const std::string field = "targets[" + std::to_string(i) + "]";
+    check.Require(Inside(t, c.target_size, c.arena_half_width), field,
+                  "target area (radius target_size) does not fit inside the arena");
+    for (int j = 0; j < i; ++j) {
+      check.Require(Distance(t, ToVec(p.targets(j))) >= 2.0f * c.target_size, field,
+                    "overlaps targets[" + std::to_string(j) +
+                        "]; centres must be at least 2*target_size apart");
+    }
+    c.targets.push_back(t);
+  }
+
+  check.Positive(p.obstacle_size(), "obstacle_size");
+  c.obstacle_size = p.obstacle_size();
+  for (int i = 0; i < p.static_obstacles_size() && check.ok(); ++i) {
+    const std::string field = "static_obstacles[" + std::to_string(i) + "]";
+    const proto::StaticObstacle& o = p.static_obstacles(i);
+    const float radius = o.has_radius() ? o.radius() : c.obstacle_size;
+    check.Positive(radius, field + ".radius");
+    const Circle circle{ToVec(o.center()), radius};
+    check.Require(Inside(circle.center, 0.0f, c.arena_half_width), field,
+                  "centre lies outside the arena");
+    for (size_t t = 0; t < c.targets.size(); ++t) {
+      check.Require(Distance(circle.center, c.targets[t]) >= radius + c.target_size, field,
+                    "overlaps targets[" + std::to_string(t) + "]; a target must be reachable");
+    }
+    check.Require(Distance(circle.center, c.start) >= radius + c.start_jitter + c.usv_size, field,
+                  "overlaps the start area (start +- start_jitter)");
+    c.static_obstacles.push_back(circle);
+  }
+  c.num_dynamic_obstacles = static_cast<int>(p.num_dynamic_obstacles());
+  c.relocate_every = static_cast<int>(p.relocate_every());
+  check.NonNegative(p.drift_speed(), "drift_speed");
+  c.drift_speed = p.drift_speed();
+
+  check.Require(Inside(c.start, c.start_jitter + c.usv_size, c.arena_half_width), "start",
+                "the start area (start +- start_jitter) must lie inside the arena");
+  const float usv_disc = kPi * c.usv_size * c.usv_size;
+  check.Require(
+      c.start_jitter > 0.0f || c.num_usvs == 1 || c.kind == ScenarioConfig::Kind::kMpeSimpleSpread,
+      "start_jitter",
+      "must be > 0 when num_usvs > 1, or the USVs start on top of "
+      "each other");
+  check.Require(c.kind == ScenarioConfig::Kind::kMpeSimpleSpread ||
+                    c.num_usvs * usv_disc <= kMaxFillFraction * kPi *
+                                                     (c.start_jitter + c.usv_size) *
+                                                     (c.start_jitter + c.usv_size) +
+                                                 1e-9f ||
+                    c.num_usvs == 1,
+                "start_jitter", "is too small to place num_usvs USVs apart; increase it");
+
+  // Everything placed at random must fit into the free part of the arena.
+  const float arena_area = 4.0f * c.arena_half_width * c.arena_half_width;
+  float fixed_area = 0.0f;
+  for (const Circle& o : c.static_obstacles) fixed_area += kPi * o.radius * o.radius;
+  if (!c.random_targets) fixed_area += c.targets.size() * kPi * c.target_size * c.target_size;
+  float random_area = c.num_dynamic_obstacles * kPi * c.obstacle_size * c.obstacle_size;
+  if (c.random_targets && c.kind == ScenarioConfig::Kind::kUsvNavigation) {
+    random_area += c.num_usvs * kPi * c.target_size * c.target_size;
+  }
+  if (c.random_targets && c.kind == ScenarioConfig::Kind::kUsvNavigation) {
+    check.Require(fixed_area + random_area <= kMaxFillFraction * arena_area, "target_size",
+                  "num_usvs random target areas of this size do not fit in the arena beside "
+                  "the obstacles; shrink target_size or grow arena_half_width");
+  }
+  check.Require(fixed_area + random_area <= kMaxFillFraction * arena_area,
+                c.num_dynamic_obstacles > 0 ? "num_dynamic_obstacles" : "static_obstacles",
+                "more obstacles than fit: obstacles and targets would cover more than half "
+                "the arena");
+
+  check.Positive(p.rho_c(), "rho_c");
+  check.NonNegative(p.sigma(), "sigma");
+  c.rho_c = p.rho_c();
+  c.sigma = p.sigma();
+
+  const proto::Reward& r = p.reward();
+  check.NonNegative(r.leave_penalty(), "reward.leave_penalty");
+  check.NonNegative(r.collision_penalty(), "reward.collision_penalty");
+  check.NonNegative(r.threat_penalty(), "reward.threat_penalty");
+  check.NonNegative(r.k_dis(), "reward.k_dis");
+  check.Positive(r.distance_floor(), "reward.distance_floor");
+  check.Require(
+      std::isfinite(r.local_ratio()) && r.local_ratio() >= 0.0f && r.local_ratio() <= 1.0f,
+      "reward.local_ratio", "must be in [0, 1]");
+  c.reward = {r.leave_penalty(), r.collision_penalty(), r.threat_penalty(),
+              r.k_dis(),         r.distance_floor(),    r.shared(),
+              r.local_ratio()};
+
+  switch (p.observation()) {
+    case proto::Scenario::LOCAL:
+      c.observation = ScenarioConfig::Observation::kLocal;
+      break;
+    case proto::Scenario::PAPER:
+      c.observation = ScenarioConfig::Observation::kPaper;
+      break;
+    case proto::Scenario::MPE:
+      c.observation = ScenarioConfig::Observation::kMpe;
+      break;
+  }
+  check.Require(c.observation != ScenarioConfig::Observation::kMpe ||
+                    c.kind == ScenarioConfig::Kind::kMpeSimpleSpread,
+                "observation", "MPE observations need kind: MPE_SIMPLE_SPREAD");
+  check.Require(p.observed_obstacles() >= -1 && p.observed_obstacles() <= c.num_obstacles(),
+                "observed_obstacles",
+                "must be -1 (automatic) or between 0 and the number of obstacles (" +
+                    std::to_string(c.num_obstacles()) + ")");
+  c.observed_obstacles =
+      p.observed_obstacles() < 0 ? std::min(4, c.num_obstacles()) : p.observed_obstacles();
+
+  check.Require(p.max_steps() >= 1, "max_steps", "must be >= 1");
+  c.max_steps = static_cast<int>(p.max_steps());
+  c.end_on_success = p.end_on_success();
+
+  if (!check.ok()) return Status::Error(check.error());
+  return c;
+}
+
+}  // namespace
+
+Result<ScenarioConfig> LoadScenario(const std::string& path) {
+  proto::Scenario p;
+  TextProtoFile file;
+  if (Status s = file.ParseFile(path, &p); !s.ok()) return s;
+  return Validate(p, file);
+}
+
+Result<ScenarioConfig> ScenarioFromText(const std::string& text, const std::string& source) {
+  proto::Scenario p;
+  TextProtoFile file;
+  if (Status s = file.ParseText(text, source, &p); !s.ok()) return s;
+  return Validate(p, file);
+}
+
+}  // namespace flotilla::sim

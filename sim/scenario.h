@@ -1,0 +1,78 @@
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "common/status.h"
+#include "sim/vec2.h"
+
+namespace flotilla::sim {
+
+inline constexpr int kMaxUsvs = 16;
+
+// Reward weights of eq. (6)-(11); all magnitudes, applied with the signs of the paper.
+struct RewardConfig {
+  float leave_penalty;      // per step outside arena or cut off from the fleet
+  float collision_penalty;  // per step and collision (USV or obstacle)
+  float threat_penalty;     // eq. (9) weight, full at contact
+  float k_dis;              // eq. (10) numerator
+  float distance_floor;     // m, eq. (10) lower bound on d
+  bool shared;              // team reward (sum) instead of individual
+  float local_ratio;        // MPE only
+};
+
+struct Circle {
+  Vec2 center;
+  float radius;
+};
+
+// A validated scenario (idl/scenario.proto documents every field with unit and default).
+struct ScenarioConfig {
+  enum class Kind { kUsvNavigation, kMpeSimpleSpread };
+  enum class Observation { kLocal, kPaper, kMpe };
+
+  std::string name;
+  Kind kind = Kind::kUsvNavigation;
+  int num_usvs = 2;
+  float arena_half_width = 1.0f;
+  Vec2 start;
+  float start_jitter = 0.15f;
+  float usv_size = 0.04f;
+  float usv_mass = 1.0f;
+  float damping = 0.25f;
+  float max_speed = 1.0f;
+  float force_scale = 2.0f;
+  float dt = 0.1f;
+  float contact_force = 0.0f;
+  float contact_margin = 0.001f;
+  std::vector<Vec2> targets;
+  float target_size = 0.2f;
+  bool random_targets = false;
+  std::vector<Circle> static_obstacles;
+  int num_dynamic_obstacles = 0;
+  float obstacle_size = 0.25f;
+  int relocate_every = 0;
+  float drift_speed = 0.0f;
+  float rho_c = 0.9f;
+  float sigma = 0.1f;
+  RewardConfig reward{5.0f, 1.0f, 0.5f, 0.1f, 0.1f, false, 0.5f};
+  Observation observation = Observation::kLocal;
+  int observed_obstacles = 0;  // resolved: LOCAL obstacle slots
+  int max_steps = 50;
+  bool end_on_success = false;
+
+  int num_obstacles() const {
+    return static_cast<int>(static_obstacles.size()) + num_dynamic_obstacles;
+  }
+  // Whether two target areas can overlap (then success needs a matching, not a count).
+  bool targets_may_overlap() const { return kind == Kind::kMpeSimpleSpread; }
+};
+
+// Reads a `.textproto` scenario. Errors are one line, `file:line: field: what is wrong`.
+Result<ScenarioConfig> LoadScenario(const std::string& path);
+
+// The same from text already in memory; `source` names it in errors.
+Result<ScenarioConfig> ScenarioFromText(const std::string& text, const std::string& source);
+
+}  // namespace flotilla::sim

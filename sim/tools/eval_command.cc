@@ -1,0 +1,86 @@
+#include <cstdio>
+#include <iostream>
+#include <memory>
+#include <string>
+
+#include "common/json_line.h"
+#include "sim/evaluate.h"
+#include "sim/scenario.h"
+#include "sim/tools/commands.h"
+#include "sim/tools/controller_flag.h"
+
+namespace flotilla::tools {
+namespace {
+
+struct EvalFlags {
+  std::string controller = "apf";
+  std::string config;
+  int episodes = 100;
+  uint64_t seed = 1;
+  bool json = false;
+};
+
+int RunEval(const EvalFlags& f) {
+  Result<sim::ScenarioConfig> cfg = sim::LoadScenario(f.config);
+  if (!cfg.ok()) {
+    std::cerr << "error: " << cfg.status().message() << "\n";
+    return kExitBadInput;
+  }
+  auto controller = MakeController(f.controller, f.seed);
+  if (!controller.ok()) {
+    std::cerr << "error: " << controller.status().message() << "\n";
+    return kExitBadInput;
+  }
+  const sim::EvalSummary s = sim::Evaluate(cfg.value(), *controller.value(), f.episodes, f.seed);
+  if (f.json) {
+    JsonLine j;
+    j.Add("scenario", cfg.value().name)
+        .Add("controller", f.controller)
+        .Add("episodes", s.episodes)
+        .Add("seed", static_cast<long long>(f.seed))
+        .Add("success_rate", s.success_rate)
+        .Add("usv_collision_rate", s.usv_collision_rate)
+        .Add("obstacle_collision_rate", s.obstacle_collision_rate)
+        .Add("threat_rate", s.threat_rate)
+        .Add("disconnect_rate", s.disconnect_rate)
+        .Add("mean_return", s.mean_return)
+        .Add("mean_steps", s.mean_steps)
+        .Add("mean_path_length", s.mean_path_length);
+    std::cout << j.str() << "\n";
+  } else {
+    std::printf("%s, controller %s, %d episodes from seed %llu\n", cfg.value().name.c_str(),
+                f.controller.c_str(), s.episodes, static_cast<unsigned long long>(f.seed));
+    std::printf("  success rate             %.3f\n", s.success_rate);
+    std::printf("  USV collision rate       %.3f  (episodes with any USV-USV contact)\n",
+                s.usv_collision_rate);
+    std::printf("  obstacle collision rate  %.3f\n", s.obstacle_collision_rate);
+    std::printf("  critical-area rate       %.3f  (episodes with any intrusion)\n", s.threat_rate);
+    std::printf("  disconnect rate          %.3f  (episodes with the fleet split)\n",
+                s.disconnect_rate);
+    std::printf("  mean return per USV      %.3f\n", s.mean_return);
+    std::printf("  mean episode steps       %.1f\n", s.mean_steps);
+    std::printf("  mean path length per USV %.3f m\n", s.mean_path_length);
+  }
+  return kExitOk;
+}
+
+}  // namespace
+
+void AddEvalCommand(CLI::App& app, int* exit_code) {
+  auto flags = std::make_shared<EvalFlags>();
+  CLI::App* cmd = app.add_subcommand(
+      "eval", "Run a controller for N episodes and print the averaged episode metrics");
+  cmd->add_option("--controller", flags->controller, std::string("controller: ") + kControllerNames)
+      ->capture_default_str();
+  cmd->add_option("--config", flags->config, "scenario .textproto (see deploy/configs/)")
+      ->required();
+  cmd->add_option("--episodes", flags->episodes, "episodes to run")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 100000000));
+  cmd->add_option("--seed", flags->seed, "seed of the episodes (same seed, same episodes)")
+      ->capture_default_str();
+  cmd->add_flag("--json", flags->json, "print one JSON object instead of a table");
+  cmd->callback([flags, exit_code] { *exit_code = RunEval(*flags); });
+}
+
+}  // namespace flotilla::tools

@@ -1,0 +1,26 @@
+// flotilla: the user-facing tool (eval, render, bench; train/plot/top come with the learner).
+#include <CLI/CLI.hpp>
+
+#include <iostream>
+
+#include "sim/tools/commands.h"
+
+int main(int argc, char** argv) {
+  CLI::App app{"flotilla: train, evaluate and inspect fleets of USVs (MADDPG over DDS)"};
+  app.require_subcommand(1);
+  int exit_code = flotilla::tools::kExitOk;
+  flotilla::tools::AddEvalCommand(app, &exit_code);
+  flotilla::tools::AddRenderCommand(app, &exit_code);
+  flotilla::tools::AddBenchCommand(app, &exit_code);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    std::cerr << "error: " << e.what() << " (see flotilla --help)\n";
+    return flotilla::tools::kExitBadInput;
+  }
+  return exit_code;
+}

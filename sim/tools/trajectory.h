@@ -1,0 +1,24 @@
+#pragma once
+
+#include <cstdint>
+#include <vector>
+
+#include "sim/controller.h"
+#include "sim/scenario.h"
+#include "sim/world_state.h"
+
+namespace flotilla::tools {
+
+// One recorded episode: the world after reset and after every step, and what happened.
+struct Trajectory {
+  std::vector<sim::WorldState> frames;   // frames[0] is the reset state
+  std::vector<int> usv_collision_steps;  // step index of every frame with a USV contact
+  std::vector<int> obstacle_collision_steps;
+  bool success = false;
+};
+
+// Runs the first episode of env (seed, 0) under `controller`, keeping every frame.
+Trajectory RecordEpisode(const sim::ScenarioConfig& cfg, sim::Controller& controller,
+                         uint64_t seed);
+
+}  // namespace flotilla::tools

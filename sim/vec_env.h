@@ -1,0 +1,55 @@
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "common/parallel_for.h"
+#include "sim/env.h"
+
+namespace flotilla::sim {
+
+// E environments stepped together. Data path:
+// actions [E][K][2] -> per-env Step (chunks of envs on `threads` threads) -> obs [E][K][D],
+// rewards [E][K], terminal/truncated [E]; a finished env's last observation and episode
+// metrics are kept in final_obs / finished, then it resets in place (auto-reset).
+// Env e is seeded (seed, e), so env e's results do not depend on E or on the thread count.
+class VecEnv {
+ public:
+  VecEnv(const ScenarioConfig& cfg, int num_envs, uint64_t seed, int threads = 1);
+
+  int num_envs() const { return static_cast<int>(envs_.size()); }
+  int num_usvs() const { return cfg_.num_usvs; }
+  int obs_dim() const { return obs_dim_; }
+  int action_dim() const { return Env::kActionDim; }
+
+  // Resets every env; obs() then holds the first observations.
+  void Reset();
+  // actions: E * K * 2 floats. Never allocates.
+  void Step(const float* actions);
+
+  const float* obs() const { return obs_.data(); }
+  const float* rewards() const { return rewards_.data(); }
+  const uint8_t* terminal() const { return terminal_.data(); }
+  const uint8_t* truncated() const { return truncated_.data(); }
+  bool done(int e) const { return terminal_[e] || truncated_[e]; }
+  // Valid for env e after a Step() in which done(e): the observation before the reset.
+  const float* final_obs(int e) const { return final_obs_.data() + Offset(e); }
+  // Valid for env e after a Step() in which done(e): the finished episode's metrics.
+  const EpisodeMetrics& finished(int e) const { return finished_[e]; }
+  const Env& env(int e) const { return *envs_[e]; }
+
+ private:
+  size_t Offset(int e) const { return static_cast<size_t>(e) * cfg_.num_usvs * obs_dim_; }
+  void StepRange(size_t begin, size_t end, const float* actions);
+
+  const ScenarioConfig& cfg_;
+  std::vector<std::unique_ptr<Env>> envs_;
+  const int obs_dim_;
+  std::vector<float> obs_, final_obs_, rewards_;
+  std::vector<uint8_t> terminal_, truncated_;
+  std::vector<EpisodeMetrics> finished_;
+  ParallelFor pool_;
+};
+
+}  // namespace flotilla::sim

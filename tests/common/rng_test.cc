@@ -1,0 +1,50 @@
+#include "common/rng.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+
+namespace flotilla {
+namespace {
+
+TEST(RngTest, SameSeedAndStreamGiveTheSameSequence) {
+  Rng a(42, 3), b(42, 3), c(42, 4);
+  bool differs = false;
+  for (int i = 0; i < 100; ++i) {
+    const uint32_t x = a.NextU32();
+    EXPECT_EQ(x, b.NextU32());
+    differs |= x != c.NextU32();
+  }
+  EXPECT_TRUE(differs);
+}
+
+TEST(RngTest, UniformAndNormalHaveTheRightMoments) {
+  Rng rng(7, 0);
+  const int n = 200000;
+  double su = 0, sn = 0, sn2 = 0;
+  float lo = 1, hi = 0;
+  for (int i = 0; i < n; ++i) {
+    const float u = rng.Uniform();
+    lo = std::min(lo, u);
+    hi = std::max(hi, u);
+    su += u;
+    const float z = rng.Normal();
+    sn += z;
+    sn2 += z * z;
+  }
+  EXPECT_GE(lo, 0.0f);
+  EXPECT_LT(hi, 1.0f);
+  EXPECT_NEAR(su / n, 0.5, 0.005);
+  EXPECT_NEAR(sn / n, 0.0, 0.01);
+  EXPECT_NEAR(sn2 / n, 1.0, 0.02);
+}
+
+TEST(RngTest, BelowStaysInRange) {
+  Rng rng(1, 1);
+  int counts[5] = {};
+  for (int i = 0; i < 50000; ++i) ++counts[rng.Below(5)];
+  for (int c : counts) EXPECT_NEAR(c, 10000, 600);
+}
+
+}  // namespace
+}  // namespace flotilla

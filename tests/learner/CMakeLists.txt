@@ -1,0 +1,1 @@
+flotilla_test(learner_test SOURCES compute_threads_test.cc LIBS flotilla_learner)

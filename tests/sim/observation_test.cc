@@ -1,0 +1,72 @@
+#include "sim/observation.h"
+
+#include <gtest/gtest.h>
+
+#include "sim/env.h"
+#include "tests/sim/test_worlds.h"
+
+namespace flotilla::sim {
+namespace {
+
+TEST(ObservationTest, DimensionsFollowTheDocumentedLayouts) {
+  ScenarioConfig cfg = testing::SimpleScenario(3);
+  cfg.static_obstacles = {{{0.0f, 0.0f}, 0.1f}};
+  cfg.num_dynamic_obstacles = 2;
+  cfg.observed_obstacles = 2;
+  EXPECT_EQ(ObservationWriter::Dim(cfg), 6 + 2 * 2 + 6 * 2 + 5 * 2);
+  cfg.observation = ScenarioConfig::Observation::kPaper;
+  EXPECT_EQ(ObservationWriter::Dim(cfg), 5);
+  const ScenarioConfig mpe = testing::LoadDeployConfig("mpe_simple_spread.textproto");
+  EXPECT_EQ(ObservationWriter::Dim(mpe), 18);
+}
+
+TEST(ObservationTest, LocalRowHoldsRelativeEntitiesNearestFirst) {
+  ScenarioConfig cfg = testing::SimpleScenario(3);
+  cfg.targets = {{-0.6f, 0.5f}, {0.0f, 0.5f}, {0.6f, 0.5f}};
+  cfg.target_size = 0.2f;
+  cfg.static_obstacles = {{{0.5f, -0.2f}, 0.1f}, {{-0.2f, -0.1f}, 0.05f}};
+  cfg.observed_obstacles = 3;  // one more slot than obstacles: it stays empty
+  Env env(cfg, 1, 0);
+  std::vector<float> obs(3 * env.obs_dim());
+  env.ResetTo({{0.0f, 0.0f}, {0.3f, 0.0f}, {-1.0f, 0.0f}}, {}, obs.data());
+  const float* row = obs.data();  // USV 0 at the origin, matched to target 1 (0, 0.5)
+  int o = 0;
+  EXPECT_FLOAT_EQ(row[o++], 0.0f);  // own position
+  EXPECT_FLOAT_EQ(row[o++], 0.0f);
+  EXPECT_FLOAT_EQ(row[o++], 0.0f);  // own velocity
+  EXPECT_FLOAT_EQ(row[o++], 0.0f);
+  EXPECT_EQ(env.state().assigned[0], 1);
+  EXPECT_FLOAT_EQ(row[o++], 0.0f);  // matched target
+  EXPECT_FLOAT_EQ(row[o++], 0.5f);
+  // Other targets, equally far: the lower index first.
+  EXPECT_FLOAT_EQ(row[o++], -0.6f);
+  EXPECT_FLOAT_EQ(row[o++], 0.5f);
+  EXPECT_FLOAT_EQ(row[o++], 0.6f);
+  EXPECT_FLOAT_EQ(row[o++], 0.5f);
+  // Obstacles by surface distance: #1 (0.224 - 0.05) before #0 (0.539 - 0.1).
+  const float expect_obstacles[] = {-0.2f, -0.1f, 0.05f, 0, 0, 1, 0.5f, -0.2f, 0.1f,
+                                    0,     0,     1,     0, 0, 0, 0,    0,     0};
+  for (float e : expect_obstacles) EXPECT_FLOAT_EQ(row[o++], e) << "at " << o - 1;
+  // Other USVs nearest first; the one 1.0 away is beyond rho_c 0.9 (mask 0).
+  const float expect_usvs[] = {0.3f, 0, 0, 0, 1, -1.0f, 0, 0, 0, 0};
+  for (float e : expect_usvs) EXPECT_FLOAT_EQ(row[o++], e) << "at " << o - 1;
+  EXPECT_EQ(o, env.obs_dim());
+}
+
+TEST(ObservationTest, PaperRowIsPositionAndThreeDistances) {
+  ScenarioConfig cfg = testing::SimpleScenario(2);
+  cfg.targets = {{-0.3f, 0.5f}, {0.3f, 0.5f}};
+  cfg.static_obstacles = {{{0.3f, -0.4f}, 0.1f}};
+  cfg.observation = ScenarioConfig::Observation::kPaper;
+  Env env(cfg, 1, 0);
+  std::vector<float> obs(2 * 5);
+  env.ResetTo({{0.3f, 0.0f}, {-0.3f, 0.0f}}, {}, obs.data());
+  EXPECT_FLOAT_EQ(obs[0], 0.3f);
+  EXPECT_FLOAT_EQ(obs[1], 0.0f);
+  EXPECT_FLOAT_EQ(obs[2], 0.6f);     // d_U
+  EXPECT_NEAR(obs[3], 0.3f, 1e-6f);  // d_O: 0.4 to the centre minus radius 0.1
+  EXPECT_FLOAT_EQ(obs[4], 0.5f);     // d_T
+}
+
+}  // namespace
+}  // namespace flotilla::sim

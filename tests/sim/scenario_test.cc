@@ -1,0 +1,107 @@
+#include "sim/scenario.h"
+
+#include <gtest/gtest.h>
+
+#include "tests/sim/test_worlds.h"
+
+namespace flotilla::sim {
+namespace {
+
+const char kValid[] =
+    "num_usvs: 2\n"
+    "start { y: -0.6 }\n"
+    "targets { x: -0.35 y: 0.5 }\n"
+    "targets { x: 0.35 y: 0.5 }\n";
+
+std::string ErrorOf(const std::string& text) {
+  Result<ScenarioConfig> r = ScenarioFromText(text, "s.textproto");
+  EXPECT_FALSE(r.ok()) << "expected an error for:\n" << text;
+  return r.ok() ? "" : r.status().message();
+}
+
+TEST(ScenarioTest, EveryDeployConfigLoads) {
+  for (const char* name : {"paper_2usv.textproto", "paper_3usv.textproto", "paper_4usv.textproto",
+                           "mpe_simple_spread.textproto"}) {
+    const ScenarioConfig c = testing::LoadDeployConfig(name);
+    EXPECT_FALSE(c.name.empty()) << name;
+  }
+}
+
+TEST(ScenarioTest, DefaultsAreThePapersValues) {
+  Result<ScenarioConfig> r = ScenarioFromText(kValid, "s.textproto");
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  const ScenarioConfig& c = r.value();
+  EXPECT_FLOAT_EQ(c.rho_c, 0.9f);
+  EXPECT_FLOAT_EQ(c.sigma, 0.1f);
+  EXPECT_FLOAT_EQ(c.usv_size, 0.04f);
+  EXPECT_FLOAT_EQ(c.target_size, 0.2f);
+  EXPECT_FLOAT_EQ(c.obstacle_size, 0.25f);
+  EXPECT_FLOAT_EQ(c.arena_half_width, 1.0f);
+}
+
+TEST(ScenarioTest, UnknownFieldNamesFileLineAndField) {
+  const std::string e = ErrorOf(std::string(kValid) + "max_stepz: 10\n");
+  EXPECT_NE(e.find("s.textproto:5:"), std::string::npos) << e;
+  EXPECT_NE(e.find("max_stepz"), std::string::npos) << e;
+}
+
+TEST(ScenarioTest, SyntaxErrorNamesTheLine) {
+  const std::string e = ErrorOf("num_usvs: 2\ntargets { x: 1\n");
+  EXPECT_NE(e.find("s.textproto:3:"), std::string::npos) << e;
+}
+
+TEST(ScenarioTest, BadValueNamesTheFieldAndItsLine) {
+  const std::string e = ErrorOf(std::string(kValid) + "usv_size: -0.1\n");
+  EXPECT_EQ(e, "s.textproto:5: usv_size: must be a finite number > 0 (got -0.1)");
+  const std::string nested = ErrorOf(std::string(kValid) + "reward {\n  k_dis: -1\n}\n");
+  EXPECT_EQ(nested, "s.textproto:6: reward.k_dis: must be a finite number >= 0 (got -1)");
+}
+
+TEST(ScenarioTest, RejectsZeroUsvs) {
+  const std::string e = ErrorOf("num_usvs: 0\n");
+  EXPECT_EQ(e, "s.textproto:1: num_usvs: must be between 1 and 16 (got 0)");
+}
+
+TEST(ScenarioTest, RejectsATargetCountThatDiffersFromK) {
+  const std::string e = ErrorOf("num_usvs: 3\ntargets { x: 0.5 }\n");
+  EXPECT_NE(e.find("s.textproto:2: targets: needs exactly num_usvs (3) target areas, got 1"),
+            std::string::npos)
+      << e;
+}
+
+TEST(ScenarioTest, RejectsATargetOutsideTheArena) {
+  const std::string e = ErrorOf(
+      "num_usvs: 2\nstart { y: -0.6 }\ntargets { x: 0.9 y: 0.5 }\ntargets { x: 0 y: 0.5 }\n");
+  EXPECT_EQ(e,
+            "s.textproto:3: targets[0]: target area (radius target_size) does not fit inside "
+            "the arena");
+}
+
+TEST(ScenarioTest, RejectsOverlappingTargets) {
+  const std::string e = ErrorOf(
+      "num_usvs: 2\nstart { y: -0.6 }\ntargets { x: 0 y: 0.5 }\ntargets { x: 0.3 y: 0.5 }\n");
+  EXPECT_NE(e.find("s.textproto:4: targets[1]: overlaps targets[0]"), std::string::npos) << e;
+}
+
+TEST(ScenarioTest, RejectsMoreObstaclesThanFit) {
+  const std::string e = ErrorOf(std::string(kValid) + "num_dynamic_obstacles: 20\n");
+  EXPECT_NE(e.find("s.textproto:5: num_dynamic_obstacles: more obstacles than fit"),
+            std::string::npos)
+      << e;
+}
+
+TEST(ScenarioTest, RejectsAStaticObstacleOnATarget) {
+  const std::string e =
+      ErrorOf(std::string(kValid) + "static_obstacles { center { x: 0.35 y: 0.4 } }\n");
+  EXPECT_NE(e.find("s.textproto:5: static_obstacles[0]: overlaps targets[1]"), std::string::npos)
+      << e;
+}
+
+TEST(ScenarioTest, MissingFileIsAnErrorNotACrash) {
+  Result<ScenarioConfig> r = LoadScenario("/no/such/scenario.textproto");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("cannot open file"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace flotilla::sim
