@@ -8,9 +8,9 @@
 namespace flotilla::sim {
 namespace {
 
-// Rejection sampling gives up after this many draws and keeps the last one, so a crowded
+// Rejection sampling gives up after this many draws and keeps the clearest one, so a crowded
 // but valid scenario can never hang a step.
-constexpr int kPlacementTries = 64;
+constexpr int kPlacementTries = 512;
 // logaddexp(0, x) for x below this contributes < 1e-13 of the contact force: skip it.
 constexpr float kNegligibleContact = -30.0f;
 
@@ -88,26 +88,56 @@ void Env::PlaceUsvs() {
 void Env::PlaceDynamicObstacles(bool avoid_usvs) {
   const float hw = cfg_.arena_half_width;
   const size_t first = cfg_.static_obstacles.size();
+  const float keep_off_usv = cfg_.usv_size + cfg_.sigma;
   for (size_t i = first; i < world_.obstacles.size(); ++i) {
     Obstacle& ob = world_.obstacles[i];
     const float r = ob.radius;
     const float margin = std::min(r, hw * 0.5f);
-    for (int attempt = 0; attempt < kPlacementTries; ++attempt) {
-      ob.pos = {rng_.Uniform(-hw + margin, hw - margin), rng_.Uniform(-hw + margin, hw - margin)};
-      bool clear = true;
-      for (const Vec2& t : world_.targets)
-        clear = clear && Distance(ob.pos, t) >= r + cfg_.target_size;
-      const float keep_off = r + cfg_.usv_size + cfg_.sigma;
+    // Smallest margin by which candidate c misses what it must avoid (negative: overlap).
+    // With `any_miss`, it returns at the first overlap: enough to reject, and cheap.
+    auto clearance = [&](Vec2 c, bool any_miss) {
+      float worst = INFINITY;
+      auto need = [&](Vec2 other, float gap) {
+        const float d2 = Norm2(c - other);
+        if (any_miss) {
+          if (d2 < gap * gap) worst = -1.0f;
+        } else {
+          worst = std::min(worst, std::sqrt(d2) - gap);
+        }
+        return !(any_miss && worst < 0.0f);
+      };
+      for (const Vec2& t : world_.targets) {
+        if (!need(t, r + cfg_.target_size)) return worst;
+      }
       if (avoid_usvs) {
-        for (const Vec2& p : world_.pos) clear = clear && Distance(ob.pos, p) >= keep_off;
-      } else {
-        clear = clear && Distance(ob.pos, cfg_.start) >= keep_off + cfg_.start_jitter;
+        for (const Vec2& p : world_.pos) {
+          if (!need(p, r + keep_off_usv)) return worst;
+        }
+      } else if (!need(cfg_.start, r + keep_off_usv + cfg_.start_jitter)) {
+        return worst;
       }
       for (size_t o = 0; o < i; ++o) {
-        clear =
-            clear && Distance(ob.pos, world_.obstacles[o].pos) >= r + world_.obstacles[o].radius;
+        if (!need(world_.obstacles[o].pos, r + world_.obstacles[o].radius)) return worst;
       }
-      if (clear) break;
+      return worst;
+    };
+    auto draw = [&] {
+      return Vec2{rng_.Uniform(-hw + margin, hw - margin), rng_.Uniform(-hw + margin, hw - margin)};
+    };
+    bool placed = false;
+    for (int attempt = 0; attempt < kPlacementTries && !placed; ++attempt) {
+      ob.pos = draw();
+      placed = clearance(ob.pos, /*any_miss=*/true) >= 0.0f;
+    }
+    // Crowded: keep the clearest of a few more draws rather than the last one.
+    float best = -INFINITY;
+    for (int attempt = 0; attempt < kPlacementTries / 8 && !placed; ++attempt) {
+      const Vec2 c = draw();
+      const float cl = clearance(c, /*any_miss=*/false);
+      if (cl > best) {
+        best = cl;
+        ob.pos = c;
+      }
     }
     const float heading = rng_.Uniform(0.0f, 6.2831853f);
     ob.vel = {cfg_.drift_speed * std::cos(heading), cfg_.drift_speed * std::sin(heading)};

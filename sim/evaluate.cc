@@ -4,8 +4,8 @@
 
 namespace flotilla::sim {
 
-EvalSummary Evaluate(const ScenarioConfig& cfg, Controller& controller, int episodes,
-                     uint64_t seed) {
+EvalSummary Evaluate(const ScenarioConfig& cfg, Controller& controller, int episodes, uint64_t seed,
+                     const std::function<void(int)>& on_episode) {
   Env env(cfg, seed, 0);
   const int k = cfg.num_usvs;
   std::vector<float> obs(static_cast<size_t>(k) * env.obs_dim());
@@ -35,6 +35,7 @@ EvalSummary Evaluate(const ScenarioConfig& cfg, Controller& controller, int epis
     }
     s.mean_return += ret / k;
     s.mean_path_length += path / k;
+    if (on_episode) on_episode(ep + 1);
   }
   if (episodes > 0) {
     for (double* v :

@@ -1,6 +1,7 @@
 #pragma once
 
 #include <cstdint>
+#include <functional>
 
 #include "sim/controller.h"
 #include "sim/scenario.h"
@@ -23,7 +24,8 @@ struct EvalSummary {
 
 // Runs `episodes` episodes of one env seeded (seed, 0) under `controller`. The episodes
 // depend only on the scenario and seed, so controllers are compared on the same ones.
-EvalSummary Evaluate(const ScenarioConfig& cfg, Controller& controller, int episodes,
-                     uint64_t seed);
+// on_episode(done), when given, is called after every finished episode (for progress).
+EvalSummary Evaluate(const ScenarioConfig& cfg, Controller& controller, int episodes, uint64_t seed,
+                     const std::function<void(int)>& on_episode = {});
 
 }  // namespace flotilla::sim

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 
 namespace flotilla::sim {
 
@@ -19,10 +20,9 @@ int ObservationWriter::Dim(const ScenarioConfig& cfg) {
 }
 
 ObservationWriter::ObservationWriter(const ScenarioConfig& cfg) : cfg_(cfg), dim_(Dim(cfg)) {
-  const size_t n = std::max<size_t>(cfg.num_usvs, cfg.num_obstacles()) + 1;
-  key_.resize(n);
-  index_.resize(n);
-  order_.resize(n);
+  if (cfg.num_obstacles() > kMaxObstacles || cfg.num_usvs > kMaxUsvs) {
+    throw std::invalid_argument("ObservationWriter: scenario exceeds kMaxObstacles/kMaxUsvs");
+  }
 }
 
 void ObservationWriter::RankOrder(const float* key, int n, int* rank_order) {
@@ -53,7 +53,11 @@ void ObservationWriter::Write(const WorldState& world, float* out) {
   }
 }
 
-void ObservationWriter::WriteLocal(const WorldState& w, int i, float* row) {
+void ObservationWriter::WriteLocal(const WorldState& w, int i, float* row) const {
+  // Stack workspace: the compiler can keep it apart from the output row (no aliasing).
+  float key[kMaxObstacles];
+  int index[kMaxObstacles];
+  int order[kMaxObstacles];
   const int k = w.num_usvs();
   const Vec2 p = w.pos[i];
   const Vec2 v = w.vel[i];
@@ -70,12 +74,12 @@ void ObservationWriter::WriteLocal(const WorldState& w, int i, float* row) {
   int n = 0;
   for (int j = 0; j < k; ++j) {
     if (j == mine) continue;
-    key_[n] = Norm2(w.targets[j] - p);
-    index_[n++] = j;
+    key[n] = Norm2(w.targets[j] - p);
+    index[n++] = j;
   }
-  RankOrder(key_.data(), n, order_.data());
+  RankOrder(key, n, order);
   for (int a = 0; a < n; ++a) {
-    const Vec2 r = w.targets[index_[order_[a]]] - p;
+    const Vec2 r = w.targets[index[order[a]]] - p;
     *o++ = r.x;
     *o++ = r.y;
   }
@@ -83,11 +87,11 @@ void ObservationWriter::WriteLocal(const WorldState& w, int i, float* row) {
   const int m = cfg_.observed_obstacles;
   if (m > 0) {
     n = static_cast<int>(w.obstacles.size());
-    for (int j = 0; j < n; ++j) key_[j] = Distance(w.obstacles[j].pos, p) - w.obstacles[j].radius;
-    RankOrder(key_.data(), n, order_.data());
+    for (int j = 0; j < n; ++j) key[j] = Distance(w.obstacles[j].pos, p) - w.obstacles[j].radius;
+    RankOrder(key, n, order);
     for (int a = 0; a < m; ++a) {
       if (a < n) {
-        const Obstacle& ob = w.obstacles[order_[a]];
+        const Obstacle& ob = w.obstacles[order[a]];
         *o++ = ob.pos.x - p.x;
         *o++ = ob.pos.y - p.y;
         *o++ = ob.radius;
@@ -103,20 +107,20 @@ void ObservationWriter::WriteLocal(const WorldState& w, int i, float* row) {
   n = 0;
   for (int j = 0; j < k; ++j) {
     if (j == i) continue;
-    key_[n] = Norm2(w.pos[j] - p);
-    index_[n++] = j;
+    key[n] = Norm2(w.pos[j] - p);
+    index[n++] = j;
   }
-  RankOrder(key_.data(), n, order_.data());
+  RankOrder(key, n, order);
   const float rho2 = cfg_.rho_c * cfg_.rho_c;
   for (int a = 0; a < n; ++a) {
-    const int j = index_[order_[a]];
+    const int j = index[order[a]];
     const Vec2 r = w.pos[j] - p;
     const Vec2 rv = w.vel[j] - v;
     *o++ = r.x;
     *o++ = r.y;
     *o++ = rv.x;
     *o++ = rv.y;
-    *o++ = key_[order_[a]] <= rho2 ? 1.0f : 0.0f;
+    *o++ = key[order[a]] <= rho2 ? 1.0f : 0.0f;
   }
 }
 

@@ -1,7 +1,5 @@
 #pragma once
 
-#include <vector>
-
 #include "sim/scenario.h"
 #include "sim/world_state.h"
 
@@ -35,7 +33,7 @@ class ObservationWriter {
   void Write(const WorldState& world, float* out);
 
  private:
-  void WriteLocal(const WorldState& w, int i, float* row);
+  void WriteLocal(const WorldState& w, int i, float* row) const;
   void WritePaper(const WorldState& w, int i, float* row) const;
   void WriteMpe(const WorldState& w, int i, float* row) const;
   // Writes into rank_order the positions 0..n) ordered by key ascending (ties: lower index
@@ -44,9 +42,6 @@ class ObservationWriter {
 
   const ScenarioConfig& cfg_;
   const int dim_;
-  std::vector<float> key_;
-  std::vector<int> index_;
-  std::vector<int> order_;
 };
 
 }  // namespace flotilla::sim

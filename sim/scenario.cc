@@ -129,6 +129,10 @@ Result<ScenarioConfig> Validate(const proto::Scenario& p, const TextProtoFile& w
     c.static_obstacles.push_back(circle);
   }
   c.num_dynamic_obstacles = static_cast<int>(p.num_dynamic_obstacles());
+  check.Require(c.num_obstacles() <= kMaxObstacles,
+                c.num_dynamic_obstacles > 0 ? "num_dynamic_obstacles" : "static_obstacles",
+                "at most " + std::to_string(kMaxObstacles) + " obstacles in all (got " +
+                    std::to_string(c.num_obstacles()) + ")");
   c.relocate_every = static_cast<int>(p.relocate_every());
   check.NonNegative(p.drift_speed(), "drift_speed");
   c.drift_speed = p.drift_speed();

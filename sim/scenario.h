@@ -10,6 +10,7 @@
 namespace flotilla::sim {
 
 inline constexpr int kMaxUsvs = 16;
+inline constexpr int kMaxObstacles = 64;
 
 // Reward weights of eq. (6)-(11); all magnitudes, applied with the signs of the paper.
 struct RewardConfig {

@@ -1,3 +1,5 @@
+#include <unistd.h>
+
 #include <cstdio>
 #include <iostream>
 #include <memory>
@@ -31,7 +33,16 @@ int RunEval(const EvalFlags& f) {
     std::cerr << "error: " << controller.status().message() << "\n";
     return kExitBadInput;
   }
-  const sim::EvalSummary s = sim::Evaluate(cfg.value(), *controller.value(), f.episodes, f.seed);
+  // Progress on stderr, only for a person watching a long run.
+  const bool show_progress = isatty(STDERR_FILENO) && f.episodes >= 1000;
+  auto progress = [&](int done) {
+    if (show_progress && (done % 500 == 0 || done == f.episodes)) {
+      std::fprintf(stderr, "\r  %d / %d episodes", done, f.episodes);
+      if (done == f.episodes) std::fputc('\n', stderr);
+    }
+  };
+  const sim::EvalSummary s =
+      sim::Evaluate(cfg.value(), *controller.value(), f.episodes, f.seed, progress);
   if (f.json) {
     JsonLine j;
     j.Add("scenario", cfg.value().name)

@@ -8,6 +8,7 @@
 int main(int argc, char** argv) {
   CLI::App app{"flotilla: train, evaluate and inspect fleets of USVs (MADDPG over DDS)"};
   app.require_subcommand(1);
+  app.set_version_flag("--version", "flotilla 0.1.0");
   int exit_code = flotilla::tools::kExitOk;
   flotilla::tools::AddEvalCommand(app, &exit_code);
   flotilla::tools::AddRenderCommand(app, &exit_code);
@@ -17,6 +18,8 @@ int main(int argc, char** argv) {
   } catch (const CLI::CallForHelp& e) {
     return app.exit(e);
   } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
     return app.exit(e);
   } catch (const CLI::ParseError& e) {
     std::cerr << "error: " << e.what() << " (see flotilla --help)\n";

@@ -4,6 +4,7 @@
 #include <iostream>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "sim/scenario.h"
 #include "sim/tools/commands.h"
@@ -67,34 +68,44 @@ Status Draw(const sim::ScenarioConfig& cfg, const Trajectory& t, const RenderFla
   }
   // Obstacles: static dark, dynamic orange; the dashed ring is the critical (threat) radius.
   const double dash[] = {6.0, 4.0};
+  // A dynamic obstacle is drawn faint where each of its placements began and solid where the
+  // episode ended; its drift is a faint line, broken where it was relocated.
+  const double jump = 2.0 * cfg.dt * std::max(cfg.drift_speed, 0.01f);
   for (size_t o = 0; o < first.obstacles.size(); ++o) {
     const bool dynamic = first.obstacles[o].dynamic;
-    const size_t shown = dynamic ? t.frames.size() - 1 : 0;
-    if (dynamic) {  // its drift, faint
-      cairo_set_source_rgba(cr, 0.9, 0.5, 0.1, 0.35);
+    std::vector<size_t> shown = {dynamic ? t.frames.size() - 1 : 0};
+    if (dynamic) {
+      cairo_set_source_rgba(cr, 0.9, 0.5, 0.1, 0.45);
       cairo_set_line_width(cr, 1);
       for (size_t s = 0; s < t.frames.size(); ++s) {
         const sim::Vec2 p = t.frames[s].obstacles[o].pos;
-        if (s == 0)
+        const bool placed = s == 0 || sim::Distance(p, t.frames[s - 1].obstacles[o].pos) > jump;
+        if (placed) {
+          if (s + 1 < t.frames.size()) shown.push_back(s);
           cairo_move_to(cr, v.X(p.x), v.Y(p.y));
-        else
+        } else {
           cairo_line_to(cr, v.X(p.x), v.Y(p.y));
+        }
       }
       cairo_stroke(cr);
     }
-    const sim::Obstacle& ob = t.frames[shown].obstacles[o];
-    if (dynamic)
-      cairo_set_source_rgba(cr, 0.95, 0.55, 0.15, 0.6);
-    else
-      cairo_set_source_rgba(cr, 0.3, 0.3, 0.35, 0.7);
-    Circle(cr, v, ob.pos, ob.radius);
-    cairo_fill(cr);
-    cairo_set_dash(cr, dash, 2, 0);
-    cairo_set_line_width(cr, 1);
-    cairo_set_source_rgba(cr, 0.6, 0.1, 0.1, 0.6);
-    Circle(cr, v, ob.pos, ob.radius + cfg.usv_size + cfg.sigma);
-    cairo_stroke(cr);
-    cairo_set_dash(cr, nullptr, 0, 0);
+    for (size_t n = 0; n < shown.size(); ++n) {
+      const sim::Obstacle& ob = t.frames[shown[n]].obstacles[o];
+      const double alpha = n == 0 ? 0.6 : 0.18;
+      if (dynamic) {
+        cairo_set_source_rgba(cr, 0.95, 0.55, 0.15, alpha);
+      } else {
+        cairo_set_source_rgba(cr, 0.3, 0.3, 0.35, 0.7);
+      }
+      Circle(cr, v, ob.pos, ob.radius);
+      cairo_fill(cr);
+      cairo_set_dash(cr, dash, 2, 0);
+      cairo_set_line_width(cr, 1);
+      cairo_set_source_rgba(cr, 0.6, 0.1, 0.1, n == 0 ? 0.6 : 0.25);
+      Circle(cr, v, ob.pos, ob.radius + cfg.usv_size + cfg.sigma);
+      cairo_stroke(cr);
+      cairo_set_dash(cr, nullptr, 0, 0);
+    }
   }
   // Communication links at four instants.
   const int last = static_cast<int>(t.frames.size()) - 1;
@@ -140,8 +151,9 @@ Status Draw(const sim::ScenarioConfig& cfg, const Trajectory& t, const RenderFla
     cairo_move_to(cr, v.X(p.x) - r, v.Y(p.y) + r);
     cairo_line_to(cr, v.X(p.x) + r, v.Y(p.y) - r);
   };
-  cairo_set_source_rgb(cr, 0.85, 0.0, 0.0);
+  // USV-USV contacts magenta, USV-obstacle contacts red.
   cairo_set_line_width(cr, 2.5);
+  cairo_set_source_rgb(cr, 0.8, 0.0, 0.8);
   for (int s : t.usv_collision_steps) {
     const sim::WorldState& w = t.frames[s];
     for (int i = 0; i < w.num_usvs(); ++i) {
@@ -153,6 +165,8 @@ Status Draw(const sim::ScenarioConfig& cfg, const Trajectory& t, const RenderFla
       }
     }
   }
+  cairo_stroke(cr);
+  cairo_set_source_rgb(cr, 0.85, 0.0, 0.0);
   for (int s : t.obstacle_collision_steps) {
     const sim::WorldState& w = t.frames[s];
     for (int i = 0; i < w.num_usvs(); ++i) {
@@ -168,8 +182,9 @@ Status Draw(const sim::ScenarioConfig& cfg, const Trajectory& t, const RenderFla
   cairo_set_font_size(cr, 14);
   const std::string caption =
       cfg.name + "  controller " + f.controller + "  seed " + std::to_string(f.seed) + "  steps " +
-      std::to_string(last) + (t.success ? "  success" : "  not solved") + "  collisions " +
-      std::to_string(t.usv_collision_steps.size() + t.obstacle_collision_steps.size());
+      std::to_string(last) + (t.success ? "  success" : "  not solved") + "  USV contact steps " +
+      std::to_string(t.usv_collision_steps.size()) + "  obstacle contact steps " +
+      std::to_string(t.obstacle_collision_steps.size());
   cairo_move_to(cr, 10, 18);
   cairo_show_text(cr, caption.c_str());
 
