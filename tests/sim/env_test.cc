@@ -67,7 +67,7 @@ TEST(EnvTest, DynamicObstaclesMoveToNewPlacesEveryEpisodeAndStaticOnesStay) {
   const std::vector<Obstacle> first = h.env.state().obstacles;
   h.env.Reset(h.obs.data());
   const std::vector<Obstacle>& second = h.env.state().obstacles;
-  ASSERT_EQ(first.size(), 4u);
+  ASSERT_EQ(first.size(), 3u);  // paper_4usv: two static, one dynamic
   for (size_t o = 0; o < first.size(); ++o) {
     if (first[o].dynamic) {
       EXPECT_GT(Distance(first[o].pos, second[o].pos), 1e-3f);
