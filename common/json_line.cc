@@ -51,7 +51,7 @@ JsonLine& JsonLine::Add(const std::string& key, double value) {
   return *this;
 }
 
-JsonLine& JsonLine::Add(const std::string& key, long long value) {
+JsonLine& JsonLine::Add(const std::string& key, int64_t value) {
   Key(key);
   body_ += std::to_string(value);
   return *this;

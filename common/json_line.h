@@ -1,5 +1,6 @@
 #pragma once
 
+#include <cstdint>
 #include <string>
 
 namespace flotilla {
@@ -8,10 +9,8 @@ namespace flotilla {
 class JsonLine {
  public:
   JsonLine& Add(const std::string& key, double value);
-  JsonLine& Add(const std::string& key, long long value);
-  JsonLine& Add(const std::string& key, int value) {
-    return Add(key, static_cast<long long>(value));
-  }
+  JsonLine& Add(const std::string& key, int64_t value);
+  JsonLine& Add(const std::string& key, int value) { return Add(key, static_cast<int64_t>(value)); }
   JsonLine& Add(const std::string& key, const std::string& value);
   JsonLine& Add(const std::string& key, const char* value) { return Add(key, std::string(value)); }
   JsonLine& Add(const std::string& key, bool value);

@@ -46,7 +46,7 @@ void ParallelFor::RunErased(size_t n, void* ctx, Thunk thunk) {
 }
 
 void ParallelFor::Worker(int index) {
-  unsigned long seen = 0;
+  uint64_t seen = 0;
   for (;;) {
     std::unique_lock<std::mutex> lock(mu_);
     start_cv_.wait(lock, [&] { return stop_ || generation_ != seen; });

@@ -2,6 +2,7 @@
 
 #include <condition_variable>
 #include <cstddef>
+#include <cstdint>
 #include <mutex>
 #include <thread>
 #include <vector>
@@ -39,7 +40,7 @@ class ParallelFor {
   std::condition_variable start_cv_;
   std::condition_variable done_cv_;
   // Guarded by mu_.
-  unsigned long generation_ = 0;
+  uint64_t generation_ = 0;
   int pending_ = 0;
   bool stop_ = false;
   size_t n_ = 0;

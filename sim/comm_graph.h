@@ -9,9 +9,9 @@ namespace flotilla::sim {
 // The fleet's communication graph: an edge joins two USVs within rho_c of each other.
 // Adjacency is a bitmask per USV (K <= 16), so components cost a few word operations.
 struct CommGraph {
-  uint32_t adjacency[32];
-  int num_components;
-  uint32_t largest;  // members of the largest component (ties: the one with the lowest index)
+  uint32_t adjacency[32] = {};
+  int num_components = 0;
+  uint32_t largest = 0;  // members of the largest component (ties: the one with the lowest index)
 
   // Builds the graph for n <= 32 positions.
   void Build(const Vec2* pos, int n, float rho_c);

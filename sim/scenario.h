@@ -25,7 +25,7 @@ struct RewardConfig {
 
 struct Circle {
   Vec2 center;
-  float radius;
+  float radius = 0.0f;
 };
 
 // A validated scenario (idl/scenario.proto documents every field with unit and default).

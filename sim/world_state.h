@@ -8,10 +8,10 @@
 namespace flotilla::sim {
 
 struct Obstacle {
-  Vec2 pos;      // m
-  float radius;  // m
-  Vec2 vel;      // m/s (drift of a dynamic obstacle; zero for static ones)
-  bool dynamic;
+  Vec2 pos;             // m
+  float radius = 0.0f;  // m
+  Vec2 vel;             // m/s (drift of a dynamic obstacle; zero for static ones)
+  bool dynamic = false;
 };
 
 // Everything an observer may know about one world at one instant. Env owns and updates it;

@@ -38,7 +38,7 @@ int RunBenchSim(const BenchSimFlags& f) {
   using Clock = std::chrono::steady_clock;
   auto run_for = [&](double seconds) {
     const auto start = Clock::now();
-    long long steps = 0;
+    int64_t steps = 0;
     double elapsed = 0;
     do {
       for (int rep = 0; rep < 16; ++rep) {

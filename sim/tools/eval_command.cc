@@ -48,7 +48,7 @@ int RunEval(const EvalFlags& f) {
     j.Add("scenario", cfg.value().name)
         .Add("controller", f.controller)
         .Add("episodes", s.episodes)
-        .Add("seed", static_cast<long long>(f.seed))
+        .Add("seed", static_cast<int64_t>(f.seed))
         .Add("success_rate", s.success_rate)
         .Add("usv_collision_rate", s.usv_collision_rate)
         .Add("obstacle_collision_rate", s.obstacle_collision_rate)

@@ -1,11 +1,14 @@
 // flotilla: the user-facing tool (eval, render, bench; train/plot/top come with the learner).
 #include <CLI/CLI.hpp>
 
+#include <exception>
 #include <iostream>
 
 #include "sim/tools/commands.h"
 
-int main(int argc, char** argv) {
+namespace {
+
+int Run(int argc, char** argv) {
   CLI::App app{"flotilla: train, evaluate and inspect fleets of USVs (MADDPG over DDS)"};
   app.require_subcommand(1);
   app.set_version_flag("--version", "flotilla 0.1.0");
@@ -26,4 +29,19 @@ int main(int argc, char** argv) {
     return flotilla::tools::kExitBadInput;
   }
   return exit_code;
+}
+
+}  // namespace
+
+int main(int argc, char** argv) {
+  try {
+    return Run(argc, argv);
+  } catch (const std::exception& e) {
+    // Last resort: a bug or an environment failure, reported in one line, not a crash.
+    std::cerr << "error: " << e.what() << "\n";
+    return flotilla::tools::kExitFailure;
+  } catch (...) {
+    std::cerr << "error: unknown exception\n";
+    return flotilla::tools::kExitFailure;
+  }
 }

@@ -136,10 +136,11 @@ Status Draw(const sim::ScenarioConfig& cfg, const Trajectory& t, const RenderFla
     cairo_set_line_width(cr, 2);
     for (size_t s = 0; s < t.frames.size(); ++s) {
       const sim::Vec2 p = t.frames[s].pos[i];
-      if (s == 0)
+      if (s == 0) {
         cairo_move_to(cr, v.X(p.x), v.Y(p.y));
-      else
+      } else {
         cairo_line_to(cr, v.X(p.x), v.Y(p.y));
+      }
     }
     cairo_stroke(cr);
   }
