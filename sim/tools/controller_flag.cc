@@ -1,5 +1,7 @@
 #include "sim/tools/controller_flag.h"
 
+#include <iostream>
+
 #include "sim/apf_controller.h"
 
 namespace flotilla::tools {
@@ -9,6 +11,21 @@ Result<std::unique_ptr<sim::Controller>> MakeController(const std::string& name,
   if (name == "random") return std::unique_ptr<sim::Controller>(new sim::RandomController(seed));
   return Status::Error("--controller: unknown controller '" + name + "' (choose " +
                        kControllerNames + ")");
+}
+
+std::optional<ControlledScenario> LoadOrReport(const std::string& config_path,
+                                               const std::string& controller, uint64_t seed) {
+  Result<sim::ScenarioConfig> cfg = sim::LoadScenario(config_path);
+  if (!cfg.ok()) {
+    std::cerr << "error: " << cfg.status().message() << "\n";
+    return std::nullopt;
+  }
+  Result<std::unique_ptr<sim::Controller>> made = MakeController(controller, seed);
+  if (!made.ok()) {
+    std::cerr << "error: " << made.status().message() << "\n";
+    return std::nullopt;
+  }
+  return ControlledScenario{std::move(cfg).value(), std::move(made).value()};
 }
 
 }  // namespace flotilla::tools

@@ -1,10 +1,12 @@
 #pragma once
 
 #include <memory>
+#include <optional>
 #include <string>
 
 #include "common/status.h"
 #include "sim/controller.h"
+#include "sim/scenario.h"
 
 namespace flotilla::tools {
 
@@ -13,5 +15,15 @@ inline constexpr const char* kControllerNames = "apf|random";
 
 // Builds the controller named by --controller; errors name the flag and the choices.
 Result<std::unique_ptr<sim::Controller>> MakeController(const std::string& name, uint64_t seed);
+
+// What eval and render both start from: the scenario of --config and the --controller.
+struct ControlledScenario {
+  sim::ScenarioConfig scenario;
+  std::unique_ptr<sim::Controller> controller;
+};
+
+// Loads both; on error prints the one-line reason to stderr and returns nullopt.
+std::optional<ControlledScenario> LoadOrReport(const std::string& config_path,
+                                               const std::string& controller, uint64_t seed);
 
 }  // namespace flotilla::tools

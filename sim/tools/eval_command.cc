@@ -23,16 +23,9 @@ struct EvalFlags {
 };
 
 int RunEval(const EvalFlags& f) {
-  Result<sim::ScenarioConfig> cfg = sim::LoadScenario(f.config);
-  if (!cfg.ok()) {
-    std::cerr << "error: " << cfg.status().message() << "\n";
-    return kExitBadInput;
-  }
-  auto controller = MakeController(f.controller, f.seed);
-  if (!controller.ok()) {
-    std::cerr << "error: " << controller.status().message() << "\n";
-    return kExitBadInput;
-  }
+  std::optional<ControlledScenario> setup = LoadOrReport(f.config, f.controller, f.seed);
+  if (!setup) return kExitBadInput;
+  const sim::ScenarioConfig& scenario = setup->scenario;
   // Progress on stderr, only for a person watching a long run.
   const bool show_progress = isatty(STDERR_FILENO) && f.episodes >= 1000;
   auto progress = [&](int done) {
@@ -42,10 +35,10 @@ int RunEval(const EvalFlags& f) {
     }
   };
   const sim::EvalSummary s =
-      sim::Evaluate(cfg.value(), *controller.value(), f.episodes, f.seed, progress);
+      sim::Evaluate(scenario, *setup->controller, f.episodes, f.seed, progress);
   if (f.json) {
     JsonLine j;
-    j.Add("scenario", cfg.value().name)
+    j.Add("scenario", scenario.name)
         .Add("controller", f.controller)
         .Add("episodes", s.episodes)
         .Add("seed", static_cast<int64_t>(f.seed))
@@ -59,7 +52,7 @@ int RunEval(const EvalFlags& f) {
         .Add("mean_path_length", s.mean_path_length);
     std::cout << j.str() << "\n";
   } else {
-    std::printf("%s, controller %s, %d episodes from seed %llu\n", cfg.value().name.c_str(),
+    std::printf("%s, controller %s, %d episodes from seed %llu\n", scenario.name.c_str(),
                 f.controller.c_str(), s.episodes, static_cast<unsigned long long>(f.seed));
     std::printf("  success rate             %.3f\n", s.success_rate);
     std::printf("  USV collision rate       %.3f  (episodes with any USV-USV contact)\n",

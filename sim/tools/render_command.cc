@@ -199,18 +199,11 @@ Status Draw(const sim::ScenarioConfig& cfg, const Trajectory& t, const RenderFla
 }
 
 int RunRender(const RenderFlags& f) {
-  Result<sim::ScenarioConfig> cfg = sim::LoadScenario(f.config);
-  if (!cfg.ok()) {
-    std::cerr << "error: " << cfg.status().message() << "\n";
-    return kExitBadInput;
-  }
-  auto controller = MakeController(f.controller, f.seed);
-  if (!controller.ok()) {
-    std::cerr << "error: " << controller.status().message() << "\n";
-    return kExitBadInput;
-  }
-  const Trajectory t = RecordEpisode(cfg.value(), *controller.value(), f.seed);
-  if (Status s = Draw(cfg.value(), t, f); !s.ok()) {
+  std::optional<ControlledScenario> setup = LoadOrReport(f.config, f.controller, f.seed);
+  if (!setup) return kExitBadInput;
+  const sim::ScenarioConfig& scenario = setup->scenario;
+  const Trajectory t = RecordEpisode(scenario, *setup->controller, f.seed);
+  if (Status s = Draw(scenario, t, f); !s.ok()) {
     std::cerr << "error: " << s.message() << "\n";
     return kExitFailure;
   }
