@@ -1,6 +1,10 @@
-# Protobuf schemas: experiment and scenario configs (later also checkpoints, exported policies).
-add_library(flotilla_idl STATIC scenario.proto)
+# Protobuf schemas: scenario and experiment configs (later checkpoints, exported policies).
+add_library(flotilla_idl STATIC scenario.proto experiment.proto)
 protobuf_generate(TARGET flotilla_idl LANGUAGE cpp)
 target_include_directories(flotilla_idl PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/..)
 target_link_libraries(flotilla_idl PUBLIC protobuf::libprotobuf)
-set_target_properties(flotilla_idl PROPERTIES POSITION_INDEPENDENT_CODE ON)
+
+# DDS topic types: idlc generates C (compiled as C99) with headers usable from C++17.
+idlc_generate(TARGET flotilla_msgs_gen FILES messages.idl WARNINGS no-implicit-extensibility)
+add_library(flotilla_msgs STATIC)
+target_link_libraries(flotilla_msgs PUBLIC flotilla_msgs_gen CycloneDDS::ddsc)

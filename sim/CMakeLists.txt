@@ -3,5 +3,5 @@
 add_library(flotilla_sim STATIC
   apf_controller.cc assignment.cc comm_graph.cc controller.cc env.cc evaluate.cc
   observation.cc reward.cc scenario.cc vec_env.cc)
-target_link_libraries(flotilla_sim PUBLIC flotilla_common flotilla_idl Eigen3::Eigen)
+target_link_libraries(flotilla_sim PUBLIC flotilla_common flotilla_idl)
 target_compile_options(flotilla_sim PRIVATE ${FLOTILLA_WARNINGS})

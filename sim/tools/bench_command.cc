@@ -73,7 +73,7 @@ int RunBenchSim(const BenchSimFlags& f) {
 
 }  // namespace
 
-void AddBenchCommand(CLI::App& app, int* exit_code) {
+CLI::App* AddBenchCommand(CLI::App& app, int* exit_code) {
   CLI::App* bench = app.add_subcommand("bench", "Measure throughput (benchmarks, not tests)");
   bench->require_subcommand(1);
   auto flags = std::make_shared<BenchSimFlags>();
@@ -89,6 +89,7 @@ void AddBenchCommand(CLI::App& app, int* exit_code) {
   sim_cmd->add_option("--seed", flags->seed, "seed")->capture_default_str();
   sim_cmd->add_flag("--json", flags->json, "print one JSON object");
   sim_cmd->callback([flags, exit_code] { *exit_code = RunBenchSim(*flags); });
+  return bench;
 }
 
 }  // namespace flotilla::tools

@@ -15,6 +15,7 @@ inline constexpr int kExitBadInput = 2;  // bad flags or config: the message say
 // exit code through `exit_code` when the subcommand runs.
 void AddEvalCommand(CLI::App& app, int* exit_code);
 void AddRenderCommand(CLI::App& app, int* exit_code);
-void AddBenchCommand(CLI::App& app, int* exit_code);
+// Returns the `bench` subcommand so other folders can add their benchmarks to it.
+CLI::App* AddBenchCommand(CLI::App& app, int* exit_code);
 
 }  // namespace flotilla::tools

@@ -4,6 +4,7 @@
 #include <exception>
 #include <iostream>
 
+#include "actor/tools/commands.h"
 #include "sim/tools/commands.h"
 
 namespace {
@@ -15,7 +16,9 @@ int Run(int argc, char** argv) {
   int exit_code = flotilla::tools::kExitOk;
   flotilla::tools::AddEvalCommand(app, &exit_code);
   flotilla::tools::AddRenderCommand(app, &exit_code);
-  flotilla::tools::AddBenchCommand(app, &exit_code);
+  CLI::App* bench = flotilla::tools::AddBenchCommand(app, &exit_code);
+  flotilla::tools::AddBenchActorCommand(*bench, &exit_code);
+  flotilla::tools::AddBenchTransportCommand(*bench, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

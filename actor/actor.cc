@@ -1,0 +1,98 @@
+#include "actor/actor.h"
+
+#include <chrono>
+#include <cstring>
+#include <iostream>
+
+namespace flotilla::actor {
+
+Result<std::unique_ptr<Actor>> Actor::Create(const dds::Domain& domain,
+                                             const sim::ScenarioConfig& scenario,
+                                             const ExperimentConfig& experiment,
+                                             const ActorOptions& options, OnStatus on_status) {
+  std::unique_ptr<Actor> a(new Actor());
+  a->options_ = options;
+  a->settings_ = experiment.actor;
+  a->on_status_ = std::move(on_status);
+  const ActorSettings& s = experiment.actor;
+  const ExplorationConfig x{s.warmup_steps, s.sigma_start, s.sigma_end, s.sigma_decay_steps};
+  Actor* self = a.get();
+  a->rollout_ =
+      std::make_unique<Rollout>(scenario, x, s.envs, s.seed, options.actor_id, s.batch_bytes,
+                                [self](OwnedBatch b) { self->sender_->Enqueue(std::move(b)); });
+  const TransitionShape& shape = a->rollout_->shape();
+  auto sender = TransitionSender::Create(domain, options.run, options.actor_id, shape,
+                                         static_cast<int>(s.write_timeout_ms),
+                                         static_cast<size_t>(s.memory_cap_mb) << 20);
+  if (!sender.ok()) return sender.status();
+  a->sender_ = std::move(sender).value();
+  const PolicyShape pshape{shape.num_agents, shape.obs_dim, shape.action_dim, experiment.hidden};
+  auto weights = WeightsClient::Start(domain, options.run, pshape, s.envs);
+  if (!weights.ok()) return weights.status();
+  a->weights_ = std::move(weights).value();
+  auto status = StatusPublisher::Create(domain, options.run);
+  if (!status.ok()) return status.status();
+  a->status_ = std::move(status).value();
+  return a;
+}
+
+void Actor::PublishStatus(bool stopping, double steps_per_s) {
+  flotilla_msg_ActorStatus st;
+  std::memset(&st, 0, sizeof(st));
+  st.run = const_cast<char*>(options_.run.c_str());
+  st.actor_id = options_.actor_id;
+  st.env_steps = static_cast<uint64_t>(rollout_->env_steps());
+  st.env_steps_per_s = steps_per_s;
+  st.episodes = static_cast<uint64_t>(rollout_->episodes());
+  const RecentEpisodes r = rollout_->recent();
+  st.mean_return = r.mean_return;
+  st.success_rate = r.success_rate;
+  st.collision_rate = r.collision_rate;
+  st.policy_version = rollout_->policy_version();
+  st.weights_rejected = weights_->rejected();
+  const SenderCounters& c = sender_->counters();
+  st.write_timeouts = c.write_timeouts;
+  st.transitions_sent = c.transitions_sent;
+  st.transitions_queued = c.transitions_queued;
+  st.transitions_dropped = c.transitions_dropped;
+  st.waiting_for_weights = rollout_->needs_policy();
+  st.stopping = stopping;
+  status_->Publish(st);
+  if (on_status_) on_status_(st);
+}
+
+void Actor::Run(const std::atomic<bool>& stop) {
+  using Clock = std::chrono::steady_clock;
+  const auto period = std::chrono::duration<double>(settings_.status_period_s);
+  auto last_status = Clock::now();
+  int64_t last_steps = 0;
+  while (!stop) {
+    if (options_.max_steps > 0 && rollout_->env_steps() >= options_.max_steps) break;
+    if (auto newer = weights_->TakeNewer()) rollout_->SetPolicy(std::move(newer));
+    if (rollout_->needs_policy()) {
+      if (!waiting_said_) {
+        std::cerr << "flotilla-actor " << options_.actor_id << ": warm-up done ("
+                  << rollout_->env_steps() << " env steps); waiting for the first policy "
+                  << "weights from a learner on run '" << options_.run << "'\n";
+        waiting_said_ = true;
+      }
+      weights_->WaitForPending(std::chrono::milliseconds(50));
+    } else {
+      rollout_->Step();
+    }
+    sender_->Pump();
+    const auto now = Clock::now();
+    if (now - last_status >= period) {
+      const double dt = std::chrono::duration<double>(now - last_status).count();
+      PublishStatus(false, (rollout_->env_steps() - last_steps) / dt);
+      last_status = now;
+      last_steps = rollout_->env_steps();
+    }
+  }
+  rollout_->Flush();
+  sender_->Drain(Clock::now() + std::chrono::seconds(2));
+  const double dt = std::chrono::duration<double>(Clock::now() - last_status).count();
+  PublishStatus(true, dt > 0 ? (rollout_->env_steps() - last_steps) / dt : 0.0);
+}
+
+}  // namespace flotilla::actor

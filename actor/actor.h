@@ -1,0 +1,54 @@
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include "actor/rollout.h"
+#include "actor/status_publisher.h"
+#include "actor/transition_sender.h"
+#include "actor/weights_client.h"
+#include "common/experiment.h"
+#include "idl/messages.h"
+
+namespace flotilla::actor {
+
+struct ActorOptions {
+  std::string run;
+  uint32_t actor_id = 0;
+  int64_t max_steps = 0;  // env steps, 0 = until stopped
+};
+
+// One flotilla-actor process: Rollout (envs + policy + exploration + batching) feeding a
+// TransitionSender, a WeightsClient swapping in new policies between steps, and an
+// ActorStatus about once per status period. It never waits for the learner except when
+// warm-up is over and no policy has arrived yet.
+class Actor {
+ public:
+  using OnStatus = std::function<void(const flotilla_msg_ActorStatus&)>;
+
+  static Result<std::unique_ptr<Actor>> Create(const dds::Domain& domain,
+                                               const sim::ScenarioConfig& scenario,
+                                               const ExperimentConfig& experiment,
+                                               const ActorOptions& options, OnStatus on_status);
+  // Runs until `stop` is set or max_steps are done; then flushes (up to 2 s), publishes a
+  // final status and returns.
+  void Run(const std::atomic<bool>& stop);
+
+ private:
+  Actor() = default;
+  void PublishStatus(bool stopping, double steps_per_s);
+
+  ActorOptions options_;
+  ActorSettings settings_;
+  std::unique_ptr<Rollout> rollout_;
+  std::unique_ptr<WeightsClient> weights_;
+  std::unique_ptr<TransitionSender> sender_;
+  std::unique_ptr<StatusPublisher> status_;
+  OnStatus on_status_;
+  bool waiting_said_ = false;
+};
+
+}  // namespace flotilla::actor

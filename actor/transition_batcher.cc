@@ -1,0 +1,44 @@
+#include "actor/transition_batcher.h"
+
+#include <algorithm>
+
+namespace flotilla::actor {
+
+TransitionBatcher::TransitionBatcher(const TransitionShape& shape, uint32_t per_batch)
+    : shape_(shape), per_batch_(std::max(1u, per_batch)) {
+  Open();
+}
+
+void TransitionBatcher::Open() {
+  open_ = OwnedBatch();
+  const size_t k = shape_.num_agents;
+  open_.obs.reserve(per_batch_ * k * shape_.obs_dim);
+  open_.next_obs.reserve(per_batch_ * k * shape_.obs_dim);
+  open_.actions.reserve(per_batch_ * k * shape_.action_dim);
+  open_.rewards.reserve(per_batch_ * k);
+  open_.terminal.reserve(per_batch_ * k);
+  open_.truncated.reserve(per_batch_ * k);
+}
+
+bool TransitionBatcher::Add(const float* obs, const float* actions, const float* rewards,
+                            const float* next_obs, bool terminal, bool truncated,
+                            uint64_t policy_version) {
+  const size_t k = shape_.num_agents;
+  if (open_.count == 0) open_.policy_version = policy_version;
+  open_.obs.insert(open_.obs.end(), obs, obs + k * shape_.obs_dim);
+  open_.next_obs.insert(open_.next_obs.end(), next_obs, next_obs + k * shape_.obs_dim);
+  open_.actions.insert(open_.actions.end(), actions, actions + k * shape_.action_dim);
+  open_.rewards.insert(open_.rewards.end(), rewards, rewards + k);
+  open_.terminal.insert(open_.terminal.end(), k, terminal ? 1 : 0);
+  open_.truncated.insert(open_.truncated.end(), k, truncated ? 1 : 0);
+  ++open_.count;
+  return full();
+}
+
+OwnedBatch TransitionBatcher::Take() {
+  OwnedBatch out = std::move(open_);
+  Open();
+  return out;
+}
+
+}  // namespace flotilla::actor

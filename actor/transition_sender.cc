@@ -1,0 +1,122 @@
+#include "actor/transition_sender.h"
+
+#include <algorithm>
+#include <cstring>
+#include <thread>
+
+#include "common/dds_topics.h"
+
+namespace flotilla::actor {
+namespace {
+
+constexpr std::chrono::milliseconds kFirstBackoff{10};
+constexpr std::chrono::milliseconds kMaxBackoff{1000};
+
+template <typename T, typename Seq>
+void Borrow(const std::vector<T>& v, Seq* s) {
+  s->_maximum = s->_length = static_cast<uint32_t>(v.size());
+  s->_buffer = const_cast<T*>(v.data());
+  s->_release = false;
+}
+
+}  // namespace
+
+TransitionSender::TransitionSender(std::string run, uint32_t actor_id, TransitionShape shape,
+                                   size_t cap)
+    : run_(std::move(run)), actor_id_(actor_id), shape_(shape), cap_bytes_(cap) {}
+
+Result<std::unique_ptr<TransitionSender>> TransitionSender::Create(
+    const dds::Domain& domain, const std::string& run, uint32_t actor_id,
+    const TransitionShape& shape, int write_timeout_ms, size_t memory_cap_bytes) {
+  std::unique_ptr<TransitionSender> s(new TransitionSender(run, actor_id, shape, memory_cap_bytes));
+  auto pub = dds::RunPublisher(domain, run);
+  if (!pub.ok()) return pub.status();
+  s->publisher_ = std::move(pub).value();
+  auto topic = dds::MakeTopic(domain, &flotilla_msg_TransitionBatch_desc, dds::kTransitionsTopic);
+  if (!topic.ok()) return topic.status();
+  s->topic_ = std::move(topic).value();
+  auto writer = dds::MakeWriter(s->publisher_, s->topic_, dds::TransitionQos(write_timeout_ms));
+  if (!writer.ok()) return writer.status();
+  s->writer_ = std::move(writer).value();
+  return s;
+}
+
+void TransitionSender::Enqueue(OwnedBatch batch) {
+  const size_t bytes = batch.bytes();
+  counters_.transitions_queued += batch.count;
+  counters_.bytes_queued += bytes;
+  queue_.push_back({next_sequence_++, std::move(batch)});
+  while (counters_.bytes_queued > cap_bytes_ && queue_.size() > 1) {
+    const OwnedBatch& old = queue_.front().batch;
+    counters_.transitions_dropped += old.count;
+    counters_.transitions_queued -= old.count;
+    counters_.bytes_queued -= old.bytes();
+    queue_.pop_front();
+  }
+}
+
+bool TransitionSender::learner_matched() const {
+  dds_publication_matched_status_t st;
+  if (dds_get_publication_matched_status(writer_.get(), &st) < 0) return false;
+  return st.current_count > 0;
+}
+
+dds_return_t TransitionSender::Write(const Queued& q) {
+  flotilla_msg_TransitionBatch m;
+  std::memset(&m, 0, sizeof(m));
+  m.run = const_cast<char*>(run_.c_str());
+  m.actor_id = actor_id_;
+  m.sequence_number = q.sequence;
+  m.policy_version = q.batch.policy_version;
+  m.num_agents = shape_.num_agents;
+  m.obs_dim = shape_.obs_dim;
+  m.action_dim = shape_.action_dim;
+  m.count = q.batch.count;
+  Borrow(q.batch.obs, &m.obs);
+  Borrow(q.batch.actions, &m.actions);
+  Borrow(q.batch.rewards, &m.rewards);
+  Borrow(q.batch.next_obs, &m.next_obs);
+  Borrow(q.batch.terminal, &m.terminal);
+  Borrow(q.batch.truncated, &m.truncated);
+  m.checksum = PayloadChecksum(m);
+  return dds_write(writer_.get(), &m);
+}
+
+void TransitionSender::Pump() {
+  if (queue_.empty()) return;
+  const auto now = std::chrono::steady_clock::now();
+  if (now < retry_at_) return;
+  // Without a matched learner a write would go nowhere: keep the data instead.
+  if (!learner_matched()) return;
+  bool wrote = false;
+  while (!queue_.empty()) {
+    const dds_return_t rc = Write(queue_.front());
+    if (rc == DDS_RETCODE_OK) {
+      const OwnedBatch& b = queue_.front().batch;
+      ++counters_.batches_sent;
+      counters_.transitions_sent += b.count;
+      counters_.transitions_queued -= b.count;
+      counters_.bytes_queued -= b.bytes();
+      queue_.pop_front();
+      backoff_ = std::chrono::milliseconds(0);
+      wrote = true;
+      continue;
+    }
+    // Back-pressure (TIMEOUT) or a transient error: keep the batch, retry later.
+    ++counters_.write_timeouts;
+    backoff_ = std::min(kMaxBackoff, backoff_.count() == 0 ? kFirstBackoff : 2 * backoff_);
+    retry_at_ = std::chrono::steady_clock::now() + backoff_;
+    break;
+  }
+  if (wrote) dds_write_flush(writer_.get());
+}
+
+bool TransitionSender::Drain(std::chrono::steady_clock::time_point deadline) {
+  while (!queue_.empty() && std::chrono::steady_clock::now() < deadline) {
+    Pump();
+    if (!queue_.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  return queue_.empty();
+}
+
+}  // namespace flotilla::actor

@@ -1,0 +1,38 @@
+#pragma once
+
+#include <string>
+
+#include "common/dds.h"
+#include "idl/messages.h"
+
+namespace flotilla::dds {
+
+inline constexpr const char kTransitionsTopic[] = "flotilla_transitions";
+inline constexpr const char kWeightsTopic[] = "flotilla_weights";
+inline constexpr const char kActorStatusTopic[] = "flotilla_actor_status";
+inline constexpr const char kLearnerStatusTopic[] = "flotilla_learner_status";
+
+// Transitions: RELIABLE + KEEP_ALL on both sides (a KEEP_LAST reader silently drops what it
+// cannot keep up with), AUTOMATIC liveliness of 1 s so a dead actor is noticed. A KEEP_ALL
+// writer blocks under back-pressure for at most `max_blocking_ms`, then times out.
+dds_qos_t* TransitionQos(int max_blocking_ms);
+// Weights: RELIABLE + TRANSIENT_LOCAL + KEEP_LAST 1: a late joiner gets the newest version.
+dds_qos_t* WeightsQos();
+// Status: best-effort, keep-last 1 per instance; losing one is harmless.
+dds_qos_t* StatusQos();
+
+// The readers and writers of one run live in the partition named after it, so two runs on
+// one domain never see each other's data. Each returns a publisher/subscriber in it.
+Result<Entity> RunPublisher(const Domain& domain, const std::string& run);
+Result<Entity> RunSubscriber(const Domain& domain, const std::string& run);
+
+// Finds or creates the topic `name` of type `desc` on the domain's participant.
+Result<Entity> MakeTopic(const Domain& domain, const dds_topic_descriptor_t* desc,
+                         const char* name);
+
+// Creates a reader (on a subscriber) or writer (on a publisher) with `qos`, which it takes
+// ownership of.
+Result<Entity> MakeReader(const Entity& subscriber, const Entity& topic, dds_qos_t* qos);
+Result<Entity> MakeWriter(const Entity& publisher, const Entity& topic, dds_qos_t* qos);
+
+}  // namespace flotilla::dds

@@ -1,0 +1,69 @@
+#include "common/experiment.h"
+
+#include <cmath>
+
+#include "common/textproto.h"
+#include "idl/experiment.pb.h"
+
+namespace flotilla {
+
+Result<ExperimentConfig> LoadExperiment(const std::string& path) {
+  proto::Experiment p;
+  TextProtoFile file;
+  if (Status s = file.ParseFile(path, &p); !s.ok()) return s;
+  ExperimentConfig c;
+  c.name = p.name();
+  if (p.scenario_file().empty()) {
+    return Status::Error(
+        file.Error("scenario_file", "required: the scenario .textproto to train on"));
+  }
+  const size_t slash = path.find_last_of('/');
+  const std::string dir = slash == std::string::npos ? "" : path.substr(0, slash + 1);
+  c.scenario_path = p.scenario_file()[0] == '/' ? p.scenario_file() : dir + p.scenario_file();
+
+  const proto::ActorConfig& a = p.actor();
+  auto fail = [&](const std::string& field, const std::string& what) {
+    return Status::Error(file.Error(field, what));
+  };
+  if (a.envs() < 1 || a.envs() > 65536) return fail("actor.envs", "must be in 1..65536");
+  const proto::ExplorationConfig& x = a.exploration();
+  if (x.warmup_steps() < 0) return fail("actor.exploration.warmup_steps", "must be >= 0");
+  if (!(x.sigma_start() >= 0) || !std::isfinite(x.sigma_start())) {
+    return fail("actor.exploration.sigma_start", "must be a finite number >= 0");
+  }
+  if (!(x.sigma_end() >= 0) || !std::isfinite(x.sigma_end())) {
+    return fail("actor.exploration.sigma_end", "must be a finite number >= 0");
+  }
+  if (x.sigma_decay_steps() < 0) return fail("actor.exploration.sigma_decay_steps", "must be >= 0");
+  if (a.batch_bytes() < 1024 || a.batch_bytes() > (16u << 20)) {
+    return fail("actor.batch_bytes", "must be between 1024 and 16 MiB");
+  }
+  if (a.memory_cap_mb() < 1) return fail("actor.memory_cap_mb", "must be >= 1");
+  if (!(a.status_period_s() > 0) || !std::isfinite(a.status_period_s())) {
+    return fail("actor.status_period_s", "must be a finite number > 0");
+  }
+  if (a.write_timeout_ms() < 1) return fail("actor.write_timeout_ms", "must be >= 1");
+  c.actor = {static_cast<int>(a.envs()),
+             a.seed(),
+             x.warmup_steps(),
+             x.sigma_start(),
+             x.sigma_end(),
+             x.sigma_decay_steps(),
+             a.batch_bytes(),
+             a.memory_cap_mb(),
+             a.status_period_s(),
+             a.write_timeout_ms()};
+  if (p.policy().hidden_size() > 0) {
+    c.hidden.assign(p.policy().hidden().begin(), p.policy().hidden().end());
+    for (int i = 0; i < p.policy().hidden_size(); ++i) {
+      if (c.hidden[i] < 1 || c.hidden[i] > 4096) {
+        return fail("policy.hidden[" + std::to_string(i) + "]", "must be in 1..4096");
+      }
+    }
+  }
+  if (p.dds().domain() > 200) return fail("dds.domain", "must be in 0..200");
+  c.domain = p.dds().domain();
+  return c;
+}
+
+}  // namespace flotilla

@@ -1,0 +1,37 @@
+#pragma once
+
+#include <cstdint>
+#include <string>
+#include <vector>
+
+#include "common/status.h"
+
+namespace flotilla {
+
+// Actor settings of an experiment (idl/experiment.proto documents units and defaults).
+struct ActorSettings {
+  int envs = 16;
+  uint64_t seed = 1;
+  int64_t warmup_steps = 3000;
+  float sigma_start = 0.3f;
+  float sigma_end = 0.05f;
+  int64_t sigma_decay_steps = 200000;
+  uint32_t batch_bytes = 49152;
+  uint32_t memory_cap_mb = 256;
+  float status_period_s = 1.0f;
+  uint32_t write_timeout_ms = 100;
+};
+
+// A validated experiment: the scenario it trains on and how actors run.
+struct ExperimentConfig {
+  std::string name;
+  std::string scenario_path;  // resolved against the experiment file's folder
+  ActorSettings actor;
+  std::vector<uint32_t> hidden = {64, 64};
+  uint32_t domain = 0;
+};
+
+// Reads an experiment `.textproto`; errors are `file:line: field: what is wrong`.
+Result<ExperimentConfig> LoadExperiment(const std::string& path);
+
+}  // namespace flotilla

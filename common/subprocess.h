@@ -1,0 +1,39 @@
+#pragma once
+
+#include <sys/types.h>
+
+#include <string>
+#include <vector>
+
+#include "common/status.h"
+
+namespace flotilla {
+
+// A child process started with posix_spawn, optionally with its stdout captured through a
+// pipe. The destructor kills (SIGKILL) and reaps a child still running, so none is leaked.
+class Subprocess {
+ public:
+  static Result<Subprocess> Spawn(const std::vector<std::string>& argv, bool capture_stdout);
+  Subprocess(Subprocess&& other) noexcept;
+  Subprocess& operator=(Subprocess&& other) = delete;
+  Subprocess(const Subprocess&) = delete;
+  ~Subprocess();
+
+  pid_t pid() const { return pid_; }
+  void Signal(int sig) const;
+  // Reads captured stdout to EOF (returns "" without capture).
+  std::string ReadAll();
+  // Waits for exit: the exit code, or 128 + signal number if it was killed.
+  int Wait();
+
+ private:
+  Subprocess() = default;
+  pid_t pid_ = -1;
+  int out_fd_ = -1;
+  bool reaped_ = false;
+};
+
+// The running executable's own path (/proc/self/exe), to spawn helper roles of itself.
+std::string SelfExecutable();
+
+}  // namespace flotilla

@@ -1,0 +1,170 @@
+#include "common/transition_ingest.h"
+
+#include <cstring>
+
+#include "common/dds_topics.h"
+
+namespace flotilla {
+
+TransitionIngest::TransitionIngest(std::string run, TransitionShape shape, Sink sink)
+    : run_(std::move(run)), shape_(shape), sink_(std::move(sink)) {}
+
+Result<std::unique_ptr<TransitionIngest>> TransitionIngest::Start(const dds::Domain& domain,
+                                                                  const std::string& run,
+                                                                  const TransitionShape& shape,
+                                                                  Sink sink) {
+  std::unique_ptr<TransitionIngest> in(new TransitionIngest(run, shape, std::move(sink)));
+  auto sub = dds::RunSubscriber(domain, run);
+  if (!sub.ok()) return sub.status();
+  in->subscriber_ = std::move(sub).value();
+  auto topic = dds::MakeTopic(domain, &flotilla_msg_TransitionBatch_desc, dds::kTransitionsTopic);
+  if (!topic.ok()) return topic.status();
+  in->topic_ = std::move(topic).value();
+  auto reader = dds::MakeReader(in->subscriber_, in->topic_, dds::TransitionQos(100));
+  if (!reader.ok()) return reader.status();
+  in->reader_ = std::move(reader).value();
+  if (Status s =
+          dds::Check(dds_set_status_mask(in->reader_.get(),
+                                         DDS_DATA_AVAILABLE_STATUS | DDS_LIVELINESS_CHANGED_STATUS),
+                     "dds_set_status_mask");
+      !s.ok()) {
+    return s;
+  }
+  auto ws = dds::Make(dds_create_waitset(domain.participant()), "dds_create_waitset");
+  if (!ws.ok()) return ws.status();
+  in->waitset_ = std::move(ws).value();
+  auto guard =
+      dds::Make(dds_create_guardcondition(domain.participant()), "dds_create_guardcondition");
+  if (!guard.ok()) return guard.status();
+  in->stop_guard_ = std::move(guard).value();
+  for (dds_entity_t e : {in->reader_.get(), in->stop_guard_.get()}) {
+    if (Status s = dds::Check(dds_waitset_attach(in->waitset_.get(), e, e), "dds_waitset_attach");
+        !s.ok()) {
+      return s;
+    }
+  }
+  in->thread_ = std::thread([p = in.get()] { p->Loop(); });
+  return in;
+}
+
+TransitionIngest::~TransitionIngest() {
+  stop_ = true;
+  dds_set_guardcondition(stop_guard_.get(), true);
+  if (thread_.joinable()) thread_.join();
+  for (flotilla_msg_TransitionBatch& s : samples_)
+    flotilla_msg_TransitionBatch_free(&s, DDS_FREE_CONTENTS);
+}
+
+void TransitionIngest::Loop() {
+  while (!stop_) {
+    dds_waitset_wait(waitset_.get(), nullptr, 0, DDS_MSECS(200));
+    if (stop_) break;
+    CheckLiveliness();
+    TakeAll();
+  }
+}
+
+void TransitionIngest::TakeAll() {
+  void* ptrs[kTakeBatch];
+  for (int i = 0; i < kTakeBatch; ++i) ptrs[i] = &samples_[i];
+  for (;;) {
+    const dds_return_t n = dds_take(reader_.get(), ptrs, infos_.data(), kTakeBatch, kTakeBatch);
+    if (n <= 0) return;
+    for (int i = 0; i < n; ++i) {
+      const dds_sample_info_t& info = infos_[i];
+      if (info.valid_data) {
+        Accept(samples_[i], info.publication_handle);
+      } else if (info.instance_state != DDS_IST_ALIVE) {
+        // The actor's writer is gone (no writers left) or it disposed its instance.
+        flotilla_msg_TransitionBatch key;
+        std::memset(&key, 0, sizeof(key));
+        if (dds_instance_get_key(reader_.get(), info.instance_handle, &key) >= 0) {
+          MarkGone(key.actor_id);
+        }
+        flotilla_msg_TransitionBatch_free(&key, DDS_FREE_CONTENTS);
+      }
+    }
+    changed_.notify_all();
+  }
+}
+
+void TransitionIngest::CheckLiveliness() {
+  dds_liveliness_changed_status_t st;
+  if (dds_get_liveliness_changed_status(reader_.get(), &st) < 0) return;
+  if (st.not_alive_count_change <= 0 && st.alive_count_change >= 0) return;
+  std::lock_guard<std::mutex> lock(mu_);
+  auto it = publication_actor_.find(st.last_publication_handle);
+  if (it == publication_actor_.end()) return;
+  auto rec = actors_.find(it->second);
+  if (rec != actors_.end() && rec->second.alive) {
+    rec->second.alive = false;
+    --counters_.actors_alive;
+    ++counters_.actors_gone;
+  }
+  changed_.notify_all();
+}
+
+void TransitionIngest::MarkGone(uint32_t actor_id) {
+  std::lock_guard<std::mutex> lock(mu_);
+  auto rec = actors_.find(actor_id);
+  if (rec != actors_.end() && rec->second.alive) {
+    rec->second.alive = false;
+    --counters_.actors_alive;
+    ++counters_.actors_gone;
+  }
+}
+
+void TransitionIngest::Accept(const flotilla_msg_TransitionBatch& b,
+                              dds_instance_handle_t publication) {
+  const std::optional<RejectReason> reject = ValidateBatch(b, run_, shape_);
+  if (reject) {
+    std::lock_guard<std::mutex> lock(mu_);
+    ++counters_.rejected[static_cast<int>(*reject)];
+    return;
+  }
+  sink_(b);
+  std::lock_guard<std::mutex> lock(mu_);
+  ActorRecord& rec = actors_[b.actor_id];
+  if (!rec.alive) {
+    rec.alive = true;
+    rec.actor_id = b.actor_id;
+    ++counters_.actors_alive;
+    if (rec.batches > 0) --counters_.actors_gone;  // it came back
+  }
+  publication_actor_[publication] = b.actor_id;
+  if (b.sequence_number == 0) {
+    rec.next_sequence = 0;  // a (re)started actor
+  } else if (b.sequence_number > rec.next_sequence) {
+    const uint64_t missing = b.sequence_number - rec.next_sequence;
+    rec.gaps += missing;
+    counters_.gaps += missing;
+  }
+  rec.next_sequence = b.sequence_number + 1;
+  ++rec.batches;
+  rec.transitions += b.count;
+  rec.policy_version = b.policy_version;
+  rec.last_seen = std::chrono::steady_clock::now();
+  ++counters_.batches;
+  counters_.transitions += b.count;
+  counters_.bytes += static_cast<uint64_t>(b.count) * shape_.bytes();
+}
+
+IngestCounters TransitionIngest::counters() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return counters_;
+}
+
+std::vector<ActorRecord> TransitionIngest::actors() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  std::vector<ActorRecord> out;
+  for (const auto& [id, rec] : actors_) out.push_back(rec);
+  return out;
+}
+
+bool TransitionIngest::WaitUntil(const std::function<bool(const IngestCounters&)>& pred,
+                                 std::chrono::milliseconds timeout) const {
+  std::unique_lock<std::mutex> lock(mu_);
+  return changed_.wait_for(lock, timeout, [&] { return pred(counters_); });
+}
+
+}  // namespace flotilla

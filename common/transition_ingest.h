@@ -1,0 +1,98 @@
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "common/dds.h"
+#include "common/transition_codec.h"
+
+namespace flotilla {
+
+// What the ingest has seen of one actor.
+struct ActorRecord {
+  uint32_t actor_id = 0;
+  uint64_t batches = 0;
+  uint64_t transitions = 0;
+  uint64_t next_sequence = 0;   // the sequence number expected next
+  uint64_t gaps = 0;            // batches missing between received ones
+  uint64_t policy_version = 0;  // of the newest batch
+  std::chrono::steady_clock::time_point last_seen;
+  bool alive = false;  // false once DDS liveliness says its writer is gone
+};
+
+struct IngestCounters {
+  uint64_t batches = 0;
+  uint64_t transitions = 0;
+  uint64_t bytes = 0;  // payload bytes of accepted batches
+  uint64_t gaps = 0;   // batches lost (sequence gaps), over all actors
+  std::array<uint64_t, kNumRejectReasons> rejected{};
+  int actors_alive = 0;
+  int actors_gone = 0;
+
+  uint64_t total_rejected() const {
+    uint64_t n = 0;
+    for (uint64_t r : rejected) n += r;
+    return n;
+  }
+};
+
+// The learner's side of the transitions topic. Data path: DDS reader (RELIABLE, KEEP_ALL)
+// -> waitset-woken thread -> dds_take into reused samples -> ValidateBatch -> sink, with
+// counters, per-actor sequence tracking and liveliness. A bad batch is counted by reason and
+// dropped; nothing stops the thread but destruction.
+class TransitionIngest {
+ public:
+  // Called on the ingest thread for every accepted batch; must not keep the reference.
+  using Sink = std::function<void(const flotilla_msg_TransitionBatch&)>;
+
+  // Starts receiving run `run`'s transitions of shape `shape` on `domain`.
+  static Result<std::unique_ptr<TransitionIngest>> Start(const dds::Domain& domain,
+                                                         const std::string& run,
+                                                         const TransitionShape& shape, Sink sink);
+  ~TransitionIngest();
+  TransitionIngest(const TransitionIngest&) = delete;
+  TransitionIngest& operator=(const TransitionIngest&) = delete;
+
+  IngestCounters counters() const;
+  std::vector<ActorRecord> actors() const;
+  // Waits until pred(counters) holds or the timeout passes; returns whether it held.
+  bool WaitUntil(const std::function<bool(const IngestCounters&)>& pred,
+                 std::chrono::milliseconds timeout) const;
+
+ private:
+  TransitionIngest(std::string run, TransitionShape shape, Sink sink);
+  void Loop();
+  void TakeAll();
+  void CheckLiveliness();
+  void Accept(const flotilla_msg_TransitionBatch& b, dds_instance_handle_t publication);
+  void MarkGone(uint32_t actor_id);
+
+  const std::string run_;
+  const TransitionShape shape_;
+  Sink sink_;
+  dds::Entity subscriber_, topic_, reader_, waitset_, stop_guard_;
+  std::thread thread_;
+  std::atomic<bool> stop_{false};
+
+  static constexpr int kTakeBatch = 8;
+  std::array<flotilla_msg_TransitionBatch, kTakeBatch> samples_{};
+  std::array<dds_sample_info_t, kTakeBatch> infos_{};
+
+  mutable std::mutex mu_;
+  mutable std::condition_variable changed_;
+  IngestCounters counters_;                                      // guarded by mu_
+  std::map<uint32_t, ActorRecord> actors_;                       // guarded by mu_
+  std::map<dds_instance_handle_t, uint32_t> publication_actor_;  // guarded by mu_
+};
+
+}  // namespace flotilla

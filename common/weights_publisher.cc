@@ -1,0 +1,33 @@
+#include "common/weights_publisher.h"
+
+#include <vector>
+
+#include "common/dds_topics.h"
+
+namespace flotilla {
+
+Result<std::unique_ptr<WeightsPublisher>> WeightsPublisher::Create(const dds::Domain& domain,
+                                                                   const std::string& run) {
+  std::unique_ptr<WeightsPublisher> w(new WeightsPublisher());
+  w->run_ = run;
+  auto pub = dds::RunPublisher(domain, run);
+  if (!pub.ok()) return pub.status();
+  w->publisher_ = std::move(pub).value();
+  auto topic = dds::MakeTopic(domain, &flotilla_msg_PolicyWeights_desc, dds::kWeightsTopic);
+  if (!topic.ok()) return topic.status();
+  w->topic_ = std::move(topic).value();
+  auto writer = dds::MakeWriter(w->publisher_, w->topic_, dds::WeightsQos());
+  if (!writer.ok()) return writer.status();
+  w->writer_ = std::move(writer).value();
+  return w;
+}
+
+Status WeightsPublisher::Publish(const PolicyParams& params, uint64_t version) {
+  std::vector<flotilla_msg_AgentPolicy> agents;
+  std::vector<std::vector<flotilla_msg_Layer>> layers;
+  flotilla_msg_PolicyWeights msg;
+  FillPolicyMessage(params, run_, version, &agents, &layers, &msg);
+  return dds::Check(dds_write(writer_.get(), &msg), "dds_write(PolicyWeights)");
+}
+
+}  // namespace flotilla

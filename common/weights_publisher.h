@@ -1,0 +1,26 @@
+#pragma once
+
+#include <memory>
+#include <string>
+
+#include "common/dds.h"
+#include "common/policy_codec.h"
+
+namespace flotilla {
+
+// Publishes PolicyWeights versions of one run (RELIABLE, TRANSIENT_LOCAL, KEEP_LAST 1: the
+// newest version waits in the writer's history for actors that join later).
+class WeightsPublisher {
+ public:
+  static Result<std::unique_ptr<WeightsPublisher>> Create(const dds::Domain& domain,
+                                                          const std::string& run);
+  // Errors name the failing call.
+  Status Publish(const PolicyParams& params, uint64_t version);
+
+ private:
+  WeightsPublisher() = default;
+  std::string run_;
+  dds::Entity publisher_, topic_, writer_;
+};
+
+}  // namespace flotilla
