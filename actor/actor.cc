@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstring>
 #include <iostream>
+#include <thread>
 
 namespace flotilla::actor {
 
@@ -64,7 +65,8 @@ void Actor::PublishStatus(bool stopping, double steps_per_s) {
 void Actor::Run(const std::atomic<bool>& stop) {
   using Clock = std::chrono::steady_clock;
   const auto period = std::chrono::duration<double>(settings_.status_period_s);
-  auto last_status = Clock::now();
+  const auto run_start = Clock::now();
+  auto last_status = run_start;
   int64_t last_steps = 0;
   while (!stop) {
     if (options_.max_steps > 0 && rollout_->env_steps() >= options_.max_steps) break;
@@ -79,6 +81,13 @@ void Actor::Run(const std::atomic<bool>& stop) {
       weights_->WaitForPending(std::chrono::milliseconds(50));
     } else {
       rollout_->Step();
+      if (settings_.max_env_steps_per_s > 0) {
+        // Hold the configured rate: sleep until this many steps are due.
+        const auto due =
+            run_start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
+                            rollout_->env_steps() / settings_.max_env_steps_per_s));
+        std::this_thread::sleep_until(due);
+      }
     }
     sender_->Pump();
     const auto now = Clock::now();

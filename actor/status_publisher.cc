@@ -20,7 +20,12 @@ Result<std::unique_ptr<StatusPublisher>> StatusPublisher::Create(const dds::Doma
 }
 
 Status StatusPublisher::Publish(const flotilla_msg_ActorStatus& status) {
-  return dds::Check(dds_write(writer_.get(), &status), "dds_write(ActorStatus)");
+  if (Status s = dds::Check(dds_write(writer_.get(), &status), "dds_write(ActorStatus)"); !s.ok()) {
+    return s;
+  }
+  // The loopback configuration batches writes (WriteBatch): send this one now.
+  dds_write_flush(writer_.get());
+  return Status::Ok();
 }
 
 }  // namespace flotilla::actor

@@ -116,7 +116,11 @@ bool TransitionSender::Drain(std::chrono::steady_clock::time_point deadline) {
     Pump();
     if (!queue_.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
-  return queue_.empty();
+  if (!queue_.empty()) return false;
+  // Written is not delivered: wait until the learner acknowledged everything.
+  const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(
+      deadline - std::chrono::steady_clock::now());
+  return dds_wait_for_acks(writer_.get(), std::max<int64_t>(0, left.count())) == DDS_RETCODE_OK;
 }
 
 }  // namespace flotilla::actor

@@ -36,7 +36,8 @@ class TransitionSender {
   // Writes what it can now: returns when the queue is empty, no learner is matched, or a
   // write timed out (then no write is tried again until the back-off has passed).
   void Pump();
-  // Pumps until the queue is empty or the deadline passes; true if everything went out.
+  // Pumps until the queue is empty and the learner acknowledged it all, or the deadline
+  // passes; true if everything was delivered.
   bool Drain(std::chrono::steady_clock::time_point deadline);
   bool learner_matched() const;
   const SenderCounters& counters() const { return counters_; }

@@ -52,7 +52,11 @@ Result<ExperimentConfig> LoadExperiment(const std::string& path) {
              a.batch_bytes(),
              a.memory_cap_mb(),
              a.status_period_s(),
-             a.write_timeout_ms()};
+             a.write_timeout_ms(),
+             a.max_env_steps_per_s()};
+  if (!(c.actor.max_env_steps_per_s >= 0) || !std::isfinite(c.actor.max_env_steps_per_s)) {
+    return fail("actor.max_env_steps_per_s", "must be a finite number >= 0");
+  }
   if (p.policy().hidden_size() > 0) {
     c.hidden.assign(p.policy().hidden().begin(), p.policy().hidden().end());
     for (int i = 0; i < p.policy().hidden_size(); ++i) {

@@ -20,6 +20,7 @@ struct ActorSettings {
   uint32_t memory_cap_mb = 256;
   float status_period_s = 1.0f;
   uint32_t write_timeout_ms = 100;
+  float max_env_steps_per_s = 0;  // 0 = unlimited
 };
 
 // A validated experiment: the scenario it trains on and how actors run.

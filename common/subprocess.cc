@@ -1,5 +1,6 @@
 #include "common/subprocess.h"
 
+#include <poll.h>
 #include <signal.h>
 #include <spawn.h>
 #include <sys/wait.h>
@@ -51,7 +52,8 @@ Result<Subprocess> Subprocess::Spawn(const std::vector<std::string>& argv, bool 
 Subprocess::Subprocess(Subprocess&& other) noexcept
     : pid_(std::exchange(other.pid_, -1)),
       out_fd_(std::exchange(other.out_fd_, -1)),
-      reaped_(std::exchange(other.reaped_, true)) {}
+      reaped_(std::exchange(other.reaped_, true)),
+      pending_(std::move(other.pending_)) {}
 
 Subprocess::~Subprocess() {
   if (pid_ > 0 && !reaped_) {
@@ -65,8 +67,33 @@ void Subprocess::Signal(int sig) const {
   if (pid_ > 0 && !reaped_) kill(pid_, sig);
 }
 
+std::optional<std::string> Subprocess::ReadLine(std::chrono::milliseconds timeout) {
+  const auto deadline = std::chrono::steady_clock::now() + timeout;
+  for (;;) {
+    const size_t nl = pending_.find('\n');
+    if (nl != std::string::npos) {
+      std::string line = pending_.substr(0, nl);
+      pending_.erase(0, nl + 1);
+      return line;
+    }
+    if (out_fd_ < 0) return std::nullopt;
+    const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
+        deadline - std::chrono::steady_clock::now());
+    if (left.count() <= 0) return std::nullopt;
+    pollfd pfd{out_fd_, POLLIN, 0};
+    const int r = poll(&pfd, 1, static_cast<int>(left.count()));
+    if (r < 0 && errno == EINTR) continue;
+    if (r <= 0) return std::nullopt;
+    char buf[4096];
+    const ssize_t n = read(out_fd_, buf, sizeof(buf));
+    if (n <= 0) return std::nullopt;
+    pending_.append(buf, static_cast<size_t>(n));
+  }
+}
+
 std::string Subprocess::ReadAll() {
-  std::string out;
+  std::string out = std::move(pending_);
+  pending_.clear();
   if (out_fd_ < 0) return out;
   char buf[4096];
   for (;;) {

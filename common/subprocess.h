@@ -2,6 +2,8 @@
 
 #include <sys/types.h>
 
+#include <chrono>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -23,6 +25,9 @@ class Subprocess {
   void Signal(int sig) const;
   // Reads captured stdout to EOF (returns "" without capture).
   std::string ReadAll();
+  // The next line of captured stdout (without the newline), or nullopt at EOF or when none
+  // is complete within `timeout`.
+  std::optional<std::string> ReadLine(std::chrono::milliseconds timeout);
   // Waits for exit: the exit code, or 128 + signal number if it was killed.
   int Wait();
 
@@ -31,6 +36,7 @@ class Subprocess {
   pid_t pid_ = -1;
   int out_fd_ = -1;
   bool reaped_ = false;
+  std::string pending_;  // read but not yet returned by ReadLine
 };
 
 // The running executable's own path (/proc/self/exe), to spawn helper roles of itself.

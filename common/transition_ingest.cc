@@ -134,6 +134,8 @@ void TransitionIngest::Accept(const flotilla_msg_TransitionBatch& b,
   publication_actor_[publication] = b.actor_id;
   if (b.sequence_number == 0) {
     rec.next_sequence = 0;  // a (re)started actor
+  } else if (b.sequence_number < rec.next_sequence) {
+    ++counters_.out_of_order;
   } else if (b.sequence_number > rec.next_sequence) {
     const uint64_t missing = b.sequence_number - rec.next_sequence;
     rec.gaps += missing;

@@ -33,8 +33,9 @@ struct ActorRecord {
 struct IngestCounters {
   uint64_t batches = 0;
   uint64_t transitions = 0;
-  uint64_t bytes = 0;  // payload bytes of accepted batches
-  uint64_t gaps = 0;   // batches lost (sequence gaps), over all actors
+  uint64_t bytes = 0;         // payload bytes of accepted batches
+  uint64_t gaps = 0;          // batches lost (sequence gaps), over all actors
+  uint64_t out_of_order = 0;  // batches older than one already received
   std::array<uint64_t, kNumRejectReasons> rejected{};
   int actors_alive = 0;
   int actors_gone = 0;

@@ -1,0 +1,230 @@
+// Real flotilla-actor processes on the loopback DDS configuration, a unique domain and run.
+#include <gtest/gtest.h>
+#include <signal.h>
+
+#include <chrono>
+#include <cmath>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+
+#include "common/subprocess.h"
+#include "common/transition_ingest.h"
+#include "common/weights_publisher.h"
+#include "tests/support/dds_test_support.h"
+
+namespace flotilla {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using std::chrono::milliseconds;
+using std::chrono::seconds;
+
+// paper_2usv: K = 2, LOCAL observation 6 + 2 + 5 = 13 floats, 2 actions.
+const TransitionShape kShape{2, 13, 2};
+
+class ActorProcessTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    auto d = dds::Domain::Open(testing::TestDomain());
+    ASSERT_TRUE(d.ok()) << d.status().message();
+    domain_ = std::make_unique<dds::Domain>(std::move(d).value());
+  }
+  void StartIngest() {
+    auto in = TransitionIngest::Start(*domain_, run_, kShape,
+                                      [this](const flotilla_msg_TransitionBatch& b) {
+                                        std::lock_guard<std::mutex> lock(mu_);
+                                        versions_[b.policy_version] += b.count;
+                                      });
+    ASSERT_TRUE(in.ok()) << in.status().message();
+    ingest_ = std::move(in).value();
+  }
+  Subprocess StartActor(const std::string& experiment, int id, int64_t max_steps) {
+    auto p = Subprocess::Spawn(
+        {testing::ActorBinary(), "--config", experiment, "--run", run_, "--actor-id",
+         std::to_string(id), "--domain", std::to_string(testing::TestDomain()), "--max-steps",
+         std::to_string(max_steps), "--json"},
+        /*capture_stdout=*/true);
+    EXPECT_TRUE(p.ok()) << p.status().message();
+    return std::move(p).value();
+  }
+  // The last JSON status line an actor printed before exiting.
+  static std::string LastLine(Subprocess& p) {
+    const std::string out = p.ReadAll();
+    const size_t end = out.find_last_not_of('\n');
+    if (end == std::string::npos) return "";
+    const size_t start = out.rfind('\n', end);
+    return out.substr(start == std::string::npos ? 0 : start + 1, end + 1);
+  }
+  static long long Field(const std::string& line, const std::string& key) {
+    const size_t at = line.find("\"" + key + "\":");
+    return at == std::string::npos ? -1 : std::atoll(line.c_str() + at + key.size() + 3);
+  }
+
+  const std::string run_ =
+      testing::UniqueRun(::testing::UnitTest::GetInstance()->current_test_info()->name());
+  testing::TempDir dir_;
+  std::unique_ptr<dds::Domain> domain_;
+  std::unique_ptr<TransitionIngest> ingest_;
+  std::mutex mu_;
+  std::map<uint64_t, uint64_t> versions_;  // policy version -> transitions received
+};
+
+TEST_F(ActorProcessTest, TwoActorsDeliverEveryBatchIntactAndInOrder) {
+  StartIngest();
+  const std::string exp = testing::WriteExperiment(
+      dir_, "paper_2usv.textproto", "envs: 16 exploration { warmup_steps: 1000000 }");
+  Subprocess a = StartActor(exp, 1, 4000);
+  Subprocess b = StartActor(exp, 2, 4000);
+  EXPECT_EQ(a.Wait(), 0);
+  EXPECT_EQ(b.Wait(), 0);
+  ASSERT_TRUE(ingest_->WaitUntil([](const IngestCounters& c) { return c.transitions >= 8000; },
+                                 seconds(10)));
+  const IngestCounters c = ingest_->counters();
+  EXPECT_EQ(c.transitions, 8000u);
+  EXPECT_EQ(c.gaps, 0u);
+  EXPECT_EQ(c.out_of_order, 0u);
+  EXPECT_EQ(c.total_rejected(), 0u);  // every checksum matched
+  const std::vector<ActorRecord> actors = ingest_->actors();
+  ASSERT_EQ(actors.size(), 2u);
+  for (const ActorRecord& r : actors) {
+    EXPECT_EQ(r.transitions, 4000u) << "actor " << r.actor_id;
+    EXPECT_EQ(r.next_sequence, r.batches) << "actor " << r.actor_id;
+  }
+}
+
+TEST_F(ActorProcessTest, ALateJoiningActorReceivesTheCurrentWeights) {
+  StartIngest();
+  auto weights = WeightsPublisher::Create(*domain_, run_);
+  ASSERT_TRUE(weights.ok()) << weights.status().message();
+  const PolicyParams p = RandomPolicy({2, 13, 2, {16, 16}}, 3);
+  ASSERT_TRUE(weights.value()->Publish(p, 6).ok());
+  ASSERT_TRUE(weights.value()->Publish(p, 7).ok());
+  // No warm-up: the actor cannot step until it holds weights.
+  const std::string exp = testing::WriteExperiment(dir_, "paper_2usv.textproto",
+                                                   "envs: 16 exploration { warmup_steps: 0 }");
+  Subprocess a = StartActor(exp, 1, 320);
+  EXPECT_EQ(a.Wait(), 0);
+  const std::string last = LastLine(a);
+  EXPECT_EQ(Field(last, "policy_version"), 7) << last;
+  ASSERT_TRUE(ingest_->WaitUntil([](const IngestCounters& c) { return c.transitions >= 320; },
+                                 seconds(10)));
+  std::lock_guard<std::mutex> lock(mu_);
+  EXPECT_EQ(versions_[7], 320u);
+}
+
+TEST_F(ActorProcessTest, BadWeightsAreRejectedAndTheActorKeepsItsPolicy) {
+  StartIngest();
+  auto weights = WeightsPublisher::Create(*domain_, run_);
+  ASSERT_TRUE(weights.ok()) << weights.status().message();
+  ASSERT_TRUE(weights.value()->Publish(RandomPolicy({2, 13, 2, {16, 16}}, 3), 3).ok());
+  const std::string exp = testing::WriteExperiment(
+      dir_, "paper_2usv.textproto",
+      "envs: 16 max_env_steps_per_s: 4000 status_period_s: 0.2 exploration { warmup_steps: 0 }");
+  Subprocess a = StartActor(exp, 1, 0);
+  auto wait_for = [&](const std::function<bool(const std::string&)>& pred) {
+    const auto deadline = Clock::now() + seconds(15);
+    while (Clock::now() < deadline) {
+      if (auto line = a.ReadLine(milliseconds(500)); line && pred(*line)) return true;
+    }
+    return false;
+  };
+  ASSERT_TRUE(wait_for([](const std::string& l) { return Field(l, "policy_version") == 3; }));
+  // Wrong hidden sizes for this run, then a non-finite parameter.
+  ASSERT_TRUE(weights.value()->Publish(RandomPolicy({2, 13, 2, {16, 8}}, 4), 4).ok());
+  // KEEP_LAST 1 may coalesce back-to-back versions: let the first bad one land.
+  ASSERT_TRUE(wait_for([](const std::string& l) { return Field(l, "weights_rejected") == 1; }));
+  PolicyParams nan = RandomPolicy({2, 13, 2, {16, 16}}, 5);
+  nan.agents[0][1].bias[2] = std::nanf("");
+  ASSERT_TRUE(weights.value()->Publish(nan, 5).ok());
+  EXPECT_TRUE(wait_for([](const std::string& l) {
+    return Field(l, "weights_rejected") == 2 && Field(l, "policy_version") == 3;
+  }));
+  a.Signal(SIGTERM);
+  EXPECT_EQ(a.Wait(), 0);
+}
+
+TEST_F(ActorProcessTest, AnActorEndsUpOnTheNewestOfManyQuickVersions) {
+  auto weights = WeightsPublisher::Create(*domain_, run_);
+  ASSERT_TRUE(weights.ok()) << weights.status().message();
+  const PolicyParams p = RandomPolicy({2, 13, 2, {16, 16}}, 3);
+  ASSERT_TRUE(weights.value()->Publish(p, 1).ok());
+  const std::string exp = testing::WriteExperiment(
+      dir_, "paper_2usv.textproto",
+      "envs: 16 max_env_steps_per_s: 4000 status_period_s: 0.2 exploration { warmup_steps: 0 }");
+  Subprocess a = StartActor(exp, 1, 0);
+  auto wait_for = [&](const std::function<bool(const std::string&)>& pred) {
+    const auto deadline = Clock::now() + seconds(15);
+    while (Clock::now() < deadline) {
+      if (auto line = a.ReadLine(milliseconds(500)); line && pred(*line)) return true;
+    }
+    return false;
+  };
+  ASSERT_TRUE(wait_for([](const std::string& l) { return Field(l, "policy_version") == 1; }));
+  for (uint64_t v = 2; v <= 30; ++v) ASSERT_TRUE(weights.value()->Publish(p, v).ok());
+  EXPECT_TRUE(wait_for([](const std::string& l) { return Field(l, "policy_version") == 30; }));
+  a.Signal(SIGTERM);
+  EXPECT_EQ(a.Wait(), 0);
+}
+
+TEST_F(ActorProcessTest, AKilledActorIsSeenGoneWithinThreeSecondsAndOthersKeepStreaming) {
+  StartIngest();
+  const std::string exp = testing::WriteExperiment(
+      dir_, "paper_2usv.textproto",
+      "envs: 16 max_env_steps_per_s: 4000 exploration { warmup_steps: 100000000 }");
+  Subprocess victim = StartActor(exp, 1, 0);
+  Subprocess survivor = StartActor(exp, 2, 0);
+  ASSERT_TRUE(
+      ingest_->WaitUntil([](const IngestCounters& c) { return c.actors_alive == 2; }, seconds(15)));
+  const auto killed_at = Clock::now();
+  victim.Signal(SIGKILL);
+  EXPECT_EQ(victim.Wait(), 128 + SIGKILL);
+  ASSERT_TRUE(
+      ingest_->WaitUntil([](const IngestCounters& c) { return c.actors_gone == 1; }, seconds(10)));
+  const double seen_after = std::chrono::duration<double>(Clock::now() - killed_at).count();
+  EXPECT_LE(seen_after, 3.0);
+  for (const ActorRecord& r : ingest_->actors()) EXPECT_EQ(r.alive, r.actor_id == 2);
+  const uint64_t before = ingest_->counters().transitions;
+  EXPECT_TRUE(ingest_->WaitUntil(
+      [before](const IngestCounters& c) { return c.transitions >= before + 2000; }, seconds(10)));
+  survivor.Signal(SIGTERM);  // a clean stop: flush, final status, exit 0
+  EXPECT_EQ(survivor.Wait(), 0);
+  EXPECT_NE(LastLine(survivor).find("\"stopping\":true"), std::string::npos);
+  EXPECT_EQ(ingest_->counters().gaps, 0u);
+}
+
+TEST_F(ActorProcessTest, AnActorKeepsItsDataUntilALearnerAppears) {
+  const std::string exp =
+      testing::WriteExperiment(dir_, "paper_2usv.textproto",
+                               "envs: 16 max_env_steps_per_s: 4000 status_period_s: 0.2 "
+                               "exploration { warmup_steps: 100000000 }");
+  Subprocess a = StartActor(exp, 1, 0);
+  long long queued = 0;
+  const auto deadline = Clock::now() + seconds(15);
+  while (queued < 2000 && Clock::now() < deadline) {
+    if (auto line = a.ReadLine(milliseconds(500))) queued = Field(*line, "transitions_queued");
+  }
+  ASSERT_GE(queued, 2000) << "the actor did not queue data while no learner was there";
+  StartIngest();
+  ASSERT_TRUE(ingest_->WaitUntil(
+      [queued](const IngestCounters& c) { return c.transitions >= static_cast<uint64_t>(queued); },
+      seconds(15)));
+  a.Signal(SIGTERM);
+  EXPECT_EQ(a.Wait(), 0);
+  const std::string last = LastLine(a);
+  EXPECT_NE(last.find("\"stopping\":true"), std::string::npos) << last;
+  EXPECT_EQ(Field(last, "transitions_dropped"), 0);
+  EXPECT_EQ(Field(last, "transitions_queued"), 0);
+  ASSERT_TRUE(ingest_->WaitUntil(
+      [&](const IngestCounters& c) {
+        return c.transitions >= static_cast<uint64_t>(Field(last, "transitions_sent"));
+      },
+      seconds(10)));
+  const IngestCounters c = ingest_->counters();
+  EXPECT_EQ(c.transitions, static_cast<uint64_t>(Field(last, "transitions_sent")));
+  EXPECT_EQ(c.gaps, 0u);
+}
+
+}  // namespace
+}  // namespace flotilla
