@@ -42,12 +42,15 @@ Result<std::unique_ptr<TransitionSender>> TransitionSender::Create(
 }
 
 void TransitionSender::Enqueue(OwnedBatch batch) {
-  const size_t bytes = batch.bytes();
-  counters_.transitions_queued += batch.count;
-  counters_.bytes_queued += bytes;
+  Enqueue(std::make_shared<const OwnedBatch>(std::move(batch)));
+}
+
+void TransitionSender::Enqueue(std::shared_ptr<const OwnedBatch> batch) {
+  counters_.transitions_queued += batch->count;
+  counters_.bytes_queued += batch->bytes();
   queue_.push_back({next_sequence_++, std::move(batch)});
   while (counters_.bytes_queued > cap_bytes_ && queue_.size() > 1) {
-    const OwnedBatch& old = queue_.front().batch;
+    const OwnedBatch& old = *queue_.front().batch;
     counters_.transitions_dropped += old.count;
     counters_.transitions_queued -= old.count;
     counters_.bytes_queued -= old.bytes();
@@ -67,17 +70,18 @@ dds_return_t TransitionSender::Write(const Queued& q) {
   m.run = const_cast<char*>(run_.c_str());
   m.actor_id = actor_id_;
   m.sequence_number = q.sequence;
-  m.policy_version = q.batch.policy_version;
+  const OwnedBatch& b = *q.batch;
+  m.policy_version = b.policy_version;
   m.num_agents = shape_.num_agents;
   m.obs_dim = shape_.obs_dim;
   m.action_dim = shape_.action_dim;
-  m.count = q.batch.count;
-  Borrow(q.batch.obs, &m.obs);
-  Borrow(q.batch.actions, &m.actions);
-  Borrow(q.batch.rewards, &m.rewards);
-  Borrow(q.batch.next_obs, &m.next_obs);
-  Borrow(q.batch.terminal, &m.terminal);
-  Borrow(q.batch.truncated, &m.truncated);
+  m.count = b.count;
+  Borrow(b.obs, &m.obs);
+  Borrow(b.actions, &m.actions);
+  Borrow(b.rewards, &m.rewards);
+  Borrow(b.next_obs, &m.next_obs);
+  Borrow(b.terminal, &m.terminal);
+  Borrow(b.truncated, &m.truncated);
   m.checksum = PayloadChecksum(m);
   return dds_write(writer_.get(), &m);
 }
@@ -92,7 +96,7 @@ void TransitionSender::Pump() {
   while (!queue_.empty()) {
     const dds_return_t rc = Write(queue_.front());
     if (rc == DDS_RETCODE_OK) {
-      const OwnedBatch& b = queue_.front().batch;
+      const OwnedBatch& b = *queue_.front().batch;
       ++counters_.batches_sent;
       counters_.transitions_sent += b.count;
       counters_.transitions_queued -= b.count;

@@ -33,6 +33,8 @@ class TransitionSender {
                                                           size_t memory_cap_bytes);
   // Takes the batch and queues it (drops the oldest beyond the cap).
   void Enqueue(OwnedBatch batch);
+  // Queues a shared, immutable batch (the transport benchmark re-sends one without copying).
+  void Enqueue(std::shared_ptr<const OwnedBatch> batch);
   // Writes what it can now: returns when the queue is empty, no learner is matched, or a
   // write timed out (then no write is tried again until the back-off has passed).
   void Pump();
@@ -45,7 +47,7 @@ class TransitionSender {
  private:
   struct Queued {
     uint64_t sequence;
-    OwnedBatch batch;
+    std::shared_ptr<const OwnedBatch> batch;
   };
   TransitionSender(std::string run, uint32_t actor_id, TransitionShape shape, size_t cap);
   // One write; DDS_RETCODE_OK, DDS_RETCODE_TIMEOUT or another error.

@@ -6,37 +6,68 @@
 
 namespace flotilla {
 
-// A fast 64-bit content checksum (four multiply-rotate lanes over 8-byte words, then the
-// tail byte by byte). Not cryptographic: it catches truncation and corruption in transit.
+// A fast 64-bit content checksum: eight lanes of Fletcher-style sums over 32-bit words
+// (sum and sum of sums, modulo 2^32, so values and their order count), mixed with the
+// length at the end. The lanes are independent, so the compiler vectorises the loop. Not
+// cryptographic: it catches truncation and corruption in transit, at memory speed.
+// AddFloats() also reports whether every float it saw was finite, in the same pass.
 class Checksum {
  public:
-  void Add(const void* data, size_t n) {
-    const auto* p = static_cast<const unsigned char*>(data);
-    size_t i = 0;
-    for (; i + 32 <= n; i += 32) {
-      for (int lane = 0; lane < 4; ++lane) {
-        uint64_t w;
-        std::memcpy(&w, p + i + 8 * lane, 8);
-        lanes_[lane] = Rotl(lanes_[lane] + w * kPrime2, 31) * kPrime1;
-      }
-    }
-    for (; i < n; ++i) lanes_[0] = (lanes_[0] ^ p[i]) * kPrime3;
-    length_ += n;
+  void Add(const void* data, size_t n) { Scan(data, n, nullptr); }
+  // Adds n floats; clears *all_finite if any is NaN or infinite.
+  void AddFloats(const float* data, size_t n, bool* all_finite) {
+    Scan(data, n * sizeof(float), all_finite);
   }
   uint64_t value() const {
-    uint64_t h = length_ * kPrime3;
-    for (uint64_t l : lanes_) h = Rotl(h ^ (l * kPrime2), 27) * kPrime1 + kPrime3;
-    h ^= h >> 33;
-    h *= kPrime2;
-    return h ^ (h >> 29);
+    uint64_t h = length_ * kMix1;
+    for (int i = 0; i < kLanes; ++i) {
+      h = (h ^ sum_[i]) * kMix2;
+      h = (h ^ sum2_[i]) * kMix1;
+      h ^= h >> 29;
+    }
+    h ^= h >> 32;
+    h *= kMix2;
+    return h ^ (h >> 31);
   }
 
  private:
-  static constexpr uint64_t kPrime1 = 0x9E3779B185EBCA87ULL;
-  static constexpr uint64_t kPrime2 = 0xC2B2AE3D27D4EB4FULL;
-  static constexpr uint64_t kPrime3 = 0x165667B19E3779F9ULL;
-  static uint64_t Rotl(uint64_t x, int r) { return (x << r) | (x >> (64 - r)); }
-  uint64_t lanes_[4] = {kPrime1, kPrime2, kPrime3, kPrime1 ^ kPrime2};
+  static constexpr int kLanes = 8;
+  static constexpr uint64_t kMix1 = 0x9E3779B185EBCA87ULL;
+  static constexpr uint64_t kMix2 = 0xC2B2AE3D27D4EB4FULL;
+  static constexpr uint32_t kExp = 0x7F800000u;  // all exponent bits set: NaN or infinity
+
+  void Scan(const void* data, size_t n, bool* all_finite) {
+    const auto* p = static_cast<const unsigned char*>(data);
+    size_t i = 0;
+    uint32_t bad[kLanes] = {};
+    uint32_t w[kLanes];
+    for (; i + sizeof(w) <= n; i += sizeof(w)) {
+      std::memcpy(w, p + i, sizeof(w));
+      for (int l = 0; l < kLanes; ++l) {
+        sum_[l] += w[l];
+        sum2_[l] += sum_[l];
+        bad[l] |= static_cast<uint32_t>((w[l] & kExp) == kExp);
+      }
+    }
+    uint32_t any_bad = 0;
+    for (uint32_t b : bad) any_bad |= b;
+    for (; i + 4 <= n; i += 4) {
+      uint32_t x;
+      std::memcpy(&x, p + i, 4);
+      sum_[0] += x;
+      sum2_[0] += sum_[0];
+      any_bad |= static_cast<uint32_t>((x & kExp) == kExp);
+    }
+    for (; i < n; ++i) {
+      sum_[1] += p[i];
+      sum2_[1] += sum_[1];
+    }
+    length_ += n;
+    if (all_finite != nullptr && any_bad != 0) *all_finite = false;
+  }
+
+  uint32_t sum_[kLanes] = {1, 2, 3, 4, 5, 6, 7, 8};
+  uint32_t sum2_[kLanes] = {};
   uint64_t length_ = 0;
 };
 

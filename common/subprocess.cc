@@ -14,7 +14,8 @@ extern char** environ;
 
 namespace flotilla {
 
-Result<Subprocess> Subprocess::Spawn(const std::vector<std::string>& argv, bool capture_stdout) {
+Result<Subprocess> Subprocess::Spawn(const std::vector<std::string>& argv, bool capture_stdout,
+                                     const std::vector<std::string>& env) {
   if (argv.empty()) return Status::Error("Subprocess: empty argv");
   std::vector<char*> args;
   for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
@@ -35,8 +36,18 @@ Result<Subprocess> Subprocess::Spawn(const std::vector<std::string>& argv, bool 
   sigemptyset(&none);
   posix_spawnattr_setsigmask(&attr, &none);
   posix_spawnattr_setflags(&attr, POSIX_SPAWN_SETSIGMASK);
+  std::vector<char*> envp;
+  for (const std::string& e : env) envp.push_back(const_cast<char*>(e.c_str()));
+  for (char** e = environ; *e != nullptr; ++e) {
+    const std::string entry = *e;
+    const std::string name = entry.substr(0, entry.find('='));
+    bool overridden = false;
+    for (const std::string& o : env) overridden |= o.compare(0, name.size() + 1, name + "=") == 0;
+    if (!overridden) envp.push_back(*e);
+  }
+  envp.push_back(nullptr);
   Subprocess p;
-  const int rc = posix_spawn(&p.pid_, args[0], &actions, &attr, args.data(), environ);
+  const int rc = posix_spawn(&p.pid_, args[0], &actions, &attr, args.data(), envp.data());
   posix_spawn_file_actions_destroy(&actions);
   posix_spawnattr_destroy(&attr);
   if (capture_stdout) close(fds[1]);

@@ -15,7 +15,9 @@ namespace flotilla {
 // pipe. The destructor kills (SIGKILL) and reaps a child still running, so none is leaked.
 class Subprocess {
  public:
-  static Result<Subprocess> Spawn(const std::vector<std::string>& argv, bool capture_stdout);
+  // `env`: extra NAME=value entries added to (and overriding) the inherited environment.
+  static Result<Subprocess> Spawn(const std::vector<std::string>& argv, bool capture_stdout,
+                                  const std::vector<std::string>& env = {});
   Subprocess(Subprocess&& other) noexcept;
   Subprocess& operator=(Subprocess&& other) = delete;
   Subprocess(const Subprocess&) = delete;

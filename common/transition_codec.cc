@@ -1,33 +1,26 @@
 #include "common/transition_codec.h"
 
-#include <cstring>
-
 #include "common/checksum.h"
 
 namespace flotilla {
 namespace {
 
-// Non-finite floats have all exponent bits set; testing bits keeps the loop vectorisable.
-bool AllFinite(const dds_sequence_float& s) {
-  uint32_t bad = 0;
-  for (uint32_t i = 0; i < s._length; ++i) {
-    uint32_t bits;
-    std::memcpy(&bits, &s._buffer[i], 4);
-    bad |= static_cast<uint32_t>((bits & 0x7F800000u) == 0x7F800000u);
+// One pass over the payload: the checksum, and whether every float is finite.
+uint64_t Scan(const flotilla_msg_TransitionBatch& b, bool* all_finite) {
+  Checksum c;
+  for (const dds_sequence_float* s : {&b.obs, &b.actions, &b.rewards, &b.next_obs}) {
+    c.AddFloats(s->_buffer, s->_length, all_finite);
   }
-  return bad == 0;
+  c.Add(b.terminal._buffer, b.terminal._length);
+  c.Add(b.truncated._buffer, b.truncated._length);
+  return c.value();
 }
 
 }  // namespace
 
 uint64_t PayloadChecksum(const flotilla_msg_TransitionBatch& b) {
-  Checksum c;
-  for (const dds_sequence_float* s : {&b.obs, &b.actions, &b.rewards, &b.next_obs}) {
-    c.Add(s->_buffer, sizeof(float) * s->_length);
-  }
-  c.Add(b.terminal._buffer, b.terminal._length);
-  c.Add(b.truncated._buffer, b.truncated._length);
-  return c.value();
+  bool ignored = true;
+  return Scan(b, &ignored);
 }
 
 std::optional<RejectReason> ValidateBatch(const flotilla_msg_TransitionBatch& b,
@@ -43,10 +36,10 @@ std::optional<RejectReason> ValidateBatch(const flotilla_msg_TransitionBatch& b,
       b.terminal._length != per_agent || b.truncated._length != per_agent) {
     return RejectReason::kTruncated;
   }
-  for (const dds_sequence_float* s : {&b.obs, &b.actions, &b.rewards, &b.next_obs}) {
-    if (!AllFinite(*s)) return RejectReason::kNonFinite;
-  }
-  if (PayloadChecksum(b) != b.checksum) return RejectReason::kBadChecksum;
+  bool all_finite = true;
+  const uint64_t checksum = Scan(b, &all_finite);
+  if (!all_finite) return RejectReason::kNonFinite;
+  if (checksum != b.checksum) return RejectReason::kBadChecksum;
   return std::nullopt;
 }
 

@@ -64,12 +64,14 @@ void TransitionIngest::Loop() {
   }
 }
 
-void TransitionIngest::TakeAll() {
+int TransitionIngest::TakeAll() {
+  int taken = 0;
   void* ptrs[kTakeBatch];
   for (int i = 0; i < kTakeBatch; ++i) ptrs[i] = &samples_[i];
   for (;;) {
     const dds_return_t n = dds_take(reader_.get(), ptrs, infos_.data(), kTakeBatch, kTakeBatch);
-    if (n <= 0) return;
+    if (n <= 0) return taken;
+    taken += n;
     for (int i = 0; i < n; ++i) {
       const dds_sample_info_t& info = infos_[i];
       if (info.valid_data) {

@@ -73,7 +73,8 @@ class TransitionIngest {
  private:
   TransitionIngest(std::string run, TransitionShape shape, Sink sink);
   void Loop();
-  void TakeAll();
+  // Takes and handles everything available; returns how many samples it took.
+  int TakeAll();
   void CheckLiveliness();
   void Accept(const flotilla_msg_TransitionBatch& b, dds_instance_handle_t publication);
   void MarkGone(uint32_t actor_id);

@@ -87,7 +87,8 @@ int RunPublisher(const PublisherFlags& f) {
     return 1;
   }
   actor::TransitionSender& s = *sender.value();
-  const actor::OwnedBatch batch = PrebuiltBatch(shape, shape.PerBatch(f.batch_bytes), f.actor_id);
+  const auto batch = std::make_shared<const actor::OwnedBatch>(
+      PrebuiltBatch(shape, shape.PerBatch(f.batch_bytes), f.actor_id));
   const auto match_deadline = Clock::now() + std::chrono::seconds(20);
   while (!s.learner_matched() && Clock::now() < match_deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
@@ -95,7 +96,7 @@ int RunPublisher(const PublisherFlags& f) {
   const auto end = Clock::now() + std::chrono::duration<double>(f.seconds);
   while (Clock::now() < end) {
     // Keep a few batches queued: the sender, not the queue, is what is measured.
-    while (s.counters().transitions_queued < 4ull * batch.count) s.Enqueue(batch);
+    while (s.counters().transitions_queued < 4ull * batch->count) s.Enqueue(batch);
     s.Pump();
   }
   const bool drained = s.Drain(Clock::now() + std::chrono::seconds(20));
@@ -117,15 +118,20 @@ double JsonNumber(const std::string& line, const std::string& key) {
   return at == std::string::npos ? -1 : std::atof(line.c_str() + at + key.size() + 3);
 }
 
-// Cyclone's own ddsperf, pub -> sub, same sample size, same loopback configuration:
-// the median of its per-second rates, in MB/s (-1 when ddsperf is not installed).
+// Cyclone's own ddsperf, pub -> sub, same sample size, on the configuration our processes
+// use (the built-in loopback one unless CYCLONEDDS_URI is set): the median of its
+// per-second rates, in MB/s (-1 when ddsperf is not installed).
 double MeasureDdsperf(uint32_t sample_bytes, double seconds) {
   if (access("/usr/bin/ddsperf", X_OK) != 0) return -1;
+  std::vector<std::string> env;
+  const char* uri = std::getenv("CYCLONEDDS_URI");
+  // Never let ddsperf fall back to Cyclone's default (multicast on every interface).
+  if (uri == nullptr || *uri == '\0') env.push_back(std::string("CYCLONEDDS_URI=") + dds::LoopbackConfig());
   const std::string dur = std::to_string(static_cast<int>(std::max(3.0, seconds)) + 1);
-  auto sub = Subprocess::Spawn({"/usr/bin/ddsperf", "-D", dur, "sub"}, true);
+  auto sub = Subprocess::Spawn({"/usr/bin/ddsperf", "-D", dur, "sub"}, true, env);
   if (!sub.ok()) return -1;
   auto pub = Subprocess::Spawn(
-      {"/usr/bin/ddsperf", "-D", dur, "pub", "size", std::to_string(sample_bytes)}, true);
+      {"/usr/bin/ddsperf", "-D", dur, "pub", "size", std::to_string(sample_bytes)}, true, env);
   if (!pub.ok()) return -1;
   std::istringstream lines(sub.value().ReadAll());
   pub.value().ReadAll();
