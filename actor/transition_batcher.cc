@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "common/checksum.h"
+
 namespace flotilla::actor {
 
 TransitionBatcher::TransitionBatcher(const TransitionShape& shape, uint32_t per_batch)
@@ -37,8 +39,21 @@ bool TransitionBatcher::Add(const float* obs, const float* actions, const float*
 
 OwnedBatch TransitionBatcher::Take() {
   OwnedBatch out = std::move(open_);
+  out.Seal();
   Open();
   return out;
+}
+
+void OwnedBatch::Seal() {
+  // Same order as PayloadChecksum, so the ingest recomputes the same value.
+  Checksum c;
+  bool ignored = true;
+  for (const std::vector<float>* v : {&obs, &actions, &rewards, &next_obs}) {
+    c.AddFloats(v->data(), v->size(), &ignored);
+  }
+  c.Add(terminal.data(), terminal.size());
+  c.Add(truncated.data(), truncated.size());
+  checksum = c.value();
 }
 
 }  // namespace flotilla::actor

@@ -13,7 +13,10 @@ struct OwnedBatch {
   uint32_t count = 0;
   std::vector<float> obs, actions, rewards, next_obs;
   std::vector<uint8_t> terminal, truncated;
+  uint64_t checksum = 0;  // PayloadChecksum of the arrays, stamped when the batch closes
 
+  // Computes and stores the checksum (call once the arrays are final).
+  void Seal();
   size_t bytes() const {
     return sizeof(float) * (obs.size() + actions.size() + rewards.size() + next_obs.size()) +
            terminal.size() + truncated.size();

@@ -82,7 +82,7 @@ dds_return_t TransitionSender::Write(const Queued& q) {
   Borrow(b.next_obs, &m.next_obs);
   Borrow(b.terminal, &m.terminal);
   Borrow(b.truncated, &m.truncated);
-  m.checksum = PayloadChecksum(m);
+  m.checksum = b.checksum;
   return dds_write(writer_.get(), &m);
 }
 

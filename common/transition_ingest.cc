@@ -20,72 +20,98 @@ Result<std::unique_ptr<TransitionIngest>> TransitionIngest::Start(const dds::Dom
   auto topic = dds::MakeTopic(domain, &flotilla_msg_TransitionBatch_desc, dds::kTransitionsTopic);
   if (!topic.ok()) return topic.status();
   in->topic_ = std::move(topic).value();
-  auto reader = dds::MakeReader(in->subscriber_, in->topic_, dds::TransitionQos(100));
-  if (!reader.ok()) return reader.status();
-  in->reader_ = std::move(reader).value();
-  if (Status s =
-          dds::Check(dds_set_status_mask(in->reader_.get(),
-                                         DDS_DATA_AVAILABLE_STATUS | DDS_LIVELINESS_CHANGED_STATUS),
-                     "dds_set_status_mask");
-      !s.ok()) {
-    return s;
-  }
-  auto ws = dds::Make(dds_create_waitset(domain.participant()), "dds_create_waitset");
-  if (!ws.ok()) return ws.status();
-  in->waitset_ = std::move(ws).value();
-  auto guard =
-      dds::Make(dds_create_guardcondition(domain.participant()), "dds_create_guardcondition");
-  if (!guard.ok()) return guard.status();
-  in->stop_guard_ = std::move(guard).value();
-  for (dds_entity_t e : {in->reader_.get(), in->stop_guard_.get()}) {
-    if (Status s = dds::Check(dds_waitset_attach(in->waitset_.get(), e, e), "dds_waitset_attach");
-        !s.ok()) {
-      return s;
-    }
-  }
+  dds_listener_t* listener = dds_create_listener(in.get());
+  dds_lset_data_available(listener, &TransitionIngest::OnDataAvailable);
+  dds_qos_t* qos = dds::TransitionQos(100);
+  const dds_entity_t reader =
+      dds_create_reader(in->subscriber_.get(), in->topic_.get(), qos, listener);
+  dds_delete_qos(qos);
+  dds_delete_listener(listener);
+  auto made = dds::Make(reader, "dds_create_reader");
+  if (!made.ok()) return made.status();
+  in->reader_ = std::move(made).value();
   in->thread_ = std::thread([p = in.get()] { p->Loop(); });
   return in;
 }
 
 TransitionIngest::~TransitionIngest() {
   stop_ = true;
-  dds_set_guardcondition(stop_guard_.get(), true);
+  // No listener call may run while the ring goes away: detach it first.
+  dds_set_listener(reader_.get(), nullptr);
+  ring_cv_.notify_all();
   if (thread_.joinable()) thread_.join();
-  for (flotilla_msg_TransitionBatch& s : samples_)
-    flotilla_msg_TransitionBatch_free(&s, DDS_FREE_CONTENTS);
+  for (flotilla_msg_TransitionBatch& s : ring_) flotilla_msg_TransitionBatch_free(&s, DDS_FREE_CONTENTS);
+}
+
+void TransitionIngest::OnDataAvailable(dds_entity_t /*reader*/, void* arg) {
+  static_cast<TransitionIngest*>(arg)->Fill();
+}
+
+void TransitionIngest::Fill() {
+  std::lock_guard<std::mutex> take_lock(take_mu_);
+  for (;;) {
+    size_t slot;
+    {
+      std::lock_guard<std::mutex> lock(ring_mu_);
+      if (ring_count_ == kRing) return;  // the ingest thread takes the rest when it catches up
+      slot = (ring_head_ + ring_count_) % kRing;
+    }
+    void* ptr = &ring_[slot];
+    if (dds_take(reader_.get(), &ptr, &ring_info_[slot], 1, 1) <= 0) return;
+    std::lock_guard<std::mutex> lock(ring_mu_);
+    ++ring_count_;
+    if (consumer_waiting_) ring_cv_.notify_one();
+  }
 }
 
 void TransitionIngest::Loop() {
   while (!stop_) {
-    dds_waitset_wait(waitset_.get(), nullptr, 0, DDS_MSECS(200));
-    if (stop_) break;
-    CheckLiveliness();
-    TakeAll();
+    size_t slot;
+    {
+      std::unique_lock<std::mutex> lock(ring_mu_);
+      if (ring_count_ == 0) {
+        consumer_waiting_ = true;
+        ring_cv_.wait_for(lock, std::chrono::milliseconds(50),
+                          [this] { return ring_count_ > 0 || stop_; });
+        consumer_waiting_ = false;
+      }
+      if (stop_) break;
+      if (ring_count_ == 0) {
+        lock.unlock();
+        CheckLiveliness();
+        Fill();  // data the listener left behind while the ring was full
+        continue;
+      }
+      slot = ring_head_;
+    }
+    Handle(ring_[slot], ring_info_[slot]);
+    changed_.notify_all();
+    bool drained;
+    {
+      std::lock_guard<std::mutex> lock(ring_mu_);
+      ring_head_ = (ring_head_ + 1) % kRing;
+      --ring_count_;
+      drained = ring_count_ == 0;
+    }
+    if (drained) {
+      CheckLiveliness();
+      Fill();
+    }
   }
 }
 
-int TransitionIngest::TakeAll() {
-  int taken = 0;
-  void* ptrs[kTakeBatch];
-  for (int i = 0; i < kTakeBatch; ++i) ptrs[i] = &samples_[i];
-  for (;;) {
-    const dds_return_t n = dds_take(reader_.get(), ptrs, infos_.data(), kTakeBatch, kTakeBatch);
-    if (n <= 0) return taken;
-    taken += n;
-    for (int i = 0; i < n; ++i) {
-      const dds_sample_info_t& info = infos_[i];
-      if (info.valid_data) {
-        Accept(samples_[i], info.publication_handle);
-      } else if (info.instance_state != DDS_IST_ALIVE) {
-        // The actor's writer is gone (no writers left) or it disposed its instance.
-        flotilla_msg_TransitionBatch key;
-        std::memset(&key, 0, sizeof(key));
-        if (dds_instance_get_key(reader_.get(), info.instance_handle, &key) >= 0) {
-          MarkGone(key.actor_id);
-        }
-        flotilla_msg_TransitionBatch_free(&key, DDS_FREE_CONTENTS);
-      }
+void TransitionIngest::Handle(const flotilla_msg_TransitionBatch& b,
+                              const dds_sample_info_t& info) {
+  if (info.valid_data) {
+    Accept(b, info.publication_handle);
+  } else if (info.instance_state != DDS_IST_ALIVE) {
+    // The actor's writer is gone (no writers left) or it disposed its instance.
+    flotilla_msg_TransitionBatch key;
+    std::memset(&key, 0, sizeof(key));
+    if (dds_instance_get_key(reader_.get(), info.instance_handle, &key) >= 0) {
+      MarkGone(key.actor_id);
     }
+    flotilla_msg_TransitionBatch_free(&key, DDS_FREE_CONTENTS);
     changed_.notify_all();
   }
 }

@@ -64,6 +64,7 @@ actor::OwnedBatch PrebuiltBatch(const TransitionShape& shape, uint32_t count, ui
   }
   b.terminal.assign(count * k, 0);
   b.truncated.assign(count * k, 0);
+  b.Seal();
   return b;
 }
 
