@@ -98,8 +98,8 @@ class TransitionIngest {
   std::mutex take_mu_;
   std::mutex ring_mu_;
   std::condition_variable ring_cv_;
-  size_t ring_head_ = 0;   // guarded by ring_mu_: oldest filled slot
-  size_t ring_count_ = 0;  // guarded by ring_mu_: filled slots
+  size_t ring_head_ = 0;           // guarded by ring_mu_: oldest filled slot
+  size_t ring_count_ = 0;          // guarded by ring_mu_: filled slots
   bool consumer_waiting_ = false;  // guarded by ring_mu_
 
   mutable std::mutex mu_;
