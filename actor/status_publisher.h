@@ -3,7 +3,7 @@
 #include <memory>
 #include <string>
 
-#include "common/dds.h"
+#include "common/dds_topics.h"
 #include "idl/messages.h"
 
 namespace flotilla::actor {
@@ -17,7 +17,7 @@ class StatusPublisher {
 
  private:
   StatusPublisher() = default;
-  dds::Entity publisher_, topic_, writer_;
+  dds::Endpoint writer_;
 };
 
 }  // namespace flotilla::actor

@@ -29,13 +29,8 @@ Result<std::unique_ptr<TransitionSender>> TransitionSender::Create(
     const dds::Domain& domain, const std::string& run, uint32_t actor_id,
     const TransitionShape& shape, int write_timeout_ms, size_t memory_cap_bytes) {
   std::unique_ptr<TransitionSender> s(new TransitionSender(run, actor_id, shape, memory_cap_bytes));
-  auto pub = dds::RunPublisher(domain, run);
-  if (!pub.ok()) return pub.status();
-  s->publisher_ = std::move(pub).value();
-  auto topic = dds::MakeTopic(domain, &flotilla_msg_TransitionBatch_desc, dds::kTransitionsTopic);
-  if (!topic.ok()) return topic.status();
-  s->topic_ = std::move(topic).value();
-  auto writer = dds::MakeWriter(s->publisher_, s->topic_, dds::TransitionQos(write_timeout_ms));
+  auto writer = dds::OpenWriter(domain, run, &flotilla_msg_TransitionBatch_desc,
+                                dds::kTransitionsTopic, dds::TransitionQos(write_timeout_ms));
   if (!writer.ok()) return writer.status();
   s->writer_ = std::move(writer).value();
   return s;
@@ -60,7 +55,7 @@ void TransitionSender::Enqueue(std::shared_ptr<const OwnedBatch> batch) {
 
 bool TransitionSender::learner_matched() const {
   dds_publication_matched_status_t st;
-  if (dds_get_publication_matched_status(writer_.get(), &st) < 0) return false;
+  if (dds_get_publication_matched_status(writer_.endpoint.get(), &st) < 0) return false;
   return st.current_count > 0;
 }
 
@@ -83,7 +78,7 @@ dds_return_t TransitionSender::Write(const Queued& q) {
   Borrow(b.terminal, &m.terminal);
   Borrow(b.truncated, &m.truncated);
   m.checksum = b.checksum;
-  return dds_write(writer_.get(), &m);
+  return dds_write(writer_.endpoint.get(), &m);
 }
 
 void TransitionSender::Pump() {
@@ -112,7 +107,7 @@ void TransitionSender::Pump() {
     retry_at_ = std::chrono::steady_clock::now() + backoff_;
     break;
   }
-  if (wrote) dds_write_flush(writer_.get());
+  if (wrote) dds_write_flush(writer_.endpoint.get());
 }
 
 bool TransitionSender::Drain(std::chrono::steady_clock::time_point deadline) {
@@ -124,7 +119,8 @@ bool TransitionSender::Drain(std::chrono::steady_clock::time_point deadline) {
   // Written is not delivered: wait until the learner acknowledged everything.
   const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(
       deadline - std::chrono::steady_clock::now());
-  return dds_wait_for_acks(writer_.get(), std::max<int64_t>(0, left.count())) == DDS_RETCODE_OK;
+  return dds_wait_for_acks(writer_.endpoint.get(), std::max<int64_t>(0, left.count())) ==
+         DDS_RETCODE_OK;
 }
 
 }  // namespace flotilla::actor

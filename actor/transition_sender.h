@@ -7,7 +7,7 @@
 #include <string>
 
 #include "actor/transition_batcher.h"
-#include "common/dds.h"
+#include "common/dds_topics.h"
 
 namespace flotilla::actor {
 
@@ -57,7 +57,7 @@ class TransitionSender {
   const uint32_t actor_id_;
   const TransitionShape shape_;
   const size_t cap_bytes_;
-  dds::Entity publisher_, topic_, writer_;
+  dds::Endpoint writer_;
   std::deque<Queued> queue_;
   uint64_t next_sequence_ = 0;
   std::chrono::milliseconds backoff_{0};

@@ -14,16 +14,11 @@ Result<std::unique_ptr<WeightsClient>> WeightsClient::Start(const dds::Domain& d
                                                             const PolicyShape& shape,
                                                             int max_envs) {
   std::unique_ptr<WeightsClient> c(new WeightsClient(run, shape, max_envs));
-  auto sub = dds::RunSubscriber(domain, run);
-  if (!sub.ok()) return sub.status();
-  c->subscriber_ = std::move(sub).value();
-  auto topic = dds::MakeTopic(domain, &flotilla_msg_PolicyWeights_desc, dds::kWeightsTopic);
-  if (!topic.ok()) return topic.status();
-  c->topic_ = std::move(topic).value();
-  auto reader = dds::MakeReader(c->subscriber_, c->topic_, dds::WeightsQos());
+  auto reader = dds::OpenReader(domain, run, &flotilla_msg_PolicyWeights_desc, dds::kWeightsTopic,
+                                dds::WeightsQos());
   if (!reader.ok()) return reader.status();
   c->reader_ = std::move(reader).value();
-  dds_set_status_mask(c->reader_.get(), DDS_DATA_AVAILABLE_STATUS);
+  dds_set_status_mask(c->reader_.endpoint.get(), DDS_DATA_AVAILABLE_STATUS);
   auto ws = dds::Make(dds_create_waitset(domain.participant()), "dds_create_waitset");
   if (!ws.ok()) return ws.status();
   c->waitset_ = std::move(ws).value();
@@ -31,7 +26,7 @@ Result<std::unique_ptr<WeightsClient>> WeightsClient::Start(const dds::Domain& d
       dds::Make(dds_create_guardcondition(domain.participant()), "dds_create_guardcondition");
   if (!guard.ok()) return guard.status();
   c->stop_guard_ = std::move(guard).value();
-  for (dds_entity_t e : {c->reader_.get(), c->stop_guard_.get()}) {
+  for (dds_entity_t e : {c->reader_.endpoint.get(), c->stop_guard_.get()}) {
     if (Status s = dds::Check(dds_waitset_attach(c->waitset_.get(), e, e), "dds_waitset_attach");
         !s.ok()) {
       return s;
@@ -57,7 +52,7 @@ void WeightsClient::Loop() {
 void WeightsClient::TakeAll() {
   void* buf[1] = {nullptr};  // a loan: weights are rare and nested
   dds_sample_info_t info;
-  while (dds_take(reader_.get(), buf, &info, 1, 1) > 0) {
+  while (dds_take(reader_.endpoint.get(), buf, &info, 1, 1) > 0) {
     const auto* w = static_cast<const flotilla_msg_PolicyWeights*>(buf[0]);
     if (info.valid_data) {
       const Status s = ValidatePolicy(*w, run_, shape_);
@@ -76,7 +71,7 @@ void WeightsClient::TakeAll() {
         }
       }
     }
-    dds_return_loan(reader_.get(), buf, 1);
+    dds_return_loan(reader_.endpoint.get(), buf, 1);
     buf[0] = nullptr;
   }
 }

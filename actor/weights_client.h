@@ -9,7 +9,7 @@
 #include <thread>
 
 #include "actor/policy_runtime.h"
-#include "common/dds.h"
+#include "common/dds_topics.h"
 #include "common/policy_codec.h"
 
 namespace flotilla::actor {
@@ -42,7 +42,8 @@ class WeightsClient {
   const std::string run_;
   const PolicyShape shape_;
   const int max_envs_;
-  dds::Entity subscriber_, topic_, reader_, waitset_, stop_guard_;
+  dds::Endpoint reader_;
+  dds::Entity waitset_, stop_guard_;
   std::thread thread_;
   std::atomic<bool> stop_{false};
   std::atomic<uint64_t> rejected_{0};

@@ -70,4 +70,41 @@ Result<Entity> MakeWriter(const Entity& publisher, const Entity& topic, dds_qos_
   return Make(e, "dds_create_writer");
 }
 
+Result<Endpoint> OpenWriter(const Domain& domain, const std::string& run,
+                            const dds_topic_descriptor_t* desc, const char* topic, dds_qos_t* qos) {
+  Endpoint e;
+  auto pub = RunPublisher(domain, run);
+  auto t = MakeTopic(domain, desc, topic);
+  if (!pub.ok() || !t.ok()) {
+    dds_delete_qos(qos);
+    return pub.ok() ? t.status() : pub.status();
+  }
+  e.group = std::move(pub).value();
+  e.topic = std::move(t).value();
+  auto w = MakeWriter(e.group, e.topic, qos);
+  if (!w.ok()) return w.status();
+  e.endpoint = std::move(w).value();
+  return e;
+}
+
+Result<Endpoint> OpenReader(const Domain& domain, const std::string& run,
+                            const dds_topic_descriptor_t* desc, const char* topic, dds_qos_t* qos,
+                            const dds_listener_t* listener) {
+  Endpoint e;
+  auto sub = RunSubscriber(domain, run);
+  auto t = MakeTopic(domain, desc, topic);
+  if (!sub.ok() || !t.ok()) {
+    dds_delete_qos(qos);
+    return sub.ok() ? t.status() : sub.status();
+  }
+  e.group = std::move(sub).value();
+  e.topic = std::move(t).value();
+  const dds_entity_t r = dds_create_reader(e.group.get(), e.topic.get(), qos, listener);
+  dds_delete_qos(qos);
+  auto made = Make(r, "dds_create_reader");
+  if (!made.ok()) return made.status();
+  e.endpoint = std::move(made).value();
+  return e;
+}
+
 }  // namespace flotilla::dds

@@ -35,4 +35,20 @@ Result<Entity> MakeTopic(const Domain& domain, const dds_topic_descriptor_t* des
 Result<Entity> MakeReader(const Entity& subscriber, const Entity& topic, dds_qos_t* qos);
 Result<Entity> MakeWriter(const Entity& publisher, const Entity& topic, dds_qos_t* qos);
 
+// A reader or writer of one run's topic with what it hangs off; members are destroyed in
+// reverse order (endpoint, topic, then its subscriber or publisher).
+struct Endpoint {
+  Entity group;  // the run's publisher or subscriber
+  Entity topic;
+  Entity endpoint;  // the writer or reader
+};
+
+// The writer of `topic` (type `desc`) in run `run`, with `qos` (taken over).
+Result<Endpoint> OpenWriter(const Domain& domain, const std::string& run,
+                            const dds_topic_descriptor_t* desc, const char* topic, dds_qos_t* qos);
+// The reader of `topic` in run `run`, with `qos` (taken over) and an optional listener.
+Result<Endpoint> OpenReader(const Domain& domain, const std::string& run,
+                            const dds_topic_descriptor_t* desc, const char* topic, dds_qos_t* qos,
+                            const dds_listener_t* listener = nullptr);
+
 }  // namespace flotilla::dds

@@ -14,22 +14,13 @@ Result<std::unique_ptr<TransitionIngest>> TransitionIngest::Start(const dds::Dom
                                                                   const TransitionShape& shape,
                                                                   Sink sink) {
   std::unique_ptr<TransitionIngest> in(new TransitionIngest(run, shape, std::move(sink)));
-  auto sub = dds::RunSubscriber(domain, run);
-  if (!sub.ok()) return sub.status();
-  in->subscriber_ = std::move(sub).value();
-  auto topic = dds::MakeTopic(domain, &flotilla_msg_TransitionBatch_desc, dds::kTransitionsTopic);
-  if (!topic.ok()) return topic.status();
-  in->topic_ = std::move(topic).value();
   dds_listener_t* listener = dds_create_listener(in.get());
   dds_lset_data_available(listener, &TransitionIngest::OnDataAvailable);
-  dds_qos_t* qos = dds::TransitionQos(100);
-  const dds_entity_t reader =
-      dds_create_reader(in->subscriber_.get(), in->topic_.get(), qos, listener);
-  dds_delete_qos(qos);
+  auto reader = dds::OpenReader(domain, run, &flotilla_msg_TransitionBatch_desc,
+                                dds::kTransitionsTopic, dds::TransitionQos(100), listener);
   dds_delete_listener(listener);
-  auto made = dds::Make(reader, "dds_create_reader");
-  if (!made.ok()) return made.status();
-  in->reader_ = std::move(made).value();
+  if (!reader.ok()) return reader.status();
+  in->reader_ = std::move(reader).value();
   in->thread_ = std::thread([p = in.get()] { p->Loop(); });
   return in;
 }
@@ -37,7 +28,7 @@ Result<std::unique_ptr<TransitionIngest>> TransitionIngest::Start(const dds::Dom
 TransitionIngest::~TransitionIngest() {
   stop_ = true;
   // No listener call may run while the ring goes away: detach it first.
-  dds_set_listener(reader_.get(), nullptr);
+  dds_set_listener(reader_.endpoint.get(), nullptr);
   ring_cv_.notify_all();
   if (thread_.joinable()) thread_.join();
   for (flotilla_msg_TransitionBatch& s : ring_)
@@ -58,7 +49,7 @@ void TransitionIngest::Fill() {
       slot = (ring_head_ + ring_count_) % kRing;
     }
     void* ptr = &ring_[slot];
-    if (dds_take(reader_.get(), &ptr, &ring_info_[slot], 1, 1) <= 0) return;
+    if (dds_take(reader_.endpoint.get(), &ptr, &ring_info_[slot], 1, 1) <= 0) return;
     std::lock_guard<std::mutex> lock(ring_mu_);
     ++ring_count_;
     if (consumer_waiting_) ring_cv_.notify_one();
@@ -109,7 +100,7 @@ void TransitionIngest::Handle(const flotilla_msg_TransitionBatch& b,
     // The actor's writer is gone (no writers left) or it disposed its instance.
     flotilla_msg_TransitionBatch key;
     std::memset(&key, 0, sizeof(key));
-    if (dds_instance_get_key(reader_.get(), info.instance_handle, &key) >= 0) {
+    if (dds_instance_get_key(reader_.endpoint.get(), info.instance_handle, &key) >= 0) {
       MarkGone(key.actor_id);
     }
     flotilla_msg_TransitionBatch_free(&key, DDS_FREE_CONTENTS);
@@ -119,7 +110,7 @@ void TransitionIngest::Handle(const flotilla_msg_TransitionBatch& b,
 
 void TransitionIngest::CheckLiveliness() {
   dds_liveliness_changed_status_t st;
-  if (dds_get_liveliness_changed_status(reader_.get(), &st) < 0) return;
+  if (dds_get_liveliness_changed_status(reader_.endpoint.get(), &st) < 0) return;
   if (st.not_alive_count_change <= 0 && st.alive_count_change >= 0) return;
   std::lock_guard<std::mutex> lock(mu_);
   auto it = publication_actor_.find(st.last_publication_handle);

@@ -13,7 +13,7 @@
 #include <thread>
 #include <vector>
 
-#include "common/dds.h"
+#include "common/dds_topics.h"
 #include "common/transition_codec.h"
 
 namespace flotilla {
@@ -88,7 +88,7 @@ class TransitionIngest {
   const std::string run_;
   const TransitionShape shape_;
   Sink sink_;
-  dds::Entity subscriber_, topic_, reader_;
+  dds::Endpoint reader_;
   std::thread thread_;
   std::atomic<bool> stop_{false};
 

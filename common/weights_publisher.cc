@@ -10,13 +10,8 @@ Result<std::unique_ptr<WeightsPublisher>> WeightsPublisher::Create(const dds::Do
                                                                    const std::string& run) {
   std::unique_ptr<WeightsPublisher> w(new WeightsPublisher());
   w->run_ = run;
-  auto pub = dds::RunPublisher(domain, run);
-  if (!pub.ok()) return pub.status();
-  w->publisher_ = std::move(pub).value();
-  auto topic = dds::MakeTopic(domain, &flotilla_msg_PolicyWeights_desc, dds::kWeightsTopic);
-  if (!topic.ok()) return topic.status();
-  w->topic_ = std::move(topic).value();
-  auto writer = dds::MakeWriter(w->publisher_, w->topic_, dds::WeightsQos());
+  auto writer = dds::OpenWriter(domain, run, &flotilla_msg_PolicyWeights_desc, dds::kWeightsTopic,
+                                dds::WeightsQos());
   if (!writer.ok()) return writer.status();
   w->writer_ = std::move(writer).value();
   return w;
@@ -27,11 +22,12 @@ Status WeightsPublisher::Publish(const PolicyParams& params, uint64_t version) {
   std::vector<std::vector<flotilla_msg_Layer>> layers;
   flotilla_msg_PolicyWeights msg;
   FillPolicyMessage(params, run_, version, &agents, &layers, &msg);
-  if (Status s = dds::Check(dds_write(writer_.get(), &msg), "dds_write(PolicyWeights)"); !s.ok()) {
+  if (Status s = dds::Check(dds_write(writer_.endpoint.get(), &msg), "dds_write(PolicyWeights)");
+      !s.ok()) {
     return s;
   }
   // The loopback configuration batches writes (WriteBatch): send this one now.
-  dds_write_flush(writer_.get());
+  dds_write_flush(writer_.endpoint.get());
   return Status::Ok();
 }
 

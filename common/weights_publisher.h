@@ -3,7 +3,7 @@
 #include <memory>
 #include <string>
 
-#include "common/dds.h"
+#include "common/dds_topics.h"
 #include "common/policy_codec.h"
 
 namespace flotilla {
@@ -20,7 +20,7 @@ class WeightsPublisher {
  private:
   WeightsPublisher() = default;
   std::string run_;
-  dds::Entity publisher_, topic_, writer_;
+  dds::Endpoint writer_;
 };
 
 }  // namespace flotilla

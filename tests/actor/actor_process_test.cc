@@ -57,6 +57,15 @@ class ActorProcessTest : public ::testing::Test {
     const size_t start = out.rfind('\n', end);
     return out.substr(start == std::string::npos ? 0 : start + 1, end + 1);
   }
+  // Reads the actor's status lines until one satisfies pred (15 s at most).
+  static bool WaitForStatus(Subprocess& actor,
+                            const std::function<bool(const std::string&)>& pred) {
+    const auto deadline = Clock::now() + seconds(15);
+    while (Clock::now() < deadline) {
+      if (auto line = actor.ReadLine(milliseconds(500)); line && pred(*line)) return true;
+    }
+    return false;
+  }
   static long long Field(const std::string& line, const std::string& key) {
     const size_t at = line.find("\"" + key + "\":");
     return at == std::string::npos ? -1 : std::atoll(line.c_str() + at + key.size() + 3);
@@ -124,11 +133,7 @@ TEST_F(ActorProcessTest, BadWeightsAreRejectedAndTheActorKeepsItsPolicy) {
       "envs: 16 max_env_steps_per_s: 4000 status_period_s: 0.2 exploration { warmup_steps: 0 }");
   Subprocess a = StartActor(exp, 1, 0);
   auto wait_for = [&](const std::function<bool(const std::string&)>& pred) {
-    const auto deadline = Clock::now() + seconds(15);
-    while (Clock::now() < deadline) {
-      if (auto line = a.ReadLine(milliseconds(500)); line && pred(*line)) return true;
-    }
-    return false;
+    return WaitForStatus(a, pred);
   };
   ASSERT_TRUE(wait_for([](const std::string& l) { return Field(l, "policy_version") == 3; }));
   // Wrong hidden sizes for this run, then a non-finite parameter.
@@ -155,11 +160,7 @@ TEST_F(ActorProcessTest, AnActorEndsUpOnTheNewestOfManyQuickVersions) {
       "envs: 16 max_env_steps_per_s: 4000 status_period_s: 0.2 exploration { warmup_steps: 0 }");
   Subprocess a = StartActor(exp, 1, 0);
   auto wait_for = [&](const std::function<bool(const std::string&)>& pred) {
-    const auto deadline = Clock::now() + seconds(15);
-    while (Clock::now() < deadline) {
-      if (auto line = a.ReadLine(milliseconds(500)); line && pred(*line)) return true;
-    }
-    return false;
+    return WaitForStatus(a, pred);
   };
   ASSERT_TRUE(wait_for([](const std::string& l) { return Field(l, "policy_version") == 1; }));
   for (uint64_t v = 2; v <= 30; ++v) ASSERT_TRUE(weights.value()->Publish(p, v).ok());
