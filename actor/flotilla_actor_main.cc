@@ -72,7 +72,8 @@ int Run(const Flags& f, const flotilla::StopSignal& stop) {
   flotilla::Result<flotilla::sim::ScenarioConfig> scenario =
       flotilla::sim::LoadScenario(e.scenario_path);
   if (!scenario.ok()) {
-    std::cerr << "error: " << scenario.status().message() << "\n";
+    std::cerr << "error: " << f.config << ": scenario_file: " << scenario.status().message()
+              << "\n";
     return 2;
   }
   auto domain = flotilla::dds::Domain::Open(e.domain);
@@ -95,7 +96,7 @@ int Run(const Flags& f, const flotilla::StopSignal& stop) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
+int Main(int argc, char** argv) {
   flotilla::StopSignal stop;  // first: blocks SIGINT/SIGTERM before any thread starts
   CLI::App app{"flotilla-actor: run simulated USV fleets and stream transitions to a learner"};
   Flags f;
@@ -128,6 +129,18 @@ int main(int argc, char** argv) {
     return Run(f, stop);
   } catch (const std::exception& e) {
     std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  }
+}
+
+int main(int argc, char** argv) {
+  try {
+    return Main(argc, argv);
+  } catch (const std::exception& e) {
+    std::cerr << "error: " << e.what() << "\n";
+    return 1;
+  } catch (...) {
+    std::cerr << "error: unknown exception\n";
     return 1;
   }
 }

@@ -18,6 +18,7 @@ Result<Subprocess> Subprocess::Spawn(const std::vector<std::string>& argv, bool 
                                      const std::vector<std::string>& env) {
   if (argv.empty()) return Status::Error("Subprocess: empty argv");
   std::vector<char*> args;
+  args.reserve(argv.size() + 1);
   for (const std::string& a : argv) args.push_back(const_cast<char*>(a.c_str()));
   args.push_back(nullptr);
   int fds[2] = {-1, -1};

@@ -31,8 +31,9 @@ TransitionIngest::~TransitionIngest() {
   dds_set_listener(reader_.endpoint.get(), nullptr);
   ring_cv_.notify_all();
   if (thread_.joinable()) thread_.join();
-  for (flotilla_msg_TransitionBatch& s : ring_)
+  for (flotilla_msg_TransitionBatch& s : ring_) {
     flotilla_msg_TransitionBatch_free(&s, DDS_FREE_CONTENTS);
+  }
 }
 
 void TransitionIngest::OnDataAvailable(dds_entity_t /*reader*/, void* arg) {

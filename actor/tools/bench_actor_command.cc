@@ -40,7 +40,7 @@ int RunBenchActor(const BenchActorFlags& f) {
   uint64_t batches = 0, checksum_xor = 0;
   // Batches arrive sealed (checksum stamped); laying one out as a sample is pointer work.
   actor::Rollout rollout(cfg, actor::ExplorationConfig{0, 0.2f, 0.2f, 0}, f.envs, 1, 0, 49152,
-                         [&](actor::OwnedBatch b) {
+                         [&](const actor::OwnedBatch& b) {
                            flotilla_msg_TransitionBatch m;
                            std::memset(&m, 0, sizeof(m));
                            m.count = b.count;

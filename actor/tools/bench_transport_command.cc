@@ -127,8 +127,9 @@ double MeasureDdsperf(uint32_t sample_bytes, double seconds) {
   std::vector<std::string> env;
   const char* uri = std::getenv("CYCLONEDDS_URI");
   // Never let ddsperf fall back to Cyclone's default (multicast on every interface).
-  if (uri == nullptr || *uri == '\0')
+  if (uri == nullptr || *uri == '\0') {
     env.push_back(std::string("CYCLONEDDS_URI=") + dds::LoopbackConfig());
+  }
   const std::string dur = std::to_string(static_cast<int>(std::max(3.0, seconds)) + 1);
   auto sub = Subprocess::Spawn({"/usr/bin/ddsperf", "-D", dur, "sub"}, true, env);
   if (!sub.ok()) return -1;
