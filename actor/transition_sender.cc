@@ -11,6 +11,7 @@ namespace {
 
 constexpr std::chrono::milliseconds kFirstBackoff{10};
 constexpr std::chrono::milliseconds kMaxBackoff{1000};
+constexpr std::chrono::milliseconds kMatchRecheck{20};
 
 template <typename T, typename Seq>
 void Borrow(const std::vector<T>& v, Seq* s) {
@@ -85,8 +86,14 @@ void TransitionSender::Pump() {
   if (queue_.empty()) return;
   const auto now = std::chrono::steady_clock::now();
   if (now < retry_at_) return;
-  // Without a matched learner a write would go nowhere: keep the data instead.
-  if (!learner_matched()) return;
+  // Without a matched learner a write would go nowhere: keep the data instead. The match
+  // is re-read every kMatchRecheck (the query takes locks; a learner appearing or going
+  // is noticed that much later, a lease takes far longer anyway).
+  if (now >= match_checked_at_ + kMatchRecheck || !matched_) {
+    matched_ = learner_matched();
+    match_checked_at_ = now;
+  }
+  if (!matched_) return;
   bool wrote = false;
   while (!queue_.empty()) {
     const dds_return_t rc = Write(queue_.front());

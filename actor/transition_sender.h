@@ -62,6 +62,8 @@ class TransitionSender {
   uint64_t next_sequence_ = 0;
   std::chrono::milliseconds backoff_{0};
   std::chrono::steady_clock::time_point retry_at_{};
+  bool matched_ = false;
+  std::chrono::steady_clock::time_point match_checked_at_{};
   SenderCounters counters_;
 };
 

@@ -153,8 +153,10 @@ void TransitionIngest::Accept(const flotilla_msg_TransitionBatch& b,
     if (rec.batches > 0) --counters_.actors_gone;  // it came back
   }
   publication_actor_[publication] = b.actor_id;
-  if (b.sequence_number == 0) {
-    rec.next_sequence = 0;  // a (re)started actor
+  if (b.sequence_number == 0 || rec.batches == 0) {
+    // A (re)started actor, or one that was streaming before this ingest started: nothing
+    // before this batch was meant for us.
+    rec.next_sequence = b.sequence_number;
   } else if (b.sequence_number < rec.next_sequence) {
     ++counters_.out_of_order;
   } else if (b.sequence_number > rec.next_sequence) {

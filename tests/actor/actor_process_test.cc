@@ -169,6 +169,24 @@ TEST_F(ActorProcessTest, AnActorEndsUpOnTheNewestOfManyQuickVersions) {
   EXPECT_EQ(a.Wait(), 0);
 }
 
+TEST_F(ActorProcessTest, AnActorSurvivesTheLearnerGoingAwayAndStreamsToTheNextOne) {
+  StartIngest();
+  const std::string exp = testing::WriteExperiment(
+      dir_, "paper_2usv.textproto",
+      "envs: 16 max_env_steps_per_s: 4000 exploration { warmup_steps: 100000000 }");
+  Subprocess a = StartActor(exp, 1, 0);
+  ASSERT_TRUE(ingest_->WaitUntil([](const IngestCounters& c) { return c.transitions >= 1000; },
+                                 seconds(15)));
+  ingest_.reset();  // the learner goes away
+  StartIngest();    // and a new one comes up
+  ASSERT_TRUE(ingest_->WaitUntil([](const IngestCounters& c) { return c.transitions >= 2000; },
+                                 seconds(15)));
+  EXPECT_EQ(ingest_->counters().gaps, 0u);
+  EXPECT_EQ(ingest_->counters().total_rejected(), 0u);
+  a.Signal(SIGTERM);
+  EXPECT_EQ(a.Wait(), 0);
+}
+
 TEST_F(ActorProcessTest, AKilledActorIsSeenGoneWithinThreeSecondsAndOthersKeepStreaming) {
   StartIngest();
   const std::string exp = testing::WriteExperiment(
