@@ -1,0 +1,88 @@
+#include "learner/rate_limiter.h"
+
+#include <algorithm>
+#include <stdexcept>
+#include <string>
+
+namespace flotilla::learner {
+
+Status RateLimiter::Validate(const Options& o, int64_t batch) {
+  if (!(o.samples_per_insert > 0)) {
+    return Status::Error("samples_per_insert: must be > 0");
+  }
+  if (o.min_size_to_sample < 1) return Status::Error("min_size_to_sample: must be >= 1");
+  if (batch < 1) return Status::Error("batch_size: must be >= 1");
+  // Between the two limits there must be room for one batch to be sampled and one insert
+  // to land, or sampler and inserters can each wait for the other forever.
+  const double need = std::max(static_cast<double>(batch), o.samples_per_insert);
+  if (o.error_buffer < need) {
+    return Status::Error("error_buffer: " + std::to_string(o.error_buffer) +
+                         " can deadlock: it must be at least max(batch_size, samples_per_insert) "
+                         "= " +
+                         std::to_string(need));
+  }
+  return Status::Ok();
+}
+
+RateLimiter::RateLimiter(const Options& o, int64_t batch) : o_(o), batch_(batch) {
+  if (Status v = Validate(o, batch); !v.ok()) {
+    throw std::invalid_argument("RateLimiter: " + v.message());
+  }
+}
+
+double RateLimiter::DiffLocked() const {
+  return static_cast<double>(inserted_) * o_.samples_per_insert - static_cast<double>(sampled_);
+}
+
+bool RateLimiter::CanSampleLocked() const {
+  if (inserted_ < o_.min_size_to_sample) return false;
+  const double min_diff =
+      static_cast<double>(o_.min_size_to_sample) * o_.samples_per_insert - o_.error_buffer;
+  return DiffLocked() - static_cast<double>(batch_) >= min_diff;
+}
+
+void RateLimiter::Inserted(int64_t n) {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    inserted_ += n;
+  }
+  cv_.notify_all();
+}
+
+bool RateLimiter::AwaitSample(std::chrono::milliseconds timeout) {
+  std::unique_lock<std::mutex> lock(mu_);
+  return cv_.wait_for(lock, timeout, [this] { return cancelled_ || CanSampleLocked(); }) &&
+         !cancelled_;
+}
+
+void RateLimiter::Sampled() {
+  std::lock_guard<std::mutex> lock(mu_);
+  sampled_ += batch_;
+}
+
+bool RateLimiter::InsertsAhead() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  const double max_diff =
+      static_cast<double>(o_.min_size_to_sample) * o_.samples_per_insert + o_.error_buffer;
+  return DiffLocked() > max_diff;
+}
+
+void RateLimiter::Cancel() {
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    cancelled_ = true;
+  }
+  cv_.notify_all();
+}
+
+int64_t RateLimiter::inserted() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return inserted_;
+}
+
+int64_t RateLimiter::sampled() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return sampled_;
+}
+
+}  // namespace flotilla::learner

@@ -1,0 +1,56 @@
+#pragma once
+
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <mutex>
+
+#include "common/status.h"
+
+namespace flotilla::learner {
+
+// Keeps training and data collection in step, in the manner of Reverb's SampleToInsertRatio:
+// with diff = inserted * samples_per_insert - sampled (items), sampling waits while
+// fewer than min_size_to_sample items were inserted or diff would drop below
+// min_size_to_sample * samples_per_insert - error_buffer, and the actors are asked to slow
+// down while diff exceeds min_size_to_sample * samples_per_insert + error_buffer.
+class RateLimiter {
+ public:
+  struct Options {
+    double samples_per_insert = 1.0;  // sampled items per inserted item
+    int64_t min_size_to_sample = 1;   // inserted items before the first sample
+    double error_buffer = 1.0;        // slack around the target ratio, in sampled items
+  };
+
+  // Errors name the option; a configuration that can deadlock (error_buffer smaller than
+  // one insert's or one batch's worth) is refused.
+  static Status Validate(const Options& o, int64_t batch);
+  RateLimiter(const Options& o, int64_t batch);
+
+  // Records n inserted items and wakes a waiting sampler.
+  void Inserted(int64_t n);
+  // Waits until a batch may be sampled, or the timeout passes (false), or Cancel() (false).
+  bool AwaitSample(std::chrono::milliseconds timeout);
+  // Records one sampled batch.
+  void Sampled();
+  // True while the inserters are so far ahead that they should slow down.
+  bool InsertsAhead() const;
+  void Cancel();
+
+  int64_t inserted() const;
+  int64_t sampled() const;
+
+ private:
+  bool CanSampleLocked() const;
+  double DiffLocked() const;
+
+  const Options o_;
+  const int64_t batch_;
+  mutable std::mutex mu_;
+  std::condition_variable cv_;
+  int64_t inserted_ = 0;  // guarded by mu_
+  int64_t sampled_ = 0;   // guarded by mu_ (items)
+  bool cancelled_ = false;
+};
+
+}  // namespace flotilla::learner

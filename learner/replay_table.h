@@ -1,0 +1,73 @@
+#pragma once
+
+#include <cstdint>
+#include <mutex>
+#include <vector>
+
+#include "common/rng.h"
+
+namespace flotilla::learner {
+
+// The fixed shape of one stored transition (all K agents of one env step).
+struct ReplayShape {
+  int num_agents = 0;
+  int obs_dim = 0;
+  int action_dim = 0;
+};
+
+// Where Sample() writes a batch of B transitions; row-major [B][K][dim], any of the
+// pointers may point into preallocated tensors. `terminal` holds 1.0 for a terminal state.
+struct SampleBuffers {
+  float* obs = nullptr;                // B * K * obs_dim
+  float* actions = nullptr;            // B * K * action_dim
+  float* rewards = nullptr;            // B * K
+  float* next_obs = nullptr;           // B * K * obs_dim
+  float* terminal = nullptr;           // B * K
+  uint64_t* policy_version = nullptr;  // B, optional
+  uint32_t* actor_id = nullptr;        // B, optional
+};
+
+// Transitions in one insertion call, in the TransitionBatch layout ([count][K][dim]).
+struct TransitionRows {
+  const float* obs;
+  const float* actions;
+  const float* rewards;
+  const float* next_obs;
+  const uint8_t* terminal;  // count * K
+  int count;
+  uint64_t policy_version;
+  uint32_t actor_id;
+};
+
+// A FIFO ring of transitions in contiguous float storage, one array per field (structure
+// of arrays), with uniform sampling. Data path: Insert (ingest thread) -> ring, evicting the
+// oldest beyond capacity -> Sample (trainer thread) copies B uniformly drawn rows into the
+// caller's buffers. One mutex makes it safe for one inserting and one sampling thread.
+class ReplayTable {
+ public:
+  ReplayTable(const ReplayShape& shape, int64_t capacity, uint64_t seed);
+
+  void Insert(const TransitionRows& rows);
+  // Copies `batch` uniformly sampled transitions (with replacement). Requires size() > 0.
+  void Sample(int batch, const SampleBuffers& out);
+
+  int64_t size() const;
+  int64_t capacity() const { return capacity_; }
+  int64_t inserted() const;  // ever, including evicted ones
+  const ReplayShape& shape() const { return shape_; }
+
+ private:
+  const ReplayShape shape_;
+  const int64_t capacity_;
+  const size_t obs_row_, act_row_, agent_row_;
+  mutable std::mutex mu_;
+  std::vector<float> obs_, actions_, rewards_, next_obs_, terminal_;  // guarded by mu_
+  std::vector<uint64_t> version_;                                     // guarded by mu_
+  std::vector<uint32_t> actor_;                                       // guarded by mu_
+  int64_t next_ = 0;      // guarded by mu_: slot the next insert writes
+  int64_t size_ = 0;      // guarded by mu_
+  int64_t inserted_ = 0;  // guarded by mu_
+  Rng rng_;               // guarded by mu_
+};
+
+}  // namespace flotilla::learner

@@ -1,0 +1,71 @@
+#include "learner/rate_limiter.h"
+
+#include <gtest/gtest.h>
+
+#include <thread>
+
+namespace flotilla::learner {
+namespace {
+
+using std::chrono::milliseconds;
+
+TEST(RateLimiterTest, BlocksSamplesUntilMinSizeToSampleIsReached) {
+  RateLimiter r({/*samples_per_insert=*/32, /*min_size_to_sample=*/3000, /*error_buffer=*/64},
+                /*batch=*/32);
+  r.Inserted(2999);
+  EXPECT_FALSE(r.AwaitSample(milliseconds(0)));
+  r.Inserted(1);
+  EXPECT_TRUE(r.AwaitSample(milliseconds(0)));
+}
+
+TEST(RateLimiterTest, HoldsTheSamplerToSamplesPerInsert) {
+  RateLimiter r({/*samples_per_insert=*/32, /*min_size_to_sample=*/100, /*error_buffer=*/64}, 32);
+  r.Inserted(100);
+  // diff starts at 100 * 32 = the target; the buffer allows 64 items = 2 batches beyond it.
+  int batches = 0;
+  while (r.AwaitSample(milliseconds(0))) {
+    r.Sampled();
+    ++batches;
+  }
+  EXPECT_EQ(batches, 2);
+  r.Inserted(1);  // one more item pays for 32 sampled items: one batch
+  EXPECT_TRUE(r.AwaitSample(milliseconds(0)));
+  r.Sampled();
+  EXPECT_FALSE(r.AwaitSample(milliseconds(0)));
+}
+
+TEST(RateLimiterTest, AsksInsertersToSlowDownWhenFarAhead) {
+  RateLimiter r({/*samples_per_insert=*/1, /*min_size_to_sample=*/10, /*error_buffer=*/100}, 8);
+  r.Inserted(110);
+  EXPECT_FALSE(r.InsertsAhead());
+  r.Inserted(1);
+  EXPECT_TRUE(r.InsertsAhead());
+  r.Sampled();
+  EXPECT_FALSE(r.InsertsAhead());
+}
+
+TEST(RateLimiterTest, WakesAWaitingSamplerWhenDataArrives) {
+  RateLimiter r({1, 10, 16}, 8);
+  std::thread inserter([&] { r.Inserted(20); });
+  EXPECT_TRUE(r.AwaitSample(milliseconds(10000)));
+  inserter.join();
+}
+
+TEST(RateLimiterTest, CancelReleasesAWaitingSampler) {
+  RateLimiter r({1, 10, 16}, 8);
+  std::thread canceller([&] { r.Cancel(); });
+  EXPECT_FALSE(r.AwaitSample(milliseconds(10000)));
+  canceller.join();
+}
+
+TEST(RateLimiterTest, RejectsAConfigurationThatCanDeadlock) {
+  const Status s = RateLimiter::Validate({/*samples_per_insert=*/32, 100, /*error_buffer=*/16}, 32);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("error_buffer"), std::string::npos);
+  EXPECT_NE(s.message().find("deadlock"), std::string::npos);
+  EXPECT_FALSE(RateLimiter::Validate({0, 100, 64}, 32).ok());
+  EXPECT_THROW(RateLimiter({32, 100, 16}, 32), std::invalid_argument);
+}
+
+}  // namespace
+}  // namespace flotilla::learner
