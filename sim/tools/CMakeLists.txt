@@ -5,5 +5,5 @@ target_link_libraries(flotilla_tools PUBLIC flotilla_sim CLI11::CLI11 PkgConfig:
 target_compile_options(flotilla_tools PRIVATE ${FLOTILLA_WARNINGS})
 
 add_executable(flotilla flotilla_main.cc)
-target_link_libraries(flotilla PRIVATE flotilla_tools flotilla_actor_tools)
+target_link_libraries(flotilla PRIVATE flotilla_tools flotilla_actor_tools flotilla_learner_tools)
 target_compile_options(flotilla PRIVATE ${FLOTILLA_WARNINGS})

@@ -5,6 +5,7 @@
 #include <iostream>
 
 #include "actor/tools/commands.h"
+#include "learner/tools/commands.h"
 #include "sim/tools/commands.h"
 
 namespace {
@@ -19,6 +20,7 @@ int Run(int argc, char** argv) {
   CLI::App* bench = flotilla::tools::AddBenchCommand(app, &exit_code);
   flotilla::tools::AddBenchActorCommand(*bench, &exit_code);
   flotilla::tools::AddBenchTransportCommand(*bench, &exit_code);
+  flotilla::tools::AddBenchLearnerCommand(*bench, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,0 +1,144 @@
+#include "learner/maddpg_trainer.h"
+
+#include <torch/torch.h>
+
+#include <algorithm>
+
+#include "learner/networks.h"
+
+namespace flotilla::learner {
+
+struct MaddpgTrainer::Impl {
+  Impl(const TrainerConfig& c, const ReplayShape& s, uint64_t seed) : config(c), shape(s) {
+    torch::manual_seed(seed);
+    const int64_t k = s.num_agents;
+    const int64_t joint = k * (s.obs_dim + s.action_dim);
+    const int64_t own = s.obs_dim + s.action_dim;
+    for (int64_t i = 0; i < k; ++i) {
+      const MlpOptions actor_opts{s.obs_dim, s.action_dim, c.actor_hidden, true};
+      const MlpOptions critic_opts{c.centralised ? joint : own, 1, c.critic_hidden, false};
+      actors.emplace_back(actor_opts);
+      target_actors.emplace_back(actor_opts);
+      critics.emplace_back(critic_opts);
+      target_critics.emplace_back(critic_opts);
+      HardUpdate(*target_actors.back(), *actors.back());
+      HardUpdate(*target_critics.back(), *critics.back());
+      actor_opt.push_back(std::make_unique<torch::optim::Adam>(
+          actors.back()->parameters(), torch::optim::AdamOptions(c.actor_lr)));
+      critic_opt.push_back(std::make_unique<torch::optim::Adam>(
+          critics.back()->parameters(), torch::optim::AdamOptions(c.critic_lr)));
+    }
+    const int64_t b = c.batch_size;
+    obs = torch::empty({b, k, s.obs_dim});
+    actions = torch::empty({b, k, s.action_dim});
+    rewards = torch::empty({b, k});
+    next_obs = torch::empty({b, k, s.obs_dim});
+    terminal = torch::empty({b, k});
+    versions.resize(static_cast<size_t>(b));
+  }
+
+  // The critic input of agent i: everything (MADDPG) or its own observation and action.
+  torch::Tensor CriticInput(const torch::Tensor& o, const torch::Tensor& a, int64_t i) const {
+    if (config.centralised) return torch::cat({o.flatten(1), a.flatten(1)}, 1);
+    return torch::cat({o.select(1, i), a.select(1, i)}, 1);
+  }
+
+  TrainerConfig config;
+  ReplayShape shape;
+  std::vector<Mlp> actors, target_actors, critics, target_critics;
+  std::vector<std::unique_ptr<torch::optim::Adam>> actor_opt, critic_opt;
+  torch::Tensor obs, actions, rewards, next_obs, terminal;  // preallocated batch
+  std::vector<uint64_t> versions;
+  int64_t updates = 0;
+};
+
+MaddpgTrainer::MaddpgTrainer(const TrainerConfig& config, const ReplayShape& shape, uint64_t seed)
+    : impl_(std::make_unique<Impl>(config, shape, seed)) {}
+
+MaddpgTrainer::~MaddpgTrainer() = default;
+
+int64_t MaddpgTrainer::updates() const { return impl_->updates; }
+
+UpdateStats MaddpgTrainer::Update(ReplayTable& table, uint64_t version) {
+  Impl& m = *impl_;
+  const int64_t k = m.shape.num_agents;
+  table.Sample(m.config.batch_size, {m.obs.data_ptr<float>(), m.actions.data_ptr<float>(),
+                                     m.rewards.data_ptr<float>(), m.next_obs.data_ptr<float>(),
+                                     m.terminal.data_ptr<float>(), m.versions.data(), nullptr});
+  UpdateStats stats;
+  for (uint64_t v : m.versions) {
+    const uint64_t lag = version >= v ? version - v : 0;
+    stats.lag_mean += static_cast<double>(lag);
+    stats.lag_max = std::max(stats.lag_max, lag);
+  }
+  stats.lag_mean /= static_cast<double>(m.versions.size());
+
+  torch::Tensor next_actions;
+  {
+    torch::NoGradGuard no_grad;
+    std::vector<torch::Tensor> per_agent;
+    for (int64_t j = 0; j < k; ++j) {
+      per_agent.push_back(m.target_actors[j]->forward(m.next_obs.select(1, j)));
+    }
+    next_actions = torch::stack(per_agent, 1);
+  }
+  for (int64_t i = 0; i < k; ++i) {
+    // Critic: regress Q_i(s, a) on r_i + gamma (1 - terminal_i) Q'_i(s', mu'(s')).
+    torch::Tensor y;
+    {
+      torch::NoGradGuard no_grad;
+      const torch::Tensor next_q =
+          m.target_critics[i]->forward(m.CriticInput(m.next_obs, next_actions, i)).squeeze(1);
+      y = TdTarget(m.rewards.select(1, i), m.terminal.select(1, i), next_q, m.config.gamma);
+    }
+    const torch::Tensor q = m.critics[i]->forward(m.CriticInput(m.obs, m.actions, i)).squeeze(1);
+    const torch::Tensor critic_loss = torch::mse_loss(q, y);
+    m.critic_opt[i]->zero_grad();
+    critic_loss.backward();
+    torch::nn::utils::clip_grad_norm_(m.critics[i]->parameters(), m.config.grad_clip);
+    m.critic_opt[i]->step();
+
+    // Actor: ascend Q_i with agent i's action replaced by mu_i(o_i).
+    const torch::Tensor mine = m.actors[i]->forward(m.obs.select(1, i));
+    torch::Tensor joint = m.actions.clone();
+    joint.select(1, i).copy_(mine);  // keeps the graph through `mine`
+    const torch::Tensor actor_loss = -m.critics[i]->forward(m.CriticInput(m.obs, joint, i)).mean() +
+                                     m.config.action_l2 * mine.pow(2).mean();
+    m.actor_opt[i]->zero_grad();
+    actor_loss.backward();
+    torch::nn::utils::clip_grad_norm_(m.actors[i]->parameters(), m.config.grad_clip);
+    m.actor_opt[i]->step();
+
+    stats.critic_loss += critic_loss.item<double>() / static_cast<double>(k);
+    stats.actor_loss += actor_loss.item<double>() / static_cast<double>(k);
+  }
+  for (int64_t i = 0; i < k; ++i) {
+    SoftUpdate(*m.target_actors[i], *m.actors[i], m.config.tau);
+    SoftUpdate(*m.target_critics[i], *m.critics[i], m.config.tau);
+  }
+  ++m.updates;
+  return stats;
+}
+
+PolicyParams MaddpgTrainer::Policy() const {
+  PolicyParams p;
+  p.obs_dim = static_cast<uint32_t>(impl_->shape.obs_dim);
+  p.action_dim = static_cast<uint32_t>(impl_->shape.action_dim);
+  p.hidden_activation = "relu";
+  p.output_activation = "tanh";
+  for (Mlp& a : impl_->actors) p.agents.push_back(ToDense(a));
+  return p;
+}
+
+std::vector<float> MaddpgTrainer::Act(const std::vector<float>& obs, int n) const {
+  torch::NoGradGuard no_grad;
+  const int64_t k = impl_->shape.num_agents;
+  const torch::Tensor o =
+      torch::from_blob(const_cast<float*>(obs.data()), {n, k, impl_->shape.obs_dim});
+  std::vector<torch::Tensor> per_agent;
+  for (int64_t i = 0; i < k; ++i) per_agent.push_back(impl_->actors[i]->forward(o.select(1, i)));
+  const torch::Tensor a = torch::stack(per_agent, 1).contiguous();
+  return std::vector<float>(a.data_ptr<float>(), a.data_ptr<float>() + a.numel());
+}
+
+}  // namespace flotilla::learner

@@ -1,0 +1,59 @@
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <vector>
+
+#include "common/policy_codec.h"
+#include "learner/replay_table.h"
+
+namespace flotilla::learner {
+
+// MADDPG hyperparameters. Sources: the seed paper (critic 64-52-30, ReLU, Adam, soft target
+// updates) and Lowe et al. 2017's MADDPG defaults where the paper gives no number.
+struct TrainerConfig {
+  bool centralised = true;  // MADDPG; false = independent DDPG learners (the paper's baseline)
+  double gamma = 0.95;      // discount (Lowe et al.)
+  double tau = 0.01;        // soft target update rate (Lowe et al.)
+  double actor_lr = 1e-3;   // Adam (Lowe et al. use 1e-2 with batch 1024)
+  double critic_lr = 1e-3;  // Adam
+  double grad_clip = 0.5;   // max gradient norm per network (Lowe et al.)
+  double action_l2 = 1e-3;  // penalty on the actor's pre-clip output size (Lowe et al.)
+  int batch_size = 1024;
+  std::vector<int64_t> actor_hidden = {64, 64};
+  std::vector<int64_t> critic_hidden = {64, 52, 30};  // the paper
+};
+
+struct UpdateStats {
+  double critic_loss = 0;  // mean over agents
+  double actor_loss = 0;   // mean over agents
+  double lag_mean = 0;     // of (current version - version that produced the sample)
+  uint64_t lag_max = 0;
+};
+
+// K decentralised actors and K critics (each centralised: all observations and actions;
+// or, for DDPG, its own only), with target networks and Adam. Data path of Update():
+// ReplayTable.Sample -> preallocated tensors -> target actions -> TD targets -> critic
+// steps -> actor steps through the critics -> soft target updates.
+class MaddpgTrainer {
+ public:
+  MaddpgTrainer(const TrainerConfig& config, const ReplayShape& shape, uint64_t seed);
+  ~MaddpgTrainer();
+  MaddpgTrainer(const MaddpgTrainer&) = delete;
+  MaddpgTrainer& operator=(const MaddpgTrainer&) = delete;
+
+  // One update of every agent from one sampled batch. `version` is the current policy
+  // version, for the policy lag of the sampled data.
+  UpdateStats Update(ReplayTable& table, uint64_t version);
+  // The actors as plain arrays, for PolicyWeights and export.
+  PolicyParams Policy() const;
+  // Deterministic actions of all agents for obs [n][K][obs_dim] (tests, evaluation).
+  std::vector<float> Act(const std::vector<float>& obs, int n) const;
+  int64_t updates() const;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace flotilla::learner
