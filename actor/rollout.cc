@@ -30,8 +30,10 @@ bool Rollout::needs_policy() const {
 
 void Rollout::Step() {
   const int envs = env_.num_envs();
-  const uint64_t version = exploration_.warming_up(env_steps_) ? 0 : policy_version();
-  if (version != 0) policy_->Act(env_.obs(), envs, actions_.data());
+  const bool acting = !exploration_.warming_up(env_steps_) && policy_ != nullptr;
+  // Warm-up transitions are stamped version 0, as is the learner's initial policy.
+  const uint64_t version = acting ? policy_->version() : 0;
+  if (acting) policy_->Act(env_.obs(), envs, actions_.data());
   exploration_.Apply(env_steps_, actions_.data(), static_cast<int>(actions_.size()));
   std::copy(env_.obs(), env_.obs() + prev_obs_.size(), prev_obs_.begin());
   env_.Step(actions_.data());

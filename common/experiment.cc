@@ -67,6 +67,49 @@ Result<ExperimentConfig> LoadExperiment(const std::string& path) {
   }
   if (p.dds().domain() > 200) return fail("dds.domain", "must be in 0..200");
   c.domain = p.dds().domain();
+
+  const proto::LearnerConfig& l = p.learner();
+  const proto::TrainerProto& t = l.trainer();
+  LearnerSettings& s = c.learner;
+  if (l.replay_capacity() < 1 || l.replay_capacity() > (1ull << 31)) {
+    return fail("learner.replay_capacity", "must be in 1..2^31");
+  }
+  if (t.batch_size() < 1 || t.batch_size() > (1u << 20)) {
+    return fail("learner.trainer.batch_size", "must be in 1..2^20");
+  }
+  if (!(t.gamma() >= 0 && t.gamma() <= 1))
+    return fail("learner.trainer.gamma", "must be in [0, 1]");
+  if (!(t.tau() > 0 && t.tau() <= 1)) return fail("learner.trainer.tau", "must be in (0, 1]");
+  if (!(t.actor_lr() > 0) || !(t.critic_lr() > 0)) {
+    return fail(t.actor_lr() > 0 ? "learner.trainer.critic_lr" : "learner.trainer.actor_lr",
+                "must be > 0");
+  }
+  if (!(t.grad_clip() > 0)) return fail("learner.trainer.grad_clip", "must be > 0");
+  if (l.publish_every() < 1) return fail("learner.publish_every", "must be >= 1");
+  if (l.eval_every() < 1) return fail("learner.eval_every", "must be >= 1");
+  if (l.eval_episodes() < 1) return fail("learner.eval_episodes", "must be >= 1");
+  if (!(l.metrics_period_s() > 0)) return fail("learner.metrics_period_s", "must be > 0");
+  if (l.threads() < 1 || l.threads() > 64) return fail("learner.threads", "must be in 1..64");
+  s.replay_capacity = static_cast<int64_t>(l.replay_capacity());
+  s.samples_per_insert = l.samples_per_insert();
+  s.min_size_to_sample = static_cast<int64_t>(l.min_size_to_sample());
+  s.error_buffer = l.error_buffer();
+  s.centralised = t.centralised();
+  s.gamma = t.gamma();
+  s.tau = t.tau();
+  s.actor_lr = t.actor_lr();
+  s.critic_lr = t.critic_lr();
+  s.grad_clip = t.grad_clip();
+  s.batch_size = static_cast<int>(t.batch_size());
+  if (t.critic_hidden_size() > 0)
+    s.critic_hidden.assign(t.critic_hidden().begin(), t.critic_hidden().end());
+  s.publish_every = static_cast<int>(l.publish_every());
+  s.eval_every = static_cast<int>(l.eval_every());
+  s.eval_episodes = static_cast<int>(l.eval_episodes());
+  s.eval_seed = l.eval_seed();
+  s.metrics_period_s = l.metrics_period_s();
+  s.threads = static_cast<int>(l.threads());
+  s.seed = l.seed();
   return c;
 }
 

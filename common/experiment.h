@@ -23,6 +23,25 @@ struct ActorSettings {
   float max_env_steps_per_s = 0;  // 0 = unlimited
 };
 
+// Learner settings (idl/experiment.proto documents sources and defaults).
+struct LearnerSettings {
+  int64_t replay_capacity = 1000000;
+  double samples_per_insert = 32;
+  int64_t min_size_to_sample = 3000;
+  double error_buffer = 1000000;
+  bool centralised = true;
+  double gamma = 0.95, tau = 0.01, actor_lr = 1e-3, critic_lr = 1e-3, grad_clip = 0.5;
+  int batch_size = 1024;
+  std::vector<int64_t> critic_hidden = {64, 52, 30};
+  int publish_every = 10;
+  int eval_every = 2000;
+  int eval_episodes = 100;
+  uint64_t eval_seed = 1000003;
+  float metrics_period_s = 5;
+  int threads = 1;
+  uint64_t seed = 1;
+};
+
 // A validated experiment: the scenario it trains on and how actors run.
 struct ExperimentConfig {
   std::string name;
@@ -30,6 +49,7 @@ struct ExperimentConfig {
   ActorSettings actor;
   std::vector<uint32_t> hidden = {64, 64};
   uint32_t domain = 0;
+  LearnerSettings learner;
 };
 
 // Reads an experiment `.textproto`; errors are `file:line: field: what is wrong`.

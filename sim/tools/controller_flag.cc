@@ -2,6 +2,7 @@
 
 #include <iostream>
 
+#include "actor/policy_controller.h"
 #include "sim/apf_controller.h"
 
 namespace flotilla::tools {
@@ -14,13 +15,16 @@ Result<std::unique_ptr<sim::Controller>> MakeController(const std::string& name,
 }
 
 std::optional<ControlledScenario> LoadOrReport(const std::string& config_path,
-                                               const std::string& controller, uint64_t seed) {
+                                               const std::string& controller, uint64_t seed,
+                                               const std::string& policy) {
   Result<sim::ScenarioConfig> cfg = sim::LoadScenario(config_path);
   if (!cfg.ok()) {
     std::cerr << "error: " << cfg.status().message() << "\n";
     return std::nullopt;
   }
-  Result<std::unique_ptr<sim::Controller>> made = MakeController(controller, seed);
+  Result<std::unique_ptr<sim::Controller>> made =
+      policy.empty() ? MakeController(controller, seed)
+                     : actor::LoadPolicyController(policy, cfg.value());
   if (!made.ok()) {
     std::cerr << "error: " << made.status().message() << "\n";
     return std::nullopt;

@@ -22,8 +22,10 @@ struct ControlledScenario {
   std::unique_ptr<sim::Controller> controller;
 };
 
-// Loads both; on error prints the one-line reason to stderr and returns nullopt.
+// Loads both; on error prints the one-line reason to stderr and returns nullopt. A non-empty
+// `policy` (a policy.pb) replaces the named controller.
 std::optional<ControlledScenario> LoadOrReport(const std::string& config_path,
-                                               const std::string& controller, uint64_t seed);
+                                               const std::string& controller, uint64_t seed,
+                                               const std::string& policy = "");
 
 }  // namespace flotilla::tools

@@ -16,6 +16,7 @@ namespace {
 
 struct EvalFlags {
   std::string controller = "apf";
+  std::string policy;  // a policy.pb; replaces --controller
   std::string config;
   int episodes = 100;
   uint64_t seed = 1;
@@ -23,7 +24,7 @@ struct EvalFlags {
 };
 
 int RunEval(const EvalFlags& f) {
-  std::optional<ControlledScenario> setup = LoadOrReport(f.config, f.controller, f.seed);
+  std::optional<ControlledScenario> setup = LoadOrReport(f.config, f.controller, f.seed, f.policy);
   if (!setup) return kExitBadInput;
   const sim::ScenarioConfig& scenario = setup->scenario;
   // Progress on stderr, only for a person watching a long run.
@@ -39,7 +40,7 @@ int RunEval(const EvalFlags& f) {
   if (f.json) {
     JsonLine j;
     j.Add("scenario", scenario.name)
-        .Add("controller", f.controller)
+        .Add("controller", f.policy.empty() ? f.controller : "policy:" + f.policy)
         .Add("episodes", s.episodes)
         .Add("seed", static_cast<int64_t>(f.seed))
         .Add("success_rate", s.success_rate)
@@ -53,7 +54,8 @@ int RunEval(const EvalFlags& f) {
     std::cout << j.str() << "\n";
   } else {
     std::printf("%s, controller %s, %d episodes from seed %llu\n", scenario.name.c_str(),
-                f.controller.c_str(), s.episodes, static_cast<unsigned long long>(f.seed));
+                (f.policy.empty() ? f.controller : f.policy).c_str(), s.episodes,
+                static_cast<unsigned long long>(f.seed));
     std::printf("  success rate             %.3f\n", s.success_rate);
     std::printf("  USV collision rate       %.3f  (episodes with any USV-USV contact)\n",
                 s.usv_collision_rate);
@@ -76,6 +78,8 @@ void AddEvalCommand(CLI::App& app, int* exit_code) {
       "eval", "Run a controller for N episodes and print the averaged episode metrics");
   cmd->add_option("--controller", flags->controller, std::string("controller: ") + kControllerNames)
       ->capture_default_str();
+  cmd->add_option("--policy", flags->policy,
+                  "a learned policy (RUN_DIR/policy.pb); replaces --controller");
   cmd->add_option("--config", flags->config, "scenario .textproto (see deploy/configs/)")
       ->required();
   cmd->add_option("--episodes", flags->episodes, "episodes to run")

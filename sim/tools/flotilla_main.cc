@@ -15,6 +15,7 @@ int Run(int argc, char** argv) {
   app.require_subcommand(1);
   app.set_version_flag("--version", "flotilla 0.1.0");
   int exit_code = flotilla::tools::kExitOk;
+  flotilla::tools::AddTrainCommand(app, &exit_code);
   flotilla::tools::AddEvalCommand(app, &exit_code);
   flotilla::tools::AddRenderCommand(app, &exit_code);
   CLI::App* bench = flotilla::tools::AddBenchCommand(app, &exit_code);

@@ -16,6 +16,7 @@ namespace {
 
 struct RenderFlags {
   std::string controller = "apf";
+  std::string policy;  // a policy.pb; replaces --controller
   std::string config;
   uint64_t seed = 1;
   std::string out = "traj.png";
@@ -199,7 +200,7 @@ Status Draw(const sim::ScenarioConfig& cfg, const Trajectory& t, const RenderFla
 }
 
 int RunRender(const RenderFlags& f) {
-  std::optional<ControlledScenario> setup = LoadOrReport(f.config, f.controller, f.seed);
+  std::optional<ControlledScenario> setup = LoadOrReport(f.config, f.controller, f.seed, f.policy);
   if (!setup) return kExitBadInput;
   const sim::ScenarioConfig& scenario = setup->scenario;
   const Trajectory t = RecordEpisode(scenario, *setup->controller, f.seed);
@@ -219,6 +220,8 @@ void AddRenderCommand(CLI::App& app, int* exit_code) {
   CLI::App* cmd = app.add_subcommand("render", "Draw one episode's trajectories to a PNG");
   cmd->add_option("--controller", flags->controller, std::string("controller: ") + kControllerNames)
       ->capture_default_str();
+  cmd->add_option("--policy", flags->policy,
+                  "a learned policy (RUN_DIR/policy.pb); replaces --controller");
   cmd->add_option("--config", flags->config, "scenario .textproto")->required();
   cmd->add_option("--seed", flags->seed, "episode seed")->capture_default_str();
   cmd->add_option("--out", flags->out, "output PNG")->capture_default_str();

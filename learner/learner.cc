@@ -1,0 +1,228 @@
+#include "learner/learner.h"
+
+#include <sys/stat.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cstdio>
+#include <cstring>
+#include <iostream>
+
+#include "actor/policy_controller.h"
+#include "common/json_line.h"
+#include "common/policy_file.h"
+#include "learner/compute_threads.h"
+#include "sim/evaluate.h"
+#include "sim/observation.h"
+
+namespace flotilla::learner {
+
+using Clock = std::chrono::steady_clock;
+
+Learner::Learner(const sim::ScenarioConfig& scenario, const ExperimentConfig& experiment,
+                 const LearnerOptions& options)
+    : scenario_(scenario), experiment_(experiment), options_(options) {}
+
+Result<std::unique_ptr<Learner>> Learner::Create(const dds::Domain& domain,
+                                                 const sim::ScenarioConfig& scenario,
+                                                 const ExperimentConfig& experiment,
+                                                 const LearnerOptions& options) {
+  std::unique_ptr<Learner> l(new Learner(scenario, experiment, options));
+  const LearnerSettings& s = experiment.learner;
+  const RateLimiter::Options limits{s.samples_per_insert, s.min_size_to_sample, s.error_buffer};
+  if (Status v = RateLimiter::Validate(limits, s.batch_size); !v.ok()) {
+    return Status::Error("learner." + v.message());
+  }
+  ConfigureComputeThreads(s.threads);
+  if (mkdir(options.run_dir.c_str(), 0755) != 0 && errno != EEXIST) {
+    return Status::Error(options.run_dir +
+                         ": cannot create run directory: " + std::strerror(errno));
+  }
+  l->shape_ = {scenario.num_usvs, sim::ObservationWriter::Dim(scenario), sim::Env::kActionDim};
+  l->replay_ = std::make_unique<ReplayTable>(l->shape_, s.replay_capacity, s.seed);
+  l->limiter_ = std::make_unique<RateLimiter>(limits, s.batch_size);
+  TrainerConfig t;
+  t.centralised = s.centralised;
+  t.gamma = s.gamma;
+  t.tau = s.tau;
+  t.actor_lr = s.actor_lr;
+  t.critic_lr = s.critic_lr;
+  t.grad_clip = s.grad_clip;
+  t.batch_size = s.batch_size;
+  t.actor_hidden.assign(experiment.hidden.begin(), experiment.hidden.end());
+  t.critic_hidden = s.critic_hidden;
+  l->trainer_ = std::make_unique<MaddpgTrainer>(t, l->shape_, s.seed);
+  auto weights = WeightsPublisher::Create(domain, options.run);
+  if (!weights.ok()) return weights.status();
+  l->weights_ = std::move(weights).value();
+  auto status = dds::OpenWriter(domain, options.run, &flotilla_msg_LearnerStatus_desc,
+                                dds::kLearnerStatusTopic, dds::StatusQos());
+  if (!status.ok()) return status.status();
+  l->status_writer_ = std::move(status).value();
+  l->metrics_.open(options.run_dir + "/metrics.csv");
+  if (!l->metrics_) return Status::Error(options.run_dir + "/metrics.csv: cannot create");
+  l->metrics_ << "wall_s,env_transitions,updates,transitions_per_s,updates_per_s,replay_size,"
+                 "lag_mean,lag_max,critic_loss,actor_loss,eval_success_rate,"
+                 "eval_usv_collision_rate,eval_mean_return\n";
+  Learner* self = l.get();
+  const TransitionShape tshape{static_cast<uint32_t>(l->shape_.num_agents),
+                               static_cast<uint32_t>(l->shape_.obs_dim),
+                               static_cast<uint32_t>(l->shape_.action_dim)};
+  auto ingest = TransitionIngest::Start(
+      domain, options.run, tshape, [self](const flotilla_msg_TransitionBatch& b) {
+        self->replay_->Insert({b.obs._buffer, b.actions._buffer, b.rewards._buffer,
+                               b.next_obs._buffer, b.terminal._buffer, static_cast<int>(b.count),
+                               b.policy_version, b.actor_id});
+        self->limiter_->Inserted(b.count);
+      });
+  if (!ingest.ok()) return ingest.status();
+  l->ingest_ = std::move(ingest).value();
+  return l;
+}
+
+Status Learner::Publish() { return weights_->Publish(trainer_->Policy(), version_); }
+
+Status Learner::ExportPolicy() {
+  PolicyMeta meta;
+  meta.version = version_;
+  meta.scenario_name = scenario_.name;
+  meta.num_usvs = static_cast<uint32_t>(scenario_.num_usvs);
+  meta.observation = scenario_.observation == sim::ScenarioConfig::Observation::kLocal   ? "LOCAL"
+                     : scenario_.observation == sim::ScenarioConfig::Observation::kPaper ? "PAPER"
+                                                                                         : "MPE";
+  return SavePolicy(options_.run_dir + "/policy.pb", trainer_->Policy(), meta);
+}
+
+Learner::Eval Learner::Evaluate() {
+  actor::PolicyController controller(
+      std::make_unique<actor::PolicyRuntime>(trainer_->Policy(), version_, 1));
+  const sim::EvalSummary s = sim::Evaluate(scenario_, controller, experiment_.learner.eval_episodes,
+                                           experiment_.learner.eval_seed);
+  return {s.success_rate, s.usv_collision_rate, s.mean_return};
+}
+
+void Learner::WriteMetrics(double wall_s, double updates_per_s, double transitions_per_s,
+                           const UpdateStats& s, const Eval& e) {
+  const IngestCounters c = ingest_->counters();
+  char row[512];
+  std::snprintf(row, sizeof(row), "%.1f,%llu,%lld,%.0f,%.2f,%lld,%.2f,%llu,%.5g,%.5g,%s,%s,%s\n",
+                wall_s, static_cast<unsigned long long>(c.transitions),
+                static_cast<long long>(trainer_->updates()), transitions_per_s, updates_per_s,
+                static_cast<long long>(replay_->size()), s.lag_mean,
+                static_cast<unsigned long long>(s.lag_max), s.critic_loss, s.actor_loss,
+                e.success_rate < 0 ? "" : std::to_string(e.success_rate).c_str(),
+                e.usv_collision_rate < 0 ? "" : std::to_string(e.usv_collision_rate).c_str(),
+                e.success_rate < 0 ? "" : std::to_string(e.mean_return).c_str());
+  metrics_ << row;
+  metrics_.flush();
+}
+
+void Learner::PublishStatus(double updates_per_s, double transitions_per_s) {
+  const IngestCounters c = ingest_->counters();
+  flotilla_msg_LearnerStatus st;
+  std::memset(&st, 0, sizeof(st));
+  st.run = const_cast<char*>(options_.run.c_str());
+  st.updates = static_cast<uint64_t>(trainer_->updates());
+  st.policy_version = version_;
+  st.transitions_received = c.transitions;
+  st.transitions_per_s = transitions_per_s;
+  st.updates_per_s = updates_per_s;
+  st.replay_size = static_cast<uint64_t>(replay_->size());
+  st.rejected = c.total_rejected();
+  st.gaps = c.gaps;
+  st.slow_down = limiter_->InsertsAhead();
+  dds_write(status_writer_.endpoint.get(), &st);
+  dds_write_flush(status_writer_.endpoint.get());
+}
+
+void Learner::Report(const std::string& event, double wall_s, double updates_per_s,
+                     double transitions_per_s, const UpdateStats& s, const Eval& e) {
+  const IngestCounters c = ingest_->counters();
+  if (options_.json) {
+    JsonLine j;
+    j.Add("event", event)
+        .Add("wall_s", wall_s)
+        .Add("updates", static_cast<int64_t>(trainer_->updates()))
+        .Add("policy_version", static_cast<int64_t>(version_))
+        .Add("transitions", static_cast<int64_t>(c.transitions))
+        .Add("transitions_per_s", transitions_per_s)
+        .Add("updates_per_s", updates_per_s)
+        .Add("replay_size", static_cast<int64_t>(replay_->size()))
+        .Add("actors_alive", c.actors_alive)
+        .Add("lag_mean", s.lag_mean)
+        .Add("critic_loss", s.critic_loss)
+        .Add("actor_loss", s.actor_loss)
+        .Add("eval_success_rate", e.success_rate)
+        .Add("eval_usv_collision_rate", e.usv_collision_rate)
+        .Add("eval_mean_return", e.mean_return);
+    std::cout << j.str() << std::endl;
+  } else {
+    std::printf(
+        "[%s] %.0fs updates %lld (%.1f/s), transitions %llu (%.0f/s), replay %lld, "
+        "actors %d, lag %.1f, eval success %.2f collisions %.2f\n",
+        event.c_str(), wall_s, static_cast<long long>(trainer_->updates()), updates_per_s,
+        static_cast<unsigned long long>(c.transitions), transitions_per_s,
+        static_cast<long long>(replay_->size()), c.actors_alive, s.lag_mean, e.success_rate,
+        e.usv_collision_rate);
+    std::fflush(stdout);
+  }
+}
+
+Status Learner::Run(const std::atomic<bool>& stop) {
+  const LearnerSettings& s = experiment_.learner;
+  if (Status p = Publish(); !p.ok()) return p;  // version 0 at start: actors never wait long
+  const auto start = Clock::now();
+  auto last_status = start, last_metrics = start;
+  int64_t updates_at_status = 0;
+  uint64_t transitions_at_status = 0;
+  double updates_per_s = 0, transitions_per_s = 0;
+  UpdateStats stats;
+  Eval eval;
+  while (!stop) {
+    const double wall = std::chrono::duration<double>(Clock::now() - start).count();
+    if (options_.max_updates > 0 && trainer_->updates() >= options_.max_updates) break;
+    if (options_.max_minutes > 0 && wall >= options_.max_minutes * 60) break;
+    if (limiter_->AwaitSample(std::chrono::milliseconds(100))) {
+      stats = trainer_->Update(*replay_, version_);
+      limiter_->Sampled();
+      const int64_t u = trainer_->updates();
+      if (u % s.publish_every == 0) {
+        version_ = static_cast<uint64_t>(u);
+        if (Status p = Publish(); !p.ok()) return p;
+      }
+      if (u % s.eval_every == 0) {
+        eval = Evaluate();
+        if (Status e = ExportPolicy(); !e.ok()) return e;
+        Report("eval", wall, updates_per_s, transitions_per_s, stats, eval);
+      }
+    }
+    const auto now = Clock::now();
+    if (now - last_status >= std::chrono::seconds(1)) {
+      const double dt = std::chrono::duration<double>(now - last_status).count();
+      const uint64_t transitions = ingest_->counters().transitions;
+      updates_per_s = (trainer_->updates() - updates_at_status) / dt;
+      transitions_per_s = (transitions - transitions_at_status) / dt;
+      updates_at_status = trainer_->updates();
+      transitions_at_status = transitions;
+      last_status = now;
+      PublishStatus(updates_per_s, transitions_per_s);
+      Report("status", std::chrono::duration<double>(now - start).count(), updates_per_s,
+             transitions_per_s, stats, eval);
+    }
+    if (now - last_metrics >= std::chrono::duration<double>(s.metrics_period_s)) {
+      last_metrics = now;
+      WriteMetrics(std::chrono::duration<double>(now - start).count(), updates_per_s,
+                   transitions_per_s, stats, eval);
+    }
+  }
+  version_ = static_cast<uint64_t>(trainer_->updates());
+  if (Status p = Publish(); !p.ok()) return p;
+  eval = Evaluate();
+  if (Status e = ExportPolicy(); !e.ok()) return e;
+  const double wall = std::chrono::duration<double>(Clock::now() - start).count();
+  WriteMetrics(wall, updates_per_s, transitions_per_s, stats, eval);
+  Report("final", wall, updates_per_s, transitions_per_s, stats, eval);
+  return Status::Ok();
+}
+
+}  // namespace flotilla::learner

@@ -1,0 +1,72 @@
+#pragma once
+
+#include <atomic>
+#include <cstdint>
+#include <fstream>
+#include <memory>
+#include <string>
+
+#include "common/dds.h"
+#include "common/dds_topics.h"
+#include "common/experiment.h"
+#include "common/transition_ingest.h"
+#include "common/weights_publisher.h"
+#include "learner/maddpg_trainer.h"
+#include "learner/rate_limiter.h"
+#include "learner/replay_table.h"
+#include "sim/scenario.h"
+
+namespace flotilla::learner {
+
+struct LearnerOptions {
+  std::string run;
+  std::string run_dir;
+  int64_t max_updates = 0;  // 0 = until stopped
+  double max_minutes = 0;   // 0 = no limit
+  bool json = false;
+};
+
+// The learner process. Data path: TransitionIngest (DDS) -> ReplayTable (+ RateLimiter
+// inserts) ; trainer thread: RateLimiter.AwaitSample -> MaddpgTrainer.Update -> every
+// publish_every updates a PolicyWeights version (= update count) ; once a second a
+// LearnerStatus ; every eval_every updates a deterministic evaluation and RUN_DIR/policy.pb ;
+// every metrics period a row of RUN_DIR/metrics.csv.
+class Learner {
+ public:
+  static Result<std::unique_ptr<Learner>> Create(const dds::Domain& domain,
+                                                 const sim::ScenarioConfig& scenario,
+                                                 const ExperimentConfig& experiment,
+                                                 const LearnerOptions& options);
+  // Trains until `stop`, max_updates or max_minutes; writes the final policy and summary.
+  Status Run(const std::atomic<bool>& stop);
+
+ private:
+  Learner(const sim::ScenarioConfig& scenario, const ExperimentConfig& experiment,
+          const LearnerOptions& options);
+  struct Eval {
+    double success_rate = -1, usv_collision_rate = -1, mean_return = 0;
+  };
+  Eval Evaluate();
+  Status Publish();
+  Status ExportPolicy();
+  void WriteMetrics(double wall_s, double updates_per_s, double transitions_per_s,
+                    const UpdateStats& s, const Eval& e);
+  void PublishStatus(double updates_per_s, double transitions_per_s);
+  void Report(const std::string& event, double wall_s, double updates_per_s,
+              double transitions_per_s, const UpdateStats& s, const Eval& e);
+
+  const sim::ScenarioConfig& scenario_;
+  const ExperimentConfig experiment_;
+  const LearnerOptions options_;
+  ReplayShape shape_;
+  std::unique_ptr<ReplayTable> replay_;
+  std::unique_ptr<RateLimiter> limiter_;
+  std::unique_ptr<MaddpgTrainer> trainer_;
+  std::unique_ptr<WeightsPublisher> weights_;
+  dds::Endpoint status_writer_;
+  std::unique_ptr<TransitionIngest> ingest_;  // last: it feeds the members above
+  std::ofstream metrics_;
+  uint64_t version_ = 0;
+};
+
+}  // namespace flotilla::learner
