@@ -5,9 +5,10 @@
 
 namespace flotilla {
 
-// Turns SIGINT/SIGTERM into a stop flag without a global: the signals are blocked in every
-// thread (construct this first in main, before other threads start) and one thread waits
-// for them with sigwait.
+// Turns SIGINT/SIGTERM into a stop flag. The handler only writes the signal number to a
+// pipe (async-signal-safe), whichever thread the kernel picks (libraries such as OpenBLAS
+// start threads before main, so blocking the signals in every thread is not possible); a
+// waiter thread reads it and sets the flag. One per process, created at the top of main.
 class StopSignal {
  public:
   StopSignal();
@@ -23,6 +24,7 @@ class StopSignal {
  private:
   std::atomic<bool> stop_{false};
   std::atomic<int> signal_{0};
+  int pipe_[2] = {-1, -1};
   std::thread waiter_;
 };
 

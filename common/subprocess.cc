@@ -6,6 +6,7 @@
 #include <sys/wait.h>
 #include <unistd.h>
 
+#include <algorithm>
 #include <cerrno>
 #include <cstring>
 #include <utility>
@@ -65,7 +66,9 @@ Subprocess::Subprocess(Subprocess&& other) noexcept
     : pid_(std::exchange(other.pid_, -1)),
       out_fd_(std::exchange(other.out_fd_, -1)),
       reaped_(std::exchange(other.reaped_, true)),
-      pending_(std::move(other.pending_)) {}
+      pending_(std::move(other.pending_)),
+      eof_(other.eof_),
+      exit_code_(other.exit_code_) {}
 
 Subprocess::~Subprocess() {
   if (pid_ > 0 && !reaped_) {
@@ -88,17 +91,20 @@ std::optional<std::string> Subprocess::ReadLine(std::chrono::milliseconds timeou
       pending_.erase(0, nl + 1);
       return line;
     }
-    if (out_fd_ < 0) return std::nullopt;
+    if (out_fd_ < 0 || eof_) return std::nullopt;
     const auto left = std::chrono::duration_cast<std::chrono::milliseconds>(
         deadline - std::chrono::steady_clock::now());
-    if (left.count() <= 0) return std::nullopt;
+    // A zero timeout still looks once at what is already there.
     pollfd pfd{out_fd_, POLLIN, 0};
-    const int r = poll(&pfd, 1, static_cast<int>(left.count()));
+    const int r = poll(&pfd, 1, static_cast<int>(std::max<int64_t>(0, left.count())));
     if (r < 0 && errno == EINTR) continue;
     if (r <= 0) return std::nullopt;
     char buf[4096];
     const ssize_t n = read(out_fd_, buf, sizeof(buf));
-    if (n <= 0) return std::nullopt;
+    if (n <= 0) {
+      eof_ = true;
+      return std::nullopt;
+    }
     pending_.append(buf, static_cast<size_t>(n));
   }
 }
@@ -121,15 +127,32 @@ std::string Subprocess::ReadAll() {
   return out;
 }
 
+namespace {
+int ExitCode(int status) {
+  if (WIFEXITED(status)) return WEXITSTATUS(status);
+  if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
+  return -1;
+}
+}  // namespace
+
 int Subprocess::Wait() {
   if (pid_ <= 0) return -1;
+  if (reaped_) return exit_code_;
   int status = 0;
   while (waitpid(pid_, &status, 0) < 0 && errno == EINTR) {
   }
   reaped_ = true;
-  if (WIFEXITED(status)) return WEXITSTATUS(status);
-  if (WIFSIGNALED(status)) return 128 + WTERMSIG(status);
-  return -1;
+  exit_code_ = ExitCode(status);
+  return exit_code_;
+}
+
+bool Subprocess::Exited() {
+  if (pid_ <= 0 || reaped_) return true;
+  int status = 0;
+  if (waitpid(pid_, &status, WNOHANG) != pid_) return false;
+  reaped_ = true;
+  exit_code_ = ExitCode(status);
+  return true;
 }
 
 std::string SelfExecutable() {

@@ -28,10 +28,14 @@ class Subprocess {
   // Reads captured stdout to EOF (returns "" without capture).
   std::string ReadAll();
   // The next line of captured stdout (without the newline), or nullopt at EOF or when none
-  // is complete within `timeout`.
+  // is complete within `timeout` (0: only what is already there).
   std::optional<std::string> ReadLine(std::chrono::milliseconds timeout);
+  // Whether captured stdout reached its end.
+  bool at_eof() const { return eof_; }
   // Waits for exit: the exit code, or 128 + signal number if it was killed.
   int Wait();
+  // True once the child has exited (reaps it without blocking; Wait() then returns its code).
+  bool Exited();
 
  private:
   Subprocess() = default;
@@ -39,6 +43,8 @@ class Subprocess {
   int out_fd_ = -1;
   bool reaped_ = false;
   std::string pending_;  // read but not yet returned by ReadLine
+  bool eof_ = false;     // the child closed its stdout
+  int exit_code_ = -1;   // valid once reaped_
 };
 
 // The running executable's own path (/proc/self/exe), to spawn helper roles of itself.

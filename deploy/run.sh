@@ -3,8 +3,10 @@
 #   deploy/run.sh setup   install the Debian packages the project needs (idempotent)
 #   deploy/run.sh build   configure and build (Release, ccache when present) into build/
 #   deploy/run.sh test    setup + build + the whole test suite (ctest)
+#   deploy/run.sh train   setup + build + train paper_2usv on this box, then evaluate it
 # Environment: BUILD_DIR (default <repo>/build), JOBS (default: number of cores),
-#   CTEST_ARGS (extra ctest arguments, e.g. "-LE long" to skip long tests).
+#   CTEST_ARGS (extra ctest arguments, e.g. "-LE long" to skip long tests),
+#   TRAIN_MINUTES (default 5), RUN_DIR (default runs/paper_2usv-<time>).
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -58,12 +60,25 @@ run_tests() {
   (cd "$BUILD_DIR" && ctest --output-on-failure -j "$JOBS" ${CTEST_ARGS:-})
 }
 
+train() {
+  local minutes="${TRAIN_MINUTES:-5}"
+  local run_dir="${RUN_DIR:-$ROOT/runs/paper_2usv-$(date +%Y%m%d-%H%M%S)}"
+  "$BUILD_DIR/bin/flotilla" train --config "$ROOT/deploy/configs/experiment_paper_2usv.textproto" \
+    --actors 2 --minutes "$minutes" --run-dir "$run_dir"
+  log "evaluating the learned policy and the APF baseline on the same 500 episodes"
+  "$BUILD_DIR/bin/flotilla" eval --policy "$run_dir/policy.pb" \
+    --config "$ROOT/deploy/configs/paper_2usv.textproto" --episodes 500 --seed 1
+  "$BUILD_DIR/bin/flotilla" eval --controller apf \
+    --config "$ROOT/deploy/configs/paper_2usv.textproto" --episodes 500 --seed 1
+}
+
 case "${1:-}" in
   setup) setup ;;
   build) build ;;
   test) setup; build; run_tests ;;
+  train) setup; build; train ;;
   *)
-    sed -n '2,7p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+    sed -n '2,9p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
     [ -n "${1:-}" ] && { log "unknown verb '$1'"; exit 2; }
     exit 2
     ;;

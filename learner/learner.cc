@@ -149,6 +149,8 @@ void Learner::Report(const std::string& event, double wall_s, double updates_per
         .Add("updates_per_s", updates_per_s)
         .Add("replay_size", static_cast<int64_t>(replay_->size()))
         .Add("actors_alive", c.actors_alive)
+        .Add("gaps", static_cast<int64_t>(c.gaps))
+        .Add("rejected", static_cast<int64_t>(c.total_rejected()))
         .Add("lag_mean", s.lag_mean)
         .Add("critic_loss", s.critic_loss)
         .Add("actor_loss", s.actor_loss)

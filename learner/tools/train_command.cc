@@ -115,7 +115,7 @@ int RunTrain(const TrainFlags& f) {
     for (size_t a = 0; a < actors.size(); ++a) {
       while (actors[a]->ReadLine(std::chrono::milliseconds(0))) {
       }
-      if (waitpid(actors[a]->pid(), nullptr, WNOHANG) == actors[a]->pid()) {
+      if (actors[a]->Exited()) {
         std::fprintf(stderr, "\nactor %zu died; restarting it\n", a + 1);
         auto p = start_actor(static_cast<int>(a) + 1);
         if (p.ok()) actors[a] = std::make_unique<Subprocess>(std::move(p).value());
@@ -124,9 +124,8 @@ int RunTrain(const TrainFlags& f) {
     }
     std::optional<std::string> line = learner.value().ReadLine(std::chrono::milliseconds(200));
     if (!line) {
-      if (waitpid(learner.value().pid(), nullptr, WNOHANG) == learner.value().pid()) {
-        learner_done = true;
-      }
+      // The learner closes its stdout when it exits.
+      learner_done = learner.value().at_eof();
       continue;
     }
     last_line = *line;
@@ -160,13 +159,13 @@ int RunTrain(const TrainFlags& f) {
   }
   std::printf(
       "final evaluation: success %.3f, USV collision rate %.3f, mean return %.2f "
-      "(%s episodes, held-out seeds)\n",
+      "(%d episodes, held-out seeds)\n",
       Number(last_eval, "eval_success_rate"), Number(last_eval, "eval_usv_collision_rate"),
-      Number(last_eval, "eval_mean_return"), "experiment's");
+      Number(last_eval, "eval_mean_return"), exp.value().learner.eval_episodes);
   std::printf("policy:  %s/policy.pb\nmetrics: %s/metrics.csv\nactor restarts: %d\n",
               run_dir.c_str(), run_dir.c_str(), restarts);
-  std::printf("compare: flotilla eval --policy %s/policy.pb --config <scenario> --episodes 500\n",
-              run_dir.c_str());
+  std::printf("compare: flotilla eval --policy %s/policy.pb --config %s --episodes 500\n",
+              run_dir.c_str(), exp.value().scenario_path.c_str());
   return 0;
 }
 
