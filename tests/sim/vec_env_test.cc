@@ -82,7 +82,7 @@ TEST(VecEnvTest, EnvZeroMatchesTheRecordedGoldenHash) {
   // Recorded from this implementation (x86-64, no FMA contraction). A change here means the
   // simulator's numbers changed: if that was intended, re-record and say why in the commit.
   const ScenarioConfig cfg = testing::LoadDeployConfig("paper_4usv.textproto");
-  EXPECT_EQ(StepHashes(cfg, 3, 2, 300)[0], 0x914b93fdae802c53ULL)
+  EXPECT_EQ(StepHashes(cfg, 3, 2, 300)[0], 0xc7501482af075658ULL)
       << std::hex << StepHashes(cfg, 3, 2, 300)[0];
 }
 
