@@ -4,7 +4,9 @@
 
 #include <cstdio>
 #include <iostream>
+
 #include <optional>
+#include "common/guarded_main.h"
 
 #include "actor/actor.h"
 #include "common/experiment.h"
@@ -133,14 +135,4 @@ int Main(int argc, char** argv) {
   }
 }
 
-int main(int argc, char** argv) {
-  try {
-    return Main(argc, argv);
-  } catch (const std::exception& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return 1;
-  } catch (...) {
-    std::cerr << "error: unknown exception\n";
-    return 1;
-  }
-}
+int main(int argc, char** argv) { return flotilla::GuardedMain(Main, argc, argv); }

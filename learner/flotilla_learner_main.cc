@@ -3,6 +3,8 @@
 
 #include <iostream>
 
+#include "common/guarded_main.h"
+
 #include "common/experiment.h"
 #include "common/stop_signal.h"
 #include "learner/learner.h"
@@ -67,11 +69,4 @@ int Main(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  try {
-    return Main(argc, argv);
-  } catch (const std::exception& e) {
-    std::cerr << "error: " << e.what() << "\n";
-    return 1;
-  }
-}
+int main(int argc, char** argv) { return flotilla::GuardedMain(Main, argc, argv); }

@@ -4,6 +4,8 @@
 #include <exception>
 #include <iostream>
 
+#include "common/guarded_main.h"
+
 #include "actor/tools/commands.h"
 #include "learner/tools/commands.h"
 #include "sim/tools/commands.h"
@@ -39,15 +41,4 @@ int Run(int argc, char** argv) {
 
 }  // namespace
 
-int main(int argc, char** argv) {
-  try {
-    return Run(argc, argv);
-  } catch (const std::exception& e) {
-    // Last resort: a bug or an environment failure, reported in one line, not a crash.
-    std::cerr << "error: " << e.what() << "\n";
-    return flotilla::tools::kExitFailure;
-  } catch (...) {
-    std::cerr << "error: unknown exception\n";
-    return flotilla::tools::kExitFailure;
-  }
-}
+int main(int argc, char** argv) { return flotilla::GuardedMain(Run, argc, argv); }

@@ -66,6 +66,12 @@ class ActorProcessTest : public ::testing::Test {
     }
     return false;
   }
+  // Actors that act at random, forever, at a modest rate: a steady stream.
+  std::string StreamingExperiment() const {
+    return testing::WriteExperiment(
+        dir_, "paper_2usv.textproto",
+        "envs: 16 max_env_steps_per_s: 4000 exploration { warmup_steps: 100000000 }");
+  }
   static long long Field(const std::string& line, const std::string& key) {
     const size_t at = line.find("\"" + key + "\":");
     return at == std::string::npos ? -1 : std::atoll(line.c_str() + at + key.size() + 3);
@@ -171,9 +177,7 @@ TEST_F(ActorProcessTest, AnActorEndsUpOnTheNewestOfManyQuickVersions) {
 
 TEST_F(ActorProcessTest, AnActorSurvivesTheLearnerGoingAwayAndStreamsToTheNextOne) {
   StartIngest();
-  const std::string exp = testing::WriteExperiment(
-      dir_, "paper_2usv.textproto",
-      "envs: 16 max_env_steps_per_s: 4000 exploration { warmup_steps: 100000000 }");
+  const std::string exp = StreamingExperiment();
   Subprocess a = StartActor(exp, 1, 0);
   ASSERT_TRUE(ingest_->WaitUntil([](const IngestCounters& c) { return c.transitions >= 1000; },
                                  seconds(15)));
@@ -189,9 +193,7 @@ TEST_F(ActorProcessTest, AnActorSurvivesTheLearnerGoingAwayAndStreamsToTheNextOn
 
 TEST_F(ActorProcessTest, AKilledActorIsSeenGoneWithinThreeSecondsAndOthersKeepStreaming) {
   StartIngest();
-  const std::string exp = testing::WriteExperiment(
-      dir_, "paper_2usv.textproto",
-      "envs: 16 max_env_steps_per_s: 4000 exploration { warmup_steps: 100000000 }");
+  const std::string exp = StreamingExperiment();
   Subprocess victim = StartActor(exp, 1, 0);
   Subprocess survivor = StartActor(exp, 2, 0);
   ASSERT_TRUE(
