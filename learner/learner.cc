@@ -59,10 +59,15 @@ Result<std::unique_ptr<Learner>> Learner::Create(const dds::Domain& domain,
                                 dds::kLearnerStatusTopic, dds::StatusQos());
   if (!status.ok()) return status.status();
   l->status_writer_ = std::move(status).value();
+  auto actor_status = dds::OpenReader(domain, options.run, &flotilla_msg_ActorStatus_desc,
+                                      dds::kActorStatusTopic, dds::StatusQos());
+  if (!actor_status.ok()) return actor_status.status();
+  l->actor_status_reader_ = std::move(actor_status).value();
   l->metrics_.open(options.run_dir + "/metrics.csv");
   if (!l->metrics_) return Status::Error(options.run_dir + "/metrics.csv: cannot create");
   l->metrics_ << "wall_s,env_transitions,updates,transitions_per_s,updates_per_s,replay_size,"
-                 "lag_mean,lag_max,critic_loss,actor_loss,eval_success_rate,"
+                 "lag_mean,lag_max,critic_loss,actor_loss,actor_mean_return,"
+                 "actor_success_rate,actor_collision_rate,eval_success_rate,"
                  "eval_usv_collision_rate,eval_mean_return\n";
   Learner* self = l.get();
   const TransitionShape tshape{static_cast<uint32_t>(l->shape_.num_agents),
@@ -101,15 +106,47 @@ Learner::Eval Learner::Evaluate() {
   return {s.success_rate, s.usv_collision_rate, s.mean_return};
 }
 
+Learner::ActorFigures Learner::ReadActorStatus() {
+  void* buf[1] = {nullptr};
+  dds_sample_info_t info;
+  while (dds_take(actor_status_reader_.endpoint.get(), buf, &info, 1, 1) > 0) {
+    const auto* st = static_cast<const flotilla_msg_ActorStatus*>(buf[0]);
+    if (info.valid_data) {
+      actor_figures_[st->actor_id] = {st->mean_return, st->success_rate, st->collision_rate, 1};
+    }
+    dds_return_loan(actor_status_reader_.endpoint.get(), buf, 1);
+    buf[0] = nullptr;
+  }
+  ActorFigures avg;
+  for (const auto& [id, f] : actor_figures_) {
+    avg.mean_return += f.mean_return;
+    avg.success_rate += f.success_rate;
+    avg.collision_rate += f.collision_rate;
+    ++avg.actors;
+  }
+  if (avg.actors > 0) {
+    avg.mean_return /= avg.actors;
+    avg.success_rate /= avg.actors;
+    avg.collision_rate /= avg.actors;
+  }
+  return avg;
+}
+
 void Learner::WriteMetrics(double wall_s, double updates_per_s, double transitions_per_s,
                            const UpdateStats& s, const Eval& e) {
   const IngestCounters c = ingest_->counters();
-  char row[512];
-  std::snprintf(row, sizeof(row), "%.1f,%llu,%lld,%.0f,%.2f,%lld,%.2f,%llu,%.5g,%.5g,%s,%s,%s\n",
+  const ActorFigures a = ReadActorStatus();
+  char actors[128] = ",,";
+  if (a.actors > 0) {
+    std::snprintf(actors, sizeof(actors), "%.4g,%.4g,%.4g", a.mean_return, a.success_rate,
+                  a.collision_rate);
+  }
+  char row[640];
+  std::snprintf(row, sizeof(row), "%.1f,%llu,%lld,%.0f,%.2f,%lld,%.2f,%llu,%.5g,%.5g,%s,%s,%s,%s\n",
                 wall_s, static_cast<unsigned long long>(c.transitions),
                 static_cast<long long>(trainer_->updates()), transitions_per_s, updates_per_s,
                 static_cast<long long>(replay_->size()), s.lag_mean,
-                static_cast<unsigned long long>(s.lag_max), s.critic_loss, s.actor_loss,
+                static_cast<unsigned long long>(s.lag_max), s.critic_loss, s.actor_loss, actors,
                 e.success_rate < 0 ? "" : std::to_string(e.success_rate).c_str(),
                 e.usv_collision_rate < 0 ? "" : std::to_string(e.usv_collision_rate).c_str(),
                 e.success_rate < 0 ? "" : std::to_string(e.mean_return).c_str());

@@ -3,6 +3,7 @@
 #include <atomic>
 #include <cstdint>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <string>
 
@@ -63,8 +64,17 @@ class Learner {
   std::unique_ptr<RateLimiter> limiter_;
   std::unique_ptr<MaddpgTrainer> trainer_;
   std::unique_ptr<WeightsPublisher> weights_;
+  // Recent episode figures the actors report, averaged over the actors heard from.
+  struct ActorFigures {
+    double mean_return = 0, success_rate = 0, collision_rate = 0;
+    int actors = 0;
+  };
+  ActorFigures ReadActorStatus();
+
   dds::Endpoint status_writer_;
-  std::unique_ptr<TransitionIngest> ingest_;  // last: it feeds the members above
+  dds::Endpoint actor_status_reader_;
+  std::map<uint32_t, ActorFigures> actor_figures_;  // learner thread only
+  std::unique_ptr<TransitionIngest> ingest_;        // last: it feeds the members above
   std::ofstream metrics_;
   uint64_t version_ = 0;
 };
