@@ -33,7 +33,7 @@ Result<std::unique_ptr<Learner>> Learner::Create(const dds::Domain& domain,
   if (Status v = RateLimiter::Validate(limits, s.batch_size); !v.ok()) {
     return Status::Error("learner." + v.message());
   }
-  ConfigureComputeThreads(s.threads);
+  ConfigureComputeThreads(1);  // per op; learner.threads workers update agents in parallel
   if (mkdir(options.run_dir.c_str(), 0755) != 0 && errno != EEXIST) {
     return Status::Error(options.run_dir +
                          ": cannot create run directory: " + std::strerror(errno));
@@ -49,6 +49,7 @@ Result<std::unique_ptr<Learner>> Learner::Create(const dds::Domain& domain,
   t.critic_lr = s.critic_lr;
   t.grad_clip = s.grad_clip;
   t.batch_size = s.batch_size;
+  t.threads = s.threads;
   t.actor_hidden.assign(experiment.hidden.begin(), experiment.hidden.end());
   t.critic_hidden = s.critic_hidden;
   l->trainer_ = std::make_unique<MaddpgTrainer>(t, l->shape_, s.seed);

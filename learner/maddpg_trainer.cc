@@ -3,7 +3,9 @@
 #include <torch/torch.h>
 
 #include <algorithm>
+#include <atomic>
 
+#include "common/parallel_for.h"
 #include "learner/networks.h"
 
 namespace flotilla::learner {
@@ -35,6 +37,7 @@ struct MaddpgTrainer::Impl {
     next_obs = torch::empty({b, k, s.obs_dim});
     terminal = torch::empty({b, k});
     versions.resize(static_cast<size_t>(b));
+    pool = std::make_unique<ParallelFor>(std::max(1, std::min<int>(c.threads, static_cast<int>(k))));
   }
 
   // The critic input of agent i: everything (MADDPG) or its own observation and action.
@@ -50,6 +53,7 @@ struct MaddpgTrainer::Impl {
   torch::Tensor obs, actions, rewards, next_obs, terminal;  // preallocated batch
   std::vector<uint64_t> versions;
   int64_t updates = 0;
+  std::unique_ptr<ParallelFor> pool;
 };
 
 MaddpgTrainer::MaddpgTrainer(const TrainerConfig& config, const ReplayShape& shape, uint64_t seed)
@@ -82,7 +86,8 @@ UpdateStats MaddpgTrainer::Update(ReplayTable& table, uint64_t version) {
     }
     next_actions = torch::stack(per_agent, 1);
   }
-  for (int64_t i = 0; i < k; ++i) {
+  std::vector<double> critic_losses(k), actor_losses(k);
+  auto update_agent = [&](int64_t i) {
     // Critic: regress Q_i(s, a) on r_i + gamma (1 - terminal_i) Q'_i(s', mu'(s')).
     torch::Tensor y;
     {
@@ -109,8 +114,19 @@ UpdateStats MaddpgTrainer::Update(ReplayTable& table, uint64_t version) {
     torch::nn::utils::clip_grad_norm_(m.actors[i]->parameters(), m.config.grad_clip);
     m.actor_opt[i]->step();
 
-    stats.critic_loss += critic_loss.item<double>() / static_cast<double>(k);
-    stats.actor_loss += actor_loss.item<double>() / static_cast<double>(k);
+    critic_losses[i] = critic_loss.item<double>();
+    actor_losses[i] = actor_loss.item<double>();
+  };
+  // Workers take agents one at a time (K need not divide evenly among them).
+  std::atomic<int64_t> next_agent{0};
+  auto worker = [&](size_t, size_t) {
+    torch::set_num_threads(1);
+    for (int64_t i = next_agent++; i < k; i = next_agent++) update_agent(i);
+  };
+  m.pool->Run(static_cast<size_t>(m.pool->threads()), worker);
+  for (int64_t i = 0; i < k; ++i) {
+    stats.critic_loss += critic_losses[i] / static_cast<double>(k);
+    stats.actor_loss += actor_losses[i] / static_cast<double>(k);
   }
   for (int64_t i = 0; i < k; ++i) {
     SoftUpdate(*m.target_actors[i], *m.actors[i], m.config.tau);

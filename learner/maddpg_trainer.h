@@ -20,6 +20,9 @@ struct TrainerConfig {
   double grad_clip = 0.5;   // max gradient norm per network (Lowe et al.)
   double action_l2 = 1e-3;  // penalty on the actor's pre-clip output size (Lowe et al.)
   int batch_size = 1024;
+  // Agents updated in parallel, each worker with one torch and one OpenBLAS thread (more
+  // threads per op oversubscribe a small machine; agents' steps are independent).
+  int threads = 1;
   std::vector<int64_t> actor_hidden = {64, 64};
   std::vector<int64_t> critic_hidden = {64, 52, 30};  // the paper
 };

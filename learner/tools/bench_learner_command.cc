@@ -44,7 +44,8 @@ double UpdateFlops(const BenchLearnerFlags& f, const learner::TrainerConfig& c) 
 }
 
 int RunBenchLearner(const BenchLearnerFlags& f) {
-  const int blas = learner::ConfigureComputeThreads(f.threads);
+  // One torch and one OpenBLAS thread per op; --threads workers update agents in parallel.
+  const int blas = learner::ConfigureComputeThreads(1);
   const learner::ReplayShape shape{f.agents, f.obs, f.actions};
   const int64_t capacity = 100000;
   learner::ReplayTable table(shape, capacity, 1);
@@ -63,6 +64,7 @@ int RunBenchLearner(const BenchLearnerFlags& f) {
   }
   learner::TrainerConfig c;
   c.batch_size = f.batch;
+  c.threads = f.threads;
   learner::MaddpgTrainer trainer(c, shape, 1);
   using Clock = std::chrono::steady_clock;
   for (int i = 0; i < 5; ++i) trainer.Update(table, 0);  // warm up allocator and caches
@@ -115,7 +117,8 @@ void AddBenchLearnerCommand(CLI::App& bench, int* exit_code) {
   cmd->add_option("--batch", f->batch, "batch size")
       ->capture_default_str()
       ->check(CLI::Range(1, 1 << 20));
-  cmd->add_option("--threads", f->threads, "torch and OpenBLAS threads")
+  cmd->add_option("--threads", f->threads,
+                  "workers updating agents in parallel (each with one torch/OpenBLAS thread)")
       ->capture_default_str()
       ->check(CLI::Range(1, 64));
   cmd->add_option("--seconds", f->seconds, "measuring time")

@@ -11,6 +11,6 @@ add_dependencies(learner_process_test flotilla-learner flotilla-actor)
 flotilla_test(learner_training_test
   SOURCES learner_training_test.cc
   LIBS flotilla_common flotilla_test_support
-  LABELS long dds
+  LABELS long
   TIMEOUT 900)
 add_dependencies(learner_training_test flotilla flotilla-learner flotilla-actor)
