@@ -76,8 +76,9 @@ int RunTrain(const TrainFlags& f) {
   if (f.max_updates > 0) {
     learner_args.insert(learner_args.end(), {"--max-updates", std::to_string(f.max_updates)});
   }
-  if (f.minutes > 0)
+  if (f.minutes > 0) {
     learner_args.insert(learner_args.end(), {"--minutes", std::to_string(f.minutes)});
+  }
   auto learner = Subprocess::Spawn(learner_args, true);
   if (!learner.ok()) {
     std::cerr << "error: " << learner.status().message() << "\n";
