@@ -7,6 +7,8 @@
 #include <fstream>
 #include <string>
 
+#include "common/policy_file.h"
+
 namespace {
 
 struct RunResult {
@@ -105,6 +107,22 @@ TEST(CliTest, RenderWritesAPng) {
       Flotilla("render --config " + Config("paper_2usv.textproto") + " --out /no/such/dir/x.png");
   EXPECT_EQ(bad.exit_code, 1);
   EXPECT_NE(bad.out.find("/no/such/dir/x.png"), std::string::npos) << bad.out;
+}
+
+TEST(CliTest, EvalRefusesAPolicyForAnotherScenario) {
+  TempDir dir;
+  const std::string path = dir.path() + "/policy.pb";
+  // A 3-agent policy cannot drive the 2-USV scenario.
+  ASSERT_TRUE(flotilla::SavePolicy(path, flotilla::RandomPolicy({3, 13, 2, {8}}, 1),
+                                   {1, "other", "LOCAL", 3})
+                  .ok());
+  const RunResult r =
+      Flotilla("eval --policy " + path + " --config " + Config("paper_2usv.textproto"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find("does not fit scenario 'paper_2usv'"), std::string::npos) << r.out;
+  const RunResult ok = Flotilla("eval --policy " + path + " --config " +
+                                Config("paper_3usv.textproto") + " --episodes 1");
+  EXPECT_NE(ok.exit_code, 0);  // right K, wrong observation size (paper_3usv has obstacles)
 }
 
 TEST(CliTest, BenchSimReportsEnvStepsPerSecond) {
