@@ -4,8 +4,10 @@
 
 #include <algorithm>
 #include <atomic>
+#include <sstream>
 
 #include "common/parallel_for.h"
+#include "common/policy_file.h"
 #include "learner/networks.h"
 
 namespace flotilla::learner {
@@ -37,7 +39,8 @@ struct MaddpgTrainer::Impl {
     next_obs = torch::empty({b, k, s.obs_dim});
     terminal = torch::empty({b, k});
     versions.resize(static_cast<size_t>(b));
-    pool = std::make_unique<ParallelFor>(std::max(1, std::min<int>(c.threads, static_cast<int>(k))));
+    pool =
+        std::make_unique<ParallelFor>(std::max(1, std::min<int>(c.threads, static_cast<int>(k))));
   }
 
   // The critic input of agent i: everything (MADDPG) or its own observation and action.
@@ -57,7 +60,88 @@ struct MaddpgTrainer::Impl {
 };
 
 MaddpgTrainer::MaddpgTrainer(const TrainerConfig& config, const ReplayShape& shape, uint64_t seed)
-    : impl_(std::make_unique<Impl>(config, shape, seed)) {}
+    : impl_(std::make_unique<Impl>(config, shape, seed)), seed_(seed) {}
+
+namespace {
+
+// The archive keys of one trainer's parts, agent by agent.
+std::string Key(const char* part, size_t agent) {
+  return std::string(part) + std::to_string(agent);
+}
+
+}  // namespace
+
+Status MaddpgTrainer::Save(const std::string& path) const {
+  try {
+    torch::serialize::OutputArchive ar;
+    const Impl& m = *impl_;
+    for (size_t i = 0; i < m.actors.size(); ++i) {
+      const std::pair<const char*, const Mlp*> nets[] = {{"actor", &m.actors[i]},
+                                                         {"target_actor", &m.target_actors[i]},
+                                                         {"critic", &m.critics[i]},
+                                                         {"target_critic", &m.target_critics[i]}};
+      for (const auto& [name, net] : nets) {
+        torch::serialize::OutputArchive a;
+        (*net)->save(a);
+        ar.write(Key(name, i), a);
+      }
+      torch::serialize::OutputArchive ao, co;
+      m.actor_opt[i]->save(ao);
+      m.critic_opt[i]->save(co);
+      ar.write(Key("actor_adam", i), ao);
+      ar.write(Key("critic_adam", i), co);
+    }
+    ar.write("updates", torch::tensor(m.updates, torch::kInt64));
+    std::ostringstream bytes;
+    ar.save_to(bytes);
+    return WriteFileAtomically(path, bytes.str());
+  } catch (const c10::Error& e) {
+    return Status::Error(path + ": cannot write the trainer state: " + e.what_without_backtrace());
+  }
+}
+
+Status MaddpgTrainer::Load(const std::string& path) {
+  // Load into a fresh trainer state and swap it in only when everything fitted.
+  auto fresh = std::make_unique<Impl>(impl_->config, impl_->shape, seed_);
+  try {
+    torch::serialize::InputArchive ar;
+    ar.load_from(path);
+    for (size_t i = 0; i < fresh->actors.size(); ++i) {
+      const std::pair<const char*, Mlp*> nets[] = {{"actor", &fresh->actors[i]},
+                                                   {"target_actor", &fresh->target_actors[i]},
+                                                   {"critic", &fresh->critics[i]},
+                                                   {"target_critic", &fresh->target_critics[i]}};
+      for (const auto& [name, net] : nets) {
+        // Module::load adopts whatever shapes the file has: check them against ours.
+        std::vector<std::vector<int64_t>> want;
+        for (const torch::Tensor& p : (*net)->parameters()) want.push_back(p.sizes().vec());
+        torch::serialize::InputArchive a;
+        ar.read(Key(name, i), a);
+        (*net)->load(a);
+        const std::vector<torch::Tensor> got = (*net)->parameters();
+        for (size_t p = 0; p < got.size(); ++p) {
+          if (p >= want.size() || got[p].sizes().vec() != want[p]) {
+            return Status::Error(path + ": " + Key(name, i) +
+                                 " has other layer sizes than this run's configuration");
+          }
+        }
+      }
+      torch::serialize::InputArchive ao, co;
+      ar.read(Key("actor_adam", i), ao);
+      ar.read(Key("critic_adam", i), co);
+      fresh->actor_opt[i]->load(ao);
+      fresh->critic_opt[i]->load(co);
+    }
+    torch::Tensor updates;
+    ar.read("updates", updates);
+    fresh->updates = updates.item<int64_t>();
+  } catch (const c10::Error& e) {
+    return Status::Error(path + ": not a usable trainer checkpoint for this run (" +
+                         std::string(e.what_without_backtrace()).substr(0, 200) + ")");
+  }
+  impl_ = std::move(fresh);
+  return Status::Ok();
+}
 
 MaddpgTrainer::~MaddpgTrainer() = default;
 

@@ -5,6 +5,7 @@
 #include <vector>
 
 #include "common/policy_codec.h"
+#include "common/status.h"
 #include "learner/replay_table.h"
 
 namespace flotilla::learner {
@@ -54,9 +55,17 @@ class MaddpgTrainer {
   std::vector<float> Act(const std::vector<float>& obs, int n) const;
   int64_t updates() const;
 
+  // Writes networks, target networks, Adam states and the update count to `path`
+  // atomically. Errors name the file.
+  Status Save(const std::string& path) const;
+  // Restores what Save() wrote. A missing, corrupt or mismatched file (other sizes) is
+  // refused with a message naming it, and the trainer is left exactly as it was.
+  Status Load(const std::string& path);
+
  private:
   struct Impl;
   std::unique_ptr<Impl> impl_;
+  uint64_t seed_;
 };
 
 }  // namespace flotilla::learner

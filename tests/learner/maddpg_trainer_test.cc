@@ -4,6 +4,8 @@
 #include <torch/torch.h>
 
 #include <cmath>
+#include <cstdio>
+#include <cstdlib>
 #include <vector>
 
 #include "actor/policy_runtime.h"
@@ -114,6 +116,72 @@ TEST(MaddpgTrainerTest, TheEigenRuntimeActsLikeTheLibTorchActors) {
   std::vector<float> got(want.size());
   runtime.Act(obs.data(), n, got.data());
   for (size_t i = 0; i < want.size(); ++i) EXPECT_NEAR(got[i], want[i], 1e-5) << i;
+}
+
+bool SamePolicy(const PolicyParams& a, const PolicyParams& b) {
+  if (a.agents.size() != b.agents.size()) return false;
+  for (size_t i = 0; i < a.agents.size(); ++i) {
+    for (size_t l = 0; l < a.agents[i].size(); ++l) {
+      if (a.agents[i][l].weight != b.agents[i][l].weight) return false;
+      if (a.agents[i][l].bias != b.agents[i][l].bias) return false;
+    }
+  }
+  return true;
+}
+
+TEST(MaddpgTrainerTest, ACheckpointResumesToTheSameNextUpdateBitForBit) {
+  ConfigureComputeThreads(1);
+  const ReplayShape shape{1, 2, 1};
+  TrainerConfig c;
+  c.batch_size = 32;
+  ReplayTable warm(shape, 500, 1);
+  FillBandit(warm, 500, 2);
+  MaddpgTrainer a(c, shape, 3);
+  for (int u = 0; u < 5; ++u) a.Update(warm, 0);
+  char tmpl[] = "/tmp/flotilla_ckpt_XXXXXX";
+  const std::string dir = mkdtemp(tmpl);
+  const std::string path = dir + "/trainer.pt";
+  ASSERT_TRUE(a.Save(path).ok());
+  MaddpgTrainer b(c, shape, /*seed=*/99);  // other initial weights, replaced by Load
+  EXPECT_FALSE(SamePolicy(a.Policy(), b.Policy()));
+  ASSERT_TRUE(b.Load(path).ok());
+  EXPECT_EQ(b.updates(), 5);
+  EXPECT_TRUE(SamePolicy(a.Policy(), b.Policy()));
+  // The same next batch for both: identical tables with the same sampling seed.
+  ReplayTable ta(shape, 500, 7), tb(shape, 500, 7);
+  FillBandit(ta, 500, 8);
+  FillBandit(tb, 500, 8);
+  const UpdateStats sa = a.Update(ta, 5), sb = b.Update(tb, 5);
+  EXPECT_EQ(sa.critic_loss, sb.critic_loss);
+  EXPECT_EQ(sa.actor_loss, sb.actor_loss);
+  EXPECT_TRUE(SamePolicy(a.Policy(), b.Policy()));  // Adam states came along too
+  std::system(("rm -rf '" + dir + "'").c_str());
+}
+
+TEST(MaddpgTrainerTest, ACorruptOrMismatchedCheckpointIsRefusedAndNothingIsHalfLoaded) {
+  const ReplayShape shape{1, 2, 1};
+  TrainerConfig c;
+  c.batch_size = 16;
+  char tmpl[] = "/tmp/flotilla_ckpt_XXXXXX";
+  const std::string dir = mkdtemp(tmpl);
+  MaddpgTrainer t(c, shape, 3);
+  const PolicyParams before = t.Policy();
+  const std::string garbage = dir + "/garbage.pt";
+  FILE* f = std::fopen(garbage.c_str(), "wb");
+  std::fputs("not a checkpoint", f);
+  std::fclose(f);
+  const Status s = t.Load(garbage);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find(garbage), std::string::npos);
+  EXPECT_FALSE(t.Load(dir + "/missing.pt").ok());
+  TrainerConfig wider = c;
+  wider.actor_hidden = {32, 32};
+  MaddpgTrainer other(wider, shape, 4);
+  ASSERT_TRUE(other.Save(dir + "/wider.pt").ok());
+  EXPECT_FALSE(t.Load(dir + "/wider.pt").ok());
+  EXPECT_TRUE(SamePolicy(before, t.Policy()));
+  EXPECT_EQ(t.updates(), 0);
+  std::system(("rm -rf '" + dir + "'").c_str());
 }
 
 TEST(MaddpgTrainerTest, DdpgCriticsSeeOnlyTheirOwnAgent) {
