@@ -15,13 +15,7 @@ Result<std::unique_ptr<StatusPublisher>> StatusPublisher::Create(const dds::Doma
 }
 
 Status StatusPublisher::Publish(const flotilla_msg_ActorStatus& status) {
-  if (Status s = dds::Check(dds_write(writer_.endpoint.get(), &status), "dds_write(ActorStatus)");
-      !s.ok()) {
-    return s;
-  }
-  // The loopback configuration batches writes (WriteBatch): send this one now.
-  dds_write_flush(writer_.endpoint.get());
-  return Status::Ok();
+  return dds::WriteNow(writer_, &status, "dds_write(ActorStatus)");
 }
 
 }  // namespace flotilla::actor

@@ -3,6 +3,7 @@
 #include <algorithm>
 
 #include "common/checksum.h"
+#include "common/dds_sequence.h"
 
 namespace flotilla::actor {
 
@@ -42,6 +43,18 @@ OwnedBatch TransitionBatcher::Take() {
   out.Seal();
   Open();
   return out;
+}
+
+void ViewAsSample(const OwnedBatch& b, flotilla_msg_TransitionBatch* m) {
+  m->policy_version = b.policy_version;
+  m->count = b.count;
+  dds::BorrowSequence(b.obs, &m->obs);
+  dds::BorrowSequence(b.actions, &m->actions);
+  dds::BorrowSequence(b.rewards, &m->rewards);
+  dds::BorrowSequence(b.next_obs, &m->next_obs);
+  dds::BorrowSequence(b.terminal, &m->terminal);
+  dds::BorrowSequence(b.truncated, &m->truncated);
+  m->checksum = b.checksum;
 }
 
 void OwnedBatch::Seal() {

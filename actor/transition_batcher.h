@@ -4,6 +4,7 @@
 #include <vector>
 
 #include "common/transition_codec.h"
+#include "idl/messages.h"
 
 namespace flotilla::actor {
 
@@ -22,6 +23,10 @@ struct OwnedBatch {
            terminal.size() + truncated.size();
   }
 };
+
+// Points the payload of `m` (count, policy version, the six arrays, checksum) at `b`
+// without copying; the caller fills in run, actor, sequence number and shape.
+void ViewAsSample(const OwnedBatch& b, flotilla_msg_TransitionBatch* m);
 
 // Collects single transitions (all K agents of one env step) into batches of `per_batch`.
 // A batch holds one policy version only: a new version closes the open batch early.

@@ -13,13 +13,6 @@ constexpr std::chrono::milliseconds kFirstBackoff{10};
 constexpr std::chrono::milliseconds kMaxBackoff{1000};
 constexpr std::chrono::milliseconds kMatchRecheck{20};
 
-template <typename T, typename Seq>
-void Borrow(const std::vector<T>& v, Seq* s) {
-  s->_maximum = s->_length = static_cast<uint32_t>(v.size());
-  s->_buffer = const_cast<T*>(v.data());
-  s->_release = false;
-}
-
 }  // namespace
 
 TransitionSender::TransitionSender(std::string run, uint32_t actor_id, TransitionShape shape,
@@ -66,19 +59,10 @@ dds_return_t TransitionSender::Write(const Queued& q) {
   m.run = const_cast<char*>(run_.c_str());
   m.actor_id = actor_id_;
   m.sequence_number = q.sequence;
-  const OwnedBatch& b = *q.batch;
-  m.policy_version = b.policy_version;
   m.num_agents = shape_.num_agents;
   m.obs_dim = shape_.obs_dim;
   m.action_dim = shape_.action_dim;
-  m.count = b.count;
-  Borrow(b.obs, &m.obs);
-  Borrow(b.actions, &m.actions);
-  Borrow(b.rewards, &m.rewards);
-  Borrow(b.next_obs, &m.next_obs);
-  Borrow(b.terminal, &m.terminal);
-  Borrow(b.truncated, &m.truncated);
-  m.checksum = b.checksum;
+  ViewAsSample(*q.batch, &m);
   return dds_write(writer_.endpoint.get(), &m);
 }
 

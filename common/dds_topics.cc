@@ -58,16 +58,16 @@ Result<Entity> MakeTopic(const Domain& domain, const dds_topic_descriptor_t* des
               "dds_create_topic");
 }
 
-Result<Entity> MakeReader(const Entity& subscriber, const Entity& topic, dds_qos_t* qos) {
-  const dds_entity_t e = dds_create_reader(subscriber.get(), topic.get(), qos, nullptr);
-  dds_delete_qos(qos);
-  return Make(e, "dds_create_reader");
-}
-
 Result<Entity> MakeWriter(const Entity& publisher, const Entity& topic, dds_qos_t* qos) {
   const dds_entity_t e = dds_create_writer(publisher.get(), topic.get(), qos, nullptr);
   dds_delete_qos(qos);
   return Make(e, "dds_create_writer");
+}
+
+Status WriteNow(const Endpoint& writer, const void* sample, const char* what) {
+  if (Status s = Check(dds_write(writer.endpoint.get(), sample), what); !s.ok()) return s;
+  dds_write_flush(writer.endpoint.get());
+  return Status::Ok();
 }
 
 Result<Endpoint> OpenWriter(const Domain& domain, const std::string& run,

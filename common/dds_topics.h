@@ -30,9 +30,7 @@ Result<Entity> RunSubscriber(const Domain& domain, const std::string& run);
 Result<Entity> MakeTopic(const Domain& domain, const dds_topic_descriptor_t* desc,
                          const char* name);
 
-// Creates a reader (on a subscriber) or writer (on a publisher) with `qos`, which it takes
-// ownership of.
-Result<Entity> MakeReader(const Entity& subscriber, const Entity& topic, dds_qos_t* qos);
+// Creates a writer (on a publisher) with `qos`, which it takes ownership of.
 Result<Entity> MakeWriter(const Entity& publisher, const Entity& topic, dds_qos_t* qos);
 
 // A reader or writer of one run's topic with what it hangs off; members are destroyed in
@@ -42,6 +40,11 @@ struct Endpoint {
   Entity topic;
   Entity endpoint;  // the writer or reader
 };
+
+// Writes one sample of an occasional topic (weights, status) and sends it at once: the
+// loopback configuration batches writes (WriteBatch), and an unflushed write can wait
+// indefinitely for the next one. Streams (transitions) flush once per burst instead.
+Status WriteNow(const Endpoint& writer, const void* sample, const char* what);
 
 // The writer of `topic` (type `desc`) in run `run`, with `qos` (taken over).
 Result<Endpoint> OpenWriter(const Domain& domain, const std::string& run,

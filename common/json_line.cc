@@ -2,6 +2,7 @@
 
 #include <cmath>
 #include <cstdio>
+#include <cstdlib>
 
 namespace flotilla {
 
@@ -32,6 +33,12 @@ std::string JsonQuote(const std::string& s) {
     }
   }
   return out + "\"";
+}
+
+double JsonNumber(const std::string& line, const std::string& key) {
+  const std::string needle = "\"" + key + "\":";
+  const size_t at = line.find(needle);
+  return at == std::string::npos ? -1 : std::atof(line.c_str() + at + needle.size());
 }
 
 void JsonLine::Key(const std::string& key) {

@@ -22,6 +22,10 @@ class JsonLine {
   std::string body_;
 };
 
+// The number after `"key":` in a one-line JSON object such as JsonLine writes, or -1 when
+// the key is missing (for reading our own processes' --json output).
+double JsonNumber(const std::string& line, const std::string& key);
+
 // JSON string literal for `s`, quotes included.
 std::string JsonQuote(const std::string& s);
 

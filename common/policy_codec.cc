@@ -4,6 +4,7 @@
 #include <cstring>
 
 #include "common/checksum.h"
+#include "common/dds_sequence.h"
 #include "common/rng.h"
 
 namespace flotilla {
@@ -20,14 +21,6 @@ bool Finite(const dds_sequence_float& s) {
     if (!std::isfinite(s._buffer[i])) return false;
   }
   return true;
-}
-
-template <typename T>
-void Borrow(const std::vector<T>& v, uint32_t* maximum, uint32_t* length, T** buffer,
-            bool* release) {
-  *maximum = *length = static_cast<uint32_t>(v.size());
-  *buffer = const_cast<T*>(v.data());
-  *release = false;
 }
 
 }  // namespace
@@ -71,18 +64,15 @@ void FillPolicyMessage(const PolicyParams& params, const std::string& run, uint6
       const DenseLayer& src = params.agents[a][l];
       ls[l].rows = src.rows;
       ls[l].cols = src.cols;
-      Borrow(src.weight, &ls[l].weight._maximum, &ls[l].weight._length, &ls[l].weight._buffer,
-             &ls[l].weight._release);
-      Borrow(src.bias, &ls[l].bias._maximum, &ls[l].bias._length, &ls[l].bias._buffer,
-             &ls[l].bias._release);
+      dds::BorrowSequence(src.weight, &ls[l].weight);
+      dds::BorrowSequence(src.bias, &ls[l].bias);
     }
     flotilla_msg_AgentPolicy& ap = (*agents)[a];
     ap.hidden_activation = const_cast<char*>(params.hidden_activation.c_str());
     ap.output_activation = const_cast<char*>(params.output_activation.c_str());
-    Borrow(ls, &ap.layers._maximum, &ap.layers._length, &ap.layers._buffer, &ap.layers._release);
+    dds::BorrowSequence(ls, &ap.layers);
   }
-  Borrow(*agents, &msg->agents._maximum, &msg->agents._length, &msg->agents._buffer,
-         &msg->agents._release);
+  dds::BorrowSequence(*agents, &msg->agents);
   msg->checksum = PolicyChecksum(*msg);
 }
 

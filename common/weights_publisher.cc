@@ -22,13 +22,7 @@ Status WeightsPublisher::Publish(const PolicyParams& params, uint64_t version) {
   std::vector<std::vector<flotilla_msg_Layer>> layers;
   flotilla_msg_PolicyWeights msg;
   FillPolicyMessage(params, run_, version, &agents, &layers, &msg);
-  if (Status s = dds::Check(dds_write(writer_.endpoint.get(), &msg), "dds_write(PolicyWeights)");
-      !s.ok()) {
-    return s;
-  }
-  // The loopback configuration batches writes (WriteBatch): send this one now.
-  dds_write_flush(writer_.endpoint.get());
-  return Status::Ok();
+  return dds::WriteNow(writer_, &msg, "dds_write(PolicyWeights)");
 }
 
 }  // namespace flotilla

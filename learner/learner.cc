@@ -169,8 +169,8 @@ void Learner::PublishStatus(double updates_per_s, double transitions_per_s) {
   st.rejected = c.total_rejected();
   st.gaps = c.gaps;
   st.slow_down = limiter_->InsertsAhead();
-  dds_write(status_writer_.endpoint.get(), &st);
-  dds_write_flush(status_writer_.endpoint.get());
+  // Best effort: a lost status sample is harmless, the next one follows in a second.
+  dds::WriteNow(status_writer_, &st, "dds_write(LearnerStatus)");
 }
 
 void Learner::Report(const std::string& event, double wall_s, double updates_per_s,

@@ -6,6 +6,7 @@
 
 #include "actor/rollout.h"
 #include "actor/tools/commands.h"
+#include "actor/transition_batcher.h"
 #include "common/json_line.h"
 #include "common/policy_codec.h"
 #include "sim/scenario.h"
@@ -19,13 +20,6 @@ struct BenchActorFlags {
   double seconds = 3.0;
   bool json = false;
 };
-
-template <typename T, typename Seq>
-void Borrow(const std::vector<T>& v, Seq* s) {
-  s->_maximum = s->_length = static_cast<uint32_t>(v.size());
-  s->_buffer = const_cast<T*>(v.data());
-  s->_release = false;
-}
 
 // Env steps/s of one actor's loop: random 64-64 policy on every env (Eigen), exploration
 // noise, batching, and each batch laid out as a TransitionBatch sample with its checksum;
@@ -43,10 +37,7 @@ int RunBenchActor(const BenchActorFlags& f) {
                          [&](const actor::OwnedBatch& b) {
                            flotilla_msg_TransitionBatch m;
                            std::memset(&m, 0, sizeof(m));
-                           m.count = b.count;
-                           Borrow(b.obs, &m.obs);
-                           Borrow(b.next_obs, &m.next_obs);
-                           m.checksum = b.checksum;
+                           actor::ViewAsSample(b, &m);
                            checksum_xor ^= m.checksum;
                            ++batches;
                          });

@@ -113,12 +113,6 @@ int RunPublisher(const PublisherFlags& f) {
   return drained ? 0 : 1;
 }
 
-// Parses `"key":number` out of a JSON line.
-double JsonNumber(const std::string& line, const std::string& key) {
-  const size_t at = line.find("\"" + key + "\":");
-  return at == std::string::npos ? -1 : std::atof(line.c_str() + at + key.size() + 3);
-}
-
 // Cyclone's own ddsperf, pub -> sub, same sample size, on the configuration our processes
 // use (the built-in loopback one unless CYCLONEDDS_URI is set): the median of its
 // per-second rates, in MB/s (-1 when ddsperf is not installed).

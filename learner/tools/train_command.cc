@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "common/experiment.h"
+#include "common/json_line.h"
 #include "common/stop_signal.h"
 #include "common/subprocess.h"
 #include "learner/tools/commands.h"
@@ -34,11 +35,6 @@ struct TrainFlags {
 std::string Executable(const std::string& name) {
   const std::string self = SelfExecutable();
   return self.substr(0, self.find_last_of('/') + 1) + name;
-}
-
-double Number(const std::string& line, const std::string& key) {
-  const size_t at = line.find("\"" + key + "\":");
-  return at == std::string::npos ? -1 : std::atof(line.c_str() + at + key.size() + 3);
 }
 
 // One box: a learner and N actors on the loopback configuration under a run name of
@@ -135,17 +131,17 @@ int RunTrain(const TrainFlags& f) {
     const double wall = std::chrono::duration<double>(Clock::now() - started).count();
     double left = -1;
     if (f.minutes > 0) left = f.minutes * 60 - wall;
-    if (f.max_updates > 0 && Number(*line, "updates_per_s") > 0) {
+    if (f.max_updates > 0 && JsonNumber(*line, "updates_per_s") > 0) {
       const double by_updates =
-          (f.max_updates - Number(*line, "updates")) / Number(*line, "updates_per_s");
+          (f.max_updates - JsonNumber(*line, "updates")) / JsonNumber(*line, "updates_per_s");
       left = left < 0 ? by_updates : std::min(left, by_updates);
     }
     std::printf(
         "\rupdates %7.0f | %6.0f transitions/s | %5.1f updates/s | lag %7.1f | "
         "eval success %5.2f collisions %4.2f | %4.0fs left   ",
-        Number(*line, "updates"), Number(*line, "transitions_per_s"),
-        Number(*line, "updates_per_s"), Number(*line, "lag_mean"),
-        Number(*line, "eval_success_rate"), Number(*line, "eval_usv_collision_rate"),
+        JsonNumber(*line, "updates"), JsonNumber(*line, "transitions_per_s"),
+        JsonNumber(*line, "updates_per_s"), JsonNumber(*line, "lag_mean"),
+        JsonNumber(*line, "eval_success_rate"), JsonNumber(*line, "eval_usv_collision_rate"),
         std::max(0.0, left));
     std::fflush(stdout);
   }
@@ -161,8 +157,8 @@ int RunTrain(const TrainFlags& f) {
   std::printf(
       "final evaluation: success %.3f, USV collision rate %.3f, mean return %.2f "
       "(%d episodes, held-out seeds)\n",
-      Number(last_eval, "eval_success_rate"), Number(last_eval, "eval_usv_collision_rate"),
-      Number(last_eval, "eval_mean_return"), exp.value().learner.eval_episodes);
+      JsonNumber(last_eval, "eval_success_rate"), JsonNumber(last_eval, "eval_usv_collision_rate"),
+      JsonNumber(last_eval, "eval_mean_return"), exp.value().learner.eval_episodes);
   std::printf("policy:  %s/policy.pb\nmetrics: %s/metrics.csv\nactor restarts: %d\n",
               run_dir.c_str(), run_dir.c_str(), restarts);
   std::printf("compare: flotilla eval --policy %s/policy.pb --config %s --episodes 500\n",

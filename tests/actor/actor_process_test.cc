@@ -9,6 +9,7 @@
 #include <memory>
 #include <mutex>
 
+#include "common/json_line.h"
 #include "common/subprocess.h"
 #include "common/transition_ingest.h"
 #include "common/weights_publisher.h"
@@ -73,8 +74,7 @@ class ActorProcessTest : public ::testing::Test {
         "envs: 16 max_env_steps_per_s: 4000 exploration { warmup_steps: 100000000 }");
   }
   static long long Field(const std::string& line, const std::string& key) {
-    const size_t at = line.find("\"" + key + "\":");
-    return at == std::string::npos ? -1 : std::atoll(line.c_str() + at + key.size() + 3);
+    return static_cast<long long>(JsonNumber(line, key));
   }
 
   const std::string run_ =

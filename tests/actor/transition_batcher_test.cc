@@ -19,16 +19,7 @@ TEST(TransitionBatcherTest, FillsBatchesInOrderAndClosesOnANewPolicyVersion) {
   EXPECT_EQ(full.bytes(), 2 * shape.bytes());
   // The sealed checksum is the one the ingest recomputes from the sample.
   flotilla_msg_TransitionBatch m{};
-  auto view = [](auto& v, auto* seq) {
-    seq->_maximum = seq->_length = static_cast<uint32_t>(v.size());
-    seq->_buffer = v.data();
-  };
-  view(full.obs, &m.obs);
-  view(full.actions, &m.actions);
-  view(full.rewards, &m.rewards);
-  view(full.next_obs, &m.next_obs);
-  view(full.terminal, &m.terminal);
-  view(full.truncated, &m.truncated);
+  ViewAsSample(full, &m);
   EXPECT_EQ(full.checksum, PayloadChecksum(m));
   b.Add(obs, act, rew, next, false, false, 0);
   EXPECT_TRUE(b.must_close(5));

@@ -8,6 +8,7 @@
 #include <cstring>
 #include <vector>
 
+#include "common/dds_sequence.h"
 #include "common/dds_topics.h"
 #include "tests/support/dds_test_support.h"
 
@@ -44,17 +45,12 @@ struct RawBatch {
   // Re-points the message at the arrays (after a test edits them).
   void Point() {
     msg.run = const_cast<char*>(run.c_str());
-    auto borrow = [](auto& v, auto* seq) {
-      seq->_maximum = seq->_length = static_cast<uint32_t>(v.size());
-      seq->_buffer = v.data();
-      seq->_release = false;
-    };
-    borrow(obs, &msg.obs);
-    borrow(actions, &msg.actions);
-    borrow(rewards, &msg.rewards);
-    borrow(next_obs, &msg.next_obs);
-    borrow(terminal, &msg.terminal);
-    borrow(truncated, &msg.truncated);
+    dds::BorrowSequence(obs, &msg.obs);
+    dds::BorrowSequence(actions, &msg.actions);
+    dds::BorrowSequence(rewards, &msg.rewards);
+    dds::BorrowSequence(next_obs, &msg.next_obs);
+    dds::BorrowSequence(terminal, &msg.terminal);
+    dds::BorrowSequence(truncated, &msg.truncated);
   }
 };
 

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <string>
 
+#include "common/json_line.h"
 #include "common/policy_file.h"
 #include "common/subprocess.h"
 #include "tests/support/dds_test_support.h"
@@ -16,11 +17,6 @@ namespace {
 
 using std::chrono::milliseconds;
 using Clock = std::chrono::steady_clock;
-
-double Number(const std::string& line, const std::string& key) {
-  const size_t at = line.find("\"" + key + "\":");
-  return at == std::string::npos ? -1 : std::atof(line.c_str() + at + key.size() + 3);
-}
 
 std::string WriteLearnerExperiment(const testing::TempDir& dir) {
   const std::string path = dir.path() + "/experiment.textproto";
@@ -61,9 +57,9 @@ TEST(LearnerProcessTest, TrainsOnTwoActorsWithEveryTransitionCountedOnBothSides)
     const std::string out = a.ReadAll();
     EXPECT_EQ(a.Wait(), 0);
     const std::string last = out.substr(out.rfind('{'));
-    sent += Number(last, "transitions_sent");
-    newest_version = std::max(newest_version, Number(last, "policy_version"));
-    EXPECT_EQ(Number(last, "transitions_dropped"), 0);
+    sent += JsonNumber(last, "transitions_sent");
+    newest_version = std::max(newest_version, JsonNumber(last, "policy_version"));
+    EXPECT_EQ(JsonNumber(last, "transitions_dropped"), 0);
   }
   EXPECT_EQ(sent, 16000);
   EXPECT_GT(newest_version, 0) << "the actors never acted on a trained policy";
@@ -72,15 +68,15 @@ TEST(LearnerProcessTest, TrainsOnTwoActorsWithEveryTransitionCountedOnBothSides)
   const auto deadline = Clock::now() + std::chrono::seconds(30);
   while (Clock::now() < deadline) {
     auto l = learner.value().ReadLine(milliseconds(500));
-    if (l && Number(*l, "transitions") >= 16000 && Number(*l, "updates") >= 300) {
+    if (l && JsonNumber(*l, "transitions") >= 16000 && JsonNumber(*l, "updates") >= 300) {
       line = *l;
       break;
     }
   }
   ASSERT_FALSE(line.empty()) << "the learner did not reach 16000 transitions and 300 updates";
-  EXPECT_EQ(Number(line, "transitions"), 16000);
-  EXPECT_EQ(Number(line, "gaps"), 0);
-  EXPECT_EQ(Number(line, "rejected"), 0);
+  EXPECT_EQ(JsonNumber(line, "transitions"), 16000);
+  EXPECT_EQ(JsonNumber(line, "gaps"), 0);
+  EXPECT_EQ(JsonNumber(line, "rejected"), 0);
   learner.value().Signal(SIGTERM);
   const std::string rest = learner.value().ReadAll();
   EXPECT_EQ(learner.value().Wait(), 0);

@@ -4,16 +4,12 @@
 #include <cstdlib>
 #include <string>
 
+#include "common/json_line.h"
 #include "common/subprocess.h"
 #include "tests/support/dds_test_support.h"
 
 namespace flotilla {
 namespace {
-
-double Number(const std::string& line, const std::string& key) {
-  const size_t at = line.find("\"" + key + "\":");
-  return at == std::string::npos ? -1 : std::atof(line.c_str() + at + key.size() + 3);
-}
 
 // Long: trains the paper's 2-USV setting for a few minutes on this box and checks that the
 // learned policy does what a random one cannot (random: success 0.00).
@@ -36,7 +32,7 @@ TEST(LearnerProcessTest, TrainingPaper2UsvLiftsSuccessFarAboveRandom) {
   ASSERT_TRUE(eval.ok());
   const std::string out = eval.value().ReadAll();
   EXPECT_EQ(eval.value().Wait(), 0);
-  EXPECT_GE(Number(out, "success_rate"), 0.5) << out;
+  EXPECT_GE(JsonNumber(out, "success_rate"), 0.5) << out;
 }
 
 }  // namespace

@@ -1,5 +1,7 @@
 <?xml version="1.0" encoding="UTF-8" ?>
-<!-- Template for several hosts or Kubernetes, where multicast is usually missing.
+<!-- Template for several hosts or Kubernetes, where multicast is usually missing. It is
+     the only configuration here that leaves loopback, so it lives with the cluster files
+     (deploy/k8s/) and nothing uses it unless you point CYCLONEDDS_URI at it.
      Use it with:  export CYCLONEDDS_URI=file:///path/to/cluster.xml
      then start flotilla-learner on one host and flotilla-actor on the others.
      Edit the interface and the peer list for your network. -->
