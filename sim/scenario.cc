@@ -12,35 +12,6 @@ constexpr float kPi = 3.14159265358979f;
 // Random placement must leave most of the arena free, or rejection sampling may stall.
 constexpr float kMaxFillFraction = 0.5f;
 
-// Collects the first validation error; checks read as a list of rules.
-class Checker {
- public:
-  explicit Checker(const TextProtoFile& where) : where_(where) {}
-  bool ok() const { return error_.empty(); }
-  const std::string& error() const { return error_; }
-
-  void Require(bool condition, const std::string& field, const std::string& what) {
-    if (ok() && !condition) error_ = where_.Error(field, what);
-  }
-  void Positive(float value, const std::string& field) {
-    Require(std::isfinite(value) && value > 0.0f, field,
-            "must be a finite number > 0 (got " + Str(value) + ")");
-  }
-  void NonNegative(float value, const std::string& field) {
-    Require(std::isfinite(value) && value >= 0.0f, field,
-            "must be a finite number >= 0 (got " + Str(value) + ")");
-  }
-  static std::string Str(float v) {
-    char buf[32];
-    std::snprintf(buf, sizeof(buf), "%g", v);
-    return buf;
-  }
-
- private:
-  const TextProtoFile& where_;
-  std::string error_;
-};
-
 Vec2 ToVec(const proto::Point& p) { return {p.x(), p.y()}; }
 
 bool Inside(Vec2 c, float radius, float half_width) {
@@ -48,7 +19,7 @@ bool Inside(Vec2 c, float radius, float half_width) {
 }
 
 Result<ScenarioConfig> Validate(const proto::Scenario& p, const TextProtoFile& where) {
-  Checker check(where);
+  FieldChecker check(where);
   ScenarioConfig c;
   c.name = p.name();
   c.kind = p.kind() == proto::Scenario::MPE_SIMPLE_SPREAD ? ScenarioConfig::Kind::kMpeSimpleSpread
@@ -65,7 +36,7 @@ Result<ScenarioConfig> Validate(const proto::Scenario& p, const TextProtoFile& w
   check.Positive(p.usv_size(), "usv_size");
   check.Positive(p.usv_mass(), "usv_mass");
   check.Require(std::isfinite(p.damping()) && p.damping() >= 0.0f && p.damping() < 1.0f, "damping",
-                "must be in [0, 1) (got " + Checker::Str(p.damping()) + ")");
+                "must be in [0, 1) (got " + FieldChecker::Str(p.damping()) + ")");
   check.NonNegative(p.max_speed(), "max_speed");
   check.Positive(p.force_scale(), "force_scale");
   check.Positive(p.dt(), "dt");
