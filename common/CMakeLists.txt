@@ -12,7 +12,7 @@ add_custom_command(
 add_library(flotilla_common STATIC
   json_line.cc parallel_for.cc textproto.cc ${LOOPBACK_XML_HEADER}
   dds.cc dds_topics.cc transition_codec.cc policy_codec.cc transition_ingest.cc
-  weights_publisher.cc experiment.cc stop_signal.cc subprocess.cc policy_file.cc)
+  weights_publisher.cc experiment.cc stop_signal.cc subprocess.cc policy_file.cc atomic_file.cc)
 target_include_directories(flotilla_common PUBLIC ${PROJECT_SOURCE_DIR}
                            PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
 target_link_libraries(flotilla_common PUBLIC flotilla_idl flotilla_msgs protobuf::libprotobuf

@@ -97,6 +97,9 @@ Result<ExperimentConfig> LoadExperiment(const std::string& path) {
   s.metrics_period_s = l.metrics_period_s();
   s.threads = static_cast<int>(l.threads());
   s.seed = l.seed();
+  s.checkpoint_every = l.checkpoint_every();
+  s.checkpoint_replay = l.checkpoint_replay();
+  google::protobuf::TextFormat::PrintToString(p, &c.text);
   if (!check.ok()) return Status::Error(check.error());
   return c;
 }

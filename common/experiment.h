@@ -40,6 +40,8 @@ struct LearnerSettings {
   float metrics_period_s = 5;
   int threads = 1;
   uint64_t seed = 1;
+  int64_t checkpoint_every = 10000;  // updates; 0 = only on SIGTERM and at the end
+  bool checkpoint_replay = true;
 };
 
 // A validated experiment: the scenario it trains on and how actors run.
@@ -50,6 +52,7 @@ struct ExperimentConfig {
   std::vector<uint32_t> hidden = {64, 64};
   uint32_t domain = 0;
   LearnerSettings learner;
+  std::string text;  // the parsed file in canonical text format (checkpoints compare it)
 };
 
 // Reads an experiment `.textproto`; errors are `file:line: field: what is wrong`.

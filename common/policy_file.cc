@@ -1,7 +1,5 @@
 #include "common/policy_file.h"
 
-#include <fcntl.h>
-#include <unistd.h>
 
 #include <cerrno>
 #include <cmath>
@@ -13,30 +11,6 @@
 #include "idl/policy.pb.h"
 
 namespace flotilla {
-
-Status WriteFileAtomically(const std::string& path, const std::string& bytes) {
-  const std::string tmp = path + ".tmp";
-  const int fd = open(tmp.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
-  if (fd < 0) return Status::Error(tmp + ": cannot create: " + std::strerror(errno));
-  size_t done = 0;
-  while (done < bytes.size()) {
-    const ssize_t n = write(fd, bytes.data() + done, bytes.size() - done);
-    if (n < 0 && errno == EINTR) continue;
-    if (n <= 0) {
-      const std::string err = std::strerror(errno);
-      close(fd);
-      return Status::Error(tmp + ": write failed: " + err);
-    }
-    done += static_cast<size_t>(n);
-  }
-  if (fsync(fd) != 0 || close(fd) != 0) {
-    return Status::Error(tmp + ": fsync/close failed: " + std::strerror(errno));
-  }
-  if (std::rename(tmp.c_str(), path.c_str()) != 0) {
-    return Status::Error(path + ": rename failed: " + std::strerror(errno));
-  }
-  return Status::Ok();
-}
 
 Status SavePolicy(const std::string& path, const PolicyParams& params, const PolicyMeta& meta) {
   proto::ExportedPolicy p;

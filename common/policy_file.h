@@ -2,6 +2,7 @@
 
 #include <string>
 
+#include "common/atomic_file.h"
 #include "common/policy_codec.h"
 #include "common/status.h"
 
@@ -21,8 +22,5 @@ Status SavePolicy(const std::string& path, const PolicyParams& params, const Pol
 
 // Reads a policy file; a missing, truncated or inconsistent file is an error naming it.
 Result<PolicyParams> LoadPolicy(const std::string& path, PolicyMeta* meta);
-
-// Writes bytes to `path` atomically (temporary + fsync + rename).
-Status WriteFileAtomically(const std::string& path, const std::string& bytes);
 
 }  // namespace flotilla

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <array>
 #include <cmath>
 #include <cstdint>
 
@@ -26,6 +27,13 @@ class Rng {
     s_[2] ^= t;
     s_[3] = (s_[3] << 11) | (s_[3] >> 21);
     return result;
+  }
+
+  // The whole generator state, for checkpoints: SetState(State()) continues the stream.
+  using State = std::array<uint32_t, 4>;
+  State state() const { return {s_[0], s_[1], s_[2], s_[3]}; }
+  void SetState(const State& s) {
+    for (int i = 0; i < 4; ++i) s_[i] = s[i];
   }
 
   // Uniform in [0, 1), 24 bits of mantissa.

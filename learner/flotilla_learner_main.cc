@@ -20,8 +20,10 @@ int Main(int argc, char** argv) {
   std::optional<uint32_t> domain;
   app.add_option("--config", config, "experiment .textproto (names its scenario)")->required();
   app.add_option("--run", o.run, "run name: the DDS partition shared with the actors")->required();
-  app.add_option("--run-dir", o.run_dir, "where metrics.csv and policy.pb go")->required();
-  app.add_option("--max-updates", o.max_updates, "stop after this many updates (0: no limit)")
+  app.add_option("--run-dir", o.run_dir, "where metrics.csv, policy.pb and checkpoint/ go")
+      ->required();
+  app.add_option("--max-updates", o.max_updates,
+                 "stop at this update count, resumed runs included (0: no limit)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   app.add_option("--minutes", o.max_minutes, "stop after this many minutes (0: no limit)")
@@ -30,6 +32,9 @@ int Main(int argc, char** argv) {
   app.add_option("--domain", domain, "DDS domain (overrides dds.domain)")
       ->check(CLI::Range(0, 200));
   app.add_flag("--json", o.json, "progress as one JSON object per line on stdout");
+  app.add_flag("--resume", o.resume,
+               "continue the run in --run-dir from its checkpoint (same update count and "
+               "policy version; --config must match the checkpoint's)");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -53,6 +53,15 @@ Result<std::unique_ptr<Learner>> Learner::Create(const dds::Domain& domain,
   t.actor_hidden.assign(experiment.hidden.begin(), experiment.hidden.end());
   t.critic_hidden = s.critic_hidden;
   l->trainer_ = std::make_unique<MaddpgTrainer>(t, l->shape_, s.seed);
+  l->checkpoints_ =
+      std::make_unique<Checkpointer>(options.run_dir + "/checkpoint", experiment, scenario);
+  if (options.resume) {
+    if (Status r = l->Resume(t); !r.ok()) return r;
+  } else if (l->checkpoints_->Exists()) {
+    return Status::Error(options.run_dir + " already holds a checkpoint (" +
+                         l->checkpoints_->manifest_path() +
+                         "): pass --resume to continue that run, or choose another --run-dir");
+  }
   auto weights = WeightsPublisher::Create(domain, options.run);
   if (!weights.ok()) return weights.status();
   l->weights_ = std::move(weights).value();
@@ -64,12 +73,15 @@ Result<std::unique_ptr<Learner>> Learner::Create(const dds::Domain& domain,
                                       dds::kActorStatusTopic, dds::StatusQos());
   if (!actor_status.ok()) return actor_status.status();
   l->actor_status_reader_ = std::move(actor_status).value();
-  l->metrics_.open(options.run_dir + "/metrics.csv");
+  // A resumed run goes on appending to its metrics file.
+  l->metrics_.open(options.run_dir + "/metrics.csv",
+                   options.resume ? std::ios::app : std::ios::out);
   if (!l->metrics_) return Status::Error(options.run_dir + "/metrics.csv: cannot create");
-  l->metrics_ << "wall_s,env_transitions,updates,transitions_per_s,updates_per_s,replay_size,"
-                 "lag_mean,lag_max,critic_loss,actor_loss,actor_mean_return,"
-                 "actor_success_rate,actor_collision_rate,eval_success_rate,"
-                 "eval_usv_collision_rate,eval_mean_return\n";
+  if (!options.resume)
+    l->metrics_ << "wall_s,env_transitions,updates,transitions_per_s,updates_per_s,replay_size,"
+                   "lag_mean,lag_max,critic_loss,actor_loss,actor_mean_return,"
+                   "actor_success_rate,actor_collision_rate,eval_success_rate,"
+                   "eval_usv_collision_rate,eval_mean_return\n";
   Learner* self = l.get();
   const TransitionShape tshape{static_cast<uint32_t>(l->shape_.num_agents),
                                static_cast<uint32_t>(l->shape_.obs_dim),
@@ -84,6 +96,57 @@ Result<std::unique_ptr<Learner>> Learner::Create(const dds::Domain& domain,
   if (!ingest.ok()) return ingest.status();
   l->ingest_ = std::move(ingest).value();
   return l;
+}
+
+Status Learner::Resume(const TrainerConfig& t) {
+  auto restored = checkpoints_->Restore(t, shape_);
+  if (!restored.ok()) return restored.status();
+  RestoredState& r = restored.value();
+  trainer_ = std::move(r.trainer);
+  // Without a saved table the limiter starts over: the table must refill before training.
+  if (r.replay != nullptr) {
+    replay_ = std::move(r.replay);
+    limiter_->Restore(r.counters.limiter_inserted, r.counters.limiter_sampled);
+  }
+  version_ = r.counters.policy_version;
+  transitions_before_ = r.counters.transitions_received;
+  training_s_before_ = r.counters.training_s;
+  return Status::Ok();
+}
+
+uint64_t Learner::TransitionsReceived() const {
+  return transitions_before_ + ingest_->counters().transitions;
+}
+
+Status Learner::Checkpoint(double wall_s) {
+  const auto start = Clock::now();
+  const CheckpointCounters c{trainer_->updates(),   version_,
+                             limiter_->inserted(),  limiter_->sampled(),
+                             TransitionsReceived(), training_s_before_ + wall_s};
+  if (Status s = checkpoints_->Write(
+          *trainer_, experiment_.learner.checkpoint_replay ? replay_.get() : nullptr, c);
+      !s.ok()) {
+    return s;
+  }
+  if (Status s = ExportPolicy(); !s.ok()) return s;
+  const double took = std::chrono::duration<double>(Clock::now() - start).count();
+  if (options_.json) {
+    JsonLine j;
+    j.Add("event", "checkpoint")
+        .Add("updates", static_cast<int64_t>(c.updates))
+        .Add("policy_version", static_cast<int64_t>(c.policy_version))
+        .Add("seconds", took)
+        .Add("manifest", checkpoints_->manifest_path());
+    std::cout << j.str() << std::endl;
+  } else {
+    std::printf("[checkpoint] %lld updates, replay %s, in %.2fs: %s\n",
+                static_cast<long long>(c.updates),
+                experiment_.learner.checkpoint_replay ? std::to_string(replay_->size()).c_str()
+                                                      : "not saved",
+                took, checkpoints_->manifest_path().c_str());
+    std::fflush(stdout);
+  }
+  return Status::Ok();
 }
 
 Status Learner::Publish() { return weights_->Publish(trainer_->Policy(), version_); }
@@ -135,7 +198,6 @@ Learner::ActorFigures Learner::ReadActorStatus() {
 
 void Learner::WriteMetrics(double wall_s, double updates_per_s, double transitions_per_s,
                            const UpdateStats& s, const Eval& e) {
-  const IngestCounters c = ingest_->counters();
   const ActorFigures a = ReadActorStatus();
   char actors[128] = ",,";
   if (a.actors > 0) {
@@ -144,7 +206,7 @@ void Learner::WriteMetrics(double wall_s, double updates_per_s, double transitio
   }
   char row[640];
   std::snprintf(row, sizeof(row), "%.1f,%llu,%lld,%.0f,%.2f,%lld,%.2f,%llu,%.5g,%.5g,%s,%s,%s,%s\n",
-                wall_s, static_cast<unsigned long long>(c.transitions),
+                training_s_before_ + wall_s, static_cast<unsigned long long>(TransitionsReceived()),
                 static_cast<long long>(trainer_->updates()), transitions_per_s, updates_per_s,
                 static_cast<long long>(replay_->size()), s.lag_mean,
                 static_cast<unsigned long long>(s.lag_max), s.critic_loss, s.actor_loss, actors,
@@ -162,7 +224,7 @@ void Learner::PublishStatus(double updates_per_s, double transitions_per_s) {
   st.run = const_cast<char*>(options_.run.c_str());
   st.updates = static_cast<uint64_t>(trainer_->updates());
   st.policy_version = version_;
-  st.transitions_received = c.transitions;
+  st.transitions_received = TransitionsReceived();
   st.transitions_per_s = transitions_per_s;
   st.updates_per_s = updates_per_s;
   st.replay_size = static_cast<uint64_t>(replay_->size());
@@ -179,10 +241,10 @@ void Learner::Report(const std::string& event, double wall_s, double updates_per
   if (options_.json) {
     JsonLine j;
     j.Add("event", event)
-        .Add("wall_s", wall_s)
+        .Add("wall_s", training_s_before_ + wall_s)
         .Add("updates", static_cast<int64_t>(trainer_->updates()))
         .Add("policy_version", static_cast<int64_t>(version_))
-        .Add("transitions", static_cast<int64_t>(c.transitions))
+        .Add("transitions", static_cast<int64_t>(TransitionsReceived()))
         .Add("transitions_per_s", transitions_per_s)
         .Add("updates_per_s", updates_per_s)
         .Add("replay_size", static_cast<int64_t>(replay_->size()))
@@ -200,8 +262,8 @@ void Learner::Report(const std::string& event, double wall_s, double updates_per
     std::printf(
         "[%s] %.0fs updates %lld (%.1f/s), transitions %llu (%.0f/s), replay %lld, "
         "actors %d, lag %.1f, eval success %.2f collisions %.2f\n",
-        event.c_str(), wall_s, static_cast<long long>(trainer_->updates()), updates_per_s,
-        static_cast<unsigned long long>(c.transitions), transitions_per_s,
+        event.c_str(), training_s_before_ + wall_s, static_cast<long long>(trainer_->updates()),
+        updates_per_s, static_cast<unsigned long long>(TransitionsReceived()), transitions_per_s,
         static_cast<long long>(replay_->size()), c.actors_alive, s.lag_mean, e.success_rate,
         e.usv_collision_rate);
     std::fflush(stdout);
@@ -210,10 +272,12 @@ void Learner::Report(const std::string& event, double wall_s, double updates_per
 
 Status Learner::Run(const std::atomic<bool>& stop) {
   const LearnerSettings& s = experiment_.learner;
-  if (Status p = Publish(); !p.ok()) return p;  // version 0 at start: actors never wait long
+  if (Status p = Publish(); !p.ok()) return p;  // at start: actors never wait long
   const auto start = Clock::now();
+  Report(options_.resume ? "resumed" : "start", 0, 0, 0, UpdateStats{}, Eval{});
+  int64_t checkpointed_at = options_.resume ? trainer_->updates() : -1;
   auto last_status = start, last_metrics = start;
-  int64_t updates_at_status = 0;
+  int64_t updates_at_status = trainer_->updates();
   uint64_t transitions_at_status = 0;
   double updates_per_s = 0, transitions_per_s = 0;
   UpdateStats stats;
@@ -234,6 +298,10 @@ Status Learner::Run(const std::atomic<bool>& stop) {
         eval = Evaluate();
         if (Status e = ExportPolicy(); !e.ok()) return e;
         Report("eval", wall, updates_per_s, transitions_per_s, stats, eval);
+      }
+      if (s.checkpoint_every > 0 && u % s.checkpoint_every == 0) {
+        if (Status c = Checkpoint(wall); !c.ok()) return c;
+        checkpointed_at = u;
       }
     }
     const auto now = Clock::now();
@@ -258,8 +326,10 @@ Status Learner::Run(const std::atomic<bool>& stop) {
   version_ = static_cast<uint64_t>(trainer_->updates());
   if (Status p = Publish(); !p.ok()) return p;
   eval = Evaluate();
-  if (Status e = ExportPolicy(); !e.ok()) return e;
   const double wall = std::chrono::duration<double>(Clock::now() - start).count();
+  if (checkpointed_at != trainer_->updates()) {
+    if (Status c = Checkpoint(wall); !c.ok()) return c;
+  }
   WriteMetrics(wall, updates_per_s, transitions_per_s, stats, eval);
   Report("final", wall, updates_per_s, transitions_per_s, stats, eval);
   return Status::Ok();

@@ -12,6 +12,7 @@
 #include "common/experiment.h"
 #include "common/transition_ingest.h"
 #include "common/weights_publisher.h"
+#include "learner/checkpoint.h"
 #include "learner/maddpg_trainer.h"
 #include "learner/rate_limiter.h"
 #include "learner/replay_table.h"
@@ -23,15 +24,17 @@ struct LearnerOptions {
   std::string run;
   std::string run_dir;
   int64_t max_updates = 0;  // 0 = until stopped
-  double max_minutes = 0;   // 0 = no limit
+  double max_minutes = 0;   // 0 = no limit (this process's time)
   bool json = false;
+  bool resume = false;  // continue from RUN_DIR/checkpoint
 };
 
 // The learner process. Data path: TransitionIngest (DDS) -> ReplayTable (+ RateLimiter
 // inserts) ; trainer thread: RateLimiter.AwaitSample -> MaddpgTrainer.Update -> every
 // publish_every updates a PolicyWeights version (= update count) ; once a second a
 // LearnerStatus ; every eval_every updates a deterministic evaluation and RUN_DIR/policy.pb ;
-// every metrics period a row of RUN_DIR/metrics.csv.
+// every metrics period a row of RUN_DIR/metrics.csv ; every checkpoint_every updates, on
+// SIGTERM and at the end a checkpoint in RUN_DIR/checkpoint and RUN_DIR/policy.pb.
 class Learner {
  public:
   static Result<std::unique_ptr<Learner>> Create(const dds::Domain& domain,
@@ -50,6 +53,10 @@ class Learner {
   Eval Evaluate();
   Status Publish();
   Status ExportPolicy();
+  // Checkpoint + policy.pb; `wall_s` is this process's training time so far.
+  Status Checkpoint(double wall_s);
+  Status Resume(const TrainerConfig& trainer);
+  uint64_t TransitionsReceived() const;
   void WriteMetrics(double wall_s, double updates_per_s, double transitions_per_s,
                     const UpdateStats& s, const Eval& e);
   void PublishStatus(double updates_per_s, double transitions_per_s);
@@ -63,6 +70,7 @@ class Learner {
   std::unique_ptr<ReplayTable> replay_;
   std::unique_ptr<RateLimiter> limiter_;
   std::unique_ptr<MaddpgTrainer> trainer_;
+  std::unique_ptr<Checkpointer> checkpoints_;
   std::unique_ptr<WeightsPublisher> weights_;
   // Recent episode figures the actors report, averaged over the actors heard from.
   struct ActorFigures {
@@ -77,6 +85,9 @@ class Learner {
   std::unique_ptr<TransitionIngest> ingest_;        // last: it feeds the members above
   std::ofstream metrics_;
   uint64_t version_ = 0;
+  // What the run did before this process resumed it.
+  uint64_t transitions_before_ = 0;
+  double training_s_before_ = 0;
 };
 
 }  // namespace flotilla::learner

@@ -85,4 +85,10 @@ int64_t RateLimiter::sampled() const {
   return sampled_;
 }
 
+void RateLimiter::Restore(int64_t inserted, int64_t sampled) {
+  std::lock_guard<std::mutex> lock(mu_);
+  inserted_ = inserted;
+  sampled_ = sampled;
+}
+
 }  // namespace flotilla::learner

@@ -36,6 +36,8 @@ class RateLimiter {
   // True while the inserters are so far ahead that they should slow down.
   bool InsertsAhead() const;
   void Cancel();
+  // Continues from a checkpoint's counters.
+  void Restore(int64_t inserted, int64_t sampled);
 
   int64_t inserted() const;
   int64_t sampled() const;

@@ -1,6 +1,7 @@
 #include "learner/replay_table.h"
 
 #include <algorithm>
+#include <fstream>
 #include <stdexcept>
 
 namespace flotilla::learner {
@@ -55,6 +56,99 @@ void ReplayTable::Sample(int batch, const SampleBuffers& out) {
     if (out.policy_version != nullptr) out.policy_version[b] = version_[slot];
     if (out.actor_id != nullptr) out.actor_id[b] = actor_[slot];
   }
+}
+
+namespace {
+
+constexpr uint32_t kMagic = 0x50524C46;  // "FLRP"
+constexpr uint32_t kFormat = 1;
+
+// The fixed-size head of a replay file; the arrays follow, `size` rows each.
+struct FileHead {
+  uint32_t magic = kMagic, format = kFormat;
+  int32_t num_agents = 0, obs_dim = 0, action_dim = 0, pad = 0;
+  int64_t capacity = 0, next = 0, size = 0, inserted = 0;
+  Rng::State rng{};
+};
+
+template <typename T>
+void WriteRows(AtomicFile& out, const std::vector<T>& v, size_t row, int64_t rows) {
+  out.Write(v.data(), row * static_cast<size_t>(rows) * sizeof(T));
+}
+
+template <typename T>
+bool ReadRows(std::ifstream& in, std::vector<T>& v, size_t row, int64_t rows) {
+  const size_t n = row * static_cast<size_t>(rows);
+  in.read(reinterpret_cast<char*>(v.data()), static_cast<std::streamsize>(n * sizeof(T)));
+  return static_cast<size_t>(in.gcount()) == n * sizeof(T);
+}
+
+}  // namespace
+
+void ReplayTable::Save(AtomicFile& out) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  FileHead head;
+  head.num_agents = shape_.num_agents;
+  head.obs_dim = shape_.obs_dim;
+  head.action_dim = shape_.action_dim;
+  head.capacity = capacity_;
+  head.next = next_;
+  head.size = size_;
+  head.inserted = inserted_;
+  head.rng = rng_.state();
+  out.WriteValue(head);
+  // Slots [0, size) are the filled ones: the ring fills from 0 and wraps only when full.
+  WriteRows(out, obs_, obs_row_, size_);
+  WriteRows(out, next_obs_, obs_row_, size_);
+  WriteRows(out, actions_, act_row_, size_);
+  WriteRows(out, rewards_, agent_row_, size_);
+  WriteRows(out, terminal_, agent_row_, size_);
+  WriteRows(out, version_, 1, size_);
+  WriteRows(out, actor_, 1, size_);
+}
+
+Result<std::unique_ptr<ReplayTable>> ReplayTable::Load(const std::string& path,
+                                                       const ReplayShape& shape, int64_t capacity) {
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return Status::Error(path + ": cannot open the replay checkpoint");
+  FileHead head;
+  in.read(reinterpret_cast<char*>(&head), sizeof(head));
+  if (in.gcount() != sizeof(head) || head.magic != kMagic) {
+    return Status::Error(path + ": not a replay checkpoint (bad header)");
+  }
+  if (head.format != kFormat) {
+    return Status::Error(path + ": replay checkpoint format " + std::to_string(head.format) +
+                         ", this build reads " + std::to_string(kFormat));
+  }
+  if (head.num_agents != shape.num_agents || head.obs_dim != shape.obs_dim ||
+      head.action_dim != shape.action_dim || head.capacity != capacity) {
+    return Status::Error(path + ": replay of " + std::to_string(head.num_agents) + " agents, obs " +
+                         std::to_string(head.obs_dim) + ", capacity " +
+                         std::to_string(head.capacity) + "; this run has " +
+                         std::to_string(shape.num_agents) + " agents, obs " +
+                         std::to_string(shape.obs_dim) + ", capacity " + std::to_string(capacity));
+  }
+  if (head.size < 0 || head.size > capacity || head.next < 0 || head.next >= capacity ||
+      head.inserted < head.size || (head.size < capacity && head.next != head.size)) {
+    return Status::Error(path + ": inconsistent replay counters (corrupt file?)");
+  }
+  auto t = std::make_unique<ReplayTable>(shape, capacity, 0);
+  const bool complete = ReadRows(in, t->obs_, t->obs_row_, head.size) &&
+                        ReadRows(in, t->next_obs_, t->obs_row_, head.size) &&
+                        ReadRows(in, t->actions_, t->act_row_, head.size) &&
+                        ReadRows(in, t->rewards_, t->agent_row_, head.size) &&
+                        ReadRows(in, t->terminal_, t->agent_row_, head.size) &&
+                        ReadRows(in, t->version_, 1, head.size) &&
+                        ReadRows(in, t->actor_, 1, head.size);
+  if (!complete) return Status::Error(path + ": replay checkpoint is truncated");
+  if (in.peek() != std::ifstream::traits_type::eof()) {
+    return Status::Error(path + ": replay checkpoint has trailing bytes (corrupt file?)");
+  }
+  t->next_ = head.next;
+  t->size_ = head.size;
+  t->inserted_ = head.inserted;
+  t->rng_.SetState(head.rng);
+  return t;
 }
 
 int64_t ReplayTable::size() const {

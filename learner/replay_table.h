@@ -1,10 +1,14 @@
 #pragma once
 
 #include <cstdint>
+#include <memory>
 #include <mutex>
+#include <string>
 #include <vector>
 
+#include "common/atomic_file.h"
 #include "common/rng.h"
+#include "common/status.h"
 
 namespace flotilla::learner {
 
@@ -50,6 +54,14 @@ class ReplayTable {
   void Insert(const TransitionRows& rows);
   // Copies `batch` uniformly sampled transitions (with replacement). Requires size() > 0.
   void Sample(int batch, const SampleBuffers& out);
+
+  // Writes the stored rows, ring position, counters and sampling RNG state to `out`, so
+  // a loaded table inserts, evicts and samples exactly as this one would have.
+  void Save(AtomicFile& out) const;
+  // Reads what Save() wrote into a new table of this shape and capacity. A file of another
+  // shape or capacity, truncated or inconsistent, is refused with a message naming it.
+  static Result<std::unique_ptr<ReplayTable>> Load(const std::string& path,
+                                                   const ReplayShape& shape, int64_t capacity);
 
   int64_t size() const;
   int64_t capacity() const { return capacity_; }

@@ -22,6 +22,7 @@ Result<ScenarioConfig> Validate(const proto::Scenario& p, const TextProtoFile& w
   FieldChecker check(where);
   ScenarioConfig c;
   c.name = p.name();
+  google::protobuf::TextFormat::PrintToString(p, &c.text);
   c.kind = p.kind() == proto::Scenario::MPE_SIMPLE_SPREAD ? ScenarioConfig::Kind::kMpeSimpleSpread
                                                           : ScenarioConfig::Kind::kUsvNavigation;
   check.Require(p.num_usvs() >= 1 && p.num_usvs() <= static_cast<uint32_t>(kMaxUsvs), "num_usvs",

@@ -62,6 +62,7 @@ struct ScenarioConfig {
   int observed_obstacles = 0;  // resolved: LOCAL obstacle slots
   int max_steps = 50;
   bool end_on_success = false;
+  std::string text;  // the parsed file in canonical text format (checkpoints compare it)
 
   int num_obstacles() const {
     return static_cast<int>(static_obstacles.size()) + num_dynamic_obstacles;

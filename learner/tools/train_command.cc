@@ -30,6 +30,7 @@ struct TrainFlags {
   std::string run_dir;
   int64_t max_updates = 0;
   double minutes = 0;
+  bool resume = false;
 };
 
 std::string Executable(const std::string& name) {
@@ -44,6 +45,10 @@ int RunTrain(const TrainFlags& f) {
   Result<ExperimentConfig> exp = LoadExperiment(f.config);
   if (!exp.ok()) {
     std::cerr << "error: " << exp.status().message() << "\n";
+    return 2;
+  }
+  if (f.resume && f.run_dir.empty()) {
+    std::cerr << "error: --resume needs --run-dir: the run folder holding checkpoint/\n";
     return 2;
   }
   if (f.max_updates == 0 && f.minutes == 0) {
@@ -75,6 +80,7 @@ int RunTrain(const TrainFlags& f) {
   if (f.minutes > 0) {
     learner_args.insert(learner_args.end(), {"--minutes", std::to_string(f.minutes)});
   }
+  if (f.resume) learner_args.push_back("--resume");
   auto learner = Subprocess::Spawn(learner_args, true);
   if (!learner.ok()) {
     std::cerr << "error: " << learner.status().message() << "\n";
@@ -99,7 +105,7 @@ int RunTrain(const TrainFlags& f) {
   }
   std::printf("run %s: 1 learner + %d actors on DDS domain %s (loopback), run dir %s\n",
               run.c_str(), f.actors, domain.c_str(), run_dir.c_str());
-  std::string last_line, last_eval;
+  std::string last_line, last_eval, last_checkpoint;
   int restarts = 0;
   const auto started = Clock::now();
   bool learner_done = false;
@@ -128,6 +134,15 @@ int RunTrain(const TrainFlags& f) {
     last_line = *line;
     if (line->find("\"event\":\"eval\"") != std::string::npos) last_eval = *line;
     if (line->find("\"event\":\"final\"") != std::string::npos) last_eval = *line;
+    if (line->find("\"event\":\"resumed\"") != std::string::npos) {
+      std::printf("resumed from %s/checkpoint at update %.0f (policy version %.0f, replay %.0f)\n",
+                  run_dir.c_str(), JsonNumber(*line, "updates"),
+                  JsonNumber(*line, "policy_version"), JsonNumber(*line, "replay_size"));
+    }
+    if (line->find("\"event\":\"checkpoint\"") != std::string::npos) {
+      last_checkpoint = *line;
+      continue;  // not a progress line
+    }
     const double wall = std::chrono::duration<double>(Clock::now() - started).count();
     double left = -1;
     if (f.minutes > 0) left = f.minutes * 60 - wall;
@@ -145,6 +160,12 @@ int RunTrain(const TrainFlags& f) {
         std::max(0.0, left));
     std::fflush(stdout);
   }
+  // After Ctrl-C the learner still evaluates and checkpoints: read what it says about it.
+  while (std::optional<std::string> line = learner.value().ReadLine(std::chrono::seconds(600))) {
+    last_line = *line;
+    if (line->find("\"event\":\"final\"") != std::string::npos) last_eval = *line;
+    if (line->find("\"event\":\"checkpoint\"") != std::string::npos) last_checkpoint = *line;
+  }
   const int learner_rc = learner.value().Wait();
   for (auto& a : actors) a->Signal(SIGTERM);
   for (auto& a : actors) a->Wait();
@@ -159,8 +180,12 @@ int RunTrain(const TrainFlags& f) {
       "(%d episodes, held-out seeds)\n",
       JsonNumber(last_eval, "eval_success_rate"), JsonNumber(last_eval, "eval_usv_collision_rate"),
       JsonNumber(last_eval, "eval_mean_return"), exp.value().learner.eval_episodes);
-  std::printf("policy:  %s/policy.pb\nmetrics: %s/metrics.csv\nactor restarts: %d\n",
-              run_dir.c_str(), run_dir.c_str(), restarts);
+  std::printf("policy:  %s/policy.pb\nmetrics: %s/metrics.csv\n", run_dir.c_str(), run_dir.c_str());
+  std::printf(
+      "checkpoint: %s/checkpoint (update %.0f; continue with flotilla train --resume "
+      "--run-dir %s --config %s --minutes M)\nactor restarts: %d\n",
+      run_dir.c_str(), JsonNumber(last_checkpoint, "updates"), run_dir.c_str(), f.config.c_str(),
+      restarts);
   std::printf("compare: flotilla eval --policy %s/policy.pb --config %s --episodes 500\n",
               run_dir.c_str(), exp.value().scenario_path.c_str());
   return 0;
@@ -183,6 +208,9 @@ void AddTrainCommand(CLI::App& app, int* exit_code) {
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--minutes", f->minutes, "stop after this many minutes")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_flag("--resume", f->resume,
+                "continue the run in --run-dir from its checkpoint (--max-updates counts the "
+                "updates of the whole run)");
   cmd->callback([f, exit_code] { *exit_code = RunTrain(*f); });
 }
 

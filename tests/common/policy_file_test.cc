@@ -42,17 +42,5 @@ TEST(PolicyFileTest, RefusesTruncatedCorruptAndMissingFiles) {
   EXPECT_NE(missing.status().message().find("cannot open"), std::string::npos);
 }
 
-TEST(PolicyFileTest, AnAtomicWriteLeavesNoTemporaryBehind) {
-  testing::TempDir dir;
-  const std::string path = dir.path() + "/x.bin";
-  ASSERT_TRUE(WriteFileAtomically(path, "first").ok());
-  ASSERT_TRUE(WriteFileAtomically(path, "second").ok());
-  std::stringstream s;
-  s << std::ifstream(path).rdbuf();
-  EXPECT_EQ(s.str(), "second");
-  EXPECT_FALSE(std::ifstream(path + ".tmp").good());
-  EXPECT_FALSE(WriteFileAtomically("/no/such/dir/x.bin", "x").ok());
-}
-
 }  // namespace
 }  // namespace flotilla

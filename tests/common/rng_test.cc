@@ -39,6 +39,14 @@ TEST(RngTest, UniformAndNormalHaveTheRightMoments) {
   EXPECT_NEAR(sn2 / n, 1.0, 0.02);
 }
 
+TEST(RngTest, ARestoredStateContinuesTheSameStream) {
+  Rng a(5, 2);
+  for (int i = 0; i < 17; ++i) a.NextU32();
+  Rng b(99, 0);
+  b.SetState(a.state());
+  for (int i = 0; i < 100; ++i) ASSERT_EQ(a.NextU32(), b.NextU32()) << i;
+}
+
 TEST(RngTest, BelowStaysInRange) {
   Rng rng(1, 1);
   int counts[5] = {};

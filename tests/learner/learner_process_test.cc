@@ -4,7 +4,9 @@
 
 #include <chrono>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
+#include <iterator>
 #include <string>
 
 #include "common/json_line.h"
@@ -18,7 +20,8 @@ namespace {
 using std::chrono::milliseconds;
 using Clock = std::chrono::steady_clock;
 
-std::string WriteLearnerExperiment(const testing::TempDir& dir) {
+std::string WriteLearnerExperiment(const testing::TempDir& dir,
+                                   const std::string& learner_fields = "") {
   const std::string path = dir.path() + "/experiment.textproto";
   std::ofstream(path) << "name: \"test\"\n"
                       << "scenario_file: \"" << FLOTILLA_SOURCE_DIR
@@ -27,7 +30,8 @@ std::string WriteLearnerExperiment(const testing::TempDir& dir) {
                       << "exploration { warmup_steps: 1000 } }\n"
                       << "policy { hidden: 32 hidden: 32 }\n"
                       << "learner { min_size_to_sample: 1000 trainer { batch_size: 64 } "
-                      << "eval_every: 100 eval_episodes: 10 publish_every: 10 }\n";
+                      << "eval_every: 100 eval_episodes: 10 publish_every: 10 " << learner_fields
+                      << " }\n";
   return path;
 }
 
@@ -92,6 +96,83 @@ TEST(LearnerProcessTest, TrainsOnTwoActorsWithEveryTransitionCountedOnBothSides)
   std::getline(metrics, header);
   EXPECT_EQ(header.rfind("wall_s,env_transitions,updates", 0), 0u);
   EXPECT_TRUE(static_cast<bool>(std::getline(metrics, row)));
+}
+
+std::string LearnerBinary() { return std::string(FLOTILLA_BINARY_DIR) + "/bin/flotilla-learner"; }
+
+// Runs a learner to its end with stderr folded into stdout; returns (exit code, output).
+std::pair<int, std::string> RunLearner(const std::vector<std::string>& args) {
+  std::string cmd = LearnerBinary();
+  for (const std::string& a : args) cmd += " '" + a + "'";
+  auto p = Subprocess::Spawn({"/bin/sh", "-c", cmd + " 2>&1"}, true);
+  if (!p.ok()) return {-1, p.status().message()};
+  std::string out = p.value().ReadAll();
+  return {p.value().Wait(), out};
+}
+
+std::string ReadFile(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+TEST(LearnerProcessTest, AStoppedRunResumesFromItsCheckpointWithTheSameUpdateCountAndVersion) {
+  testing::TempDir dir;
+  const std::string exp = WriteLearnerExperiment(dir, "checkpoint_every: 100");
+  const std::string run = testing::UniqueRun("resume");
+  const std::string run_dir = dir.path() + "/run";
+  const std::string domain = std::to_string(testing::TestDomain());
+  // One actor feeds both learner lives.
+  auto actor = Subprocess::Spawn({testing::ActorBinary(), "--config", exp, "--run", run,
+                                  "--actor-id", "1", "--domain", domain, "--json"},
+                                 true);
+  ASSERT_TRUE(actor.ok()) << actor.status().message();
+  const std::vector<std::string> common = {"--config", exp,        "--run", run,     "--run-dir",
+                                           run_dir,    "--domain", domain,  "--json"};
+  auto with = [&](std::vector<std::string> extra) {
+    extra.insert(extra.begin(), common.begin(), common.end());
+    return extra;
+  };
+  auto [first_code, first] = RunLearner(with({"--max-updates", "200"}));
+  ASSERT_EQ(first_code, 0) << first;
+  const std::string manifest = ReadFile(run_dir + "/checkpoint/manifest.textproto");
+  EXPECT_NE(manifest.find("updates: 200"), std::string::npos) << manifest;
+  EXPECT_NE(manifest.find("policy_version: 200"), std::string::npos) << manifest;
+  EXPECT_NE(manifest.find("replay {"), std::string::npos) << manifest;
+
+  // Starting over in the same folder would lose the run: refused, pointing at --resume.
+  auto [again_code, again] = RunLearner(with({"--max-updates", "300"}));
+  EXPECT_EQ(again_code, 2);
+  EXPECT_NE(again.find("--resume"), std::string::npos) << again;
+
+  auto [second_code, second] = RunLearner(with({"--resume", "--max-updates", "300"}));
+  ASSERT_EQ(second_code, 0) << second;
+  // It starts where the first life stopped, replay table included.
+  const size_t at = second.find("{\"event\":\"resumed\"");
+  ASSERT_NE(at, std::string::npos) << second;
+  const std::string resumed = second.substr(at, second.find('\n', at) - at);
+  EXPECT_EQ(JsonNumber(resumed, "updates"), 200) << resumed;
+  EXPECT_EQ(JsonNumber(resumed, "policy_version"), 200) << resumed;
+  EXPECT_GE(JsonNumber(resumed, "replay_size"), 1000) << resumed;
+  const std::string final_line = second.substr(second.rfind("{\"event\":\"final\""));
+  EXPECT_EQ(JsonNumber(final_line, "updates"), 300);
+  EXPECT_EQ(JsonNumber(final_line, "policy_version"), 300);
+  // The transitions of both lives are counted together.
+  const std::string last_first = first.substr(first.rfind("{\"event\":\"final\""));
+  EXPECT_GT(JsonNumber(final_line, "transitions"), JsonNumber(last_first, "transitions"));
+  actor.value().Signal(SIGTERM);
+  EXPECT_EQ(actor.value().Wait(), 0);
+
+  // A damaged checkpoint is refused naming the file, and nothing runs.
+  std::string trainer_file;
+  for (const auto& e : std::filesystem::directory_iterator(run_dir + "/checkpoint")) {
+    if (e.path().filename().string().rfind("trainer-", 0) == 0) trainer_file = e.path().string();
+  }
+  std::string bytes = ReadFile(trainer_file);
+  bytes.resize(bytes.size() / 2);
+  std::ofstream(trainer_file, std::ios::binary | std::ios::trunc) << bytes;
+  auto [bad_code, bad] = RunLearner(with({"--resume", "--max-updates", "400"}));
+  EXPECT_EQ(bad_code, 2);
+  EXPECT_NE(bad.find(trainer_file), std::string::npos) << bad;
 }
 
 TEST(LearnerProcessTest, ABadExperimentIsRefusedWithTheField) {

@@ -2,8 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <iterator>
 #include <thread>
 #include <vector>
+
+#include "tests/support/dds_test_support.h"
 
 namespace flotilla::learner {
 namespace {
@@ -86,6 +90,69 @@ TEST(ReplayTableTest, OneInserterAndOneSamplerCanRunTogether) {
   }
   inserter.join();
   EXPECT_EQ(t.size(), 1000);
+}
+
+// Saves `t` to dir/replay.bin and returns the path.
+std::string SaveTable(const ReplayTable& t, const std::string& dir) {
+  const std::string path = dir + "/replay.bin";
+  AtomicFile f(path);
+  t.Save(f);
+  EXPECT_TRUE(f.Commit().ok());
+  return path;
+}
+
+TEST(ReplayTableTest, ALoadedTableInsertsEvictsAndSamplesExactlyAsTheSavedOne) {
+  testing::TempDir dir;
+  for (int filled : {7, 25}) {  // part-filled, and wrapped around
+    ReplayTable a(kShape, 10, 4);
+    InsertIndexed(a, 0, filled, 3);
+    Batch warm(5);
+    a.Sample(5, warm.buffers());  // the sampling stream has moved on
+    auto b = ReplayTable::Load(SaveTable(a, dir.path()), kShape, 10);
+    ASSERT_TRUE(b.ok()) << b.status().message();
+    ReplayTable& c = *b.value();
+    EXPECT_EQ(c.size(), a.size());
+    EXPECT_EQ(c.inserted(), a.inserted());
+    InsertIndexed(a, 100, 4, 5);
+    InsertIndexed(c, 100, 4, 5);
+    Batch x(64), y(64);
+    a.Sample(64, x.buffers());
+    c.Sample(64, y.buffers());
+    EXPECT_EQ(x.obs, y.obs);
+    EXPECT_EQ(x.act, y.act);
+    EXPECT_EQ(x.rew, y.rew);
+    EXPECT_EQ(x.next, y.next);
+    EXPECT_EQ(x.term, y.term);
+    EXPECT_EQ(x.version, y.version);
+    EXPECT_EQ(x.actor, y.actor);
+  }
+}
+
+TEST(ReplayTableTest, ATruncatedOrMismatchedReplayFileIsRefusedNamingIt) {
+  testing::TempDir dir;
+  ReplayTable a(kShape, 10, 4);
+  InsertIndexed(a, 0, 6);
+  const std::string path = SaveTable(a, dir.path());
+  auto other_shape = ReplayTable::Load(path, {2, 4, 2}, 10);
+  ASSERT_FALSE(other_shape.ok());
+  EXPECT_NE(other_shape.status().message().find(path), std::string::npos);
+  EXPECT_NE(other_shape.status().message().find("obs 3"), std::string::npos)
+      << other_shape.status().message();
+  EXPECT_FALSE(ReplayTable::Load(path, kShape, 11).ok());
+
+  std::string bytes;
+  {
+    std::ifstream in(path, std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), {});
+  }
+  ASSERT_TRUE(WriteFileAtomically(path, bytes.substr(0, bytes.size() - 9)).ok());
+  auto truncated = ReplayTable::Load(path, kShape, 10);
+  ASSERT_FALSE(truncated.ok());
+  EXPECT_NE(truncated.status().message().find("truncated"), std::string::npos)
+      << truncated.status().message();
+  ASSERT_TRUE(WriteFileAtomically(path, "garbage, not a replay table").ok());
+  EXPECT_FALSE(ReplayTable::Load(path, kShape, 10).ok());
+  EXPECT_FALSE(ReplayTable::Load(dir.path() + "/missing.bin", kShape, 10).ok());
 }
 
 }  // namespace

@@ -1,0 +1,237 @@
+#include "learner/checkpoint.h"
+
+#include <google/protobuf/text_format.h>
+#include <google/protobuf/util/message_differencer.h>
+#include <sys/stat.h>
+
+#include <cerrno>
+#include <chrono>
+#include <cstring>
+#include <ctime>
+#include <filesystem>
+#include <fstream>
+#include <sstream>
+
+#include "common/atomic_file.h"
+#include "idl/checkpoint.pb.h"
+#include "idl/experiment.pb.h"
+#include "idl/scenario.pb.h"
+
+namespace flotilla::learner {
+namespace {
+
+constexpr uint32_t kFormat = 1;
+
+void Describe(const std::string& name, const FileDigest& d, proto::CheckpointFile* f) {
+  f->set_name(name);
+  f->set_bytes(d.bytes);
+  f->set_checksum(d.checksum);
+}
+
+// A checkpoint file whose size and checksum match the manifest's, or an error naming it.
+Result<std::string> VerifiedPath(const std::string& dir, const proto::CheckpointFile& f,
+                                 const std::string& manifest) {
+  if (f.name().empty() || f.name().find('/') != std::string::npos) {
+    return Status::Error(manifest + ": a file entry has no usable name (corrupt manifest?)");
+  }
+  const std::string path = dir + "/" + f.name();
+  Result<FileDigest> d = DigestFile(path);
+  if (!d.ok()) return Status::Error(d.status().message() + " (named by " + manifest + ")");
+  if (d.value().bytes != f.bytes()) {
+    return Status::Error(path + ": " + std::to_string(d.value().bytes) +
+                         " bytes, the manifest says " + std::to_string(f.bytes()) +
+                         " (truncated or overwritten)");
+  }
+  if (d.value().checksum != f.checksum()) {
+    return Status::Error(path + ": checksum differs from the manifest's (corrupt file)");
+  }
+  return path;
+}
+
+// The first difference between two messages of one type, as `modified: field: a -> b`;
+// `ignored` are dotted field paths.
+std::string FirstDifference(const google::protobuf::Message& was,
+                            const google::protobuf::Message& now,
+                            const std::vector<std::string>& ignored) {
+  using google::protobuf::util::MessageDifferencer;
+  std::string report;
+  bool same = false;
+  {
+    MessageDifferencer diff;  // its report is complete once it is gone
+    // Unset fields count as their defaults: writing a default out changes nothing.
+    diff.set_message_field_comparison(MessageDifferencer::EQUIVALENT);
+    for (const std::string& path : ignored) {
+      const google::protobuf::Descriptor* d = was.GetDescriptor();
+      const google::protobuf::FieldDescriptor* f = nullptr;
+      std::stringstream parts(path);
+      for (std::string part; std::getline(parts, part, '.');) {
+        f = d == nullptr ? nullptr : d->FindFieldByName(part);
+        d = f == nullptr ? nullptr : f->message_type();
+      }
+      if (f != nullptr) diff.IgnoreField(f);
+    }
+    diff.ReportDifferencesToString(&report);
+    same = diff.Compare(was, now);
+  }
+  if (same) return "";
+  std::stringstream lines(report);
+  for (std::string line; std::getline(lines, line);) {
+    if (line.rfind("ignored:", 0) != 0) return line;
+  }
+  return "a difference the report does not show";
+}
+
+}  // namespace
+
+Checkpointer::Checkpointer(std::string dir, const ExperimentConfig& experiment,
+                           const sim::ScenarioConfig& scenario)
+    : dir_(std::move(dir)),
+      experiment_text_(experiment.text),
+      scenario_text_(scenario.text),
+      replay_capacity_(experiment.learner.replay_capacity),
+      seed_(experiment.learner.seed) {}
+
+bool Checkpointer::Exists() const {
+  struct stat st;
+  return stat(manifest_path().c_str(), &st) == 0;
+}
+
+Status Checkpointer::Write(const MaddpgTrainer& trainer, const ReplayTable* replay,
+                           const CheckpointCounters& c) {
+  if (mkdir(dir_.c_str(), 0755) != 0 && errno != EEXIST) {
+    return Status::Error(dir_ + ": cannot create checkpoint folder: " + std::strerror(errno));
+  }
+  // Names unique to this write, so the files the current manifest names are never touched.
+  const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(
+                      std::chrono::system_clock::now().time_since_epoch())
+                      .count();
+  const std::string stem = std::to_string(c.updates) + "-" + std::to_string(ms);
+  proto::CheckpointManifest m;
+  m.set_format(kFormat);
+  m.set_updates(c.updates);
+  m.set_policy_version(c.policy_version);
+  m.set_limiter_inserted(c.limiter_inserted);
+  m.set_limiter_sampled(c.limiter_sampled);
+  m.set_transitions_received(c.transitions_received);
+  m.set_training_s(c.training_s);
+  char when[32];
+  const std::time_t now = std::time(nullptr);
+  std::strftime(when, sizeof(when), "%Y-%m-%d %H:%M:%S", std::localtime(&now));
+  m.set_written_at(when);
+  m.set_experiment(experiment_text_);
+  m.set_scenario(scenario_text_);
+
+  const std::string trainer_name = "trainer-" + stem + ".pt";
+  if (Status s = trainer.Save(dir_ + "/" + trainer_name); !s.ok()) return s;
+  Result<FileDigest> td = DigestFile(dir_ + "/" + trainer_name);
+  if (!td.ok()) return td.status();
+  Describe(trainer_name, td.value(), m.mutable_trainer());
+  if (replay != nullptr) {
+    const std::string replay_name = "replay-" + stem + ".bin";
+    AtomicFile f(dir_ + "/" + replay_name);
+    replay->Save(f);
+    if (Status s = f.Commit(); !s.ok()) return s;
+    Describe(replay_name, f.digest(), m.mutable_replay());
+  }
+  std::string text;
+  google::protobuf::TextFormat::PrintToString(m, &text);
+  const std::string header =
+      "# Learner checkpoint (schema: idl/checkpoint.proto). Resume with\n"
+      "# flotilla-learner --resume --run-dir RUN_DIR --config FILE ...\n";
+  if (Status s = WriteFileAtomically(manifest_path(), header + text); !s.ok()) return s;
+
+  // The new checkpoint is complete: the previous one's files can go.
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(dir_, ec)) {
+    const std::string name = entry.path().filename().string();
+    const bool ours = name.rfind("trainer-", 0) == 0 || name.rfind("replay-", 0) == 0;
+    if (ours && name != m.trainer().name() && name != m.replay().name()) {
+      std::filesystem::remove(entry.path(), ec);
+    }
+  }
+  return Status::Ok();
+}
+
+Status Checkpointer::CheckConfiguration(const std::string& experiment,
+                                        const std::string& scenario) const {
+  proto::Experiment was_e, now_e;
+  proto::Scenario was_s, now_s;
+  using google::protobuf::TextFormat;
+  if (!TextFormat::ParseFromString(experiment, &was_e) ||
+      !TextFormat::ParseFromString(scenario, &was_s) ||
+      !TextFormat::ParseFromString(experiment_text_, &now_e) ||
+      !TextFormat::ParseFromString(scenario_text_, &now_s)) {
+    return Status::Error(manifest_path() + ": its experiment or scenario does not parse");
+  }
+  // What may change between runs without changing what the learner's state means.
+  const std::vector<std::string> operational = {"name",
+                                                "actor",
+                                                "dds",
+                                                "scenario_file",
+                                                "learner.threads",
+                                                "learner.eval_every",
+                                                "learner.eval_episodes",
+                                                "learner.metrics_period_s",
+                                                "learner.checkpoint_every",
+                                                "learner.checkpoint_replay",
+                                                "learner.publish_every"};
+  if (std::string d = FirstDifference(was_e, now_e, operational); !d.empty()) {
+    return Status::Error(
+        manifest_path() +
+        ": the experiment differs from the checkpoint's (checkpoint -> --config): " + d);
+  }
+  if (std::string d = FirstDifference(was_s, now_s, {"name"}); !d.empty()) {
+    return Status::Error(
+        manifest_path() +
+        ": the scenario differs from the checkpoint's (checkpoint -> --config): " + d);
+  }
+  return Status::Ok();
+}
+
+Result<RestoredState> Checkpointer::Restore(const TrainerConfig& trainer_config,
+                                            const ReplayShape& shape) const {
+  const std::string manifest = manifest_path();
+  std::ifstream in(manifest);
+  if (!in) {
+    return Status::Error(manifest +
+                         ": no checkpoint to resume (missing; was the run ever "
+                         "checkpointed?)");
+  }
+  std::stringstream text;
+  text << in.rdbuf();
+  proto::CheckpointManifest m;
+  if (!google::protobuf::TextFormat::ParseFromString(text.str(), &m)) {
+    return Status::Error(manifest + ": not a checkpoint manifest (corrupt or truncated)");
+  }
+  if (m.format() != kFormat || !m.has_trainer() || !m.has_updates()) {
+    return Status::Error(manifest + ": format " + std::to_string(m.format()) +
+                         " or missing fields; this build reads format " + std::to_string(kFormat));
+  }
+  if (Status s = CheckConfiguration(m.experiment(), m.scenario()); !s.ok()) return s;
+  Result<std::string> trainer_path = VerifiedPath(dir_, m.trainer(), manifest);
+  if (!trainer_path.ok()) return trainer_path.status();
+  std::string replay_path;
+  if (m.has_replay()) {
+    Result<std::string> p = VerifiedPath(dir_, m.replay(), manifest);
+    if (!p.ok()) return p.status();
+    replay_path = p.value();
+  }
+
+  RestoredState r;
+  r.trainer = std::make_unique<MaddpgTrainer>(trainer_config, shape, seed_);
+  if (Status s = r.trainer->Load(trainer_path.value()); !s.ok()) return s;
+  if (r.trainer->updates() != m.updates()) {
+    return Status::Error(trainer_path.value() + ": holds " + std::to_string(r.trainer->updates()) +
+                         " updates, the manifest says " + std::to_string(m.updates()));
+  }
+  if (!replay_path.empty()) {
+    auto t = ReplayTable::Load(replay_path, shape, replay_capacity_);
+    if (!t.ok()) return t.status();
+    r.replay = std::move(t).value();
+  }
+  r.counters = {m.updates(),         m.policy_version(),       m.limiter_inserted(),
+                m.limiter_sampled(), m.transitions_received(), m.training_s()};
+  return r;
+}
+
+}  // namespace flotilla::learner

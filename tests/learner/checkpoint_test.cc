@@ -1,0 +1,205 @@
+#include "learner/checkpoint.h"
+
+#include <gtest/gtest.h>
+
+#include <filesystem>
+#include <fstream>
+#include <iterator>
+#include <vector>
+
+#include "common/rng.h"
+#include "tests/support/dds_test_support.h"
+
+namespace flotilla::learner {
+namespace {
+
+const ReplayShape kShape{2, 5, 2};
+
+TrainerConfig SmallTrainer() {
+  TrainerConfig t;
+  t.batch_size = 32;
+  t.actor_hidden = {16};
+  t.critic_hidden = {16, 8};
+  return t;
+}
+
+// An experiment and scenario as the loaders would give them; only the parts a
+// checkpoint keeps matter here.
+ExperimentConfig Experiment(const std::string& learner_text) {
+  ExperimentConfig e;
+  e.text = "name: \"t\"\nscenario_file: \"s.textproto\"\nlearner { " + learner_text + " }\n";
+  e.learner.replay_capacity = 400;
+  e.learner.seed = 7;
+  return e;
+}
+
+sim::ScenarioConfig Scenario(int usvs = 2) {
+  sim::ScenarioConfig s;
+  s.text = "name: \"s\"\nnum_usvs: " + std::to_string(usvs) + "\n";
+  return s;
+}
+
+void FillRandom(ReplayTable& t, int rows, uint64_t seed) {
+  Rng rng(seed, 0);
+  const size_t obs = rows * 2 * 5, act = rows * 2 * 2, ag = rows * 2;
+  std::vector<float> o(obs), a(act), r(ag), n(obs);
+  std::vector<uint8_t> d(ag);
+  for (float& x : o) x = rng.Uniform(-1, 1);
+  for (float& x : n) x = rng.Uniform(-1, 1);
+  for (float& x : a) x = rng.Uniform(-1, 1);
+  for (float& x : r) x = rng.Uniform(-1, 0);
+  for (uint8_t& x : d) x = rng.Uniform() < 0.1f;
+  t.Insert({o.data(), a.data(), r.data(), n.data(), d.data(), rows, 3, 1});
+}
+
+std::string Read(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
+}
+
+// The file of the current checkpoint whose name starts with `prefix`.
+std::string CheckpointFile(const std::string& dir, const std::string& prefix) {
+  for (const auto& e : std::filesystem::directory_iterator(dir)) {
+    const std::string name = e.path().filename().string();
+    if (name.rfind(prefix, 0) == 0) return e.path().string();
+  }
+  return "";
+}
+
+struct Trained {
+  Trained() : table(kShape, 400, 3), trainer(SmallTrainer(), kShape, 7) {
+    FillRandom(table, 300, 11);
+    for (int i = 0; i < 5; ++i) trainer.Update(table, 0);
+  }
+  ReplayTable table;
+  MaddpgTrainer trainer;
+};
+
+const CheckpointCounters kCounters{5, 4, 300, 160, 300, 1.5};
+
+TEST(CheckpointTest, AResumedRunMakesTheSameNextUpdateAsAnUninterruptedOne) {
+  testing::TempDir dir;
+  Checkpointer ck(dir.path() + "/checkpoint", Experiment(""), Scenario());
+  Trained run;
+  ASSERT_TRUE(ck.Write(run.trainer, &run.table, kCounters).ok());
+  // Uninterrupted: insert more data, then update.
+  FillRandom(run.table, 50, 12);
+  const UpdateStats a = run.trainer.Update(run.table, 9);
+
+  auto restored = ck.Restore(SmallTrainer(), kShape);
+  ASSERT_TRUE(restored.ok()) << restored.status().message();
+  RestoredState& r = restored.value();
+  ASSERT_NE(r.replay, nullptr);
+  EXPECT_EQ(r.trainer->updates(), 5);
+  EXPECT_EQ(r.counters.policy_version, 4u);
+  EXPECT_EQ(r.counters.limiter_inserted, 300);
+  EXPECT_EQ(r.counters.limiter_sampled, 160);
+  EXPECT_EQ(r.counters.transitions_received, 300u);
+  EXPECT_DOUBLE_EQ(r.counters.training_s, 1.5);
+  FillRandom(*r.replay, 50, 12);
+  const UpdateStats b = r.trainer->Update(*r.replay, 9);
+
+  EXPECT_EQ(a.critic_loss, b.critic_loss);
+  EXPECT_EQ(a.actor_loss, b.actor_loss);
+  EXPECT_EQ(a.lag_mean, b.lag_mean);
+  const PolicyParams pa = run.trainer.Policy(), pb = r.trainer->Policy();
+  ASSERT_EQ(pa.agents.size(), pb.agents.size());
+  for (size_t i = 0; i < pa.agents.size(); ++i) {
+    for (size_t l = 0; l < pa.agents[i].size(); ++l) {
+      EXPECT_EQ(pa.agents[i][l].weight, pb.agents[i][l].weight) << "agent " << i << " layer " << l;
+      EXPECT_EQ(pa.agents[i][l].bias, pb.agents[i][l].bias);
+    }
+  }
+  // And the one after: target networks and Adam moments came back too.
+  EXPECT_EQ(run.trainer.Update(run.table, 10).critic_loss,
+            r.trainer->Update(*r.replay, 10).critic_loss);
+}
+
+TEST(CheckpointTest, ANewCheckpointReplacesThePreviousOneAndRemovesItsFiles) {
+  testing::TempDir dir;
+  const std::string folder = dir.path() + "/checkpoint";
+  Checkpointer ck(folder, Experiment(""), Scenario());
+  EXPECT_FALSE(ck.Exists());
+  Trained run;
+  ASSERT_TRUE(ck.Write(run.trainer, &run.table, kCounters).ok());
+  EXPECT_TRUE(ck.Exists());
+  run.trainer.Update(run.table, 5);
+  CheckpointCounters later = kCounters;
+  later.updates = 6;
+  ASSERT_TRUE(ck.Write(run.trainer, nullptr, later).ok());  // this time without the table
+  int files = 0;
+  for (const auto& e : std::filesystem::directory_iterator(folder)) {
+    (void)e;
+    ++files;
+  }
+  EXPECT_EQ(files, 2) << "manifest and one trainer file";
+  auto r = ck.Restore(SmallTrainer(), kShape);
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_EQ(r.value().trainer->updates(), 6);
+  EXPECT_EQ(r.value().replay, nullptr);
+}
+
+TEST(CheckpointTest, ACorruptOrTruncatedFileIsRefusedNamingIt) {
+  testing::TempDir dir;
+  const std::string folder = dir.path() + "/checkpoint";
+  Checkpointer ck(folder, Experiment(""), Scenario());
+  Trained run;
+  ASSERT_TRUE(ck.Write(run.trainer, &run.table, kCounters).ok());
+
+  const std::string trainer_file = CheckpointFile(folder, "trainer-");
+  std::string bytes = Read(trainer_file);
+  bytes[bytes.size() / 2] ^= 0x10;
+  ASSERT_TRUE(WriteFileAtomically(trainer_file, bytes).ok());
+  auto corrupt = ck.Restore(SmallTrainer(), kShape);
+  ASSERT_FALSE(corrupt.ok());
+  EXPECT_NE(corrupt.status().message().find(trainer_file), std::string::npos);
+  EXPECT_NE(corrupt.status().message().find("checksum"), std::string::npos)
+      << corrupt.status().message();
+
+  ASSERT_TRUE(ck.Write(run.trainer, &run.table, kCounters).ok());
+  const std::string replay_file = CheckpointFile(folder, "replay-");
+  bytes = Read(replay_file);
+  ASSERT_TRUE(WriteFileAtomically(replay_file, bytes.substr(0, bytes.size() - 100)).ok());
+  auto truncated = ck.Restore(SmallTrainer(), kShape);
+  ASSERT_FALSE(truncated.ok());
+  EXPECT_NE(truncated.status().message().find(replay_file), std::string::npos);
+  EXPECT_NE(truncated.status().message().find("truncated"), std::string::npos)
+      << truncated.status().message();
+
+  ASSERT_TRUE(WriteFileAtomically(ck.manifest_path(), "updates: \"many\"").ok());
+  auto bad_manifest = ck.Restore(SmallTrainer(), kShape);
+  ASSERT_FALSE(bad_manifest.ok());
+  EXPECT_NE(bad_manifest.status().message().find("manifest.textproto"), std::string::npos);
+
+  Checkpointer empty(dir.path() + "/none", Experiment(""), Scenario());
+  auto missing = empty.Restore(SmallTrainer(), kShape);
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.status().message().find("no checkpoint"), std::string::npos);
+}
+
+TEST(CheckpointTest, AnotherConfigurationIsRefusedNamingTheFieldButOperationalChangesAreNot) {
+  testing::TempDir dir;
+  const std::string folder = dir.path() + "/checkpoint";
+  Trained run;
+  ASSERT_TRUE(Checkpointer(folder, Experiment("trainer { batch_size: 32 }"), Scenario())
+                  .Write(run.trainer, &run.table, kCounters)
+                  .ok());
+  auto other = Checkpointer(folder, Experiment("trainer { batch_size: 64 }"), Scenario())
+                   .Restore(SmallTrainer(), kShape);
+  ASSERT_FALSE(other.ok());
+  EXPECT_NE(other.status().message().find("learner.trainer.batch_size"), std::string::npos)
+      << other.status().message();
+  auto other_world = Checkpointer(folder, Experiment("trainer { batch_size: 32 }"), Scenario(3))
+                         .Restore(SmallTrainer(), kShape);
+  ASSERT_FALSE(other_world.ok());
+  EXPECT_NE(other_world.status().message().find("num_usvs"), std::string::npos)
+      << other_world.status().message();
+  auto more_threads =
+      Checkpointer(folder, Experiment("trainer { batch_size: 32 } threads: 2 eval_every: 7"),
+                   Scenario())
+          .Restore(SmallTrainer(), kShape);
+  EXPECT_TRUE(more_threads.ok()) << more_threads.status().message();
+}
+
+}  // namespace
+}  // namespace flotilla::learner
