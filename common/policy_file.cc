@@ -1,6 +1,5 @@
 #include "common/policy_file.h"
 
-
 #include <cerrno>
 #include <cmath>
 #include <cstdio>

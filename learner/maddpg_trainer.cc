@@ -3,7 +3,6 @@
 #include <torch/torch.h>
 
 #include <algorithm>
-#include <atomic>
 #include <sstream>
 
 #include "common/parallel_for.h"
@@ -13,25 +12,23 @@
 namespace flotilla::learner {
 
 struct MaddpgTrainer::Impl {
-  Impl(const TrainerConfig& c, const ReplayShape& s, uint64_t seed) : config(c), shape(s) {
-    torch::manual_seed(seed);
-    const int64_t k = s.num_agents;
-    const int64_t joint = k * (s.obs_dim + s.action_dim);
-    const int64_t own = s.obs_dim + s.action_dim;
-    for (int64_t i = 0; i < k; ++i) {
-      const MlpOptions actor_opts{s.obs_dim, s.action_dim, c.actor_hidden, true};
-      const MlpOptions critic_opts{c.centralised ? joint : own, 1, c.critic_hidden, false};
-      actors.emplace_back(actor_opts);
-      target_actors.emplace_back(actor_opts);
-      critics.emplace_back(critic_opts);
-      target_critics.emplace_back(critic_opts);
-      HardUpdate(*target_actors.back(), *actors.back());
-      HardUpdate(*target_critics.back(), *critics.back());
-      actor_opt.push_back(std::make_unique<torch::optim::Adam>(
-          actors.back()->parameters(), torch::optim::AdamOptions(c.actor_lr)));
-      critic_opt.push_back(std::make_unique<torch::optim::Adam>(
-          critics.back()->parameters(), torch::optim::AdamOptions(c.critic_lr)));
-    }
+  Impl(const TrainerConfig& c, const ReplayShape& s, uint64_t seed)
+      : config(c),
+        shape(s),
+        k(s.num_agents),
+        actor_opts{k, s.obs_dim, s.action_dim, c.actor_hidden, true},
+        critic_opts{k, c.centralised ? k * (s.obs_dim + s.action_dim) : s.obs_dim + s.action_dim, 1,
+                    c.critic_hidden, false},
+        actors(actor_opts, seed),
+        target_actors(actor_opts, seed),
+        critics(critic_opts, ~seed),
+        target_critics(critic_opts, ~seed),
+        actor_opt(actors->parameters(), torch::optim::AdamOptions(c.actor_lr)),
+        critic_opt(critics->parameters(), torch::optim::AdamOptions(c.critic_lr)),
+        workers(std::max(1, std::min(c.threads, c.batch_size))),
+        pool(workers) {
+    HardUpdate(*target_actors, *actors);
+    HardUpdate(*target_critics, *critics);
     const int64_t b = c.batch_size;
     obs = torch::empty({b, k, s.obs_dim});
     actions = torch::empty({b, k, s.action_dim});
@@ -39,58 +36,124 @@ struct MaddpgTrainer::Impl {
     next_obs = torch::empty({b, k, s.obs_dim});
     terminal = torch::empty({b, k});
     versions.resize(static_cast<size_t>(b));
-    pool =
-        std::make_unique<ParallelFor>(std::max(1, std::min<int>(c.threads, static_cast<int>(k))));
   }
 
-  // The critic input of agent i: everything (MADDPG) or its own observation and action.
-  torch::Tensor CriticInput(const torch::Tensor& o, const torch::Tensor& a, int64_t i) const {
-    if (config.centralised) return torch::cat({o.flatten(1), a.flatten(1)}, 1);
-    return torch::cat({o.select(1, i), a.select(1, i)}, 1);
+  // The critics' input for observations o [b, K, obs] and actions a [K, b, act]: all of
+  // them (MADDPG; [b, D], shared by the K critics) or each agent's own ([K, b, obs+act]).
+  torch::Tensor CriticInput(const torch::Tensor& o, const torch::Tensor& a) const {
+    if (config.centralised) return torch::cat({o.flatten(1), a.transpose(0, 1).flatten(1)}, 1);
+    return torch::cat({o.transpose(0, 1), a}, 2);
+  }
+
+  // Critic i's input for its actor's step: the sampled joint action with agent i's entry
+  // replaced by mu_i(o_i), for every i at once ([K, b, D]); or, for DDPG, its own.
+  torch::Tensor ActorStepInput(const torch::Tensor& o, const torch::Tensor& a,
+                               const torch::Tensor& mu) const {
+    if (!config.centralised) return torch::cat({o.transpose(0, 1), mu}, 2);
+    const torch::Tensor joint = OwnActionReplaced(a, mu);
+    const int64_t b = o.size(0);
+    return torch::cat(
+        {o.flatten(1).unsqueeze(0).expand({k, b, o.size(1) * o.size(2)}), joint.flatten(2)}, 2);
+  }
+
+  // Rows [begin, end) of the batch (one worker's share).
+  struct Rows {
+    torch::Tensor o, a, r, term, next;
+  };
+  Rows Slice(int w) const {
+    const int64_t b = config.batch_size;
+    const int64_t begin = b * w / workers, end = b * (w + 1) / workers;
+    return {obs.slice(0, begin, end), actions.slice(0, begin, end),
+            rewards.slice(0, begin, end).t(), terminal.slice(0, begin, end).t(),
+            next_obs.slice(0, begin, end)};
+  }
+
+  // Each worker's loss is its rows' share of the batch mean, so the gradients sum to the
+  // whole batch's.
+  std::vector<torch::Tensor> CriticGrads(int w, double* loss_out) {
+    const Rows r = Slice(w);
+    torch::Tensor y;
+    {
+      torch::NoGradGuard no_grad;
+      const torch::Tensor next_a = target_actors->forward(r.next.transpose(0, 1));
+      const torch::Tensor next_q =
+          target_critics->forward(CriticInput(r.next, next_a)).squeeze(2);  // [K, b]
+      y = TdTarget(r.r, r.term, next_q, config.gamma);
+    }
+    const torch::Tensor q = critics->forward(CriticInput(r.o, r.a.transpose(0, 1))).squeeze(2);
+    const torch::Tensor loss = (q - y).pow(2).sum() / static_cast<double>(config.batch_size);
+    *loss_out = loss.item<double>();
+    return torch::autograd::grad({loss}, critics->parameters());
+  }
+
+  std::vector<torch::Tensor> ActorGrads(int w, double* loss_out) {
+    const Rows r = Slice(w);
+    const torch::Tensor mu = actors->forward(r.o.transpose(0, 1));  // [K, b, act]
+    const torch::Tensor q = critics->forward(ActorStepInput(r.o, r.a, mu)).squeeze(2);
+    const double n = static_cast<double>(config.batch_size);
+    const torch::Tensor loss =
+        -q.sum() / n + config.action_l2 * mu.pow(2).sum() / (n * shape.action_dim);
+    *loss_out = loss.item<double>();
+    return torch::autograd::grad({loss}, actors->parameters());
+  }
+
+  // Runs one gradient phase on all workers, sums their gradients, clips them per agent and
+  // steps the optimiser. Returns the summed loss.
+  template <typename Grads>
+  double Step(Grads grads, torch::nn::Module& net, torch::optim::Adam& opt) {
+    std::vector<std::vector<torch::Tensor>> g(static_cast<size_t>(workers));
+    std::vector<double> loss(static_cast<size_t>(workers));
+    auto run = [&](size_t begin, size_t end) {
+      torch::set_num_threads(1);
+      for (size_t w = begin; w < end; ++w) g[w] = (this->*grads)(static_cast<int>(w), &loss[w]);
+    };
+    pool.Run(static_cast<size_t>(workers), run);
+    for (size_t w = 1; w < g.size(); ++w) {
+      for (size_t p = 0; p < g[0].size(); ++p) g[0][p] += g[w][p];
+    }
+    ClipGradNormPerAgent(g[0], config.grad_clip);
+    std::vector<torch::Tensor> params = net.parameters();
+    for (size_t p = 0; p < params.size(); ++p) params[p].mutable_grad() = g[0][p];
+    opt.step();
+    double total = 0;
+    for (double l : loss) total += l;
+    return total;
   }
 
   TrainerConfig config;
   ReplayShape shape;
-  std::vector<Mlp> actors, target_actors, critics, target_critics;
-  std::vector<std::unique_ptr<torch::optim::Adam>> actor_opt, critic_opt;
+  int64_t k;
+  MlpOptions actor_opts, critic_opts;
+  StackedMlp actors, target_actors, critics, target_critics;
+  torch::optim::Adam actor_opt, critic_opt;
+  int workers;
+  ParallelFor pool;
   torch::Tensor obs, actions, rewards, next_obs, terminal;  // preallocated batch
   std::vector<uint64_t> versions;
   int64_t updates = 0;
-  std::unique_ptr<ParallelFor> pool;
 };
 
 MaddpgTrainer::MaddpgTrainer(const TrainerConfig& config, const ReplayShape& shape, uint64_t seed)
     : impl_(std::make_unique<Impl>(config, shape, seed)), seed_(seed) {}
 
-namespace {
-
-// The archive keys of one trainer's parts, agent by agent.
-std::string Key(const char* part, size_t agent) {
-  return std::string(part) + std::to_string(agent);
-}
-
-}  // namespace
-
 Status MaddpgTrainer::Save(const std::string& path) const {
   try {
     torch::serialize::OutputArchive ar;
     const Impl& m = *impl_;
-    for (size_t i = 0; i < m.actors.size(); ++i) {
-      const std::pair<const char*, const Mlp*> nets[] = {{"actor", &m.actors[i]},
-                                                         {"target_actor", &m.target_actors[i]},
-                                                         {"critic", &m.critics[i]},
-                                                         {"target_critic", &m.target_critics[i]}};
-      for (const auto& [name, net] : nets) {
-        torch::serialize::OutputArchive a;
-        (*net)->save(a);
-        ar.write(Key(name, i), a);
-      }
-      torch::serialize::OutputArchive ao, co;
-      m.actor_opt[i]->save(ao);
-      m.critic_opt[i]->save(co);
-      ar.write(Key("actor_adam", i), ao);
-      ar.write(Key("critic_adam", i), co);
+    const std::pair<const char*, const StackedMlp*> nets[] = {{"actor", &m.actors},
+                                                              {"target_actor", &m.target_actors},
+                                                              {"critic", &m.critics},
+                                                              {"target_critic", &m.target_critics}};
+    for (const auto& [name, net] : nets) {
+      torch::serialize::OutputArchive a;
+      (*net)->save(a);
+      ar.write(name, a);
     }
+    torch::serialize::OutputArchive ao, co;
+    m.actor_opt.save(ao);
+    m.critic_opt.save(co);
+    ar.write("actor_adam", ao);
+    ar.write("critic_adam", co);
     ar.write("updates", torch::tensor(m.updates, torch::kInt64));
     std::ostringstream bytes;
     ar.save_to(bytes);
@@ -106,32 +169,31 @@ Status MaddpgTrainer::Load(const std::string& path) {
   try {
     torch::serialize::InputArchive ar;
     ar.load_from(path);
-    for (size_t i = 0; i < fresh->actors.size(); ++i) {
-      const std::pair<const char*, Mlp*> nets[] = {{"actor", &fresh->actors[i]},
-                                                   {"target_actor", &fresh->target_actors[i]},
-                                                   {"critic", &fresh->critics[i]},
-                                                   {"target_critic", &fresh->target_critics[i]}};
-      for (const auto& [name, net] : nets) {
-        // Module::load adopts whatever shapes the file has: check them against ours.
-        std::vector<std::vector<int64_t>> want;
-        for (const torch::Tensor& p : (*net)->parameters()) want.push_back(p.sizes().vec());
-        torch::serialize::InputArchive a;
-        ar.read(Key(name, i), a);
-        (*net)->load(a);
-        const std::vector<torch::Tensor> got = (*net)->parameters();
-        for (size_t p = 0; p < got.size(); ++p) {
-          if (p >= want.size() || got[p].sizes().vec() != want[p]) {
-            return Status::Error(path + ": " + Key(name, i) +
-                                 " has other layer sizes than this run's configuration");
-          }
+    const std::pair<const char*, StackedMlp*> nets[] = {{"actor", &fresh->actors},
+                                                        {"target_actor", &fresh->target_actors},
+                                                        {"critic", &fresh->critics},
+                                                        {"target_critic", &fresh->target_critics}};
+    for (const auto& [name, net] : nets) {
+      // Module::load adopts whatever shapes the file has: check them against ours.
+      std::vector<std::vector<int64_t>> want;
+      for (const torch::Tensor& p : (*net)->parameters()) want.push_back(p.sizes().vec());
+      torch::serialize::InputArchive a;
+      ar.read(name, a);
+      (*net)->load(a);
+      const std::vector<torch::Tensor> got = (*net)->parameters();
+      for (size_t p = 0; p < got.size(); ++p) {
+        if (p >= want.size() || got[p].sizes().vec() != want[p]) {
+          return Status::Error(path + ": " + name +
+                               " has other layer sizes or agent count than this run's "
+                               "configuration");
         }
       }
-      torch::serialize::InputArchive ao, co;
-      ar.read(Key("actor_adam", i), ao);
-      ar.read(Key("critic_adam", i), co);
-      fresh->actor_opt[i]->load(ao);
-      fresh->critic_opt[i]->load(co);
     }
+    torch::serialize::InputArchive ao, co;
+    ar.read("actor_adam", ao);
+    ar.read("critic_adam", co);
+    fresh->actor_opt.load(ao);
+    fresh->critic_opt.load(co);
     torch::Tensor updates;
     ar.read("updates", updates);
     fresh->updates = updates.item<int64_t>();
@@ -149,7 +211,6 @@ int64_t MaddpgTrainer::updates() const { return impl_->updates; }
 
 UpdateStats MaddpgTrainer::Update(ReplayTable& table, uint64_t version) {
   Impl& m = *impl_;
-  const int64_t k = m.shape.num_agents;
   table.Sample(m.config.batch_size, {m.obs.data_ptr<float>(), m.actions.data_ptr<float>(),
                                      m.rewards.data_ptr<float>(), m.next_obs.data_ptr<float>(),
                                      m.terminal.data_ptr<float>(), m.versions.data(), nullptr});
@@ -160,62 +221,13 @@ UpdateStats MaddpgTrainer::Update(ReplayTable& table, uint64_t version) {
     stats.lag_max = std::max(stats.lag_max, lag);
   }
   stats.lag_mean /= static_cast<double>(m.versions.size());
-
-  torch::Tensor next_actions;
-  {
-    torch::NoGradGuard no_grad;
-    std::vector<torch::Tensor> per_agent;
-    for (int64_t j = 0; j < k; ++j) {
-      per_agent.push_back(m.target_actors[j]->forward(m.next_obs.select(1, j)));
-    }
-    next_actions = torch::stack(per_agent, 1);
-  }
-  std::vector<double> critic_losses(k), actor_losses(k);
-  auto update_agent = [&](int64_t i) {
-    // Critic: regress Q_i(s, a) on r_i + gamma (1 - terminal_i) Q'_i(s', mu'(s')).
-    torch::Tensor y;
-    {
-      torch::NoGradGuard no_grad;
-      const torch::Tensor next_q =
-          m.target_critics[i]->forward(m.CriticInput(m.next_obs, next_actions, i)).squeeze(1);
-      y = TdTarget(m.rewards.select(1, i), m.terminal.select(1, i), next_q, m.config.gamma);
-    }
-    const torch::Tensor q = m.critics[i]->forward(m.CriticInput(m.obs, m.actions, i)).squeeze(1);
-    const torch::Tensor critic_loss = torch::mse_loss(q, y);
-    m.critic_opt[i]->zero_grad();
-    critic_loss.backward();
-    torch::nn::utils::clip_grad_norm_(m.critics[i]->parameters(), m.config.grad_clip);
-    m.critic_opt[i]->step();
-
-    // Actor: ascend Q_i with agent i's action replaced by mu_i(o_i).
-    const torch::Tensor mine = m.actors[i]->forward(m.obs.select(1, i));
-    torch::Tensor joint = m.actions.clone();
-    joint.select(1, i).copy_(mine);  // keeps the graph through `mine`
-    const torch::Tensor actor_loss = -m.critics[i]->forward(m.CriticInput(m.obs, joint, i)).mean() +
-                                     m.config.action_l2 * mine.pow(2).mean();
-    m.actor_opt[i]->zero_grad();
-    actor_loss.backward();
-    torch::nn::utils::clip_grad_norm_(m.actors[i]->parameters(), m.config.grad_clip);
-    m.actor_opt[i]->step();
-
-    critic_losses[i] = critic_loss.item<double>();
-    actor_losses[i] = actor_loss.item<double>();
-  };
-  // Workers take agents one at a time (K need not divide evenly among them).
-  std::atomic<int64_t> next_agent{0};
-  auto worker = [&](size_t, size_t) {
-    torch::set_num_threads(1);
-    for (int64_t i = next_agent++; i < k; i = next_agent++) update_agent(i);
-  };
-  m.pool->Run(static_cast<size_t>(m.pool->threads()), worker);
-  for (int64_t i = 0; i < k; ++i) {
-    stats.critic_loss += critic_losses[i] / static_cast<double>(k);
-    stats.actor_loss += actor_losses[i] / static_cast<double>(k);
-  }
-  for (int64_t i = 0; i < k; ++i) {
-    SoftUpdate(*m.target_actors[i], *m.actors[i], m.config.tau);
-    SoftUpdate(*m.target_critics[i], *m.critics[i], m.config.tau);
-  }
+  // Critics first (regress Q_i(s, a) on r_i + gamma (1 - terminal_i) Q'_i(s', mu'(s'))),
+  // then actors through the updated critics (ascend Q_i with a_i = mu_i(o_i)).
+  const double k = static_cast<double>(m.k);
+  stats.critic_loss = m.Step(&Impl::CriticGrads, *m.critics, m.critic_opt) / k;
+  stats.actor_loss = m.Step(&Impl::ActorGrads, *m.actors, m.actor_opt) / k;
+  SoftUpdate(*m.target_actors, *m.actors, m.config.tau);
+  SoftUpdate(*m.target_critics, *m.critics, m.config.tau);
   ++m.updates;
   return stats;
 }
@@ -226,18 +238,15 @@ PolicyParams MaddpgTrainer::Policy() const {
   p.action_dim = static_cast<uint32_t>(impl_->shape.action_dim);
   p.hidden_activation = "relu";
   p.output_activation = "tanh";
-  for (Mlp& a : impl_->actors) p.agents.push_back(ToDense(a));
+  for (int64_t i = 0; i < impl_->k; ++i) p.agents.push_back(ToDense(impl_->actors, i));
   return p;
 }
 
 std::vector<float> MaddpgTrainer::Act(const std::vector<float>& obs, int n) const {
   torch::NoGradGuard no_grad;
-  const int64_t k = impl_->shape.num_agents;
   const torch::Tensor o =
-      torch::from_blob(const_cast<float*>(obs.data()), {n, k, impl_->shape.obs_dim});
-  std::vector<torch::Tensor> per_agent;
-  for (int64_t i = 0; i < k; ++i) per_agent.push_back(impl_->actors[i]->forward(o.select(1, i)));
-  const torch::Tensor a = torch::stack(per_agent, 1).contiguous();
+      torch::from_blob(const_cast<float*>(obs.data()), {n, impl_->k, impl_->shape.obs_dim});
+  const torch::Tensor a = impl_->actors->forward(o.transpose(0, 1)).transpose(0, 1).contiguous();
   return std::vector<float>(a.data_ptr<float>(), a.data_ptr<float>() + a.numel());
 }
 

@@ -21,8 +21,8 @@ struct TrainerConfig {
   double grad_clip = 0.5;   // max gradient norm per network (Lowe et al.)
   double action_l2 = 1e-3;  // penalty on the actor's pre-clip output size (Lowe et al.)
   int batch_size = 1024;
-  // Agents updated in parallel, each worker with one torch and one OpenBLAS thread (more
-  // threads per op oversubscribe a small machine; agents' steps are independent).
+  // Workers that each take a share of the batch (their gradients are summed), each with
+  // one torch and one OpenBLAS thread: more threads per op oversubscribe a small machine.
   int threads = 1;
   std::vector<int64_t> actor_hidden = {64, 64};
   std::vector<int64_t> critic_hidden = {64, 52, 30};  // the paper
@@ -36,9 +36,12 @@ struct UpdateStats {
 };
 
 // K decentralised actors and K critics (each centralised: all observations and actions;
-// or, for DDPG, its own only), with target networks and Adam. Data path of Update():
-// ReplayTable.Sample -> preallocated tensors -> target actions -> TD targets -> critic
-// steps -> actor steps through the critics -> soft target updates.
+// or, for DDPG, its own only), with target networks and Adam. The K agents' networks are
+// stacked (learner/networks.h), so each layer of all agents is one batched matmul. Data
+// path of Update(): ReplayTable.Sample -> preallocated tensors -> per worker, on its rows:
+// target actions -> TD targets -> critic gradients ; summed, clipped per agent, Adam step
+// -> per worker: actor gradients through the updated critics ; the same -> soft target
+// updates.
 class MaddpgTrainer {
  public:
   MaddpgTrainer(const TrainerConfig& config, const ReplayShape& shape, uint64_t seed);

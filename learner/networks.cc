@@ -1,22 +1,46 @@
 #include "learner/networks.h"
 
+#include <cmath>
+
+#include "common/rng.h"
+
 namespace flotilla::learner {
 
-MlpImpl::MlpImpl(const MlpOptions& o) : options(o) {
-  int64_t in = o.in;
+StackedMlpImpl::StackedMlpImpl(const MlpOptions& o, uint64_t seed) : options(o) {
   std::vector<int64_t> widths = o.hidden;
   widths.push_back(o.out);
-  for (size_t l = 0; l < widths.size(); ++l) {
-    layers.push_back(
-        register_module("layer" + std::to_string(l), torch::nn::Linear(in, widths[l])));
-    in = widths[l];
+  std::vector<torch::Tensor> w, b;
+  int64_t in = o.in;
+  for (int64_t out : widths) {
+    w.push_back(torch::empty({o.agents, in, out}));
+    b.push_back(torch::empty({o.agents, 1, out}));
+    in = out;
+  }
+  // Linear's default: weights and biases uniform in +-1/sqrt(fan_in), agent by agent.
+  for (int64_t k = 0; k < o.agents; ++k) {
+    Rng rng(seed, static_cast<uint64_t>(k));
+    for (size_t l = 0; l < w.size(); ++l) {
+      const float bound = 1.0f / std::sqrt(static_cast<float>(w[l].size(1)));
+      const torch::Tensor wt = w[l][k], bt = b[l][k];
+      auto wk = wt.accessor<float, 2>();
+      for (int64_t i = 0; i < wk.size(0); ++i) {
+        for (int64_t j = 0; j < wk.size(1); ++j) wk[i][j] = rng.Uniform(-bound, bound);
+      }
+      auto bk = bt.accessor<float, 2>();
+      for (int64_t j = 0; j < bk.size(1); ++j) bk[0][j] = rng.Uniform(-bound, bound);
+    }
+  }
+  for (size_t l = 0; l < w.size(); ++l) {
+    weights.push_back(register_parameter("weight" + std::to_string(l), w[l]));
+    biases.push_back(register_parameter("bias" + std::to_string(l), b[l]));
   }
 }
 
-torch::Tensor MlpImpl::forward(torch::Tensor x) {
-  for (size_t l = 0; l < layers.size(); ++l) {
-    x = layers[l]->forward(x);
-    if (l + 1 < layers.size()) {
+torch::Tensor StackedMlpImpl::forward(torch::Tensor x) {
+  if (x.dim() == 2) x = x.unsqueeze(0).expand({options.agents, x.size(0), x.size(1)});
+  for (size_t l = 0; l < weights.size(); ++l) {
+    x = torch::baddbmm(biases[l], x, weights[l]);
+    if (l + 1 < weights.size()) {
       x = torch::relu(x);
     } else if (options.tanh_output) {
       x = torch::tanh(x);
@@ -25,12 +49,12 @@ torch::Tensor MlpImpl::forward(torch::Tensor x) {
   return x;
 }
 
-std::vector<DenseLayer> ToDense(Mlp& mlp) {
+std::vector<DenseLayer> ToDense(const StackedMlp& mlp, int64_t agent) {
   torch::NoGradGuard no_grad;
   std::vector<DenseLayer> out;
-  for (torch::nn::Linear& l : mlp->layers) {
-    const torch::Tensor w = l->weight.contiguous();
-    const torch::Tensor b = l->bias.contiguous();
+  for (size_t l = 0; l < mlp->weights.size(); ++l) {
+    const torch::Tensor w = mlp->weights[l][agent].t().contiguous();  // [out, in]
+    const torch::Tensor b = mlp->biases[l][agent][0].contiguous();
     DenseLayer d;
     d.rows = static_cast<uint32_t>(w.size(0));
     d.cols = static_cast<uint32_t>(w.size(1));
@@ -39,6 +63,27 @@ std::vector<DenseLayer> ToDense(Mlp& mlp) {
     out.push_back(std::move(d));
   }
   return out;
+}
+
+torch::Tensor OwnActionReplaced(const torch::Tensor& actions, const torch::Tensor& mu) {
+  const int64_t k = mu.size(0);
+  const torch::Tensor eye = torch::eye(k).view({k, 1, k, 1});
+  return actions.unsqueeze(0) * (1 - eye) + mu.unsqueeze(2) * eye;
+}
+
+void ClipGradNormPerAgent(std::vector<torch::Tensor>& grads, double max_norm) {
+  torch::NoGradGuard no_grad;
+  torch::Tensor sq;
+  for (const torch::Tensor& g : grads) {
+    const torch::Tensor s = g.pow(2).flatten(1).sum(1);  // [K]
+    sq = sq.defined() ? sq + s : s;
+  }
+  const torch::Tensor coef = (max_norm / (sq.sqrt() + 1e-6)).clamp_max(1.0);
+  for (torch::Tensor& g : grads) {
+    std::vector<int64_t> shape(static_cast<size_t>(g.dim()), 1);
+    shape[0] = g.size(0);
+    g.mul_(coef.view(shape));
+  }
 }
 
 void SoftUpdate(torch::nn::Module& target, const torch::nn::Module& source, double tau) {

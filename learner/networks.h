@@ -8,28 +8,43 @@
 
 namespace flotilla::learner {
 
-// Sizes of a multilayer perceptron: in -> hidden... -> out, ReLU between layers.
+// Sizes of K multilayer perceptrons of one shape: in -> hidden... -> out, ReLU between.
 struct MlpOptions {
+  int64_t agents = 1;  // K: one network per agent, stacked
   int64_t in = 0;
   int64_t out = 0;
   std::vector<int64_t> hidden;
   bool tanh_output = false;  // actors squash to the action range [-1, 1]
 };
 
-// A plain MLP (the paper's actor obs -> 64 -> 64 -> action with tanh, critic
-// joint obs+actions -> 64 -> 52 -> 30 -> 1); layers registered as layer0, layer1, ...
-struct MlpImpl : torch::nn::Module {
-  explicit MlpImpl(const MlpOptions& options);
+// K same-shaped MLPs (the paper's actor obs -> 64 -> 64 -> action with tanh, critic joint
+// obs+actions -> 64 -> 52 -> 30 -> 1) whose layers are stacked along a leading agent axis,
+// so one batched matmul runs a layer of all K agents: K times fewer ops than K modules,
+// the same arithmetic. Parameters weight<l> [K, in, out] and bias<l> [K, 1, out]; agent k
+// starts from PyTorch's Linear initialisation drawn from Rng(seed, k), so it does not
+// depend on K. forward: [K, B, in] (or [B, in], shared by all agents) -> [K, B, out].
+struct StackedMlpImpl : torch::nn::Module {
+  StackedMlpImpl(const MlpOptions& options, uint64_t seed);
   torch::Tensor forward(torch::Tensor x);
 
   MlpOptions options;
-  std::vector<torch::nn::Linear> layers;
+  std::vector<torch::Tensor> weights, biases;
 };
-TORCH_MODULE(Mlp);
+TORCH_MODULE(StackedMlp);
 
-// The MLP's layers as plain arrays (y = W x + b, W row-major rows = outputs), for the
+// Agent k's layers as plain arrays (y = W x + b, W row-major rows = outputs), for the
 // PolicyWeights the actors run with Eigen.
-std::vector<DenseLayer> ToDense(Mlp& mlp);
+std::vector<DenseLayer> ToDense(const StackedMlp& mlp, int64_t agent);
+
+// For the actor steps of K centralised critics at once: [K, b, K, act] where entry
+// [i, :, j] is mu[i] if j == i and the sampled actions[:, j] otherwise (critic i sees agent
+// i acting by its current policy, the others as sampled). actions [b, K, act], mu
+// [K, b, act]; gradients reach mu only.
+torch::Tensor OwnActionReplaced(const torch::Tensor& actions, const torch::Tensor& mu);
+
+// Scales each agent's gradients so that their norm over all of its network's parameters
+// is at most max_norm (torch's clip_grad_norm_, per agent). grads[i] is [K, ...].
+void ClipGradNormPerAgent(std::vector<torch::Tensor>& grads, double max_norm);
 
 // theta' <- tau * theta + (1 - tau) * theta' for every parameter (the paper's text; its
 // Algorithm 1 prints it the wrong way round).

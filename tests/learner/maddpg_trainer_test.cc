@@ -17,15 +17,14 @@ namespace flotilla::learner {
 namespace {
 
 TEST(NetworksTest, SoftUpdateMovesTargetsByTau) {
-  torch::manual_seed(1);
-  Mlp source(MlpOptions{3, 2, {4}, true});
-  Mlp target(MlpOptions{3, 2, {4}, true});
-  const torch::Tensor before = target->layers[0]->weight.clone();
+  StackedMlp source(MlpOptions{2, 3, 2, {4}, true}, 1);
+  StackedMlp target(MlpOptions{2, 3, 2, {4}, true}, 2);
+  const torch::Tensor before = target->weights[0].clone();
   SoftUpdate(*target, *source, 0.25);
-  const torch::Tensor want = 0.25 * source->layers[0]->weight + 0.75 * before;
-  EXPECT_TRUE(torch::allclose(target->layers[0]->weight, want, 1e-6, 1e-7));
+  const torch::Tensor want = 0.25 * source->weights[0] + 0.75 * before;
+  EXPECT_TRUE(torch::allclose(target->weights[0], want, 1e-6, 1e-7));
   HardUpdate(*target, *source);
-  EXPECT_TRUE(torch::equal(target->layers[1]->bias, source->layers[1]->bias));
+  EXPECT_TRUE(torch::equal(target->biases[1], source->biases[1]));
 }
 
 TEST(NetworksTest, TdTargetBootstrapsThroughTruncationButNotTermination) {
@@ -41,13 +40,14 @@ TEST(NetworksTest, ActorGradientThroughALinearCriticMatchesTheHandComputedOne) {
   // Critic Q(o, a) = w_o . o + w_a . a + b, actor mu(o) = tanh(W o + c).
   // d(-mean Q)/dW = -(1/B) sum_b (w_a * (1 - mu^2)) o^T.
   torch::manual_seed(2);
-  Mlp critic(MlpOptions{3 + 2, 1, {}, false});
-  Mlp actor(MlpOptions{3, 2, {}, true});
+  StackedMlp critic(MlpOptions{1, 3 + 2, 1, {}, false}, 3);
+  StackedMlp actor(MlpOptions{1, 3, 2, {}, true}, 4);
   const torch::Tensor o = torch::randn({4, 3});
-  const torch::Tensor mu = actor->forward(o);
+  const torch::Tensor mu = actor->forward(o)[0];  // [4, 2]
   const torch::Tensor loss = -critic->forward(torch::cat({o, mu}, 1)).mean();
   loss.backward();
-  const torch::Tensor w_a = critic->layers[0]->weight.detach().slice(1, 3, 5).squeeze(0);  // [2]
+  // weight0 is [agent][in][out]: the action inputs are rows 3 and 4.
+  const torch::Tensor w_a = critic->weights[0].detach()[0].slice(0, 3, 5).squeeze(1);  // [2]
   const torch::Tensor m = mu.detach();
   torch::Tensor want = torch::zeros({2, 3});
   for (int b = 0; b < 4; ++b) {
@@ -57,8 +57,37 @@ TEST(NetworksTest, ActorGradientThroughALinearCriticMatchesTheHandComputedOne) {
       for (int c = 0; c < 3; ++c) want[j][c] += g * o[b][c].item<float>();
     }
   }
-  EXPECT_TRUE(torch::allclose(actor->layers[0]->weight.grad(), want, 1e-5, 1e-6));
-  EXPECT_EQ(critic->layers[0]->weight.grad().defined(), true);
+  // The actor's weight0 is [agent][in][out], the transpose of W.
+  EXPECT_TRUE(torch::allclose(actor->weights[0].grad()[0].t(), want, 1e-5, 1e-6));
+  EXPECT_EQ(critic->weights[0].grad().defined(), true);
+}
+
+TEST(NetworksTest, EachCentralisedCriticSeesItsOwnAgentActingByPolicyAndTheOthersAsSampled) {
+  const torch::Tensor a = torch::rand({4, 3, 2});                        // [b, K, act]
+  const torch::Tensor mu = torch::rand({3, 4, 2}).requires_grad_(true);  // [K, b, act]
+  const torch::Tensor joint = OwnActionReplaced(a, mu);
+  ASSERT_EQ(joint.sizes().vec(), (std::vector<int64_t>{3, 4, 3, 2}));
+  for (int i = 0; i < 3; ++i) {
+    for (int j = 0; j < 3; ++j) {
+      const torch::Tensor want = i == j ? mu[i] : a.select(1, j);
+      EXPECT_TRUE(torch::equal(joint[i].select(1, j), want)) << i << "," << j;
+    }
+  }
+  // Critic i's output depends on mu_i only: the gradient of its entries reaches mu[i].
+  joint[1].sum().backward();
+  EXPECT_EQ(mu.grad()[0].abs().sum().item<float>(), 0.0f);
+  EXPECT_GT(mu.grad()[1].abs().sum().item<float>(), 0.0f);
+  EXPECT_EQ(mu.grad()[2].abs().sum().item<float>(), 0.0f);
+}
+
+TEST(NetworksTest, GradientsAreClippedPerAgent) {
+  std::vector<torch::Tensor> g = {torch::full({2, 3}, 1.0f), torch::full({2, 1}, 1.0f)};
+  g[0][1].fill_(0.1f);
+  g[1][1].fill_(0.1f);
+  ClipGradNormPerAgent(g, 1.0);  // agent 0's norm is 2, agent 1's 0.2
+  EXPECT_NEAR(g[0][0][0].item<float>(), 0.5f, 1e-5);
+  EXPECT_NEAR(g[1][0][0].item<float>(), 0.5f, 1e-5);
+  EXPECT_FLOAT_EQ(g[0][1][0].item<float>(), 0.1f);
 }
 
 // Fills a table with one-step episodes of a bandit: reward -(a - 0.5)^2 per action entry.
@@ -182,6 +211,72 @@ TEST(MaddpgTrainerTest, ACorruptOrMismatchedCheckpointIsRefusedAndNothingIsHalfL
   EXPECT_TRUE(SamePolicy(before, t.Policy()));
   EXPECT_EQ(t.updates(), 0);
   std::system(("rm -rf '" + dir + "'").c_str());
+}
+
+// A table of K agents whose agent 0 sees and does exactly what the single agent of a
+// one-agent table does (the others get other data).
+void FillAgents(ReplayTable& t, int agents, int n, uint64_t seed) {
+  Rng own(seed, 0), others(seed, 1);
+  for (int i = 0; i < n; ++i) {
+    std::vector<float> o(agents * 4), a(agents * 2), r(agents), next(agents * 4);
+    std::vector<uint8_t> d(agents, 0);
+    for (int k = 0; k < agents; ++k) {
+      Rng& rng = k == 0 ? own : others;
+      for (int j = 0; j < 4; ++j) o[k * 4 + j] = rng.Uniform(-1, 1);
+      for (int j = 0; j < 4; ++j) next[k * 4 + j] = rng.Uniform(-1, 1);
+      for (int j = 0; j < 2; ++j) a[k * 2 + j] = rng.Uniform(-1, 1);
+      r[k] = rng.Uniform(-1, 0);
+      d[k] = rng.Uniform() < 0.2f;
+    }
+    t.Insert({o.data(), a.data(), r.data(), next.data(), d.data(), 1, 0, 0});
+  }
+}
+
+TEST(MaddpgTrainerTest, StackedDdpgAgentsLearnExactlyAsTheyWouldAlone) {
+  ConfigureComputeThreads(1);
+  TrainerConfig c;
+  c.centralised = false;
+  c.batch_size = 64;
+  c.actor_hidden = {16, 16};
+  ReplayTable alone_table({1, 4, 2}, 300, 5), fleet_table({3, 4, 2}, 300, 5);
+  FillAgents(alone_table, 1, 300, 6);
+  FillAgents(fleet_table, 3, 300, 6);
+  MaddpgTrainer alone(c, {1, 4, 2}, 8), fleet(c, {3, 4, 2}, 8);
+  for (int u = 0; u < 10; ++u) {
+    alone.Update(alone_table, 0);
+    fleet.Update(fleet_table, 0);
+  }
+  const std::vector<DenseLayer> a = alone.Policy().agents[0], b = fleet.Policy().agents[0];
+  for (size_t l = 0; l < a.size(); ++l) {
+    for (size_t i = 0; i < a[l].weight.size(); ++i) {
+      ASSERT_NEAR(a[l].weight[i], b[l].weight[i], 1e-6) << "layer " << l << " weight " << i;
+    }
+  }
+}
+
+TEST(MaddpgTrainerTest, TwoWorkersSplittingTheBatchMakeTheSameUpdateAsOne) {
+  TrainerConfig c;
+  c.batch_size = 96;
+  c.actor_hidden = {16, 16};
+  ReplayTable t1({3, 4, 2}, 300, 5), t2({3, 4, 2}, 300, 5);
+  FillAgents(t1, 3, 300, 6);
+  FillAgents(t2, 3, 300, 6);
+  MaddpgTrainer one(c, {3, 4, 2}, 8);
+  c.threads = 2;
+  MaddpgTrainer two(c, {3, 4, 2}, 8);
+  for (int u = 0; u < 5; ++u) {
+    const UpdateStats s1 = one.Update(t1, 0), s2 = two.Update(t2, 0);
+    EXPECT_NEAR(s1.critic_loss, s2.critic_loss, 1e-5 * std::abs(s1.critic_loss));
+  }
+  const PolicyParams p1 = one.Policy(), p2 = two.Policy();
+  for (size_t k = 0; k < 3; ++k) {
+    for (size_t l = 0; l < p1.agents[k].size(); ++l) {
+      for (size_t i = 0; i < p1.agents[k][l].weight.size(); ++i) {
+        ASSERT_NEAR(p1.agents[k][l].weight[i], p2.agents[k][l].weight[i], 1e-5)
+            << "agent " << k << " layer " << l;
+      }
+    }
+  }
 }
 
 TEST(MaddpgTrainerTest, DdpgCriticsSeeOnlyTheirOwnAgent) {
