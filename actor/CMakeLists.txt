@@ -1,7 +1,7 @@
 # The actor process (Eigen only, never LibTorch): rollout, policy runtime, exploration,
 # batching, transition sender, weights client, status.
 add_library(flotilla_actor STATIC
-  actor.cc exploration.cc policy_controller.cc policy_runtime.cc rollout.cc status_publisher.cc
+  actor.cc exploration.cc learner_status_reader.cc policy_controller.cc policy_runtime.cc rollout.cc status_publisher.cc
   transition_batcher.cc transition_sender.cc weights_client.cc)
 target_link_libraries(flotilla_actor PUBLIC flotilla_common flotilla_sim Eigen3::Eigen)
 target_compile_options(flotilla_actor PRIVATE ${FLOTILLA_WARNINGS})

@@ -34,6 +34,10 @@ Result<std::unique_ptr<Actor>> Actor::Create(const dds::Domain& domain,
   auto status = StatusPublisher::Create(domain, options.run);
   if (!status.ok()) return status.status();
   a->status_ = std::move(status).value();
+  // The learner publishes its status every second: three missed ones mean it is gone.
+  auto learner = LearnerStatusReader::Open(domain, options.run, std::chrono::seconds(3));
+  if (!learner.ok()) return learner.status();
+  a->learner_status_ = std::move(learner).value();
   return a;
 }
 
@@ -58,6 +62,7 @@ void Actor::PublishStatus(bool stopping, double steps_per_s) {
   st.transitions_dropped = c.transitions_dropped;
   st.waiting_for_weights = rollout_->needs_policy();
   st.stopping = stopping;
+  st.throttled = throttled_;
   status_->Publish(st);
   if (on_status_) on_status_(st);
 }
@@ -66,9 +71,16 @@ void Actor::Run(const std::atomic<bool>& stop) {
   using Clock = std::chrono::steady_clock;
   const auto period = std::chrono::duration<double>(settings_.status_period_s);
   const auto run_start = Clock::now();
-  auto last_status = run_start;
+  auto last_status = run_start, last_poll = run_start;
   int64_t last_steps = 0;
+  // The rate cap counts from here; it restarts after a pause so no burst makes up for it.
+  auto pace_start = run_start;
+  int64_t pace_steps = 0;
   while (!stop) {
+    if (const auto now = Clock::now(); now - last_poll >= std::chrono::milliseconds(20)) {
+      throttled_ = learner_status_->SlowDown(now);
+      last_poll = now;
+    }
     if (options_.max_steps > 0 && rollout_->env_steps() >= options_.max_steps) break;
     if (auto newer = weights_->TakeNewer()) rollout_->SetPolicy(std::move(newer));
     if (rollout_->needs_policy()) {
@@ -79,13 +91,18 @@ void Actor::Run(const std::atomic<bool>& stop) {
         waiting_said_ = true;
       }
       weights_->WaitForPending(std::chrono::milliseconds(50));
+    } else if (throttled_) {
+      // Paused until the learner catches up; its status arrives at least once a second.
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+      pace_start = Clock::now();
+      pace_steps = rollout_->env_steps();
     } else {
       rollout_->Step();
       if (settings_.max_env_steps_per_s > 0) {
         // Hold the configured rate: sleep until this many steps are due.
         const auto due =
-            run_start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
-                            rollout_->env_steps() / settings_.max_env_steps_per_s));
+            pace_start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
+                             (rollout_->env_steps() - pace_steps) / settings_.max_env_steps_per_s));
         std::this_thread::sleep_until(due);
       }
     }

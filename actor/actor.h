@@ -6,6 +6,7 @@
 #include <memory>
 #include <string>
 
+#include "actor/learner_status_reader.h"
 #include "actor/rollout.h"
 #include "actor/status_publisher.h"
 #include "actor/transition_sender.h"
@@ -23,8 +24,9 @@ struct ActorOptions {
 
 // One flotilla-actor process: Rollout (envs + policy + exploration + batching) feeding a
 // TransitionSender, a WeightsClient swapping in new policies between steps, and an
-// ActorStatus about once per status period. It never waits for the learner except when
-// warm-up is over and no policy has arrived yet.
+// ActorStatus about once per status period. It waits for the learner only when warm-up is
+// over and no policy has arrived yet, and while the learner's status asks actors to slow
+// down (the trainer is far behind the data).
 class Actor {
  public:
   using OnStatus = std::function<void(const flotilla_msg_ActorStatus&)>;
@@ -47,6 +49,8 @@ class Actor {
   std::unique_ptr<WeightsClient> weights_;
   std::unique_ptr<TransitionSender> sender_;
   std::unique_ptr<StatusPublisher> status_;
+  std::unique_ptr<LearnerStatusReader> learner_status_;
+  bool throttled_ = false;
   OnStatus on_status_;
   bool waiting_said_ = false;
 };

@@ -44,7 +44,8 @@ void PrintStatus(const flotilla_msg_ActorStatus& s, bool json) {
         .Add("transitions_queued", static_cast<int64_t>(s.transitions_queued))
         .Add("transitions_dropped", static_cast<int64_t>(s.transitions_dropped))
         .Add("waiting_for_weights", static_cast<bool>(s.waiting_for_weights))
-        .Add("stopping", static_cast<bool>(s.stopping));
+        .Add("stopping", static_cast<bool>(s.stopping))
+        .Add("throttled", static_cast<bool>(s.throttled));
     std::cout << j.str() << std::endl;
   } else {
     std::printf(
@@ -56,7 +57,8 @@ void PrintStatus(const flotilla_msg_ActorStatus& s, bool json) {
         static_cast<unsigned long long>(s.transitions_sent),
         static_cast<unsigned long long>(s.transitions_queued),
         static_cast<unsigned long long>(s.transitions_dropped),
-        static_cast<unsigned long long>(s.write_timeouts), s.stopping ? " (stopping)" : "");
+        static_cast<unsigned long long>(s.write_timeouts),
+        s.stopping ? " (stopping)" : (s.throttled ? " (paused: the learner is behind)" : ""));
     std::fflush(stdout);
   }
 }

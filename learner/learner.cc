@@ -231,6 +231,7 @@ void Learner::PublishStatus(double updates_per_s, double transitions_per_s) {
   st.rejected = c.total_rejected();
   st.gaps = c.gaps;
   st.slow_down = limiter_->InsertsAhead();
+  slow_down_sent_ = st.slow_down;
   // Best effort: a lost status sample is harmless, the next one follows in a second.
   dds::WriteNow(status_writer_, &st, "dds_write(LearnerStatus)");
 }
@@ -249,6 +250,7 @@ void Learner::Report(const std::string& event, double wall_s, double updates_per
         .Add("updates_per_s", updates_per_s)
         .Add("replay_size", static_cast<int64_t>(replay_->size()))
         .Add("actors_alive", c.actors_alive)
+        .Add("slow_down", limiter_->InsertsAhead())
         .Add("gaps", static_cast<int64_t>(c.gaps))
         .Add("rejected", static_cast<int64_t>(c.total_rejected()))
         .Add("lag_mean", s.lag_mean)
@@ -276,7 +278,7 @@ Status Learner::Run(const std::atomic<bool>& stop) {
   const auto start = Clock::now();
   Report(options_.resume ? "resumed" : "start", 0, 0, 0, UpdateStats{}, Eval{});
   int64_t checkpointed_at = options_.resume ? trainer_->updates() : -1;
-  auto last_status = start, last_metrics = start;
+  auto last_status = start, last_metrics = start, last_flip = start;
   int64_t updates_at_status = trainer_->updates();
   uint64_t transitions_at_status = 0;
   double updates_per_s = 0, transitions_per_s = 0;
@@ -305,6 +307,13 @@ Status Learner::Run(const std::atomic<bool>& stop) {
       }
     }
     const auto now = Clock::now();
+    // A change of slow_down goes out at once (at most every 50 ms), or actors would pause or
+    // run on for up to a second too long.
+    if (limiter_->InsertsAhead() != slow_down_sent_ &&
+        now - last_flip >= std::chrono::milliseconds(50)) {
+      PublishStatus(updates_per_s, transitions_per_s);
+      last_flip = now;
+    }
     if (now - last_status >= std::chrono::seconds(1)) {
       const double dt = std::chrono::duration<double>(now - last_status).count();
       const uint64_t transitions = ingest_->counters().transitions;

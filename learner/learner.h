@@ -85,6 +85,7 @@ class Learner {
   std::unique_ptr<TransitionIngest> ingest_;        // last: it feeds the members above
   std::ofstream metrics_;
   uint64_t version_ = 0;
+  bool slow_down_sent_ = false;  // in the last LearnerStatus
   // What the run did before this process resumed it.
   uint64_t transitions_before_ = 0;
   double training_s_before_ = 0;

@@ -9,6 +9,7 @@
 #include <memory>
 #include <mutex>
 
+#include "common/dds_topics.h"
 #include "common/json_line.h"
 #include "common/subprocess.h"
 #include "common/transition_ingest.h"
@@ -213,6 +214,56 @@ TEST_F(ActorProcessTest, AKilledActorIsSeenGoneWithinThreeSecondsAndOthersKeepSt
   EXPECT_EQ(survivor.Wait(), 0);
   EXPECT_NE(LastLine(survivor).find("\"stopping\":true"), std::string::npos);
   EXPECT_EQ(ingest_->counters().gaps, 0u);
+}
+
+TEST_F(ActorProcessTest, AnActorPausesWhileTheLearnerAsksToSlowDownAndResumesAfter) {
+  StartIngest();
+  auto writer = dds::OpenWriter(*domain_, run_, &flotilla_msg_LearnerStatus_desc,
+                                dds::kLearnerStatusTopic, dds::StatusQos());
+  ASSERT_TRUE(writer.ok()) << writer.status().message();
+  const std::string exp =
+      testing::WriteExperiment(dir_, "paper_2usv.textproto",
+                               "envs: 16 max_env_steps_per_s: 4000 status_period_s: 0.2 "
+                               "exploration { warmup_steps: 100000000 }");
+  Subprocess a = StartActor(exp, 1, 0);
+  ASSERT_TRUE(WaitForStatus(a, [](const std::string& l) { return Field(l, "env_steps") > 0; }));
+  // The learner's status is best-effort: it says it again and again, as the learner does.
+  auto say = [&](bool slow_down) {
+    flotilla_msg_LearnerStatus st{};
+    st.run = const_cast<char*>(run_.c_str());
+    st.slow_down = slow_down;
+    ASSERT_TRUE(dds::WriteNow(writer.value(), &st, "LearnerStatus").ok());
+  };
+  long long paused_at = -1;
+  auto paused = [&](const std::string& l) {
+    if (l.find("\"throttled\":true") == std::string::npos) {
+      say(true);
+      return false;
+    }
+    // Two consecutive paused statuses with the same step count: it really stopped.
+    const bool same = Field(l, "env_steps") == paused_at;
+    paused_at = Field(l, "env_steps");
+    say(true);
+    return same;
+  };
+  say(true);
+  ASSERT_TRUE(WaitForStatus(a, paused)) << "the actor did not pause";
+  EXPECT_EQ(ingest_->counters().total_rejected(), 0u);
+  auto resumed = [&](const std::string& l) {
+    say(false);
+    return l.find("\"throttled\":false") != std::string::npos &&
+           Field(l, "env_steps") > paused_at + 100;
+  };
+  ASSERT_TRUE(WaitForStatus(a, resumed)) << "the actor did not resume";
+  // A learner that asked and then went silent (died) does not hold the actor for ever.
+  paused_at = -1;
+  ASSERT_TRUE(WaitForStatus(a, paused)) << "the actor did not pause again";
+  ASSERT_TRUE(WaitForStatus(a, [&](const std::string& l) {
+    return l.find("\"throttled\":false") != std::string::npos &&
+           Field(l, "env_steps") > paused_at + 100;
+  })) << "the actor stayed paused after the learner went silent";
+  a.Signal(SIGTERM);
+  EXPECT_EQ(a.Wait(), 0);
 }
 
 TEST_F(ActorProcessTest, AnActorKeepsItsDataUntilALearnerAppears) {
