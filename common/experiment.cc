@@ -72,6 +72,8 @@ Result<ExperimentConfig> LoadExperiment(const std::string& path) {
   check.Require(t.actor_lr() > 0, "learner.trainer.actor_lr", "must be > 0");
   check.Require(t.critic_lr() > 0, "learner.trainer.critic_lr", "must be > 0");
   check.Require(t.grad_clip() > 0, "learner.trainer.grad_clip", "must be > 0");
+  check.Require(t.action_l2() >= 0 && std::isfinite(t.action_l2()), "learner.trainer.action_l2",
+                "must be a finite number >= 0");
   check.Require(!(l.publish_every() < 1), "learner.publish_every", "must be >= 1");
   check.Require(!(l.eval_every() < 1), "learner.eval_every", "must be >= 1");
   check.Require(!(l.eval_episodes() < 1), "learner.eval_episodes", "must be >= 1");
@@ -87,6 +89,7 @@ Result<ExperimentConfig> LoadExperiment(const std::string& path) {
   s.actor_lr = t.actor_lr();
   s.critic_lr = t.critic_lr();
   s.grad_clip = t.grad_clip();
+  s.action_l2 = t.action_l2();
   s.batch_size = static_cast<int>(t.batch_size());
   if (t.critic_hidden_size() > 0)
     s.critic_hidden.assign(t.critic_hidden().begin(), t.critic_hidden().end());

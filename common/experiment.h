@@ -31,6 +31,7 @@ struct LearnerSettings {
   double error_buffer = 1000000;
   bool centralised = true;
   double gamma = 0.95, tau = 0.01, actor_lr = 1e-3, critic_lr = 1e-3, grad_clip = 0.5;
+  double action_l2 = 1e-3;
   int batch_size = 1024;
   std::vector<int64_t> critic_hidden = {64, 52, 30};
   int publish_every = 10;

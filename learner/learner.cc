@@ -48,6 +48,7 @@ Result<std::unique_ptr<Learner>> Learner::Create(const dds::Domain& domain,
   t.actor_lr = s.actor_lr;
   t.critic_lr = s.critic_lr;
   t.grad_clip = s.grad_clip;
+  t.action_l2 = s.action_l2;
   t.batch_size = s.batch_size;
   t.threads = s.threads;
   t.actor_hidden.assign(experiment.hidden.begin(), experiment.hidden.end());

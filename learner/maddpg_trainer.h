@@ -19,7 +19,7 @@ struct TrainerConfig {
   double actor_lr = 1e-3;   // Adam (Lowe et al. use 1e-2 with batch 1024)
   double critic_lr = 1e-3;  // Adam
   double grad_clip = 0.5;   // max gradient norm per network (Lowe et al.)
-  double action_l2 = 1e-3;  // penalty on the actor's pre-clip output size (Lowe et al.)
+  double action_l2 = 1e-3;  // weight of the mean squared (tanh) action in the actor loss
   int batch_size = 1024;
   // Workers that each take a share of the batch (their gradients are summed), each with
   // one torch and one OpenBLAS thread: more threads per op oversubscribe a small machine.
