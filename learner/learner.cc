@@ -262,13 +262,18 @@ void Learner::Report(const std::string& event, double wall_s, double updates_per
         .Add("eval_mean_return", e.mean_return);
     std::cout << j.str() << std::endl;
   } else {
+    char eval[64] = "no evaluation yet";
+    if (e.success_rate >= 0) {
+      std::snprintf(eval, sizeof(eval), "eval success %.2f collisions %.2f", e.success_rate,
+                    e.usv_collision_rate);
+    }
     std::printf(
         "[%s] %.0fs updates %lld (%.1f/s), transitions %llu (%.0f/s), replay %lld, "
-        "actors %d, lag %.1f, eval success %.2f collisions %.2f\n",
+        "actors %d%s, lag %.1f, %s\n",
         event.c_str(), training_s_before_ + wall_s, static_cast<long long>(trainer_->updates()),
         updates_per_s, static_cast<unsigned long long>(TransitionsReceived()), transitions_per_s,
-        static_cast<long long>(replay_->size()), c.actors_alive, s.lag_mean, e.success_rate,
-        e.usv_collision_rate);
+        static_cast<long long>(replay_->size()), c.actors_alive,
+        limiter_->InsertsAhead() ? " (asked to slow down)" : "", s.lag_mean, eval);
     std::fflush(stdout);
   }
 }
