@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <filesystem>
 #include <fstream>
 #include <string>
 
@@ -56,6 +57,20 @@ TEST(ExperimentTest, ABadFieldIsNamedWithItsLine) {
   ASSERT_FALSE(unknown.ok());
   EXPECT_NE(unknown.status().message().find("no_such"), std::string::npos);
   EXPECT_FALSE(LoadExperiment(dir.path() + "/missing.textproto").ok());
+}
+
+TEST(ExperimentTest, EveryShippedExperimentLoadsAndNamesAnExistingScenario) {
+  int found = 0;
+  const std::string dir = std::string(FLOTILLA_SOURCE_DIR) + "/deploy/configs";
+  for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("experiment_", 0) != 0) continue;
+    ++found;
+    Result<ExperimentConfig> e = LoadExperiment(entry.path().string());
+    ASSERT_TRUE(e.ok()) << e.status().message();
+    EXPECT_TRUE(std::filesystem::exists(e.value().scenario_path)) << name;
+  }
+  EXPECT_GE(found, 4);
 }
 
 }  // namespace
