@@ -35,6 +35,8 @@ EvalSummary Evaluate(const ScenarioConfig& cfg, Controller& controller, int epis
     }
     s.mean_return += ret / k;
     s.mean_path_length += path / k;
+    for (int c = 0; c < kNumRewardComponents; ++c)
+      s.component_return[c] += m.component_return[c] / k;
     if (on_episode) on_episode(ep + 1);
   }
   if (episodes > 0) {
@@ -43,6 +45,7 @@ EvalSummary Evaluate(const ScenarioConfig& cfg, Controller& controller, int epis
           &s.disconnect_rate, &s.mean_return, &s.mean_steps, &s.mean_path_length}) {
       *v /= episodes;
     }
+    for (double& v : s.component_return) v /= episodes;
   }
   return s;
 }

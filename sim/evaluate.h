@@ -1,10 +1,12 @@
 #pragma once
 
+#include <array>
 #include <cstdint>
 #include <functional>
 
 #include "sim/controller.h"
 #include "sim/scenario.h"
+#include "sim/step_info.h"
 
 namespace flotilla::sim {
 
@@ -20,6 +22,9 @@ struct EvalSummary {
   double mean_return = 0;       // per USV, undiscounted
   double mean_steps = 0;        // episode length
   double mean_path_length = 0;  // m, per USV
+  // mean_return split into the reward's components (leave, collision, threat, distance;
+  // sim/step_info.h), per USV: where a controller's return comes from and goes.
+  std::array<double, kNumRewardComponents> component_return{};
 };
 
 // Runs `episodes` episodes of one env seeded (seed, 0) under `controller`. The episodes

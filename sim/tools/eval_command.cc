@@ -51,6 +51,9 @@ int RunEval(const EvalFlags& f) {
         .Add("mean_return", s.mean_return)
         .Add("mean_steps", s.mean_steps)
         .Add("mean_path_length", s.mean_path_length);
+    for (int c = 0; c < sim::kNumRewardComponents; ++c) {
+      j.Add(std::string("return_") + sim::kRewardComponentNames[c], s.component_return[c]);
+    }
     std::cout << j.str() << "\n";
   } else {
     std::printf("%s, controller %s, %d episodes from seed %llu\n", scenario.name.c_str(),
@@ -63,7 +66,12 @@ int RunEval(const EvalFlags& f) {
     std::printf("  critical-area rate       %.3f  (episodes with any intrusion)\n", s.threat_rate);
     std::printf("  disconnect rate          %.3f  (episodes with the fleet split)\n",
                 s.disconnect_rate);
-    std::printf("  mean return per USV      %.3f\n", s.mean_return);
+    std::printf("  mean return per USV      %.3f  (", s.mean_return);
+    for (int c = 0; c < sim::kNumRewardComponents; ++c) {
+      std::printf("%s%s %.3f", c > 0 ? ", " : "", sim::kRewardComponentNames[c],
+                  s.component_return[c]);
+    }
+    std::printf(")\n");
     std::printf("  mean episode steps       %.1f\n", s.mean_steps);
     std::printf("  mean path length per USV %.3f m\n", s.mean_path_length);
   }
