@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+
 #include "sim/evaluate.h"
 #include "tests/sim/test_worlds.h"
 
@@ -28,6 +30,12 @@ TEST(ApfControllerTest, MostlySolvesTheObstacleScenarios) {
     const EvalSummary s = Evaluate(cfg, apf, 200, /*seed=*/12);
     EXPECT_GE(s.success_rate, 0.8) << name;
     EXPECT_LE(s.obstacle_collision_rate, 0.3) << name;
+    // The return's components account for all of it, and the penalties are felt.
+    double sum = 0;
+    for (double c : s.component_return) sum += c;
+    EXPECT_NEAR(sum, s.mean_return, 1e-3 * std::abs(s.mean_return)) << name;
+    EXPECT_LT(s.component_return[kCollision], 0.0) << name;
+    EXPECT_GT(s.component_return[kDistance], 0.0) << name;
   }
 }
 
