@@ -188,13 +188,13 @@ Status Checkpointer::CheckConfiguration(const std::string& experiment,
   return Status::Ok();
 }
 
-Result<RestoredState> Checkpointer::Restore(const TrainerConfig& trainer_config,
-                                            const ReplayShape& shape) const {
-  const std::string manifest = manifest_path();
+namespace {
+
+Result<proto::CheckpointManifest> ReadManifest(const std::string& manifest) {
   std::ifstream in(manifest);
   if (!in) {
     return Status::Error(manifest +
-                         ": no checkpoint to resume (missing; was the run ever "
+                         ": no checkpoint there (missing; was the run ever "
                          "checkpointed?)");
   }
   std::stringstream text;
@@ -207,6 +207,24 @@ Result<RestoredState> Checkpointer::Restore(const TrainerConfig& trainer_config,
     return Status::Error(manifest + ": format " + std::to_string(m.format()) +
                          " or missing fields; this build reads format " + std::to_string(kFormat));
   }
+  return m;
+}
+
+}  // namespace
+
+Result<std::string> Checkpointer::TrainerFile(const std::string& dir) {
+  const std::string manifest = dir + "/manifest.textproto";
+  Result<proto::CheckpointManifest> m = ReadManifest(manifest);
+  if (!m.ok()) return m.status();
+  return VerifiedPath(dir, m.value().trainer(), manifest);
+}
+
+Result<RestoredState> Checkpointer::Restore(const TrainerConfig& trainer_config,
+                                            const ReplayShape& shape) const {
+  const std::string manifest = manifest_path();
+  Result<proto::CheckpointManifest> read = ReadManifest(manifest);
+  if (!read.ok()) return read.status();
+  const proto::CheckpointManifest& m = read.value();
   if (Status s = CheckConfiguration(m.experiment(), m.scenario()); !s.ok()) return s;
   Result<std::string> trainer_path = VerifiedPath(dir_, m.trainer(), manifest);
   if (!trainer_path.ok()) return trainer_path.status();

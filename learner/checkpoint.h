@@ -47,6 +47,10 @@ class Checkpointer {
                const CheckpointCounters& counters);
   Result<RestoredState> Restore(const TrainerConfig& trainer, const ReplayShape& shape) const;
 
+  // The trainer archive of the checkpoint in `dir`, its size and checksum verified against
+  // the manifest; for a warm start, so the configuration is not compared.
+  static Result<std::string> TrainerFile(const std::string& dir);
+
   std::string manifest_path() const { return dir_ + "/manifest.textproto"; }
 
  private:

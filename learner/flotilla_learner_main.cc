@@ -35,6 +35,9 @@ int Main(int argc, char** argv) {
   app.add_flag("--resume", o.resume,
                "continue the run in --run-dir from its checkpoint (same update count and "
                "policy version; --config must match the checkpoint's)");
+  app.add_option("--init-from", o.init_from,
+                 "start from the networks of another run's checkpoint (RUN_DIR; same "
+                 "shapes, e.g. the same fleet without obstacles): a curriculum step");
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -56,6 +56,17 @@ Result<std::unique_ptr<Learner>> Learner::Create(const dds::Domain& domain,
   l->trainer_ = std::make_unique<MaddpgTrainer>(t, l->shape_, s.seed);
   l->checkpoints_ =
       std::make_unique<Checkpointer>(options.run_dir + "/checkpoint", experiment, scenario);
+  if (options.resume && !options.init_from.empty()) {
+    return Status::Error(
+        "--resume and --init-from exclude each other: a resumed run keeps its "
+        "own networks");
+  }
+  if (!options.init_from.empty()) {
+    Result<std::string> file = Checkpointer::TrainerFile(options.init_from + "/checkpoint");
+    if (!file.ok()) return file.status();
+    if (Status s = l->trainer_->Load(file.value(), /*weights_only=*/true); !s.ok()) return s;
+    std::cerr << "flotilla-learner: starting from the networks in " << file.value() << "\n";
+  }
   if (options.resume) {
     if (Status r = l->Resume(t); !r.ok()) return r;
   } else if (l->checkpoints_->Exists()) {

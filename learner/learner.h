@@ -27,6 +27,9 @@ struct LearnerOptions {
   double max_minutes = 0;   // 0 = no limit (this process's time)
   bool json = false;
   bool resume = false;  // continue from RUN_DIR/checkpoint
+  // Warm start: another run's folder whose checkpoint's networks this run starts from
+  // (same shapes; fresh optimiser, replay and counters).
+  std::string init_from;
 };
 
 // The learner process. Data path: TransitionIngest (DDS) -> ReplayTable (+ RateLimiter

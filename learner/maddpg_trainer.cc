@@ -163,7 +163,7 @@ Status MaddpgTrainer::Save(const std::string& path) const {
   }
 }
 
-Status MaddpgTrainer::Load(const std::string& path) {
+Status MaddpgTrainer::Load(const std::string& path, bool weights_only) {
   // Load into a fresh trainer state and swap it in only when everything fitted.
   auto fresh = std::make_unique<Impl>(impl_->config, impl_->shape, seed_);
   try {
@@ -189,14 +189,16 @@ Status MaddpgTrainer::Load(const std::string& path) {
         }
       }
     }
-    torch::serialize::InputArchive ao, co;
-    ar.read("actor_adam", ao);
-    ar.read("critic_adam", co);
-    fresh->actor_opt.load(ao);
-    fresh->critic_opt.load(co);
-    torch::Tensor updates;
-    ar.read("updates", updates);
-    fresh->updates = updates.item<int64_t>();
+    if (!weights_only) {
+      torch::serialize::InputArchive ao, co;
+      ar.read("actor_adam", ao);
+      ar.read("critic_adam", co);
+      fresh->actor_opt.load(ao);
+      fresh->critic_opt.load(co);
+      torch::Tensor updates;
+      ar.read("updates", updates);
+      fresh->updates = updates.item<int64_t>();
+    }
   } catch (const c10::Error& e) {
     return Status::Error(path + ": not a usable trainer checkpoint for this run (" +
                          std::string(e.what_without_backtrace()).substr(0, 200) + ")");

@@ -63,7 +63,9 @@ class MaddpgTrainer {
   Status Save(const std::string& path) const;
   // Restores what Save() wrote. A missing, corrupt or mismatched file (other sizes) is
   // refused with a message naming it, and the trainer is left exactly as it was.
-  Status Load(const std::string& path);
+  // weights_only: the networks and target networks only, with fresh Adam states and the
+  // update count at 0 (a warm start on another task of the same shapes).
+  Status Load(const std::string& path, bool weights_only = false);
 
  private:
   struct Impl;

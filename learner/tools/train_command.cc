@@ -31,6 +31,7 @@ struct TrainFlags {
   int64_t max_updates = 0;
   double minutes = 0;
   bool resume = false;
+  std::string init_from;
 };
 
 std::string Executable(const std::string& name) {
@@ -81,6 +82,7 @@ int RunTrain(const TrainFlags& f) {
     learner_args.insert(learner_args.end(), {"--minutes", std::to_string(f.minutes)});
   }
   if (f.resume) learner_args.push_back("--resume");
+  if (!f.init_from.empty()) learner_args.insert(learner_args.end(), {"--init-from", f.init_from});
   auto learner = Subprocess::Spawn(learner_args, true);
   if (!learner.ok()) {
     std::cerr << "error: " << learner.status().message() << "\n";
@@ -211,6 +213,8 @@ void AddTrainCommand(CLI::App& app, int* exit_code) {
   cmd->add_flag("--resume", f->resume,
                 "continue the run in --run-dir from its checkpoint (--max-updates counts the "
                 "updates of the whole run)");
+  cmd->add_option("--init-from", f->init_from,
+                  "start from the networks of another run's checkpoint (its RUN_DIR)");
   cmd->callback([f, exit_code] { *exit_code = RunTrain(*f); });
 }
 

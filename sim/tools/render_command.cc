@@ -183,8 +183,9 @@ Status Draw(const sim::ScenarioConfig& cfg, const Trajectory& t, const RenderFla
   cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
   cairo_set_font_size(cr, 14);
   const std::string caption =
-      cfg.name + "  controller " + f.controller + "  seed " + std::to_string(f.seed) + "  steps " +
-      std::to_string(last) + (t.success ? "  success" : "  not solved") + "  USV contact steps " +
+      cfg.name + "  controller " + (f.policy.empty() ? f.controller : "policy") + "  seed " +
+      std::to_string(f.seed) + "  steps " + std::to_string(last) +
+      (t.success ? "  success" : "  not solved") + "  USV contact steps " +
       std::to_string(t.usv_collision_steps.size()) + "  obstacle contact steps " +
       std::to_string(t.obstacle_collision_steps.size());
   cairo_move_to(cr, 10, 18);

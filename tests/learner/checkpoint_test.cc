@@ -177,6 +177,31 @@ TEST(CheckpointTest, ACorruptOrTruncatedFileIsRefusedNamingIt) {
   EXPECT_NE(missing.status().message().find("no checkpoint"), std::string::npos);
 }
 
+TEST(CheckpointTest, AWarmStartTakesTheNetworksOnlyWhateverTheConfiguration) {
+  testing::TempDir dir;
+  const std::string folder = dir.path() + "/checkpoint";
+  Trained run;
+  ASSERT_TRUE(Checkpointer(folder, Experiment(""), Scenario())
+                  .Write(run.trainer, &run.table, kCounters)
+                  .ok());
+  Result<std::string> file = Checkpointer::TrainerFile(folder);
+  ASSERT_TRUE(file.ok()) << file.status().message();
+  MaddpgTrainer warm(SmallTrainer(), kShape, /*seed=*/99);
+  ASSERT_TRUE(warm.Load(file.value(), /*weights_only=*/true).ok());
+  EXPECT_EQ(warm.updates(), 0);
+  const PolicyParams a = run.trainer.Policy(), b = warm.Policy();
+  for (size_t k = 0; k < a.agents.size(); ++k) {
+    for (size_t l = 0; l < a.agents[k].size(); ++l) {
+      EXPECT_EQ(a.agents[k][l].weight, b.agents[k][l].weight);
+    }
+  }
+  TrainerConfig other = SmallTrainer();
+  other.actor_hidden = {8};
+  MaddpgTrainer mismatched(other, kShape, 1);
+  EXPECT_FALSE(mismatched.Load(file.value(), true).ok());
+  EXPECT_FALSE(Checkpointer::TrainerFile(dir.path() + "/nowhere").ok());
+}
+
 TEST(CheckpointTest, AnotherConfigurationIsRefusedNamingTheFieldButOperationalChangesAreNot) {
   testing::TempDir dir;
   const std::string folder = dir.path() + "/checkpoint";
