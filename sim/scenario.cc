@@ -176,10 +176,11 @@ Result<ScenarioConfig> Validate(const proto::Scenario& p, const TextProtoFile& w
   check.Require(c.observation != ScenarioConfig::Observation::kMpe ||
                     c.kind == ScenarioConfig::Kind::kMpeSimpleSpread,
                 "observation", "MPE observations need kind: MPE_SIMPLE_SPREAD");
-  check.Require(p.observed_obstacles() >= -1 && p.observed_obstacles() <= c.num_obstacles(),
+  // More slots than obstacles is allowed (they stay empty): it keeps the observation of a
+  // scenario without obstacles the same size as one with them, for curricula.
+  check.Require(p.observed_obstacles() >= -1 && p.observed_obstacles() <= kMaxObstacles,
                 "observed_obstacles",
-                "must be -1 (automatic) or between 0 and the number of obstacles (" +
-                    std::to_string(c.num_obstacles()) + ")");
+                "must be -1 (automatic) or between 0 and " + std::to_string(kMaxObstacles));
   c.observed_obstacles =
       p.observed_obstacles() < 0 ? std::min(4, c.num_obstacles()) : p.observed_obstacles();
 

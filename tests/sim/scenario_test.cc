@@ -98,6 +98,16 @@ TEST(ScenarioTest, RejectsAStaticObstacleOnATarget) {
       << e;
 }
 
+TEST(ScenarioTest, ObstacleSlotsMayOutnumberTheObstaclesButNotTheLimit) {
+  // A scenario without obstacles observed like one with two (a curriculum's first stage).
+  Result<ScenarioConfig> r =
+      ScenarioFromText(std::string(kValid) + "observed_obstacles: 2\n", "s.textproto");
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  EXPECT_EQ(r.value().observed_obstacles, 2);
+  EXPECT_NE(ErrorOf(std::string(kValid) + "observed_obstacles: 65\n").find("observed_obstacles"),
+            std::string::npos);
+}
+
 TEST(ScenarioTest, MissingFileIsAnErrorNotACrash) {
   Result<ScenarioConfig> r = LoadScenario("/no/such/scenario.textproto");
   ASSERT_FALSE(r.ok());
