@@ -107,6 +107,7 @@ int RunTrain(const TrainFlags& f) {
   }
   std::printf("run %s: 1 learner + %d actors on DDS domain %s (loopback), run dir %s\n",
               run.c_str(), f.actors, domain.c_str(), run_dir.c_str());
+  std::fflush(stdout);
   std::string last_line, last_eval, last_checkpoint;
   int restarts = 0;
   const auto started = Clock::now();
