@@ -77,6 +77,17 @@ struct Trained {
 
 const CheckpointCounters kCounters{5, 4, 300, 160, 300, 1.5};
 
+// Every actor weight and bias of two policies, bit for bit.
+void ExpectSameActors(const PolicyParams& a, const PolicyParams& b) {
+  ASSERT_EQ(a.agents.size(), b.agents.size());
+  for (size_t i = 0; i < a.agents.size(); ++i) {
+    for (size_t l = 0; l < a.agents[i].size(); ++l) {
+      EXPECT_EQ(a.agents[i][l].weight, b.agents[i][l].weight) << "agent " << i << " layer " << l;
+      EXPECT_EQ(a.agents[i][l].bias, b.agents[i][l].bias) << "agent " << i << " layer " << l;
+    }
+  }
+}
+
 TEST(CheckpointTest, AResumedRunMakesTheSameNextUpdateAsAnUninterruptedOne) {
   testing::TempDir dir;
   Checkpointer ck(dir.path() + "/checkpoint", Experiment(""), Scenario());
@@ -102,14 +113,7 @@ TEST(CheckpointTest, AResumedRunMakesTheSameNextUpdateAsAnUninterruptedOne) {
   EXPECT_EQ(a.critic_loss, b.critic_loss);
   EXPECT_EQ(a.actor_loss, b.actor_loss);
   EXPECT_EQ(a.lag_mean, b.lag_mean);
-  const PolicyParams pa = run.trainer.Policy(), pb = r.trainer->Policy();
-  ASSERT_EQ(pa.agents.size(), pb.agents.size());
-  for (size_t i = 0; i < pa.agents.size(); ++i) {
-    for (size_t l = 0; l < pa.agents[i].size(); ++l) {
-      EXPECT_EQ(pa.agents[i][l].weight, pb.agents[i][l].weight) << "agent " << i << " layer " << l;
-      EXPECT_EQ(pa.agents[i][l].bias, pb.agents[i][l].bias);
-    }
-  }
+  ExpectSameActors(run.trainer.Policy(), r.trainer->Policy());
   // And the one after: target networks and Adam moments came back too.
   EXPECT_EQ(run.trainer.Update(run.table, 10).critic_loss,
             r.trainer->Update(*r.replay, 10).critic_loss);
@@ -189,12 +193,7 @@ TEST(CheckpointTest, AWarmStartTakesTheNetworksOnlyWhateverTheConfiguration) {
   MaddpgTrainer warm(SmallTrainer(), kShape, /*seed=*/99);
   ASSERT_TRUE(warm.Load(file.value(), /*weights_only=*/true).ok());
   EXPECT_EQ(warm.updates(), 0);
-  const PolicyParams a = run.trainer.Policy(), b = warm.Policy();
-  for (size_t k = 0; k < a.agents.size(); ++k) {
-    for (size_t l = 0; l < a.agents[k].size(); ++l) {
-      EXPECT_EQ(a.agents[k][l].weight, b.agents[k][l].weight);
-    }
-  }
+  ExpectSameActors(run.trainer.Policy(), warm.Policy());
   TrainerConfig other = SmallTrainer();
   other.actor_hidden = {8};
   MaddpgTrainer mismatched(other, kShape, 1);
