@@ -173,6 +173,20 @@ TEST(LearnerProcessTest, AStoppedRunResumesFromItsCheckpointWithTheSameUpdateCou
   auto [bad_code, bad] = RunLearner(with({"--resume", "--max-updates", "400"}));
   EXPECT_EQ(bad_code, 2);
   EXPECT_NE(bad.find(trainer_file), std::string::npos) << bad;
+  // So is a warm start from it, and from a folder that never held a run.
+  const std::vector<std::string> fresh = {
+      "--config", exp, "--run", run, "--run-dir", dir.path() + "/other", "--domain", domain};
+  auto warm = fresh;
+  warm.insert(warm.end(), {"--init-from", run_dir});
+  auto [warm_code, warm_out] = RunLearner(warm);
+  EXPECT_EQ(warm_code, 2);
+  EXPECT_NE(warm_out.find(trainer_file), std::string::npos) << warm_out;
+  auto nowhere = fresh;
+  nowhere.insert(nowhere.end(), {"--init-from", dir.path() + "/nowhere"});
+  auto [nowhere_code, nowhere_out] = RunLearner(nowhere);
+  EXPECT_EQ(nowhere_code, 2);
+  EXPECT_NE(nowhere_out.find("nowhere/checkpoint/manifest.textproto"), std::string::npos)
+      << nowhere_out;
 }
 
 TEST(LearnerProcessTest, ABadExperimentIsRefusedWithTheField) {
