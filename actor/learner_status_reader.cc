@@ -16,16 +16,10 @@ Result<std::unique_ptr<LearnerStatusReader>> LearnerStatusReader::Open(
 }
 
 bool LearnerStatusReader::SlowDown(Clock::time_point now) {
-  void* buf[1] = {nullptr};
-  dds_sample_info_t info;
-  while (dds_take(reader_.endpoint.get(), buf, &info, 1, 1) > 0) {
-    if (info.valid_data) {
-      slow_down_ = static_cast<const flotilla_msg_LearnerStatus*>(buf[0])->slow_down;
-      heard_at_ = now;
-    }
-    dds_return_loan(reader_.endpoint.get(), buf, 1);
-    buf[0] = nullptr;
-  }
+  dds::TakeEach<flotilla_msg_LearnerStatus>(reader_, [&](const flotilla_msg_LearnerStatus& st) {
+    slow_down_ = st.slow_down;
+    heard_at_ = now;
+  });
   return slow_down_ && now - heard_at_ < stale_after_;
 }
 

@@ -50,30 +50,22 @@ void WeightsClient::Loop() {
 }
 
 void WeightsClient::TakeAll() {
-  void* buf[1] = {nullptr};  // a loan: weights are rare and nested
-  dds_sample_info_t info;
-  while (dds_take(reader_.endpoint.get(), buf, &info, 1, 1) > 0) {
-    const auto* w = static_cast<const flotilla_msg_PolicyWeights*>(buf[0]);
-    if (info.valid_data) {
-      const Status s = ValidatePolicy(*w, run_, shape_);
-      if (!s.ok()) {
-        ++rejected_;
-        std::cerr << "flotilla-actor: rejected weights version " << w->version << ": "
-                  << s.message() << "; keeping the current policy\n";
-      } else {
-        auto runtime =
-            std::make_shared<PolicyRuntime>(ParamsFromMessage(*w), w->version, max_envs_);
-        std::lock_guard<std::mutex> lock(mu_);
-        if (w->version >= newest_version_) {
-          newest_version_ = w->version;
-          pending_ = std::move(runtime);
-          pending_cv_.notify_all();
-        }
-      }
+  dds::TakeEach<flotilla_msg_PolicyWeights>(reader_, [this](const flotilla_msg_PolicyWeights& w) {
+    const Status s = ValidatePolicy(w, run_, shape_);
+    if (!s.ok()) {
+      ++rejected_;
+      std::cerr << "flotilla-actor: rejected weights version " << w.version << ": " << s.message()
+                << "; keeping the current policy\n";
+      return;
     }
-    dds_return_loan(reader_.endpoint.get(), buf, 1);
-    buf[0] = nullptr;
-  }
+    auto runtime = std::make_shared<PolicyRuntime>(ParamsFromMessage(w), w.version, max_envs_);
+    std::lock_guard<std::mutex> lock(mu_);
+    if (w.version >= newest_version_) {
+      newest_version_ = w.version;
+      pending_ = std::move(runtime);
+      pending_cv_.notify_all();
+    }
+  });
 }
 
 std::shared_ptr<PolicyRuntime> WeightsClient::TakeNewer() {

@@ -41,6 +41,24 @@ struct Endpoint {
   Entity endpoint;  // the writer or reader
 };
 
+// Takes every sample waiting on `reader` (on loan, one at a time: occasional topics are
+// small and rare) and calls fn(const T&) for each one that carries data. Returns how many.
+template <typename T, typename Fn>
+int TakeEach(const Endpoint& reader, Fn&& fn) {
+  void* buf[1] = {nullptr};
+  dds_sample_info_t info;
+  int taken = 0;
+  while (dds_take(reader.endpoint.get(), buf, &info, 1, 1) > 0) {
+    if (info.valid_data) {
+      fn(*static_cast<const T*>(buf[0]));
+      ++taken;
+    }
+    dds_return_loan(reader.endpoint.get(), buf, 1);
+    buf[0] = nullptr;
+  }
+  return taken;
+}
+
 // Writes one sample of an occasional topic (weights, status) and sends it at once: the
 // loopback configuration batches writes (WriteBatch), and an unflushed write can wait
 // indefinitely for the next one. Streams (transitions) flush once per burst instead.

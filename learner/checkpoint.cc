@@ -122,10 +122,9 @@ Status Checkpointer::Write(const MaddpgTrainer& trainer, const ReplayTable* repl
   m.set_scenario(scenario_text_);
 
   const std::string trainer_name = "trainer-" + stem + ".pt";
-  if (Status s = trainer.Save(dir_ + "/" + trainer_name); !s.ok()) return s;
-  Result<FileDigest> td = DigestFile(dir_ + "/" + trainer_name);
-  if (!td.ok()) return td.status();
-  Describe(trainer_name, td.value(), m.mutable_trainer());
+  FileDigest trainer_digest;
+  if (Status s = trainer.Save(dir_ + "/" + trainer_name, &trainer_digest); !s.ok()) return s;
+  Describe(trainer_name, trainer_digest, m.mutable_trainer());
   if (replay != nullptr) {
     const std::string replay_name = "replay-" + stem + ".bin";
     AtomicFile f(dir_ + "/" + replay_name);

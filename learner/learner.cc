@@ -183,16 +183,10 @@ Learner::Eval Learner::Evaluate() {
 }
 
 Learner::ActorFigures Learner::ReadActorStatus() {
-  void* buf[1] = {nullptr};
-  dds_sample_info_t info;
-  while (dds_take(actor_status_reader_.endpoint.get(), buf, &info, 1, 1) > 0) {
-    const auto* st = static_cast<const flotilla_msg_ActorStatus*>(buf[0]);
-    if (info.valid_data) {
-      actor_figures_[st->actor_id] = {st->mean_return, st->success_rate, st->collision_rate, 1};
-    }
-    dds_return_loan(actor_status_reader_.endpoint.get(), buf, 1);
-    buf[0] = nullptr;
-  }
+  dds::TakeEach<flotilla_msg_ActorStatus>(
+      actor_status_reader_, [this](const flotilla_msg_ActorStatus& st) {
+        actor_figures_[st.actor_id] = {st.mean_return, st.success_rate, st.collision_rate, 1};
+      });
   ActorFigures avg;
   for (const auto& [id, f] : actor_figures_) {
     avg.mean_return += f.mean_return;

@@ -6,7 +6,6 @@
 #include <sstream>
 
 #include "common/parallel_for.h"
-#include "common/policy_file.h"
 #include "learner/networks.h"
 
 namespace flotilla::learner {
@@ -136,7 +135,7 @@ struct MaddpgTrainer::Impl {
 MaddpgTrainer::MaddpgTrainer(const TrainerConfig& config, const ReplayShape& shape, uint64_t seed)
     : impl_(std::make_unique<Impl>(config, shape, seed)), seed_(seed) {}
 
-Status MaddpgTrainer::Save(const std::string& path) const {
+Status MaddpgTrainer::Save(const std::string& path, FileDigest* digest) const {
   try {
     torch::serialize::OutputArchive ar;
     const Impl& m = *impl_;
@@ -157,7 +156,12 @@ Status MaddpgTrainer::Save(const std::string& path) const {
     ar.write("updates", torch::tensor(m.updates, torch::kInt64));
     std::ostringstream bytes;
     ar.save_to(bytes);
-    return WriteFileAtomically(path, bytes.str());
+    AtomicFile file(path);
+    const std::string data = bytes.str();
+    file.Write(data.data(), data.size());
+    if (Status s = file.Commit(); !s.ok()) return s;
+    if (digest != nullptr) *digest = file.digest();
+    return Status::Ok();
   } catch (const c10::Error& e) {
     return Status::Error(path + ": cannot write the trainer state: " + e.what_without_backtrace());
   }

@@ -4,6 +4,7 @@
 #include <memory>
 #include <vector>
 
+#include "common/atomic_file.h"
 #include "common/policy_codec.h"
 #include "common/status.h"
 #include "learner/replay_table.h"
@@ -60,7 +61,8 @@ class MaddpgTrainer {
 
   // Writes networks, target networks, Adam states and the update count to `path`
   // atomically. Errors name the file.
-  Status Save(const std::string& path) const;
+  // `digest`, when given, receives the written file's size and checksum.
+  Status Save(const std::string& path, FileDigest* digest = nullptr) const;
   // Restores what Save() wrote. A missing, corrupt or mismatched file (other sizes) is
   // refused with a message naming it, and the trainer is left exactly as it was.
   // weights_only: the networks and target networks only, with fresh Adam states and the

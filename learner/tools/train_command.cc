@@ -108,7 +108,16 @@ int RunTrain(const TrainFlags& f) {
   std::printf("run %s: 1 learner + %d actors on DDS domain %s (loopback), run dir %s\n",
               run.c_str(), f.actors, domain.c_str(), run_dir.c_str());
   std::fflush(stdout);
+  // The learner's last line, last evaluation and last checkpoint (its --json events).
   std::string last_line, last_eval, last_checkpoint;
+  auto is = [](const std::string& line, const char* event) {
+    return line.find(std::string("\"event\":\"") + event + "\"") != std::string::npos;
+  };
+  auto note = [&](const std::string& line) {
+    last_line = line;
+    if (is(line, "eval") || is(line, "final")) last_eval = line;
+    if (is(line, "checkpoint")) last_checkpoint = line;
+  };
   int restarts = 0;
   const auto started = Clock::now();
   bool learner_done = false;
@@ -134,18 +143,13 @@ int RunTrain(const TrainFlags& f) {
       learner_done = learner.value().at_eof();
       continue;
     }
-    last_line = *line;
-    if (line->find("\"event\":\"eval\"") != std::string::npos) last_eval = *line;
-    if (line->find("\"event\":\"final\"") != std::string::npos) last_eval = *line;
-    if (line->find("\"event\":\"resumed\"") != std::string::npos) {
+    note(*line);
+    if (is(*line, "resumed")) {
       std::printf("resumed from %s/checkpoint at update %.0f (policy version %.0f, replay %.0f)\n",
                   run_dir.c_str(), JsonNumber(*line, "updates"),
                   JsonNumber(*line, "policy_version"), JsonNumber(*line, "replay_size"));
     }
-    if (line->find("\"event\":\"checkpoint\"") != std::string::npos) {
-      last_checkpoint = *line;
-      continue;  // not a progress line
-    }
+    if (is(*line, "checkpoint")) continue;  // not a progress line
     const double wall = std::chrono::duration<double>(Clock::now() - started).count();
     double left = -1;
     if (f.minutes > 0) left = f.minutes * 60 - wall;
@@ -165,9 +169,7 @@ int RunTrain(const TrainFlags& f) {
   }
   // After Ctrl-C the learner still evaluates and checkpoints: read what it says about it.
   while (std::optional<std::string> line = learner.value().ReadLine(std::chrono::seconds(600))) {
-    last_line = *line;
-    if (line->find("\"event\":\"final\"") != std::string::npos) last_eval = *line;
-    if (line->find("\"event\":\"checkpoint\"") != std::string::npos) last_checkpoint = *line;
+    note(*line);
   }
   const int learner_rc = learner.value().Wait();
   for (auto& a : actors) a->Signal(SIGTERM);

@@ -68,11 +68,18 @@ class ActorProcessTest : public ::testing::Test {
     }
     return false;
   }
-  // Actors that act at random, forever, at a modest rate: a steady stream.
-  std::string StreamingExperiment() const {
+  // Actors that act at random, forever, at a modest rate: a steady stream; `status` adds
+  // settings such as a shorter status period.
+  std::string StreamingExperiment(const std::string& status = "") const {
+    return testing::WriteExperiment(dir_, "paper_2usv.textproto",
+                                    "envs: 16 max_env_steps_per_s: 4000 " + status +
+                                        " exploration { warmup_steps: 100000000 }");
+  }
+  // Actors that act on received weights at once, reporting five times a second.
+  std::string ActingExperiment() const {
     return testing::WriteExperiment(
         dir_, "paper_2usv.textproto",
-        "envs: 16 max_env_steps_per_s: 4000 exploration { warmup_steps: 100000000 }");
+        "envs: 16 max_env_steps_per_s: 4000 status_period_s: 0.2 exploration { warmup_steps: 0 }");
   }
   static long long Field(const std::string& line, const std::string& key) {
     return static_cast<long long>(JsonNumber(line, key));
@@ -135,22 +142,19 @@ TEST_F(ActorProcessTest, BadWeightsAreRejectedAndTheActorKeepsItsPolicy) {
   auto weights = WeightsPublisher::Create(*domain_, run_);
   ASSERT_TRUE(weights.ok()) << weights.status().message();
   ASSERT_TRUE(weights.value()->Publish(RandomPolicy({2, 13, 2, {16, 16}}, 3), 3).ok());
-  const std::string exp = testing::WriteExperiment(
-      dir_, "paper_2usv.textproto",
-      "envs: 16 max_env_steps_per_s: 4000 status_period_s: 0.2 exploration { warmup_steps: 0 }");
+  const std::string exp = ActingExperiment();
   Subprocess a = StartActor(exp, 1, 0);
-  auto wait_for = [&](const std::function<bool(const std::string&)>& pred) {
-    return WaitForStatus(a, pred);
-  };
-  ASSERT_TRUE(wait_for([](const std::string& l) { return Field(l, "policy_version") == 3; }));
+  ASSERT_TRUE(
+      WaitForStatus(a, [](const std::string& l) { return Field(l, "policy_version") == 3; }));
   // Wrong hidden sizes for this run, then a non-finite parameter.
   ASSERT_TRUE(weights.value()->Publish(RandomPolicy({2, 13, 2, {16, 8}}, 4), 4).ok());
   // KEEP_LAST 1 may coalesce back-to-back versions: let the first bad one land.
-  ASSERT_TRUE(wait_for([](const std::string& l) { return Field(l, "weights_rejected") == 1; }));
+  ASSERT_TRUE(
+      WaitForStatus(a, [](const std::string& l) { return Field(l, "weights_rejected") == 1; }));
   PolicyParams nan = RandomPolicy({2, 13, 2, {16, 16}}, 5);
   nan.agents[0][1].bias[2] = std::nanf("");
   ASSERT_TRUE(weights.value()->Publish(nan, 5).ok());
-  EXPECT_TRUE(wait_for([](const std::string& l) {
+  EXPECT_TRUE(WaitForStatus(a, [](const std::string& l) {
     return Field(l, "weights_rejected") == 2 && Field(l, "policy_version") == 3;
   }));
   a.Signal(SIGTERM);
@@ -162,16 +166,13 @@ TEST_F(ActorProcessTest, AnActorEndsUpOnTheNewestOfManyQuickVersions) {
   ASSERT_TRUE(weights.ok()) << weights.status().message();
   const PolicyParams p = RandomPolicy({2, 13, 2, {16, 16}}, 3);
   ASSERT_TRUE(weights.value()->Publish(p, 1).ok());
-  const std::string exp = testing::WriteExperiment(
-      dir_, "paper_2usv.textproto",
-      "envs: 16 max_env_steps_per_s: 4000 status_period_s: 0.2 exploration { warmup_steps: 0 }");
+  const std::string exp = ActingExperiment();
   Subprocess a = StartActor(exp, 1, 0);
-  auto wait_for = [&](const std::function<bool(const std::string&)>& pred) {
-    return WaitForStatus(a, pred);
-  };
-  ASSERT_TRUE(wait_for([](const std::string& l) { return Field(l, "policy_version") == 1; }));
+  ASSERT_TRUE(
+      WaitForStatus(a, [](const std::string& l) { return Field(l, "policy_version") == 1; }));
   for (uint64_t v = 2; v <= 30; ++v) ASSERT_TRUE(weights.value()->Publish(p, v).ok());
-  EXPECT_TRUE(wait_for([](const std::string& l) { return Field(l, "policy_version") == 30; }));
+  EXPECT_TRUE(
+      WaitForStatus(a, [](const std::string& l) { return Field(l, "policy_version") == 30; }));
   a.Signal(SIGTERM);
   EXPECT_EQ(a.Wait(), 0);
 }
@@ -221,10 +222,7 @@ TEST_F(ActorProcessTest, AnActorPausesWhileTheLearnerAsksToSlowDownAndResumesAft
   auto writer = dds::OpenWriter(*domain_, run_, &flotilla_msg_LearnerStatus_desc,
                                 dds::kLearnerStatusTopic, dds::StatusQos());
   ASSERT_TRUE(writer.ok()) << writer.status().message();
-  const std::string exp =
-      testing::WriteExperiment(dir_, "paper_2usv.textproto",
-                               "envs: 16 max_env_steps_per_s: 4000 status_period_s: 0.2 "
-                               "exploration { warmup_steps: 100000000 }");
+  const std::string exp = StreamingExperiment("status_period_s: 0.2");
   Subprocess a = StartActor(exp, 1, 0);
   ASSERT_TRUE(WaitForStatus(a, [](const std::string& l) { return Field(l, "env_steps") > 0; }));
   // The learner's status is best-effort: it says it again and again, as the learner does.
@@ -267,10 +265,7 @@ TEST_F(ActorProcessTest, AnActorPausesWhileTheLearnerAsksToSlowDownAndResumesAft
 }
 
 TEST_F(ActorProcessTest, AnActorKeepsItsDataUntilALearnerAppears) {
-  const std::string exp =
-      testing::WriteExperiment(dir_, "paper_2usv.textproto",
-                               "envs: 16 max_env_steps_per_s: 4000 status_period_s: 0.2 "
-                               "exploration { warmup_steps: 100000000 }");
+  const std::string exp = StreamingExperiment("status_period_s: 0.2");
   Subprocess a = StartActor(exp, 1, 0);
   long long queued = 0;
   const auto deadline = Clock::now() + seconds(15);
