@@ -30,16 +30,22 @@ find_package(benchmark REQUIRED)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+find_package(nlohmann_json 3.10 REQUIRED)
+find_package(spdlog REQUIRED)
 
 # Warnings apply to our own code; imported targets' headers are SYSTEM includes.
 set(FLOTILLA_WARNINGS -Wall -Wextra -Wpedantic)
+# No fused multiply-add contraction anywhere: the golden-hash determinism tests compare the
+# simulator's results bit for bit across builds and machines.
+add_compile_options(-ffp-contract=off)
 
 add_subdirectory(idl)
 add_subdirectory(common)
 add_subdirectory(sim)
+add_subdirectory(policy)
 add_subdirectory(actor)
 add_subdirectory(learner)
-add_subdirectory(sim/tools)
+add_subdirectory(tools)
 
 include(CTest)
 if(BUILD_TESTING)

@@ -2,40 +2,39 @@
 
 #include <chrono>
 #include <cstring>
-#include <iostream>
 #include <thread>
+
+#include "common/log.h"
 
 namespace flotilla::actor {
 
 Result<std::unique_ptr<Actor>> Actor::Create(const dds::Domain& domain,
                                              const sim::ScenarioConfig& scenario,
-                                             const ExperimentConfig& experiment,
+                                             const ActorSettings& settings,
                                              const ActorOptions& options, OnStatus on_status) {
   std::unique_ptr<Actor> a(new Actor());
   a->options_ = options;
-  a->settings_ = experiment.actor;
+  a->settings_ = settings;
   a->on_status_ = std::move(on_status);
-  const ActorSettings& s = experiment.actor;
-  const ExplorationConfig x{s.warmup_steps, s.sigma_start, s.sigma_end, s.sigma_decay_steps};
   Actor* self = a.get();
-  a->rollout_ =
-      std::make_unique<Rollout>(scenario, x, s.envs, s.seed, options.actor_id, s.batch_bytes,
-                                [self](OwnedBatch b) { self->sender_->Enqueue(std::move(b)); });
-  const TransitionShape& shape = a->rollout_->shape();
-  auto sender = TransitionSender::Create(domain, options.run, options.actor_id, shape,
-                                         static_cast<int>(s.write_timeout_ms),
-                                         static_cast<size_t>(s.memory_cap_mb) << 20);
+  a->rollout_ = std::make_unique<Rollout>(scenario, settings, options.actor_id,
+                                          [self](dds::OwnedBatch b) {
+                                            self->sender_->Enqueue(std::move(b));
+                                          });
+  const EnvSpec& spec = a->rollout_->spec();
+  auto sender = dds::TransitionSender::Create(domain, options.run, options.actor_id, spec,
+                                              static_cast<int>(settings.write_timeout_ms),
+                                              static_cast<size_t>(settings.memory_cap_mb) << 20);
   if (!sender.ok()) return sender.status();
   a->sender_ = std::move(sender).value();
-  const PolicyShape pshape{shape.num_agents, shape.obs_dim, shape.action_dim, experiment.hidden};
-  auto weights = WeightsClient::Start(domain, options.run, pshape, s.envs);
+  auto weights = dds::WeightsClient::Start(domain, options.run, {spec, settings.policy_hidden});
   if (!weights.ok()) return weights.status();
   a->weights_ = std::move(weights).value();
-  auto status = StatusPublisher::Create(domain, options.run);
+  auto status = dds::ActorStatusWriter::Create(domain, options.run);
   if (!status.ok()) return status.status();
   a->status_ = std::move(status).value();
   // The learner publishes its status every second: three missed ones mean it is gone.
-  auto learner = LearnerStatusReader::Open(domain, options.run, std::chrono::seconds(3));
+  auto learner = dds::LearnerStatusReader::Open(domain, options.run, std::chrono::seconds(3));
   if (!learner.ok()) return learner.status();
   a->learner_status_ = std::move(learner).value();
   return a;
@@ -55,7 +54,7 @@ void Actor::PublishStatus(bool stopping, double steps_per_s) {
   st.collision_rate = r.collision_rate;
   st.policy_version = rollout_->policy_version();
   st.weights_rejected = weights_->rejected();
-  const SenderCounters& c = sender_->counters();
+  const dds::SenderCounters& c = sender_->counters();
   st.write_timeouts = c.write_timeouts;
   st.transitions_sent = c.transitions_sent;
   st.transitions_queued = c.transitions_queued;
@@ -82,12 +81,15 @@ void Actor::Run(const std::atomic<bool>& stop) {
       last_poll = now;
     }
     if (options_.max_steps > 0 && rollout_->env_steps() >= options_.max_steps) break;
-    if (auto newer = weights_->TakeNewer()) rollout_->SetPolicy(std::move(newer));
+    if (auto newer = weights_->TakeNewer()) {
+      rollout_->SetPolicy(
+          std::make_shared<policy::PolicyRuntime>(newer->params, newer->version, settings_.envs));
+    }
     if (rollout_->needs_policy()) {
       if (!waiting_said_) {
-        std::cerr << "flotilla-actor " << options_.actor_id << ": warm-up done ("
-                  << rollout_->env_steps() << " env steps); waiting for the first policy "
-                  << "weights from a learner on run '" << options_.run << "'\n";
+        log::Info("actor {}: warm-up done ({} env steps); waiting for the first policy weights "
+                  "from a learner on run '{}'",
+                  options_.actor_id, rollout_->env_steps(), options_.run);
         waiting_said_ = true;
       }
       weights_->WaitForPending(std::chrono::milliseconds(50));

@@ -6,16 +6,17 @@
 #include <memory>
 #include <string>
 
-#include "actor/learner_status_reader.h"
 #include "actor/rollout.h"
-#include "actor/status_publisher.h"
-#include "actor/transition_sender.h"
-#include "actor/weights_client.h"
+#include "common/dds/actor_status.h"
+#include "common/dds/learner_status.h"
+#include "common/dds/transition_sender.h"
+#include "common/dds/weights_client.h"
 #include "common/experiment.h"
 #include "idl/messages.h"
 
 namespace flotilla::actor {
 
+// What one actor process is asked to do (flags, not experiment settings).
 struct ActorOptions {
   std::string run;
   uint32_t actor_id = 0;
@@ -33,7 +34,7 @@ class Actor {
 
   static Result<std::unique_ptr<Actor>> Create(const dds::Domain& domain,
                                                const sim::ScenarioConfig& scenario,
-                                               const ExperimentConfig& experiment,
+                                               const ActorSettings& settings,
                                                const ActorOptions& options, OnStatus on_status);
   // Runs until `stop` is set or max_steps are done; then flushes (up to 2 s), publishes a
   // final status and returns.
@@ -46,10 +47,10 @@ class Actor {
   ActorOptions options_;
   ActorSettings settings_;
   std::unique_ptr<Rollout> rollout_;
-  std::unique_ptr<WeightsClient> weights_;
-  std::unique_ptr<TransitionSender> sender_;
-  std::unique_ptr<StatusPublisher> status_;
-  std::unique_ptr<LearnerStatusReader> learner_status_;
+  std::unique_ptr<dds::WeightsClient> weights_;
+  std::unique_ptr<dds::TransitionSender> sender_;
+  std::unique_ptr<dds::ActorStatusWriter> status_;
+  std::unique_ptr<dds::LearnerStatusReader> learner_status_;
   bool throttled_ = false;
   OnStatus on_status_;
   bool waiting_said_ = false;

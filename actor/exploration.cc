@@ -3,11 +3,13 @@
 #include <algorithm>
 #include <stdexcept>
 
+#include "common/rng_streams.h"
+
 namespace flotilla::actor {
 
-Exploration::Exploration(const ExplorationConfig& cfg, uint64_t seed)
-    : cfg_(cfg), rng_(seed, /*stream=*/0xE8) {
-  if (cfg.warmup_steps < 0 || cfg.decay_steps < 0 || !(cfg.sigma_start >= 0) ||
+Exploration::Exploration(const ExplorationSettings& cfg, uint64_t seed)
+    : cfg_(cfg), rng_(seed, rng_stream::kExploration) {
+  if (cfg.warmup_steps < 0 || cfg.sigma_decay_steps < 0 || !(cfg.sigma_start >= 0) ||
       !(cfg.sigma_end >= 0)) {
     throw std::invalid_argument("Exploration: steps and sigmas must be >= 0");
   }
@@ -15,8 +17,8 @@ Exploration::Exploration(const ExplorationConfig& cfg, uint64_t seed)
 
 float Exploration::sigma(int64_t env_step) const {
   const int64_t since = std::max<int64_t>(0, env_step - cfg_.warmup_steps);
-  if (cfg_.decay_steps == 0 || since >= cfg_.decay_steps) return cfg_.sigma_end;
-  const float f = static_cast<float>(since) / static_cast<float>(cfg_.decay_steps);
+  if (cfg_.sigma_decay_steps == 0 || since >= cfg_.sigma_decay_steps) return cfg_.sigma_end;
+  const float f = static_cast<float>(since) / static_cast<float>(cfg_.sigma_decay_steps);
   return cfg_.sigma_start + f * (cfg_.sigma_end - cfg_.sigma_start);
 }
 

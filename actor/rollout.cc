@@ -2,6 +2,8 @@
 
 #include <algorithm>
 
+#include "sim/env_spec.h"
+
 namespace flotilla::actor {
 namespace {
 
@@ -9,19 +11,18 @@ constexpr size_t kRecentEpisodes = 100;
 
 }  // namespace
 
-Rollout::Rollout(const sim::ScenarioConfig& cfg, const ExplorationConfig& exploration, int envs,
-                 uint64_t seed, uint32_t actor_id, uint32_t batch_bytes, Emit emit)
+Rollout::Rollout(const sim::ScenarioConfig& cfg, const ActorSettings& settings, uint32_t actor_id,
+                 Emit emit)
     : cfg_(cfg),
       // Actor a's env e is seeded (seed ^ a << 40, e): actors never share a stream.
-      env_(cfg, envs, seed ^ (static_cast<uint64_t>(actor_id) << 40), 1),
-      exploration_(exploration, seed * 1000003u + actor_id),
-      shape_{static_cast<uint32_t>(cfg.num_usvs), static_cast<uint32_t>(env_.obs_dim()),
-             static_cast<uint32_t>(env_.action_dim())},
-      batcher_(shape_, shape_.PerBatch(batch_bytes)),
+      env_(cfg, settings.envs, settings.seed ^ (static_cast<uint64_t>(actor_id) << 40), 1),
+      exploration_(settings.exploration, settings.seed * 1000003u + actor_id),
+      spec_(sim::MakeEnvSpec(cfg)),
+      batcher_(spec_, dds::TransitionsPerBatch(spec_, settings.batch_bytes)),
       emit_(std::move(emit)) {
   env_.Reset();
-  prev_obs_.resize(static_cast<size_t>(envs) * cfg.num_usvs * env_.obs_dim());
-  actions_.resize(static_cast<size_t>(envs) * cfg.num_usvs * env_.action_dim());
+  prev_obs_.resize(static_cast<size_t>(settings.envs) * cfg.num_usvs * env_.obs_dim());
+  actions_.resize(static_cast<size_t>(settings.envs) * cfg.num_usvs * env_.action_dim());
 }
 
 bool Rollout::needs_policy() const {

@@ -7,7 +7,10 @@
 #include <vector>
 
 #include "actor/exploration.h"
-#include "actor/policy_runtime.h"
+#include "common/dds/transition_codec.h"
+#include "common/env_spec.h"
+#include "common/experiment.h"
+#include "policy/policy_runtime.h"
 #include "actor/transition_batcher.h"
 #include "sim/vec_env.h"
 
@@ -27,14 +30,15 @@ struct RecentEpisodes {
 // reward, next obs, flags) per env -> TransitionBatcher -> completed batches to `emit`.
 class Rollout {
  public:
-  using Emit = std::function<void(OwnedBatch)>;
+  using Emit = std::function<void(dds::OwnedBatch)>;
 
-  // cfg must outlive the Rollout. actor_id offsets the env seeds so actors differ.
-  Rollout(const sim::ScenarioConfig& cfg, const ExplorationConfig& exploration, int envs,
-          uint64_t seed, uint32_t actor_id, uint32_t batch_bytes, Emit emit);
+  // cfg must outlive the Rollout; settings gives envs, seed, exploration and batch size.
+  // actor_id offsets the env seeds so actors differ.
+  Rollout(const sim::ScenarioConfig& cfg, const ActorSettings& settings, uint32_t actor_id,
+          Emit emit);
 
   // Installs a newer policy (called between steps).
-  void SetPolicy(std::shared_ptr<PolicyRuntime> policy) { policy_ = std::move(policy); }
+  void SetPolicy(std::shared_ptr<policy::PolicyRuntime> policy) { policy_ = std::move(policy); }
   uint64_t policy_version() const { return policy_ ? policy_->version() : 0; }
   // True when warm-up is over and no policy has arrived: Step() would have nothing to act on.
   bool needs_policy() const;
@@ -46,17 +50,17 @@ class Rollout {
   int64_t env_steps() const { return env_steps_; }
   int64_t episodes() const { return episodes_; }
   RecentEpisodes recent() const;
-  const TransitionShape& shape() const { return shape_; }
+  const EnvSpec& spec() const { return spec_; }
   uint32_t per_batch() const { return batcher_.per_batch(); }
 
  private:
   const sim::ScenarioConfig& cfg_;
   sim::VecEnv env_;
   Exploration exploration_;
-  TransitionShape shape_;
+  EnvSpec spec_;
   TransitionBatcher batcher_;
   Emit emit_;
-  std::shared_ptr<PolicyRuntime> policy_;
+  std::shared_ptr<policy::PolicyRuntime> policy_;
   std::vector<float> prev_obs_, actions_;
   int64_t env_steps_ = 0;
   int64_t episodes_ = 0;

@@ -2,18 +2,16 @@
 
 #include <algorithm>
 
-#include "common/checksum.h"
-#include "common/dds_sequence.h"
 
 namespace flotilla::actor {
 
-TransitionBatcher::TransitionBatcher(const TransitionShape& shape, uint32_t per_batch)
+TransitionBatcher::TransitionBatcher(const EnvSpec& shape, uint32_t per_batch)
     : shape_(shape), per_batch_(std::max(1u, per_batch)) {
   Open();
 }
 
 void TransitionBatcher::Open() {
-  open_ = OwnedBatch();
+  open_ = dds::OwnedBatch();
   const size_t k = shape_.num_agents;
   open_.obs.reserve(per_batch_ * k * shape_.obs_dim);
   open_.next_obs.reserve(per_batch_ * k * shape_.obs_dim);
@@ -38,35 +36,11 @@ bool TransitionBatcher::Add(const float* obs, const float* actions, const float*
   return full();
 }
 
-OwnedBatch TransitionBatcher::Take() {
-  OwnedBatch out = std::move(open_);
+dds::OwnedBatch TransitionBatcher::Take() {
+  dds::OwnedBatch out = std::move(open_);
   out.Seal();
   Open();
   return out;
-}
-
-void ViewAsSample(const OwnedBatch& b, flotilla_msg_TransitionBatch* m) {
-  m->policy_version = b.policy_version;
-  m->count = b.count;
-  dds::BorrowSequence(b.obs, &m->obs);
-  dds::BorrowSequence(b.actions, &m->actions);
-  dds::BorrowSequence(b.rewards, &m->rewards);
-  dds::BorrowSequence(b.next_obs, &m->next_obs);
-  dds::BorrowSequence(b.terminal, &m->terminal);
-  dds::BorrowSequence(b.truncated, &m->truncated);
-  m->checksum = b.checksum;
-}
-
-void OwnedBatch::Seal() {
-  // Same order as PayloadChecksum, so the ingest recomputes the same value.
-  Checksum c;
-  bool ignored = true;
-  for (const std::vector<float>* v : {&obs, &actions, &rewards, &next_obs}) {
-    c.AddFloats(v->data(), v->size(), &ignored);
-  }
-  c.Add(terminal.data(), terminal.size());
-  c.Add(truncated.data(), truncated.size());
-  checksum = c.value();
 }
 
 }  // namespace flotilla::actor

@@ -57,9 +57,9 @@ Status AtomicFile::Commit() {
     error_ = tmp_ + ": close failed: " + std::strerror(errno);
   }
   fd_ = -1;
-  if (!error_.empty()) return Status::Error(error_);
+  if (!error_.empty()) return Status::Io(error_);
   if (std::rename(tmp_.c_str(), path_.c_str()) != 0) {
-    return Status::Error(path_ + ": rename failed: " + std::strerror(errno));
+    return Status::Io(path_ + ": rename failed: " + std::strerror(errno));
   }
   committed_ = true;
   return Status::Ok();
@@ -73,7 +73,7 @@ Status WriteFileAtomically(const std::string& path, const std::string& bytes) {
 
 Result<FileDigest> DigestFile(const std::string& path) {
   const int fd = open(path.c_str(), O_RDONLY | O_CLOEXEC);
-  if (fd < 0) return Status::Error(path + ": cannot open: " + std::strerror(errno));
+  if (fd < 0) return Status::Io(path + ": cannot open: " + std::strerror(errno));
   FileDigest d;
   Checksum sum;
   std::vector<char> buf(AtomicFile::kChunk);
@@ -86,7 +86,7 @@ Result<FileDigest> DigestFile(const std::string& path) {
       if (n < 0) {
         const std::string err = std::strerror(errno);
         close(fd);
-        return Status::Error(path + ": read failed: " + err);
+        return Status::Io(path + ": read failed: " + err);
       }
       if (n == 0) {
         eof = true;

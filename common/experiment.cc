@@ -6,21 +6,76 @@
 #include "idl/experiment.pb.h"
 
 namespace flotilla {
+namespace {
 
-Result<ExperimentConfig> LoadExperiment(const std::string& path) {
-  proto::Experiment p;
-  TextProtoFile file;
-  if (Status s = file.ParseFile(path, &p); !s.ok()) return s;
+// The one place where proto fields become settings; no range checks here (Validate).
+ExperimentConfig FromProto(const proto::Experiment& p, const std::string& source) {
   ExperimentConfig c;
   c.name = p.name();
-  FieldChecker check(file);
+  const size_t slash = source.find_last_of('/');
+  const std::string dir = slash == std::string::npos ? "" : source.substr(0, slash + 1);
+  c.scenario_path = p.scenario_file().empty() || p.scenario_file()[0] == '/'
+                        ? p.scenario_file()
+                        : dir + p.scenario_file();
+  c.domain = p.dds().domain();
+
+  const proto::ActorConfig& a = p.actor();
+  const proto::ExplorationConfig& x = a.exploration();
+  c.actor.envs = static_cast<int>(a.envs());
+  c.actor.seed = a.seed();
+  c.actor.exploration.warmup_steps = x.warmup_steps();
+  c.actor.exploration.sigma_start = x.sigma_start();
+  c.actor.exploration.sigma_end = x.sigma_end();
+  c.actor.exploration.sigma_decay_steps = x.sigma_decay_steps();
+  c.actor.batch_bytes = a.batch_bytes();
+  c.actor.memory_cap_mb = a.memory_cap_mb();
+  c.actor.status_period_s = a.status_period_s();
+  c.actor.write_timeout_ms = a.write_timeout_ms();
+  c.actor.max_env_steps_per_s = a.max_env_steps_per_s();
+  // A repeated field has no default in proto2: the schema comment names it (64, 64).
+  c.actor.policy_hidden = {64, 64};
+  if (p.policy().hidden_size() > 0) {
+    c.actor.policy_hidden.assign(p.policy().hidden().begin(), p.policy().hidden().end());
+  }
+
+  const proto::LearnerConfig& l = p.learner();
+  const proto::TrainerProto& t = l.trainer();
+  LearnerSettings& s = c.learner;
+  s.replay_capacity = static_cast<int64_t>(l.replay_capacity());
+  s.limiter.samples_per_insert = l.samples_per_insert();
+  s.limiter.min_size_to_sample = static_cast<int64_t>(l.min_size_to_sample());
+  s.limiter.error_buffer = l.error_buffer();
+  s.trainer.centralised = t.centralised();
+  s.trainer.gamma = t.gamma();
+  s.trainer.tau = t.tau();
+  s.trainer.actor_lr = t.actor_lr();
+  s.trainer.critic_lr = t.critic_lr();
+  s.trainer.grad_clip = t.grad_clip();
+  s.trainer.action_l2 = t.action_l2();
+  s.trainer.batch_size = static_cast<int>(t.batch_size());
+  s.trainer.critic_hidden = {64, 52, 30};  // the schema comment's default (the paper)
+  if (t.critic_hidden_size() > 0) {
+    s.trainer.critic_hidden.assign(t.critic_hidden().begin(), t.critic_hidden().end());
+  }
+  s.trainer.actor_hidden.assign(c.actor.policy_hidden.begin(), c.actor.policy_hidden.end());
+  s.trainer.threads = static_cast<int>(l.threads());
+  s.trainer.seed = l.seed();
+  s.publish_every = static_cast<int>(l.publish_every());
+  s.eval_every = static_cast<int>(l.eval_every());
+  s.eval_episodes = static_cast<int>(l.eval_episodes());
+  s.eval_seed = l.eval_seed();
+  s.metrics_period_s = l.metrics_period_s();
+  s.seed = l.seed();
+  s.checkpoint_every = l.checkpoint_every();
+  s.checkpoint_replay = l.checkpoint_replay();
+  google::protobuf::TextFormat::PrintToString(p, &c.text);
+  return c;
+}
+
+// The first rule the parsed file breaks, as `file:line: field: what`.
+void Validate(const proto::Experiment& p, FieldChecker& check) {
   check.Require(!p.scenario_file().empty(), "scenario_file",
                 "required: the scenario .textproto to train on");
-  if (!check.ok()) return Status::Error(check.error());
-  const size_t slash = path.find_last_of('/');
-  const std::string dir = slash == std::string::npos ? "" : path.substr(0, slash + 1);
-  c.scenario_path = p.scenario_file()[0] == '/' ? p.scenario_file() : dir + p.scenario_file();
-
   const proto::ActorConfig& a = p.actor();
   check.Require(!(a.envs() < 1 || a.envs() > 65536), "actor.envs", "must be in 1..65536");
   const proto::ExplorationConfig& x = a.exploration();
@@ -37,32 +92,16 @@ Result<ExperimentConfig> LoadExperiment(const std::string& path) {
   check.Require(a.status_period_s() > 0 && std::isfinite(a.status_period_s()),
                 "actor.status_period_s", "must be a finite number > 0");
   check.Require(!(a.write_timeout_ms() < 1), "actor.write_timeout_ms", "must be >= 1");
-  c.actor = {static_cast<int>(a.envs()),
-             a.seed(),
-             x.warmup_steps(),
-             x.sigma_start(),
-             x.sigma_end(),
-             x.sigma_decay_steps(),
-             a.batch_bytes(),
-             a.memory_cap_mb(),
-             a.status_period_s(),
-             a.write_timeout_ms(),
-             a.max_env_steps_per_s()};
-  check.Require(c.actor.max_env_steps_per_s >= 0 && std::isfinite(c.actor.max_env_steps_per_s),
+  check.Require(a.max_env_steps_per_s() >= 0 && std::isfinite(a.max_env_steps_per_s()),
                 "actor.max_env_steps_per_s", "must be a finite number >= 0");
-  if (p.policy().hidden_size() > 0) {
-    c.hidden.assign(p.policy().hidden().begin(), p.policy().hidden().end());
-    for (int i = 0; i < p.policy().hidden_size(); ++i) {
-      check.Require(!(c.hidden[i] < 1 || c.hidden[i] > 4096),
-                    "policy.hidden[" + std::to_string(i) + "]", "must be in 1..4096");
-    }
+  for (int i = 0; i < p.policy().hidden_size(); ++i) {
+    check.Require(!(p.policy().hidden(i) < 1 || p.policy().hidden(i) > 4096),
+                  "policy.hidden[" + std::to_string(i) + "]", "must be in 1..4096");
   }
   check.Require(!(p.dds().domain() > 200), "dds.domain", "must be in 0..200");
-  c.domain = p.dds().domain();
 
   const proto::LearnerConfig& l = p.learner();
   const proto::TrainerProto& t = l.trainer();
-  LearnerSettings& s = c.learner;
   check.Require(!(l.replay_capacity() < 1 || l.replay_capacity() > (1ull << 31)),
                 "learner.replay_capacity", "must be in 1..2^31");
   check.Require(!(t.batch_size() < 1 || t.batch_size() > (1u << 20)), "learner.trainer.batch_size",
@@ -74,37 +113,39 @@ Result<ExperimentConfig> LoadExperiment(const std::string& path) {
   check.Require(t.grad_clip() > 0, "learner.trainer.grad_clip", "must be > 0");
   check.Require(t.action_l2() >= 0 && std::isfinite(t.action_l2()), "learner.trainer.action_l2",
                 "must be a finite number >= 0");
+  for (int i = 0; i < t.critic_hidden_size(); ++i) {
+    check.Require(!(t.critic_hidden(i) < 1 || t.critic_hidden(i) > 4096),
+                  "learner.trainer.critic_hidden[" + std::to_string(i) + "]", "must be in 1..4096");
+  }
   check.Require(!(l.publish_every() < 1), "learner.publish_every", "must be >= 1");
   check.Require(!(l.eval_every() < 1), "learner.eval_every", "must be >= 1");
   check.Require(!(l.eval_episodes() < 1), "learner.eval_episodes", "must be >= 1");
   check.Require(l.metrics_period_s() > 0, "learner.metrics_period_s", "must be > 0");
   check.Require(!(l.threads() < 1 || l.threads() > 64), "learner.threads", "must be in 1..64");
-  s.replay_capacity = static_cast<int64_t>(l.replay_capacity());
-  s.samples_per_insert = l.samples_per_insert();
-  s.min_size_to_sample = static_cast<int64_t>(l.min_size_to_sample());
-  s.error_buffer = l.error_buffer();
-  s.centralised = t.centralised();
-  s.gamma = t.gamma();
-  s.tau = t.tau();
-  s.actor_lr = t.actor_lr();
-  s.critic_lr = t.critic_lr();
-  s.grad_clip = t.grad_clip();
-  s.action_l2 = t.action_l2();
-  s.batch_size = static_cast<int>(t.batch_size());
-  if (t.critic_hidden_size() > 0)
-    s.critic_hidden.assign(t.critic_hidden().begin(), t.critic_hidden().end());
-  s.publish_every = static_cast<int>(l.publish_every());
-  s.eval_every = static_cast<int>(l.eval_every());
-  s.eval_episodes = static_cast<int>(l.eval_episodes());
-  s.eval_seed = l.eval_seed();
-  s.metrics_period_s = l.metrics_period_s();
-  s.threads = static_cast<int>(l.threads());
-  s.seed = l.seed();
-  s.checkpoint_every = l.checkpoint_every();
-  s.checkpoint_replay = l.checkpoint_replay();
-  google::protobuf::TextFormat::PrintToString(p, &c.text);
-  if (!check.ok()) return Status::Error(check.error());
-  return c;
 }
+
+}  // namespace
+
+Result<ExperimentConfig> ExperimentFromText(const std::string& text, const std::string& source) {
+  proto::Experiment p;
+  TextProtoFile file;
+  if (Status s = file.ParseText(text, source, &p); !s.ok()) return s;
+  FieldChecker check(file);
+  Validate(p, check);
+  if (!check.ok()) return Status::BadInput(check.error());
+  return FromProto(p, source);
+}
+
+Result<ExperimentConfig> LoadExperiment(const std::string& path) {
+  proto::Experiment p;
+  TextProtoFile file;
+  if (Status s = file.ParseFile(path, &p); !s.ok()) return s;
+  FieldChecker check(file);
+  Validate(p, check);
+  if (!check.ok()) return Status::BadInput(check.error());
+  return FromProto(p, path);
+}
+
+ExperimentConfig DefaultExperiment() { return FromProto(proto::Experiment(), ""); }
 
 }  // namespace flotilla

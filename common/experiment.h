@@ -8,55 +8,82 @@
 
 namespace flotilla {
 
-// Actor settings of an experiment (idl/experiment.proto documents units and defaults).
+// The validated settings of an experiment, one struct per component, nested like
+// idl/experiment.proto (which documents every field's unit, source and default). Every
+// default lives in the .proto: DefaultExperiment() is what an empty file means, and the
+// members below start zeroed, not with numbers of their own. LoadExperiment() fills them
+// in one place (common/experiment.cc).
+
+// actor.exploration
+struct ExplorationSettings {
+  int64_t warmup_steps = 0;       // env steps (per actor) of uniform random actions
+  float sigma_start = 0;          // Gaussian noise std after warm-up, in action units
+  float sigma_end = 0;            // floor
+  int64_t sigma_decay_steps = 0;  // env steps of linear decay
+};
+
+// actor
 struct ActorSettings {
-  int envs = 16;
-  uint64_t seed = 1;
-  int64_t warmup_steps = 3000;
-  float sigma_start = 0.3f;
-  float sigma_end = 0.05f;
-  int64_t sigma_decay_steps = 200000;
-  uint32_t batch_bytes = 49152;
-  uint32_t memory_cap_mb = 256;
-  float status_period_s = 1.0f;
-  uint32_t write_timeout_ms = 100;
+  int envs = 0;
+  uint64_t seed = 0;
+  ExplorationSettings exploration;
+  uint32_t batch_bytes = 0;
+  uint32_t memory_cap_mb = 0;
+  float status_period_s = 0;
+  uint32_t write_timeout_ms = 0;
   float max_env_steps_per_s = 0;  // 0 = unlimited
+  std::vector<uint32_t> policy_hidden;  // policy.hidden: the networks the actor runs
 };
 
-// Learner settings (idl/experiment.proto documents sources and defaults).
+// learner.{samples_per_insert, min_size_to_sample, error_buffer}
+struct RateLimiterSettings {
+  double samples_per_insert = 0;
+  int64_t min_size_to_sample = 0;
+  double error_buffer = 0;
+};
+
+// learner.trainer, with the learner fields the trainer needs (policy.hidden,
+// learner.threads, learner.seed).
+struct TrainerSettings {
+  bool centralised = false;
+  double gamma = 0, tau = 0, actor_lr = 0, critic_lr = 0, grad_clip = 0, action_l2 = 0;
+  int batch_size = 0;
+  std::vector<int64_t> critic_hidden;
+  std::vector<int64_t> actor_hidden;  // policy.hidden
+  int threads = 0;                    // learner.threads
+  uint64_t seed = 0;                  // learner.seed
+};
+
+// learner
 struct LearnerSettings {
-  int64_t replay_capacity = 1000000;
-  double samples_per_insert = 32;
-  int64_t min_size_to_sample = 3000;
-  double error_buffer = 1000000;
-  bool centralised = true;
-  double gamma = 0.95, tau = 0.01, actor_lr = 1e-3, critic_lr = 1e-3, grad_clip = 0.5;
-  double action_l2 = 1e-3;
-  int batch_size = 1024;
-  std::vector<int64_t> critic_hidden = {64, 52, 30};
-  int publish_every = 10;
-  int eval_every = 2000;
-  int eval_episodes = 100;
-  uint64_t eval_seed = 1000003;
-  float metrics_period_s = 5;
-  int threads = 1;
-  uint64_t seed = 1;
-  int64_t checkpoint_every = 10000;  // updates; 0 = only on SIGTERM and at the end
-  bool checkpoint_replay = true;
+  int64_t replay_capacity = 0;
+  RateLimiterSettings limiter;
+  TrainerSettings trainer;
+  int publish_every = 0;
+  int eval_every = 0;
+  int eval_episodes = 0;
+  uint64_t eval_seed = 0;
+  float metrics_period_s = 0;
+  uint64_t seed = 0;                  // replay sampling and network initialisation
+  int64_t checkpoint_every = 0;       // updates; 0 = only on SIGTERM and at the end
+  bool checkpoint_replay = false;
 };
 
-// A validated experiment: the scenario it trains on and how actors run.
+// A validated experiment: the scenario it trains on and the settings of each process.
 struct ExperimentConfig {
   std::string name;
   std::string scenario_path;  // resolved against the experiment file's folder
+  uint32_t domain = 0;        // dds.domain
   ActorSettings actor;
-  std::vector<uint32_t> hidden = {64, 64};
-  uint32_t domain = 0;
   LearnerSettings learner;
   std::string text;  // the parsed file in canonical text format (checkpoints compare it)
 };
 
 // Reads an experiment `.textproto`; errors are `file:line: field: what is wrong`.
 Result<ExperimentConfig> LoadExperiment(const std::string& path);
+// The same from text in memory; `source` names it in errors and resolves scenario_file.
+Result<ExperimentConfig> ExperimentFromText(const std::string& text, const std::string& source);
+// What an experiment file without any setting means: the schema's defaults.
+ExperimentConfig DefaultExperiment();
 
 }  // namespace flotilla

@@ -6,22 +6,42 @@
 
 namespace flotilla {
 
-// An error is a value at module boundaries: ok, or a one-line message saying what is wrong.
+// What kind of failure a Status reports; common/exit_code.h maps kinds to exit codes.
+enum class ErrorKind {
+  kBadInput,   // a flag, config file, checkpoint or message that is wrong: the user fixes it
+  kIo,         // reading or writing a file failed
+  kTransport,  // DDS refused a call
+  kInternal,   // anything else: the work itself failed
+};
+
+// An error is a value at module boundaries: ok, or a one-line message saying what is wrong
+// and the kind of failure.
 class Status {
  public:
   Status() = default;
   static Status Ok() { return Status(); }
-  static Status Error(std::string message) { return Status(std::move(message)); }
+  static Status BadInput(std::string message) { return {ErrorKind::kBadInput, std::move(message)}; }
+  static Status Io(std::string message) { return {ErrorKind::kIo, std::move(message)}; }
+  static Status Transport(std::string message) {
+    return {ErrorKind::kTransport, std::move(message)};
+  }
+  static Status Error(std::string message) { return {ErrorKind::kInternal, std::move(message)}; }
 
   bool ok() const { return !message_.has_value(); }
+  ErrorKind kind() const { return kind_; }
   // The one-line reason; empty when ok().
   const std::string& message() const {
     static const std::string kEmpty;
     return message_ ? *message_ : kEmpty;
   }
+  // The same kind with `prefix` put before the message (e.g. the file that named it).
+  Status Prefixed(const std::string& prefix) const {
+    return ok() ? *this : Status(kind_, prefix + *message_);
+  }
 
  private:
-  explicit Status(std::string message) : message_(std::move(message)) {}
+  Status(ErrorKind kind, std::string message) : kind_(kind), message_(std::move(message)) {}
+  ErrorKind kind_ = ErrorKind::kInternal;
   std::optional<std::string> message_;
 };
 

@@ -32,7 +32,7 @@ class FirstError : public google::protobuf::io::ErrorCollector {
 
 Status TextProtoFile::ParseFile(const std::string& path, google::protobuf::Message* message) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) return Status::Error(path + ": cannot open file (does it exist and is it readable?)");
+  if (!in) return Status::BadInput(path + ": cannot open file (does it exist and is it readable?)");
   std::stringstream buffer;
   buffer << in.rdbuf();
   return ParseText(buffer.str(), path, message);
@@ -50,7 +50,7 @@ Status TextProtoFile::ParseText(const std::string& text, const std::string& sour
   parser.WriteLocationsTo(&tree_);
   google::protobuf::io::ArrayInputStream stream(text.data(), static_cast<int>(text.size()));
   if (!parser.Parse(&stream, message) || errors.has_error_) {
-    return Status::Error(path + ":" + std::to_string(errors.line_) + ":" +
+    return Status::BadInput(path + ":" + std::to_string(errors.line_) + ":" +
                          std::to_string(errors.column_) + ": " + errors.message_);
   }
   return Status::Ok();

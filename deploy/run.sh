@@ -23,6 +23,7 @@ PACKAGES=(
   libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
   libcairo2-dev
+  nlohmann-json3-dev libspdlog-dev
 )
 
 log() { echo "[run.sh] $*" >&2; }

@@ -10,10 +10,12 @@
 #include <ctime>
 #include <filesystem>
 #include <fstream>
+#include <set>
 #include <sstream>
 
 #include "common/atomic_file.h"
 #include "idl/checkpoint.pb.h"
+#include "idl/options.pb.h"
 #include "idl/experiment.pb.h"
 #include "idl/scenario.pb.h"
 
@@ -32,27 +34,41 @@ void Describe(const std::string& name, const FileDigest& d, proto::CheckpointFil
 Result<std::string> VerifiedPath(const std::string& dir, const proto::CheckpointFile& f,
                                  const std::string& manifest) {
   if (f.name().empty() || f.name().find('/') != std::string::npos) {
-    return Status::Error(manifest + ": a file entry has no usable name (corrupt manifest?)");
+    return Status::BadInput(manifest + ": a file entry has no usable name (corrupt manifest?)");
   }
   const std::string path = dir + "/" + f.name();
   Result<FileDigest> d = DigestFile(path);
-  if (!d.ok()) return Status::Error(d.status().message() + " (named by " + manifest + ")");
+  if (!d.ok()) return Status::BadInput(d.status().message() + " (named by " + manifest + ")");
   if (d.value().bytes != f.bytes()) {
-    return Status::Error(path + ": " + std::to_string(d.value().bytes) +
+    return Status::BadInput(path + ": " + std::to_string(d.value().bytes) +
                          " bytes, the manifest says " + std::to_string(f.bytes()) +
                          " (truncated or overwritten)");
   }
   if (d.value().checksum != f.checksum()) {
-    return Status::Error(path + ": checksum differs from the manifest's (corrupt file)");
+    return Status::BadInput(path + ": checksum differs from the manifest's (corrupt file)");
   }
   return path;
 }
 
-// The first difference between two messages of one type, as `modified: field: a -> b`;
-// `ignored` are dotted field paths.
+// Tells the differencer to skip every field the schema marks resume_may_change, in `d` and
+// the messages nested in it.
+void IgnoreResumeMayChange(const google::protobuf::Descriptor* d,
+                           google::protobuf::util::MessageDifferencer* diff,
+                           std::set<const google::protobuf::Descriptor*>* seen) {
+  if (d == nullptr || !seen->insert(d).second) return;
+  for (int i = 0; i < d->field_count(); ++i) {
+    const google::protobuf::FieldDescriptor* f = d->field(i);
+    if (f->options().GetExtension(proto::resume_may_change)) {
+      diff->IgnoreField(f);
+    } else {
+      IgnoreResumeMayChange(f->message_type(), diff, seen);
+    }
+  }
+}
+
+// The first difference between two messages of one type, as `modified: field: a -> b`.
 std::string FirstDifference(const google::protobuf::Message& was,
-                            const google::protobuf::Message& now,
-                            const std::vector<std::string>& ignored) {
+                            const google::protobuf::Message& now) {
   using google::protobuf::util::MessageDifferencer;
   std::string report;
   bool same = false;
@@ -60,16 +76,8 @@ std::string FirstDifference(const google::protobuf::Message& was,
     MessageDifferencer diff;  // its report is complete once it is gone
     // Unset fields count as their defaults: writing a default out changes nothing.
     diff.set_message_field_comparison(MessageDifferencer::EQUIVALENT);
-    for (const std::string& path : ignored) {
-      const google::protobuf::Descriptor* d = was.GetDescriptor();
-      const google::protobuf::FieldDescriptor* f = nullptr;
-      std::stringstream parts(path);
-      for (std::string part; std::getline(parts, part, '.');) {
-        f = d == nullptr ? nullptr : d->FindFieldByName(part);
-        d = f == nullptr ? nullptr : f->message_type();
-      }
-      if (f != nullptr) diff.IgnoreField(f);
-    }
+    std::set<const google::protobuf::Descriptor*> seen;
+    IgnoreResumeMayChange(was.GetDescriptor(), &diff, &seen);
     diff.ReportDifferencesToString(&report);
     same = diff.Compare(was, now);
   }
@@ -87,19 +95,16 @@ Checkpointer::Checkpointer(std::string dir, const ExperimentConfig& experiment,
                            const sim::ScenarioConfig& scenario)
     : dir_(std::move(dir)),
       experiment_text_(experiment.text),
-      scenario_text_(scenario.text),
-      replay_capacity_(experiment.learner.replay_capacity),
-      seed_(experiment.learner.seed) {}
+      scenario_text_(scenario.text) {}
 
 bool Checkpointer::Exists() const {
   struct stat st;
   return stat(manifest_path().c_str(), &st) == 0;
 }
 
-Status Checkpointer::Write(const MaddpgTrainer& trainer, const ReplayTable* replay,
-                           const CheckpointCounters& c) {
+Status Checkpointer::Write(const CheckpointParts& parts, const CheckpointCounters& c) {
   if (mkdir(dir_.c_str(), 0755) != 0 && errno != EEXIST) {
-    return Status::Error(dir_ + ": cannot create checkpoint folder: " + std::strerror(errno));
+    return Status::Io(dir_ + ": cannot create checkpoint folder: " + std::strerror(errno));
   }
   // Names unique to this write, so the files the current manifest names are never touched.
   const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(
@@ -123,14 +128,17 @@ Status Checkpointer::Write(const MaddpgTrainer& trainer, const ReplayTable* repl
 
   const std::string trainer_name = "trainer-" + stem + ".pt";
   FileDigest trainer_digest;
-  if (Status s = trainer.Save(dir_ + "/" + trainer_name, &trainer_digest); !s.ok()) return s;
+  if (Status s = parts.trainer->Save(dir_ + "/" + trainer_name, &trainer_digest); !s.ok()) {
+    return s;
+  }
   Describe(trainer_name, trainer_digest, m.mutable_trainer());
-  if (replay != nullptr) {
+  if (parts.replay != nullptr) {
     const std::string replay_name = "replay-" + stem + ".bin";
-    AtomicFile f(dir_ + "/" + replay_name);
-    replay->Save(f);
-    if (Status s = f.Commit(); !s.ok()) return s;
-    Describe(replay_name, f.digest(), m.mutable_replay());
+    FileDigest replay_digest;
+    if (Status s = parts.replay->Save(dir_ + "/" + replay_name, &replay_digest); !s.ok()) {
+      return s;
+    }
+    Describe(replay_name, replay_digest, m.mutable_replay());
   }
   std::string text;
   google::protobuf::TextFormat::PrintToString(m, &text);
@@ -160,27 +168,15 @@ Status Checkpointer::CheckConfiguration(const std::string& experiment,
       !TextFormat::ParseFromString(scenario, &was_s) ||
       !TextFormat::ParseFromString(experiment_text_, &now_e) ||
       !TextFormat::ParseFromString(scenario_text_, &now_s)) {
-    return Status::Error(manifest_path() + ": its experiment or scenario does not parse");
+    return Status::BadInput(manifest_path() + ": its experiment or scenario does not parse");
   }
-  // What may change between runs without changing what the learner's state means.
-  const std::vector<std::string> operational = {"name",
-                                                "actor",
-                                                "dds",
-                                                "scenario_file",
-                                                "learner.threads",
-                                                "learner.eval_every",
-                                                "learner.eval_episodes",
-                                                "learner.metrics_period_s",
-                                                "learner.checkpoint_every",
-                                                "learner.checkpoint_replay",
-                                                "learner.publish_every"};
-  if (std::string d = FirstDifference(was_e, now_e, operational); !d.empty()) {
-    return Status::Error(
+  if (std::string d = FirstDifference(was_e, now_e); !d.empty()) {
+    return Status::BadInput(
         manifest_path() +
         ": the experiment differs from the checkpoint's (checkpoint -> --config): " + d);
   }
-  if (std::string d = FirstDifference(was_s, now_s, {"name"}); !d.empty()) {
-    return Status::Error(
+  if (std::string d = FirstDifference(was_s, now_s); !d.empty()) {
+    return Status::BadInput(
         manifest_path() +
         ": the scenario differs from the checkpoint's (checkpoint -> --config): " + d);
   }
@@ -192,7 +188,7 @@ namespace {
 Result<proto::CheckpointManifest> ReadManifest(const std::string& manifest) {
   std::ifstream in(manifest);
   if (!in) {
-    return Status::Error(manifest +
+    return Status::BadInput(manifest +
                          ": no checkpoint there (missing; was the run ever "
                          "checkpointed?)");
   }
@@ -200,10 +196,10 @@ Result<proto::CheckpointManifest> ReadManifest(const std::string& manifest) {
   text << in.rdbuf();
   proto::CheckpointManifest m;
   if (!google::protobuf::TextFormat::ParseFromString(text.str(), &m)) {
-    return Status::Error(manifest + ": not a checkpoint manifest (corrupt or truncated)");
+    return Status::BadInput(manifest + ": not a checkpoint manifest (corrupt or truncated)");
   }
   if (m.format() != kFormat || !m.has_trainer() || !m.has_updates()) {
-    return Status::Error(manifest + ": format " + std::to_string(m.format()) +
+    return Status::BadInput(manifest + ": format " + std::to_string(m.format()) +
                          " or missing fields; this build reads format " + std::to_string(kFormat));
   }
   return m;
@@ -218,8 +214,7 @@ Result<std::string> Checkpointer::TrainerFile(const std::string& dir) {
   return VerifiedPath(dir, m.value().trainer(), manifest);
 }
 
-Result<RestoredState> Checkpointer::Restore(const TrainerConfig& trainer_config,
-                                            const ReplayShape& shape) const {
+Result<RestoredCounters> Checkpointer::Restore(const CheckpointParts& parts) const {
   const std::string manifest = manifest_path();
   Result<proto::CheckpointManifest> read = ReadManifest(manifest);
   if (!read.ok()) return read.status();
@@ -228,23 +223,16 @@ Result<RestoredState> Checkpointer::Restore(const TrainerConfig& trainer_config,
   Result<std::string> trainer_path = VerifiedPath(dir_, m.trainer(), manifest);
   if (!trainer_path.ok()) return trainer_path.status();
   std::string replay_path;
-  if (m.has_replay()) {
+  if (m.has_replay() && parts.replay != nullptr) {
     Result<std::string> p = VerifiedPath(dir_, m.replay(), manifest);
     if (!p.ok()) return p.status();
     replay_path = p.value();
   }
-
-  RestoredState r;
-  r.trainer = std::make_unique<MaddpgTrainer>(trainer_config, shape, seed_);
-  if (Status s = r.trainer->Load(trainer_path.value()); !s.ok()) return s;
-  if (r.trainer->updates() != m.updates()) {
-    return Status::Error(trainer_path.value() + ": holds " + std::to_string(r.trainer->updates()) +
-                         " updates, the manifest says " + std::to_string(m.updates()));
-  }
+  if (Status s = parts.trainer->Restore(trainer_path.value()); !s.ok()) return s;
+  RestoredCounters r;
   if (!replay_path.empty()) {
-    auto t = ReplayTable::Load(replay_path, shape, replay_capacity_);
-    if (!t.ok()) return t.status();
-    r.replay = std::move(t).value();
+    if (Status s = parts.replay->Restore(replay_path); !s.ok()) return s;
+    r.replay_restored = true;
   }
   r.counters = {m.updates(),         m.policy_version(),       m.limiter_inserted(),
                 m.limiter_sampled(), m.transitions_received(), m.training_s()};

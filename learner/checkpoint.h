@@ -6,8 +6,7 @@
 
 #include "common/experiment.h"
 #include "common/status.h"
-#include "learner/maddpg_trainer.h"
-#include "learner/replay_table.h"
+#include "learner/saveable.h"
 #include "sim/scenario.h"
 
 namespace flotilla::learner {
@@ -22,19 +21,26 @@ struct CheckpointCounters {
   double training_s = 0;
 };
 
-// What Restore() rebuilt, ready to be swapped in whole.
-struct RestoredState {
-  std::unique_ptr<MaddpgTrainer> trainer;
-  std::unique_ptr<ReplayTable> replay;  // null when the checkpoint has none
-  CheckpointCounters counters;
+// The parts a checkpoint holds, each saving and restoring its own file.
+struct CheckpointParts {
+  Saveable* trainer = nullptr;
+  Saveable* replay = nullptr;  // null: the table is not saved (learner.checkpoint_replay off)
 };
 
-// The learner's checkpoints in one folder (RUN_DIR/checkpoint). Write(): the trainer
-// archive and the replay table go to new files, then manifest.textproto (idl/
-// checkpoint.proto) is replaced atomically, then the previous checkpoint's files are
-// removed; a crash at any point leaves one complete checkpoint. Restore(): manifest ->
-// configuration compared with this run's -> every file's size and checksum -> a fresh
-// trainer and table loaded; any failure names the file and leaves nothing half-loaded.
+// What Restore() found beside the parts it restored.
+struct RestoredCounters {
+  CheckpointCounters counters;
+  bool replay_restored = false;  // the checkpoint held a table and it was restored
+};
+
+// The learner's checkpoints in one folder (RUN_DIR/checkpoint). Write(): each part saves
+// itself to a new file, then manifest.textproto (idl/checkpoint.proto: the files' sizes and
+// checksums and the counters) is replaced atomically, then the previous checkpoint's files
+// are removed; a crash at any point leaves one complete checkpoint. Restore(): manifest ->
+// configuration compared with this run's (fields marked resume_may_change in the schema
+// may differ) -> every file's size and checksum -> each part restores itself. Any failure
+// names the file; every check runs before the first part changes, and each part restores
+// all or nothing.
 class Checkpointer {
  public:
   Checkpointer(std::string dir, const ExperimentConfig& experiment,
@@ -42,10 +48,8 @@ class Checkpointer {
 
   // Whether the folder holds a manifest (a run that can be resumed).
   bool Exists() const;
-  // `replay` may be null (learner.checkpoint_replay off).
-  Status Write(const MaddpgTrainer& trainer, const ReplayTable* replay,
-               const CheckpointCounters& counters);
-  Result<RestoredState> Restore(const TrainerConfig& trainer, const ReplayShape& shape) const;
+  Status Write(const CheckpointParts& parts, const CheckpointCounters& counters);
+  Result<RestoredCounters> Restore(const CheckpointParts& parts) const;
 
   // The trainer archive of the checkpoint in `dir`, its size and checksum verified against
   // the manifest; for a warm start, so the configuration is not compared.
@@ -58,8 +62,6 @@ class Checkpointer {
 
   std::string dir_;
   std::string experiment_text_, scenario_text_;
-  int64_t replay_capacity_;
-  uint64_t seed_;
 };
 
 }  // namespace flotilla::learner

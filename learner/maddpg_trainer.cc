@@ -11,17 +11,17 @@
 namespace flotilla::learner {
 
 struct MaddpgTrainer::Impl {
-  Impl(const TrainerConfig& c, const ReplayShape& s, uint64_t seed)
+  Impl(const TrainerSettings& c, const EnvSpec& s)
       : config(c),
         shape(s),
         k(s.num_agents),
         actor_opts{k, s.obs_dim, s.action_dim, c.actor_hidden, true},
         critic_opts{k, c.centralised ? k * (s.obs_dim + s.action_dim) : s.obs_dim + s.action_dim, 1,
                     c.critic_hidden, false},
-        actors(actor_opts, seed),
-        target_actors(actor_opts, seed),
-        critics(critic_opts, ~seed),
-        target_critics(critic_opts, ~seed),
+        actors(actor_opts, c.seed),
+        target_actors(actor_opts, c.seed),
+        critics(critic_opts, ~c.seed),
+        target_critics(critic_opts, ~c.seed),
         actor_opt(actors->parameters(), torch::optim::AdamOptions(c.actor_lr)),
         critic_opt(critics->parameters(), torch::optim::AdamOptions(c.critic_lr)),
         workers(std::max(1, std::min(c.threads, c.batch_size))),
@@ -119,8 +119,8 @@ struct MaddpgTrainer::Impl {
     return total;
   }
 
-  TrainerConfig config;
-  ReplayShape shape;
+  TrainerSettings config;
+  EnvSpec shape;
   int64_t k;
   MlpOptions actor_opts, critic_opts;
   StackedMlp actors, target_actors, critics, target_critics;
@@ -132,8 +132,8 @@ struct MaddpgTrainer::Impl {
   int64_t updates = 0;
 };
 
-MaddpgTrainer::MaddpgTrainer(const TrainerConfig& config, const ReplayShape& shape, uint64_t seed)
-    : impl_(std::make_unique<Impl>(config, shape, seed)), seed_(seed) {}
+MaddpgTrainer::MaddpgTrainer(const TrainerSettings& settings, const EnvSpec& spec)
+    : impl_(std::make_unique<Impl>(settings, spec)) {}
 
 Status MaddpgTrainer::Save(const std::string& path, FileDigest* digest) const {
   try {
@@ -163,13 +163,13 @@ Status MaddpgTrainer::Save(const std::string& path, FileDigest* digest) const {
     if (digest != nullptr) *digest = file.digest();
     return Status::Ok();
   } catch (const c10::Error& e) {
-    return Status::Error(path + ": cannot write the trainer state: " + e.what_without_backtrace());
+    return Status::Io(path + ": cannot write the trainer state: " + e.what_without_backtrace());
   }
 }
 
 Status MaddpgTrainer::Load(const std::string& path, bool weights_only) {
   // Load into a fresh trainer state and swap it in only when everything fitted.
-  auto fresh = std::make_unique<Impl>(impl_->config, impl_->shape, seed_);
+  auto fresh = std::make_unique<Impl>(impl_->config, impl_->shape);
   try {
     torch::serialize::InputArchive ar;
     ar.load_from(path);
@@ -187,7 +187,7 @@ Status MaddpgTrainer::Load(const std::string& path, bool weights_only) {
       const std::vector<torch::Tensor> got = (*net)->parameters();
       for (size_t p = 0; p < got.size(); ++p) {
         if (p >= want.size() || got[p].sizes().vec() != want[p]) {
-          return Status::Error(path + ": " + name +
+          return Status::BadInput(path + ": " + name +
                                " has other layer sizes or agent count than this run's "
                                "configuration");
         }
@@ -204,7 +204,7 @@ Status MaddpgTrainer::Load(const std::string& path, bool weights_only) {
       fresh->updates = updates.item<int64_t>();
     }
   } catch (const c10::Error& e) {
-    return Status::Error(path + ": not a usable trainer checkpoint for this run (" +
+    return Status::BadInput(path + ": not a usable trainer checkpoint for this run (" +
                          std::string(e.what_without_backtrace()).substr(0, 200) + ")");
   }
   impl_ = std::move(fresh);

@@ -3,6 +3,7 @@
 #include <cmath>
 
 #include "common/rng.h"
+#include "common/rng_streams.h"
 
 namespace flotilla::learner {
 
@@ -18,7 +19,7 @@ StackedMlpImpl::StackedMlpImpl(const MlpOptions& o, uint64_t seed) : options(o) 
   }
   // Linear's default: weights and biases uniform in +-1/sqrt(fan_in), agent by agent.
   for (int64_t k = 0; k < o.agents; ++k) {
-    Rng rng(seed, static_cast<uint64_t>(k));
+    Rng rng(seed, rng_stream::NetworkInit(static_cast<uint64_t>(k)));
     for (size_t l = 0; l < w.size(); ++l) {
       const float bound = 1.0f / std::sqrt(static_cast<float>(w[l].size(1)));
       const torch::Tensor wt = w[l][k], bt = b[l][k];

@@ -4,7 +4,7 @@
 
 #include <vector>
 
-#include "common/policy_codec.h"
+#include "common/dds/weights_codec.h"
 
 namespace flotilla::learner {
 
@@ -21,7 +21,7 @@ struct MlpOptions {
 // obs+actions -> 64 -> 52 -> 30 -> 1) whose layers are stacked along a leading agent axis,
 // so one batched matmul runs a layer of all K agents: K times fewer ops than K modules,
 // the same arithmetic. Parameters weight<l> [K, in, out] and bias<l> [K, 1, out]; agent k
-// starts from PyTorch's Linear initialisation drawn from Rng(seed, k), so it does not
+// starts from PyTorch's Linear initialisation drawn from Rng(seed, rng_stream::NetworkInit(k)), so it does not
 // depend on K. forward: [K, B, in] (or [B, in], shared by all agents) -> [K, B, out].
 struct StackedMlpImpl : torch::nn::Module {
   StackedMlpImpl(const MlpOptions& options, uint64_t seed);

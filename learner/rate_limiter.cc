@@ -6,17 +6,17 @@
 
 namespace flotilla::learner {
 
-Status RateLimiter::Validate(const Options& o, int64_t batch) {
+Status RateLimiter::Validate(const RateLimiterSettings& o, int64_t batch) {
   if (!(o.samples_per_insert > 0)) {
-    return Status::Error("samples_per_insert: must be > 0");
+    return Status::BadInput("samples_per_insert: must be > 0");
   }
-  if (o.min_size_to_sample < 1) return Status::Error("min_size_to_sample: must be >= 1");
-  if (batch < 1) return Status::Error("batch_size: must be >= 1");
+  if (o.min_size_to_sample < 1) return Status::BadInput("min_size_to_sample: must be >= 1");
+  if (batch < 1) return Status::BadInput("batch_size: must be >= 1");
   // Between the two limits there must be room for one batch to be sampled and one insert
   // to land, or sampler and inserters can each wait for the other forever.
   const double need = std::max(static_cast<double>(batch), o.samples_per_insert);
   if (o.error_buffer < need) {
-    return Status::Error("error_buffer: " + std::to_string(o.error_buffer) +
+    return Status::BadInput("error_buffer: " + std::to_string(o.error_buffer) +
                          " can deadlock: it must be at least max(batch_size, samples_per_insert) "
                          "= " +
                          std::to_string(need));
@@ -24,7 +24,7 @@ Status RateLimiter::Validate(const Options& o, int64_t batch) {
   return Status::Ok();
 }
 
-RateLimiter::RateLimiter(const Options& o, int64_t batch) : o_(o), batch_(batch) {
+RateLimiter::RateLimiter(const RateLimiterSettings& o, int64_t batch) : o_(o), batch_(batch) {
   if (Status v = Validate(o, batch); !v.ok()) {
     throw std::invalid_argument("RateLimiter: " + v.message());
   }

@@ -5,6 +5,7 @@
 #include <cstdint>
 #include <mutex>
 
+#include "common/experiment.h"
 #include "common/status.h"
 
 namespace flotilla::learner {
@@ -16,16 +17,11 @@ namespace flotilla::learner {
 // down while diff exceeds min_size_to_sample * samples_per_insert + error_buffer.
 class RateLimiter {
  public:
-  struct Options {
-    double samples_per_insert = 1.0;  // sampled items per inserted item
-    int64_t min_size_to_sample = 1;   // inserted items before the first sample
-    double error_buffer = 1.0;        // slack around the target ratio, in sampled items
-  };
 
   // Errors name the option; a configuration that can deadlock (error_buffer smaller than
   // one insert's or one batch's worth) is refused.
-  static Status Validate(const Options& o, int64_t batch);
-  RateLimiter(const Options& o, int64_t batch);
+  static Status Validate(const RateLimiterSettings& o, int64_t batch);
+  RateLimiter(const RateLimiterSettings& o, int64_t batch);
 
   // Records n inserted items and wakes a waiting sampler.
   void Inserted(int64_t n);
@@ -46,7 +42,7 @@ class RateLimiter {
   bool CanSampleLocked() const;
   double DiffLocked() const;
 
-  const Options o_;
+  const RateLimiterSettings o_;
   const int64_t batch_;
   mutable std::mutex mu_;
   std::condition_variable cv_;

@@ -4,15 +4,17 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "common/rng_streams.h"
+
 namespace flotilla::learner {
 
-ReplayTable::ReplayTable(const ReplayShape& shape, int64_t capacity, uint64_t seed)
+ReplayTable::ReplayTable(const EnvSpec& shape, int64_t capacity, uint64_t seed)
     : shape_(shape),
       capacity_(capacity),
       obs_row_(static_cast<size_t>(shape.num_agents) * shape.obs_dim),
       act_row_(static_cast<size_t>(shape.num_agents) * shape.action_dim),
       agent_row_(static_cast<size_t>(shape.num_agents)),
-      rng_(seed, /*stream=*/0x4E9) {
+      rng_(seed, rng_stream::kReplaySampling) {
   if (capacity < 1) throw std::invalid_argument("ReplayTable: capacity must be >= 1");
   const size_t cap = static_cast<size_t>(capacity);
   obs_.resize(cap * obs_row_);
@@ -108,21 +110,21 @@ void ReplayTable::Save(AtomicFile& out) const {
 }
 
 Result<std::unique_ptr<ReplayTable>> ReplayTable::Load(const std::string& path,
-                                                       const ReplayShape& shape, int64_t capacity) {
+                                                       const EnvSpec& shape, int64_t capacity) {
   std::ifstream in(path, std::ios::binary);
-  if (!in) return Status::Error(path + ": cannot open the replay checkpoint");
+  if (!in) return Status::BadInput(path + ": cannot open the replay checkpoint");
   FileHead head;
   in.read(reinterpret_cast<char*>(&head), sizeof(head));
   if (in.gcount() != sizeof(head) || head.magic != kMagic) {
-    return Status::Error(path + ": not a replay checkpoint (bad header)");
+    return Status::BadInput(path + ": not a replay checkpoint (bad header)");
   }
   if (head.format != kFormat) {
-    return Status::Error(path + ": replay checkpoint format " + std::to_string(head.format) +
+    return Status::BadInput(path + ": replay checkpoint format " + std::to_string(head.format) +
                          ", this build reads " + std::to_string(kFormat));
   }
   if (head.num_agents != shape.num_agents || head.obs_dim != shape.obs_dim ||
       head.action_dim != shape.action_dim || head.capacity != capacity) {
-    return Status::Error(path + ": replay of " + std::to_string(head.num_agents) + " agents, obs " +
+    return Status::BadInput(path + ": replay of " + std::to_string(head.num_agents) + " agents, obs " +
                          std::to_string(head.obs_dim) + ", capacity " +
                          std::to_string(head.capacity) + "; this run has " +
                          std::to_string(shape.num_agents) + " agents, obs " +
@@ -130,7 +132,7 @@ Result<std::unique_ptr<ReplayTable>> ReplayTable::Load(const std::string& path,
   }
   if (head.size < 0 || head.size > capacity || head.next < 0 || head.next >= capacity ||
       head.inserted < head.size || (head.size < capacity && head.next != head.size)) {
-    return Status::Error(path + ": inconsistent replay counters (corrupt file?)");
+    return Status::BadInput(path + ": inconsistent replay counters (corrupt file?)");
   }
   auto t = std::make_unique<ReplayTable>(shape, capacity, 0);
   const bool complete = ReadRows(in, t->obs_, t->obs_row_, head.size) &&
@@ -140,15 +142,42 @@ Result<std::unique_ptr<ReplayTable>> ReplayTable::Load(const std::string& path,
                         ReadRows(in, t->terminal_, t->agent_row_, head.size) &&
                         ReadRows(in, t->version_, 1, head.size) &&
                         ReadRows(in, t->actor_, 1, head.size);
-  if (!complete) return Status::Error(path + ": replay checkpoint is truncated");
+  if (!complete) return Status::BadInput(path + ": replay checkpoint is truncated");
   if (in.peek() != std::ifstream::traits_type::eof()) {
-    return Status::Error(path + ": replay checkpoint has trailing bytes (corrupt file?)");
+    return Status::BadInput(path + ": replay checkpoint has trailing bytes (corrupt file?)");
   }
   t->next_ = head.next;
   t->size_ = head.size;
   t->inserted_ = head.inserted;
   t->rng_.SetState(head.rng);
   return t;
+}
+
+Status ReplayTable::Save(const std::string& path, FileDigest* digest) const {
+  AtomicFile f(path);
+  Save(f);
+  if (Status s = f.Commit(); !s.ok()) return s;
+  if (digest != nullptr) *digest = f.digest();
+  return Status::Ok();
+}
+
+Status ReplayTable::Restore(const std::string& path) {
+  Result<std::unique_ptr<ReplayTable>> loaded = Load(path, shape_, capacity_);
+  if (!loaded.ok()) return loaded.status();
+  ReplayTable& t = *loaded.value();
+  std::lock_guard<std::mutex> lock(mu_);
+  obs_.swap(t.obs_);
+  next_obs_.swap(t.next_obs_);
+  actions_.swap(t.actions_);
+  rewards_.swap(t.rewards_);
+  terminal_.swap(t.terminal_);
+  version_.swap(t.version_);
+  actor_.swap(t.actor_);
+  next_ = t.next_;
+  size_ = t.size_;
+  inserted_ = t.inserted_;
+  rng_ = t.rng_;
+  return Status::Ok();
 }
 
 int64_t ReplayTable::size() const {

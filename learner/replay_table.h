@@ -7,17 +7,12 @@
 #include <vector>
 
 #include "common/atomic_file.h"
+#include "common/env_spec.h"
 #include "common/rng.h"
 #include "common/status.h"
+#include "learner/saveable.h"
 
 namespace flotilla::learner {
-
-// The fixed shape of one stored transition (all K agents of one env step).
-struct ReplayShape {
-  int num_agents = 0;
-  int obs_dim = 0;
-  int action_dim = 0;
-};
 
 // Where Sample() writes a batch of B transitions; row-major [B][K][dim], any of the
 // pointers may point into preallocated tensors. `terminal` holds 1.0 for a terminal state.
@@ -47,9 +42,9 @@ struct TransitionRows {
 // of arrays), with uniform sampling. Data path: Insert (ingest thread) -> ring, evicting the
 // oldest beyond capacity -> Sample (trainer thread) copies B uniformly drawn rows into the
 // caller's buffers. One mutex makes it safe for one inserting and one sampling thread.
-class ReplayTable {
+class ReplayTable : public Saveable {
  public:
-  ReplayTable(const ReplayShape& shape, int64_t capacity, uint64_t seed);
+  ReplayTable(const EnvSpec& shape, int64_t capacity, uint64_t seed);
 
   void Insert(const TransitionRows& rows);
   // Copies `batch` uniformly sampled transitions (with replacement). Requires size() > 0.
@@ -61,15 +56,20 @@ class ReplayTable {
   // Reads what Save() wrote into a new table of this shape and capacity. A file of another
   // shape or capacity, truncated or inconsistent, is refused with a message naming it.
   static Result<std::unique_ptr<ReplayTable>> Load(const std::string& path,
-                                                   const ReplayShape& shape, int64_t capacity);
+                                                   const EnvSpec& shape, int64_t capacity);
+
+  // Saveable: Save(AtomicFile) into `path`; Restore() replaces this table's contents with
+  // a file Load() accepts, or leaves it untouched.
+  Status Save(const std::string& path, FileDigest* digest) const override;
+  Status Restore(const std::string& path) override;
 
   int64_t size() const;
   int64_t capacity() const { return capacity_; }
   int64_t inserted() const;  // ever, including evicted ones
-  const ReplayShape& shape() const { return shape_; }
+  const EnvSpec& shape() const { return shape_; }
 
  private:
-  const ReplayShape shape_;
+  const EnvSpec shape_;
   const int64_t capacity_;
   const size_t obs_row_, act_row_, agent_row_;
   mutable std::mutex mu_;

@@ -3,6 +3,7 @@
 #include <cstdint>
 
 #include "common/rng.h"
+#include "common/rng_streams.h"
 #include "sim/env.h"
 
 namespace flotilla::sim {
@@ -22,7 +23,7 @@ class Controller {
 // every controller sees the same episodes for the same seed).
 class RandomController : public Controller {
  public:
-  explicit RandomController(uint64_t seed) : rng_(seed, /*stream=*/0xAC7) {}
+  explicit RandomController(uint64_t seed) : rng_(seed, rng_stream::kRandomController) {}
   void Act(const Env& env, const float* obs, float* actions) override;
 
  private:

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <cmath>
 
+#include "common/rng_streams.h"
 #include "sim/reward.h"
 
 namespace flotilla::sim {
@@ -20,7 +21,7 @@ float Clip(float a) { return std::min(1.0f, std::max(-1.0f, a)); }
 
 Env::Env(const ScenarioConfig& cfg, uint64_t seed, uint64_t index)
     : cfg_(cfg),
-      rng_(seed, index),
+      rng_(seed, rng_stream::Env(index)),
       obs_(cfg),
       force_(cfg.num_usvs),
       cost_(static_cast<size_t>(cfg.num_usvs) * cfg.num_usvs) {

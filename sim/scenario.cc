@@ -188,7 +188,7 @@ Result<ScenarioConfig> Validate(const proto::Scenario& p, const TextProtoFile& w
   c.max_steps = static_cast<int>(p.max_steps());
   c.end_on_success = p.end_on_success();
 
-  if (!check.ok()) return Status::Error(check.error());
+  if (!check.ok()) return Status::BadInput(check.error());
   return c;
 }
 

@@ -10,7 +10,9 @@ function(flotilla_test name)
   target_compile_options(${name} PRIVATE ${FLOTILLA_WARNINGS})
   target_compile_definitions(${name} PRIVATE
     FLOTILLA_SOURCE_DIR="${PROJECT_SOURCE_DIR}" FLOTILLA_BINARY_DIR="${PROJECT_BINARY_DIR}")
-  set(props TIMEOUT ${T_TIMEOUT})
+  # The user's CYCLONEDDS_URI (a cluster configuration) must not reach the tests or the
+  # processes they start: empty means the built-in loopback configuration.
+  set(props TIMEOUT ${T_TIMEOUT} ENVIRONMENT "CYCLONEDDS_URI=")
   if(T_LABELS)
     # One label per test: gtest_discover_tests splits a list value apart.
     list(APPEND props LABELS ${T_LABELS})
@@ -20,5 +22,10 @@ endfunction()
 
 add_subdirectory(common)
 add_subdirectory(sim)
+add_subdirectory(policy)
 add_subdirectory(actor)
 add_subdirectory(learner)
+add_subdirectory(tools)
+
+# The layering of ../shared/design.md, held against every #include line.
+flotilla_test(include_rules_test SOURCES include_rules_test.cc LIBS flotilla_common)

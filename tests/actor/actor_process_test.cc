@@ -9,11 +9,12 @@
 #include <memory>
 #include <mutex>
 
-#include "common/dds_topics.h"
-#include "common/json_line.h"
+#include "common/dds/topics.h"
+#include "tests/support/json_support.h"
 #include "common/subprocess.h"
-#include "common/transition_ingest.h"
-#include "common/weights_publisher.h"
+#include "common/dds/transition_ingest.h"
+#include "common/dds/weights_publisher.h"
+#include "policy/random_policy.h"
 #include "tests/support/dds_test_support.h"
 
 namespace flotilla {
@@ -24,7 +25,7 @@ using std::chrono::milliseconds;
 using std::chrono::seconds;
 
 // paper_2usv: K = 2, LOCAL observation 6 + 2 + 5 = 13 floats, 2 actions.
-const TransitionShape kShape{2, 13, 2};
+const EnvSpec kShape{2, 13, 2};
 
 class ActorProcessTest : public ::testing::Test {
  protected:
@@ -34,7 +35,7 @@ class ActorProcessTest : public ::testing::Test {
     domain_ = std::make_unique<dds::Domain>(std::move(d).value());
   }
   void StartIngest() {
-    auto in = TransitionIngest::Start(*domain_, run_, kShape,
+    auto in = dds::TransitionIngest::Start(*domain_, run_, kShape,
                                       [this](const flotilla_msg_TransitionBatch& b) {
                                         std::lock_guard<std::mutex> lock(mu_);
                                         versions_[b.policy_version] += b.count;
@@ -82,14 +83,14 @@ class ActorProcessTest : public ::testing::Test {
         "envs: 16 max_env_steps_per_s: 4000 status_period_s: 0.2 exploration { warmup_steps: 0 }");
   }
   static long long Field(const std::string& line, const std::string& key) {
-    return static_cast<long long>(JsonNumber(line, key));
+    return static_cast<long long>(testing::JsonField(line, key));
   }
 
   const std::string run_ =
       testing::UniqueRun(::testing::UnitTest::GetInstance()->current_test_info()->name());
   testing::TempDir dir_;
   std::unique_ptr<dds::Domain> domain_;
-  std::unique_ptr<TransitionIngest> ingest_;
+  std::unique_ptr<dds::TransitionIngest> ingest_;
   std::mutex mu_;
   std::map<uint64_t, uint64_t> versions_;  // policy version -> transitions received
 };
@@ -102,16 +103,16 @@ TEST_F(ActorProcessTest, TwoActorsDeliverEveryBatchIntactAndInOrder) {
   Subprocess b = StartActor(exp, 2, 4000);
   EXPECT_EQ(a.Wait(), 0);
   EXPECT_EQ(b.Wait(), 0);
-  ASSERT_TRUE(ingest_->WaitUntil([](const IngestCounters& c) { return c.transitions >= 8000; },
+  ASSERT_TRUE(ingest_->WaitUntil([](const dds::IngestCounters& c) { return c.transitions >= 8000; },
                                  seconds(10)));
-  const IngestCounters c = ingest_->counters();
+  const dds::IngestCounters c = ingest_->counters();
   EXPECT_EQ(c.transitions, 8000u);
   EXPECT_EQ(c.gaps, 0u);
   EXPECT_EQ(c.out_of_order, 0u);
   EXPECT_EQ(c.total_rejected(), 0u);  // every checksum matched
-  const std::vector<ActorRecord> actors = ingest_->actors();
+  const std::vector<dds::ActorRecord> actors = ingest_->actors();
   ASSERT_EQ(actors.size(), 2u);
-  for (const ActorRecord& r : actors) {
+  for (const dds::ActorRecord& r : actors) {
     EXPECT_EQ(r.transitions, 4000u) << "actor " << r.actor_id;
     EXPECT_EQ(r.next_sequence, r.batches) << "actor " << r.actor_id;
   }
@@ -119,9 +120,9 @@ TEST_F(ActorProcessTest, TwoActorsDeliverEveryBatchIntactAndInOrder) {
 
 TEST_F(ActorProcessTest, ALateJoiningActorReceivesTheCurrentWeights) {
   StartIngest();
-  auto weights = WeightsPublisher::Create(*domain_, run_);
+  auto weights = dds::WeightsPublisher::Create(*domain_, run_);
   ASSERT_TRUE(weights.ok()) << weights.status().message();
-  const PolicyParams p = RandomPolicy({2, 13, 2, {16, 16}}, 3);
+  const PolicyParams p = policy::RandomPolicy({{2, 13, 2}, {16, 16}}, 3);
   ASSERT_TRUE(weights.value()->Publish(p, 6).ok());
   ASSERT_TRUE(weights.value()->Publish(p, 7).ok());
   // No warm-up: the actor cannot step until it holds weights.
@@ -131,7 +132,7 @@ TEST_F(ActorProcessTest, ALateJoiningActorReceivesTheCurrentWeights) {
   EXPECT_EQ(a.Wait(), 0);
   const std::string last = LastLine(a);
   EXPECT_EQ(Field(last, "policy_version"), 7) << last;
-  ASSERT_TRUE(ingest_->WaitUntil([](const IngestCounters& c) { return c.transitions >= 320; },
+  ASSERT_TRUE(ingest_->WaitUntil([](const dds::IngestCounters& c) { return c.transitions >= 320; },
                                  seconds(10)));
   std::lock_guard<std::mutex> lock(mu_);
   EXPECT_EQ(versions_[7], 320u);
@@ -139,19 +140,19 @@ TEST_F(ActorProcessTest, ALateJoiningActorReceivesTheCurrentWeights) {
 
 TEST_F(ActorProcessTest, BadWeightsAreRejectedAndTheActorKeepsItsPolicy) {
   StartIngest();
-  auto weights = WeightsPublisher::Create(*domain_, run_);
+  auto weights = dds::WeightsPublisher::Create(*domain_, run_);
   ASSERT_TRUE(weights.ok()) << weights.status().message();
-  ASSERT_TRUE(weights.value()->Publish(RandomPolicy({2, 13, 2, {16, 16}}, 3), 3).ok());
+  ASSERT_TRUE(weights.value()->Publish(policy::RandomPolicy({{2, 13, 2}, {16, 16}}, 3), 3).ok());
   const std::string exp = ActingExperiment();
   Subprocess a = StartActor(exp, 1, 0);
   ASSERT_TRUE(
       WaitForStatus(a, [](const std::string& l) { return Field(l, "policy_version") == 3; }));
   // Wrong hidden sizes for this run, then a non-finite parameter.
-  ASSERT_TRUE(weights.value()->Publish(RandomPolicy({2, 13, 2, {16, 8}}, 4), 4).ok());
+  ASSERT_TRUE(weights.value()->Publish(policy::RandomPolicy({{2, 13, 2}, {16, 8}}, 4), 4).ok());
   // KEEP_LAST 1 may coalesce back-to-back versions: let the first bad one land.
   ASSERT_TRUE(
       WaitForStatus(a, [](const std::string& l) { return Field(l, "weights_rejected") == 1; }));
-  PolicyParams nan = RandomPolicy({2, 13, 2, {16, 16}}, 5);
+  PolicyParams nan = policy::RandomPolicy({{2, 13, 2}, {16, 16}}, 5);
   nan.agents[0][1].bias[2] = std::nanf("");
   ASSERT_TRUE(weights.value()->Publish(nan, 5).ok());
   EXPECT_TRUE(WaitForStatus(a, [](const std::string& l) {
@@ -162,9 +163,9 @@ TEST_F(ActorProcessTest, BadWeightsAreRejectedAndTheActorKeepsItsPolicy) {
 }
 
 TEST_F(ActorProcessTest, AnActorEndsUpOnTheNewestOfManyQuickVersions) {
-  auto weights = WeightsPublisher::Create(*domain_, run_);
+  auto weights = dds::WeightsPublisher::Create(*domain_, run_);
   ASSERT_TRUE(weights.ok()) << weights.status().message();
-  const PolicyParams p = RandomPolicy({2, 13, 2, {16, 16}}, 3);
+  const PolicyParams p = policy::RandomPolicy({{2, 13, 2}, {16, 16}}, 3);
   ASSERT_TRUE(weights.value()->Publish(p, 1).ok());
   const std::string exp = ActingExperiment();
   Subprocess a = StartActor(exp, 1, 0);
@@ -181,11 +182,11 @@ TEST_F(ActorProcessTest, AnActorSurvivesTheLearnerGoingAwayAndStreamsToTheNextOn
   StartIngest();
   const std::string exp = StreamingExperiment();
   Subprocess a = StartActor(exp, 1, 0);
-  ASSERT_TRUE(ingest_->WaitUntil([](const IngestCounters& c) { return c.transitions >= 1000; },
+  ASSERT_TRUE(ingest_->WaitUntil([](const dds::IngestCounters& c) { return c.transitions >= 1000; },
                                  seconds(15)));
   ingest_.reset();  // the learner goes away
   StartIngest();    // and a new one comes up
-  ASSERT_TRUE(ingest_->WaitUntil([](const IngestCounters& c) { return c.transitions >= 2000; },
+  ASSERT_TRUE(ingest_->WaitUntil([](const dds::IngestCounters& c) { return c.transitions >= 2000; },
                                  seconds(15)));
   EXPECT_EQ(ingest_->counters().gaps, 0u);
   EXPECT_EQ(ingest_->counters().total_rejected(), 0u);
@@ -199,18 +200,18 @@ TEST_F(ActorProcessTest, AKilledActorIsSeenGoneWithinThreeSecondsAndOthersKeepSt
   Subprocess victim = StartActor(exp, 1, 0);
   Subprocess survivor = StartActor(exp, 2, 0);
   ASSERT_TRUE(
-      ingest_->WaitUntil([](const IngestCounters& c) { return c.actors_alive == 2; }, seconds(15)));
+      ingest_->WaitUntil([](const dds::IngestCounters& c) { return c.actors_alive == 2; }, seconds(15)));
   const auto killed_at = Clock::now();
   victim.Signal(SIGKILL);
   EXPECT_EQ(victim.Wait(), 128 + SIGKILL);
   ASSERT_TRUE(
-      ingest_->WaitUntil([](const IngestCounters& c) { return c.actors_gone == 1; }, seconds(10)));
+      ingest_->WaitUntil([](const dds::IngestCounters& c) { return c.actors_gone == 1; }, seconds(10)));
   const double seen_after = std::chrono::duration<double>(Clock::now() - killed_at).count();
   EXPECT_LE(seen_after, 3.0);
-  for (const ActorRecord& r : ingest_->actors()) EXPECT_EQ(r.alive, r.actor_id == 2);
+  for (const dds::ActorRecord& r : ingest_->actors()) EXPECT_EQ(r.alive, r.actor_id == 2);
   const uint64_t before = ingest_->counters().transitions;
   EXPECT_TRUE(ingest_->WaitUntil(
-      [before](const IngestCounters& c) { return c.transitions >= before + 2000; }, seconds(10)));
+      [before](const dds::IngestCounters& c) { return c.transitions >= before + 2000; }, seconds(10)));
   survivor.Signal(SIGTERM);  // a clean stop: flush, final status, exit 0
   EXPECT_EQ(survivor.Wait(), 0);
   EXPECT_NE(LastLine(survivor).find("\"stopping\":true"), std::string::npos);
@@ -275,7 +276,7 @@ TEST_F(ActorProcessTest, AnActorKeepsItsDataUntilALearnerAppears) {
   ASSERT_GE(queued, 2000) << "the actor did not queue data while no learner was there";
   StartIngest();
   ASSERT_TRUE(ingest_->WaitUntil(
-      [queued](const IngestCounters& c) { return c.transitions >= static_cast<uint64_t>(queued); },
+      [queued](const dds::IngestCounters& c) { return c.transitions >= static_cast<uint64_t>(queued); },
       seconds(15)));
   a.Signal(SIGTERM);
   EXPECT_EQ(a.Wait(), 0);
@@ -284,11 +285,11 @@ TEST_F(ActorProcessTest, AnActorKeepsItsDataUntilALearnerAppears) {
   EXPECT_EQ(Field(last, "transitions_dropped"), 0);
   EXPECT_EQ(Field(last, "transitions_queued"), 0);
   ASSERT_TRUE(ingest_->WaitUntil(
-      [&](const IngestCounters& c) {
+      [&](const dds::IngestCounters& c) {
         return c.transitions >= static_cast<uint64_t>(Field(last, "transitions_sent"));
       },
       seconds(10)));
-  const IngestCounters c = ingest_->counters();
+  const dds::IngestCounters c = ingest_->counters();
   EXPECT_EQ(c.transitions, static_cast<uint64_t>(Field(last, "transitions_sent")));
   EXPECT_EQ(c.gaps, 0u);
 }

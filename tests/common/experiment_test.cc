@@ -6,6 +6,7 @@
 #include <fstream>
 #include <string>
 
+#include "idl/experiment.pb.h"
 #include "tests/support/dds_test_support.h"
 
 namespace flotilla {
@@ -20,19 +21,67 @@ std::string Write(const testing::TempDir& dir, const std::string& extra) {
   return path;
 }
 
+// The settings' defaults are the schema's: every field of DefaultExperiment() equals the
+// default the .proto declares (read from the generated code, not restated here).
+TEST(ExperimentTest, DefaultSettingsAreTheSchemasDefaults) {
+  const ExperimentConfig d = DefaultExperiment();
+  const proto::ActorConfig a;
+  const proto::ExplorationConfig x;
+  const proto::LearnerConfig l;
+  const proto::TrainerProto t;
+  EXPECT_EQ(d.domain, proto::DdsConfig().domain());
+  EXPECT_EQ(d.actor.envs, static_cast<int>(a.envs()));
+  EXPECT_EQ(d.actor.seed, a.seed());
+  EXPECT_EQ(d.actor.exploration.warmup_steps, x.warmup_steps());
+  EXPECT_EQ(d.actor.exploration.sigma_start, x.sigma_start());
+  EXPECT_EQ(d.actor.exploration.sigma_end, x.sigma_end());
+  EXPECT_EQ(d.actor.exploration.sigma_decay_steps, x.sigma_decay_steps());
+  EXPECT_EQ(d.actor.batch_bytes, a.batch_bytes());
+  EXPECT_EQ(d.actor.memory_cap_mb, a.memory_cap_mb());
+  EXPECT_EQ(d.actor.status_period_s, a.status_period_s());
+  EXPECT_EQ(d.actor.write_timeout_ms, a.write_timeout_ms());
+  EXPECT_EQ(d.actor.max_env_steps_per_s, a.max_env_steps_per_s());
+  EXPECT_EQ(d.learner.replay_capacity, static_cast<int64_t>(l.replay_capacity()));
+  EXPECT_EQ(d.learner.limiter.samples_per_insert, l.samples_per_insert());
+  EXPECT_EQ(d.learner.limiter.min_size_to_sample, static_cast<int64_t>(l.min_size_to_sample()));
+  EXPECT_EQ(d.learner.limiter.error_buffer, l.error_buffer());
+  EXPECT_EQ(d.learner.trainer.centralised, t.centralised());
+  EXPECT_EQ(d.learner.trainer.gamma, t.gamma());
+  EXPECT_EQ(d.learner.trainer.tau, t.tau());
+  EXPECT_EQ(d.learner.trainer.actor_lr, t.actor_lr());
+  EXPECT_EQ(d.learner.trainer.critic_lr, t.critic_lr());
+  EXPECT_EQ(d.learner.trainer.grad_clip, t.grad_clip());
+  EXPECT_EQ(d.learner.trainer.action_l2, t.action_l2());
+  EXPECT_EQ(d.learner.trainer.batch_size, static_cast<int>(t.batch_size()));
+  EXPECT_EQ(d.learner.trainer.threads, static_cast<int>(l.threads()));
+  EXPECT_EQ(d.learner.trainer.seed, l.seed());
+  EXPECT_EQ(d.learner.publish_every, static_cast<int>(l.publish_every()));
+  EXPECT_EQ(d.learner.eval_every, static_cast<int>(l.eval_every()));
+  EXPECT_EQ(d.learner.eval_episodes, static_cast<int>(l.eval_episodes()));
+  EXPECT_EQ(d.learner.eval_seed, l.eval_seed());
+  EXPECT_EQ(d.learner.metrics_period_s, l.metrics_period_s());
+  EXPECT_EQ(d.learner.seed, l.seed());
+  EXPECT_EQ(d.learner.checkpoint_every, static_cast<int64_t>(l.checkpoint_every()));
+  EXPECT_EQ(d.learner.checkpoint_replay, l.checkpoint_replay());
+  // Repeated fields have no schema default; their comments name it.
+  EXPECT_EQ(d.actor.policy_hidden, (std::vector<uint32_t>{64, 64}));
+  EXPECT_EQ(d.learner.trainer.actor_hidden, (std::vector<int64_t>{64, 64}));
+  EXPECT_EQ(d.learner.trainer.critic_hidden, (std::vector<int64_t>{64, 52, 30}));
+}
+
 TEST(ExperimentTest, AMinimalFileGetsThePapersDefaults) {
   testing::TempDir dir;
   Result<ExperimentConfig> e = LoadExperiment(Write(dir, ""));
   ASSERT_TRUE(e.ok()) << e.status().message();
   const LearnerSettings& l = e.value().learner;
-  EXPECT_EQ(l.batch_size, 1024);
-  EXPECT_DOUBLE_EQ(l.gamma, 0.95);
-  EXPECT_DOUBLE_EQ(l.tau, 0.01);
-  EXPECT_DOUBLE_EQ(l.action_l2, 1e-3);
-  EXPECT_EQ(l.critic_hidden, (std::vector<int64_t>{64, 52, 30}));
+  EXPECT_EQ(l.trainer.batch_size, 1024);
+  EXPECT_DOUBLE_EQ(l.trainer.gamma, 0.95);
+  EXPECT_DOUBLE_EQ(l.trainer.tau, 0.01);
+  EXPECT_DOUBLE_EQ(l.trainer.action_l2, 1e-3);
+  EXPECT_EQ(l.trainer.critic_hidden, (std::vector<int64_t>{64, 52, 30}));
   EXPECT_EQ(l.checkpoint_every, 10000);
   EXPECT_TRUE(l.checkpoint_replay);
-  EXPECT_EQ(e.value().hidden, (std::vector<uint32_t>{64, 64}));
+  EXPECT_EQ(e.value().actor.policy_hidden, (std::vector<uint32_t>{64, 64}));
   EXPECT_NE(e.value().text.find("scenario_file"), std::string::npos);
 }
 

@@ -1,16 +1,16 @@
 flotilla_test(learner_test
   SOURCES compute_threads_test.cc maddpg_trainer_test.cc rate_limiter_test.cc
-          replay_table_test.cc checkpoint_test.cc
-  LIBS flotilla_learner flotilla_actor flotilla_test_support)
+          replay_table_test.cc checkpoint_test.cc training_loop_test.cc
+  LIBS flotilla_learner flotilla_test_support)
 flotilla_test(learner_process_test
   SOURCES learner_process_test.cc
-  LIBS flotilla_common flotilla_test_support
+  LIBS flotilla_dds flotilla_policy flotilla_test_support
   LABELS dds)
 add_dependencies(learner_process_test flotilla-learner flotilla-actor)
 # Minutes of training: labelled long (skip with ctest -LE long).
 flotilla_test(learner_training_test
   SOURCES learner_training_test.cc
-  LIBS flotilla_common flotilla_test_support
+  LIBS flotilla_dds flotilla_policy flotilla_test_support
   LABELS long
   TIMEOUT 900)
 add_dependencies(learner_training_test flotilla flotilla-learner flotilla-actor)

@@ -7,16 +7,20 @@
 #include <iterator>
 #include <vector>
 
+#include "common/experiment.h"
 #include "common/rng.h"
+#include "learner/maddpg_trainer.h"
+#include "learner/replay_table.h"
 #include "tests/support/dds_test_support.h"
 
 namespace flotilla::learner {
 namespace {
 
-const ReplayShape kShape{2, 5, 2};
+const EnvSpec kShape{2, 5, 2};
 
-TrainerConfig SmallTrainer() {
-  TrainerConfig t;
+TrainerSettings SmallTrainer(uint64_t seed = 7) {
+  TrainerSettings t = DefaultExperiment().learner.trainer;
+  t.seed = seed;
   t.batch_size = 32;
   t.actor_hidden = {16};
   t.critic_hidden = {16, 8};
@@ -67,10 +71,18 @@ std::string CheckpointFile(const std::string& dir, const std::string& prefix) {
 }
 
 struct Trained {
-  Trained() : table(kShape, 400, 3), trainer(SmallTrainer(), kShape, 7) {
+  Trained() : table(kShape, 400, 3), trainer(SmallTrainer(7), kShape) {
     FillRandom(table, 300, 11);
     for (int i = 0; i < 5; ++i) trainer.Update(table, 0);
   }
+  ReplayTable table;
+  MaddpgTrainer trainer;
+};
+
+// Parts a resumed run restores into: other initial weights, an empty table.
+struct Fresh {
+  Fresh() : table(kShape, 400, 0), trainer(SmallTrainer(99), kShape) {}
+  CheckpointParts parts() { return {&trainer, &table}; }
   ReplayTable table;
   MaddpgTrainer trainer;
 };
@@ -92,31 +104,32 @@ TEST(CheckpointTest, AResumedRunMakesTheSameNextUpdateAsAnUninterruptedOne) {
   testing::TempDir dir;
   Checkpointer ck(dir.path() + "/checkpoint", Experiment(""), Scenario());
   Trained run;
-  ASSERT_TRUE(ck.Write(run.trainer, &run.table, kCounters).ok());
+  ASSERT_TRUE(ck.Write({&run.trainer, &run.table}, kCounters).ok());
   // Uninterrupted: insert more data, then update.
   FillRandom(run.table, 50, 12);
   const UpdateStats a = run.trainer.Update(run.table, 9);
 
-  auto restored = ck.Restore(SmallTrainer(), kShape);
+  Fresh f;
+  auto restored = ck.Restore(f.parts());
   ASSERT_TRUE(restored.ok()) << restored.status().message();
-  RestoredState& r = restored.value();
-  ASSERT_NE(r.replay, nullptr);
-  EXPECT_EQ(r.trainer->updates(), 5);
+  RestoredCounters& r = restored.value();
+  EXPECT_TRUE(r.replay_restored);
+  EXPECT_EQ(f.trainer.updates(), 5);
   EXPECT_EQ(r.counters.policy_version, 4u);
   EXPECT_EQ(r.counters.limiter_inserted, 300);
   EXPECT_EQ(r.counters.limiter_sampled, 160);
   EXPECT_EQ(r.counters.transitions_received, 300u);
   EXPECT_DOUBLE_EQ(r.counters.training_s, 1.5);
-  FillRandom(*r.replay, 50, 12);
-  const UpdateStats b = r.trainer->Update(*r.replay, 9);
+  FillRandom(f.table, 50, 12);
+  const UpdateStats b = f.trainer.Update(f.table, 9);
 
   EXPECT_EQ(a.critic_loss, b.critic_loss);
   EXPECT_EQ(a.actor_loss, b.actor_loss);
   EXPECT_EQ(a.lag_mean, b.lag_mean);
-  ExpectSameActors(run.trainer.Policy(), r.trainer->Policy());
+  ExpectSameActors(run.trainer.Policy(), f.trainer.Policy());
   // And the one after: target networks and Adam moments came back too.
   EXPECT_EQ(run.trainer.Update(run.table, 10).critic_loss,
-            r.trainer->Update(*r.replay, 10).critic_loss);
+            f.trainer.Update(f.table, 10).critic_loss);
 }
 
 TEST(CheckpointTest, ANewCheckpointReplacesThePreviousOneAndRemovesItsFiles) {
@@ -125,22 +138,24 @@ TEST(CheckpointTest, ANewCheckpointReplacesThePreviousOneAndRemovesItsFiles) {
   Checkpointer ck(folder, Experiment(""), Scenario());
   EXPECT_FALSE(ck.Exists());
   Trained run;
-  ASSERT_TRUE(ck.Write(run.trainer, &run.table, kCounters).ok());
+  ASSERT_TRUE(ck.Write({&run.trainer, &run.table}, kCounters).ok());
   EXPECT_TRUE(ck.Exists());
   run.trainer.Update(run.table, 5);
   CheckpointCounters later = kCounters;
   later.updates = 6;
-  ASSERT_TRUE(ck.Write(run.trainer, nullptr, later).ok());  // this time without the table
+  ASSERT_TRUE(ck.Write({&run.trainer, nullptr}, later).ok());  // this time without the table
   int files = 0;
   for (const auto& e : std::filesystem::directory_iterator(folder)) {
     (void)e;
     ++files;
   }
   EXPECT_EQ(files, 2) << "manifest and one trainer file";
-  auto r = ck.Restore(SmallTrainer(), kShape);
+  Fresh f;
+  auto r = ck.Restore(f.parts());
   ASSERT_TRUE(r.ok()) << r.status().message();
-  EXPECT_EQ(r.value().trainer->updates(), 6);
-  EXPECT_EQ(r.value().replay, nullptr);
+  EXPECT_EQ(f.trainer.updates(), 6);
+  EXPECT_FALSE(r.value().replay_restored);
+  EXPECT_EQ(f.table.size(), 0);
 }
 
 TEST(CheckpointTest, ACorruptOrTruncatedFileIsRefusedNamingIt) {
@@ -148,35 +163,35 @@ TEST(CheckpointTest, ACorruptOrTruncatedFileIsRefusedNamingIt) {
   const std::string folder = dir.path() + "/checkpoint";
   Checkpointer ck(folder, Experiment(""), Scenario());
   Trained run;
-  ASSERT_TRUE(ck.Write(run.trainer, &run.table, kCounters).ok());
+  ASSERT_TRUE(ck.Write({&run.trainer, &run.table}, kCounters).ok());
 
   const std::string trainer_file = CheckpointFile(folder, "trainer-");
   std::string bytes = Read(trainer_file);
   bytes[bytes.size() / 2] ^= 0x10;
   ASSERT_TRUE(WriteFileAtomically(trainer_file, bytes).ok());
-  auto corrupt = ck.Restore(SmallTrainer(), kShape);
+  auto corrupt = ck.Restore(Fresh().parts());
   ASSERT_FALSE(corrupt.ok());
   EXPECT_NE(corrupt.status().message().find(trainer_file), std::string::npos);
   EXPECT_NE(corrupt.status().message().find("checksum"), std::string::npos)
       << corrupt.status().message();
 
-  ASSERT_TRUE(ck.Write(run.trainer, &run.table, kCounters).ok());
+  ASSERT_TRUE(ck.Write({&run.trainer, &run.table}, kCounters).ok());
   const std::string replay_file = CheckpointFile(folder, "replay-");
   bytes = Read(replay_file);
   ASSERT_TRUE(WriteFileAtomically(replay_file, bytes.substr(0, bytes.size() - 100)).ok());
-  auto truncated = ck.Restore(SmallTrainer(), kShape);
+  auto truncated = ck.Restore(Fresh().parts());
   ASSERT_FALSE(truncated.ok());
   EXPECT_NE(truncated.status().message().find(replay_file), std::string::npos);
   EXPECT_NE(truncated.status().message().find("truncated"), std::string::npos)
       << truncated.status().message();
 
   ASSERT_TRUE(WriteFileAtomically(ck.manifest_path(), "updates: \"many\"").ok());
-  auto bad_manifest = ck.Restore(SmallTrainer(), kShape);
+  auto bad_manifest = ck.Restore(Fresh().parts());
   ASSERT_FALSE(bad_manifest.ok());
   EXPECT_NE(bad_manifest.status().message().find("manifest.textproto"), std::string::npos);
 
   Checkpointer empty(dir.path() + "/none", Experiment(""), Scenario());
-  auto missing = empty.Restore(SmallTrainer(), kShape);
+  auto missing = empty.Restore(Fresh().parts());
   ASSERT_FALSE(missing.ok());
   EXPECT_NE(missing.status().message().find("no checkpoint"), std::string::npos);
 }
@@ -186,17 +201,17 @@ TEST(CheckpointTest, AWarmStartTakesTheNetworksOnlyWhateverTheConfiguration) {
   const std::string folder = dir.path() + "/checkpoint";
   Trained run;
   ASSERT_TRUE(Checkpointer(folder, Experiment(""), Scenario())
-                  .Write(run.trainer, &run.table, kCounters)
+                  .Write({&run.trainer, &run.table}, kCounters)
                   .ok());
   Result<std::string> file = Checkpointer::TrainerFile(folder);
   ASSERT_TRUE(file.ok()) << file.status().message();
-  MaddpgTrainer warm(SmallTrainer(), kShape, /*seed=*/99);
+  MaddpgTrainer warm(SmallTrainer(/*seed=*/99), kShape);
   ASSERT_TRUE(warm.Load(file.value(), /*weights_only=*/true).ok());
   EXPECT_EQ(warm.updates(), 0);
   ExpectSameActors(run.trainer.Policy(), warm.Policy());
-  TrainerConfig other = SmallTrainer();
+  TrainerSettings other = SmallTrainer(1);
   other.actor_hidden = {8};
-  MaddpgTrainer mismatched(other, kShape, 1);
+  MaddpgTrainer mismatched(other, kShape);
   EXPECT_FALSE(mismatched.Load(file.value(), true).ok());
   EXPECT_FALSE(Checkpointer::TrainerFile(dir.path() + "/nowhere").ok());
 }
@@ -206,22 +221,22 @@ TEST(CheckpointTest, AnotherConfigurationIsRefusedNamingTheFieldButOperationalCh
   const std::string folder = dir.path() + "/checkpoint";
   Trained run;
   ASSERT_TRUE(Checkpointer(folder, Experiment("trainer { batch_size: 32 }"), Scenario())
-                  .Write(run.trainer, &run.table, kCounters)
+                  .Write({&run.trainer, &run.table}, kCounters)
                   .ok());
   auto other = Checkpointer(folder, Experiment("trainer { batch_size: 64 }"), Scenario())
-                   .Restore(SmallTrainer(), kShape);
+                   .Restore(Fresh().parts());
   ASSERT_FALSE(other.ok());
   EXPECT_NE(other.status().message().find("learner.trainer.batch_size"), std::string::npos)
       << other.status().message();
   auto other_world = Checkpointer(folder, Experiment("trainer { batch_size: 32 }"), Scenario(3))
-                         .Restore(SmallTrainer(), kShape);
+                         .Restore(Fresh().parts());
   ASSERT_FALSE(other_world.ok());
   EXPECT_NE(other_world.status().message().find("num_usvs"), std::string::npos)
       << other_world.status().message();
   auto more_threads =
       Checkpointer(folder, Experiment("trainer { batch_size: 32 } threads: 2 eval_every: 7"),
                    Scenario())
-          .Restore(SmallTrainer(), kShape);
+          .Restore(Fresh().parts());
   EXPECT_TRUE(more_threads.ok()) << more_threads.status().message();
 }
 

@@ -9,9 +9,10 @@
 #include <iterator>
 #include <string>
 
-#include "common/json_line.h"
-#include "common/policy_file.h"
+#include "tests/support/json_support.h"
+#include "policy/policy_file.h"
 #include "common/subprocess.h"
+#include "policy/random_policy.h"
 #include "tests/support/dds_test_support.h"
 
 namespace flotilla {
@@ -61,9 +62,9 @@ TEST(LearnerProcessTest, TrainsOnTwoActorsWithEveryTransitionCountedOnBothSides)
     const std::string out = a.ReadAll();
     EXPECT_EQ(a.Wait(), 0);
     const std::string last = out.substr(out.rfind('{'));
-    sent += JsonNumber(last, "transitions_sent");
-    newest_version = std::max(newest_version, JsonNumber(last, "policy_version"));
-    EXPECT_EQ(JsonNumber(last, "transitions_dropped"), 0);
+    sent += testing::JsonField(last, "transitions_sent");
+    newest_version = std::max(newest_version, testing::JsonField(last, "policy_version"));
+    EXPECT_EQ(testing::JsonField(last, "transitions_dropped"), 0);
   }
   EXPECT_EQ(sent, 16000);
   EXPECT_GT(newest_version, 0) << "the actors never acted on a trained policy";
@@ -72,22 +73,22 @@ TEST(LearnerProcessTest, TrainsOnTwoActorsWithEveryTransitionCountedOnBothSides)
   const auto deadline = Clock::now() + std::chrono::seconds(30);
   while (Clock::now() < deadline) {
     auto l = learner.value().ReadLine(milliseconds(500));
-    if (l && JsonNumber(*l, "transitions") >= 16000 && JsonNumber(*l, "updates") >= 300) {
+    if (l && testing::JsonField(*l, "transitions") >= 16000 && testing::JsonField(*l, "updates") >= 300) {
       line = *l;
       break;
     }
   }
   ASSERT_FALSE(line.empty()) << "the learner did not reach 16000 transitions and 300 updates";
-  EXPECT_EQ(JsonNumber(line, "transitions"), 16000);
-  EXPECT_EQ(JsonNumber(line, "gaps"), 0);
-  EXPECT_EQ(JsonNumber(line, "rejected"), 0);
+  EXPECT_EQ(testing::JsonField(line, "transitions"), 16000);
+  EXPECT_EQ(testing::JsonField(line, "gaps"), 0);
+  EXPECT_EQ(testing::JsonField(line, "rejected"), 0);
   learner.value().Signal(SIGTERM);
   const std::string rest = learner.value().ReadAll();
   EXPECT_EQ(learner.value().Wait(), 0);
   EXPECT_NE(rest.find("\"event\":\"final\""), std::string::npos);
   // What it leaves behind: a loadable policy and a metrics file with a header and rows.
-  PolicyMeta meta;
-  auto policy = LoadPolicy(dir.path() + "/run/policy.pb", &meta);
+  policy::PolicyMeta meta;
+  auto policy = policy::LoadPolicy(dir.path() + "/run/policy.pb", &meta);
   ASSERT_TRUE(policy.ok()) << policy.status().message();
   EXPECT_EQ(policy.value().agents.size(), 2u);
   EXPECT_EQ(meta.scenario_name, "paper_2usv");
@@ -150,15 +151,15 @@ TEST(LearnerProcessTest, AStoppedRunResumesFromItsCheckpointWithTheSameUpdateCou
   const size_t at = second.find("{\"event\":\"resumed\"");
   ASSERT_NE(at, std::string::npos) << second;
   const std::string resumed = second.substr(at, second.find('\n', at) - at);
-  EXPECT_EQ(JsonNumber(resumed, "updates"), 200) << resumed;
-  EXPECT_EQ(JsonNumber(resumed, "policy_version"), 200) << resumed;
-  EXPECT_GE(JsonNumber(resumed, "replay_size"), 1000) << resumed;
+  EXPECT_EQ(testing::JsonField(resumed, "updates"), 200) << resumed;
+  EXPECT_EQ(testing::JsonField(resumed, "policy_version"), 200) << resumed;
+  EXPECT_GE(testing::JsonField(resumed, "replay_size"), 1000) << resumed;
   const std::string final_line = second.substr(second.rfind("{\"event\":\"final\""));
-  EXPECT_EQ(JsonNumber(final_line, "updates"), 300);
-  EXPECT_EQ(JsonNumber(final_line, "policy_version"), 300);
+  EXPECT_EQ(testing::JsonField(final_line, "updates"), 300);
+  EXPECT_EQ(testing::JsonField(final_line, "policy_version"), 300);
   // The transitions of both lives are counted together.
   const std::string last_first = first.substr(first.rfind("{\"event\":\"final\""));
-  EXPECT_GT(JsonNumber(final_line, "transitions"), JsonNumber(last_first, "transitions"));
+  EXPECT_GT(testing::JsonField(final_line, "transitions"), testing::JsonField(last_first, "transitions"));
   actor.value().Signal(SIGTERM);
   EXPECT_EQ(actor.value().Wait(), 0);
 

@@ -4,8 +4,9 @@
 #include <cstdlib>
 #include <string>
 
-#include "common/json_line.h"
+#include "tests/support/json_support.h"
 #include "common/subprocess.h"
+#include "policy/random_policy.h"
 #include "tests/support/dds_test_support.h"
 
 namespace flotilla {
@@ -32,7 +33,7 @@ TEST(LearnerProcessTest, TrainingPaper2UsvLiftsSuccessFarAboveRandom) {
   ASSERT_TRUE(eval.ok());
   const std::string out = eval.value().ReadAll();
   EXPECT_EQ(eval.value().Wait(), 0);
-  EXPECT_GE(JsonNumber(out, "success_rate"), 0.5) << out;
+  EXPECT_GE(testing::JsonField(out, "success_rate"), 0.5) << out;
 }
 
 }  // namespace

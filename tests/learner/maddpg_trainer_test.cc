@@ -8,13 +8,19 @@
 #include <cstdlib>
 #include <vector>
 
-#include "actor/policy_runtime.h"
+#include "policy/policy_runtime.h"
+#include "common/experiment.h"
 #include "common/rng.h"
 #include "learner/compute_threads.h"
 #include "learner/networks.h"
 
 namespace flotilla::learner {
 namespace {
+
+TrainerSettings WithSeed(TrainerSettings c, uint64_t seed) {
+  c.seed = seed;
+  return c;
+}
 
 TEST(NetworksTest, SoftUpdateMovesTargetsByTau) {
   StackedMlp source(MlpOptions{2, 3, 2, {4}, true}, 1);
@@ -104,16 +110,16 @@ void FillBandit(ReplayTable& t, int n, uint64_t seed) {
 
 TEST(MaddpgTrainerTest, LearnsTheBestActionOfAOneStepBandit) {
   ConfigureComputeThreads(1);
-  const ReplayShape shape{1, 2, 1};
+  const EnvSpec shape{1, 2, 1};
   ReplayTable table(shape, 5000, 1);
   FillBandit(table, 5000, 2);
-  TrainerConfig c;
+  TrainerSettings c = DefaultExperiment().learner.trainer;
   c.batch_size = 128;
   c.actor_hidden = {16};
   c.critic_hidden = {32, 32};
   c.critic_lr = 3e-3;
   c.actor_lr = 3e-3;
-  MaddpgTrainer trainer(c, shape, 3);
+  MaddpgTrainer trainer(WithSeed(c, 3), shape);
   for (int u = 0; u < 1500; ++u) trainer.Update(table, 0);
   const std::vector<float> a = trainer.Act({0.3f, -0.2f}, 1);
   EXPECT_NEAR(a[0], 0.5f, 0.1f);
@@ -121,12 +127,12 @@ TEST(MaddpgTrainerTest, LearnsTheBestActionOfAOneStepBandit) {
 }
 
 TEST(MaddpgTrainerTest, ReportsPolicyLagOfTheSampledData) {
-  const ReplayShape shape{1, 2, 1};
+  const EnvSpec shape{1, 2, 1};
   ReplayTable table(shape, 100, 1);
   FillBandit(table, 100, 2);  // all produced by version 0
-  TrainerConfig c;
+  TrainerSettings c = DefaultExperiment().learner.trainer;
   c.batch_size = 16;
-  MaddpgTrainer trainer(c, shape, 3);
+  MaddpgTrainer trainer(WithSeed(c, 3), shape);
   const UpdateStats s = trainer.Update(table, 7);
   EXPECT_DOUBLE_EQ(s.lag_mean, 7.0);
   EXPECT_EQ(s.lag_max, 7u);
@@ -134,14 +140,14 @@ TEST(MaddpgTrainerTest, ReportsPolicyLagOfTheSampledData) {
 }
 
 TEST(MaddpgTrainerTest, TheEigenRuntimeActsLikeTheLibTorchActors) {
-  const ReplayShape shape{3, 18, 2};
-  MaddpgTrainer trainer(TrainerConfig(), shape, 5);
+  const EnvSpec shape{3, 18, 2};
+  MaddpgTrainer trainer(WithSeed(DefaultExperiment().learner.trainer, 5), shape);
   Rng rng(9, 0);
   const int n = 33;
   std::vector<float> obs(n * 3 * 18);
   for (float& o : obs) o = rng.Uniform(-3, 3);
   const std::vector<float> want = trainer.Act(obs, n);
-  actor::PolicyRuntime runtime(trainer.Policy(), 1, n);
+  policy::PolicyRuntime runtime(trainer.Policy(), 1, n);
   std::vector<float> got(want.size());
   runtime.Act(obs.data(), n, got.data());
   for (size_t i = 0; i < want.size(); ++i) EXPECT_NEAR(got[i], want[i], 1e-5) << i;
@@ -160,18 +166,18 @@ bool SamePolicy(const PolicyParams& a, const PolicyParams& b) {
 
 TEST(MaddpgTrainerTest, ACheckpointResumesToTheSameNextUpdateBitForBit) {
   ConfigureComputeThreads(1);
-  const ReplayShape shape{1, 2, 1};
-  TrainerConfig c;
+  const EnvSpec shape{1, 2, 1};
+  TrainerSettings c = DefaultExperiment().learner.trainer;
   c.batch_size = 32;
   ReplayTable warm(shape, 500, 1);
   FillBandit(warm, 500, 2);
-  MaddpgTrainer a(c, shape, 3);
+  MaddpgTrainer a(WithSeed(c, 3), shape);
   for (int u = 0; u < 5; ++u) a.Update(warm, 0);
   char tmpl[] = "/tmp/flotilla_ckpt_XXXXXX";
   const std::string dir = mkdtemp(tmpl);
   const std::string path = dir + "/trainer.pt";
   ASSERT_TRUE(a.Save(path).ok());
-  MaddpgTrainer b(c, shape, /*seed=*/99);  // other initial weights, replaced by Load
+  MaddpgTrainer b(WithSeed(c, 99), shape);  // other initial weights, replaced by Load
   EXPECT_FALSE(SamePolicy(a.Policy(), b.Policy()));
   ASSERT_TRUE(b.Load(path).ok());
   EXPECT_EQ(b.updates(), 5);
@@ -188,12 +194,12 @@ TEST(MaddpgTrainerTest, ACheckpointResumesToTheSameNextUpdateBitForBit) {
 }
 
 TEST(MaddpgTrainerTest, ACorruptOrMismatchedCheckpointIsRefusedAndNothingIsHalfLoaded) {
-  const ReplayShape shape{1, 2, 1};
-  TrainerConfig c;
+  const EnvSpec shape{1, 2, 1};
+  TrainerSettings c = DefaultExperiment().learner.trainer;
   c.batch_size = 16;
   char tmpl[] = "/tmp/flotilla_ckpt_XXXXXX";
   const std::string dir = mkdtemp(tmpl);
-  MaddpgTrainer t(c, shape, 3);
+  MaddpgTrainer t(WithSeed(c, 3), shape);
   const PolicyParams before = t.Policy();
   const std::string garbage = dir + "/garbage.pt";
   FILE* f = std::fopen(garbage.c_str(), "wb");
@@ -203,9 +209,9 @@ TEST(MaddpgTrainerTest, ACorruptOrMismatchedCheckpointIsRefusedAndNothingIsHalfL
   ASSERT_FALSE(s.ok());
   EXPECT_NE(s.message().find(garbage), std::string::npos);
   EXPECT_FALSE(t.Load(dir + "/missing.pt").ok());
-  TrainerConfig wider = c;
+  TrainerSettings wider = c;
   wider.actor_hidden = {32, 32};
-  MaddpgTrainer other(wider, shape, 4);
+  MaddpgTrainer other(WithSeed(wider, 4), shape);
   ASSERT_TRUE(other.Save(dir + "/wider.pt").ok());
   EXPECT_FALSE(t.Load(dir + "/wider.pt").ok());
   EXPECT_TRUE(SamePolicy(before, t.Policy()));
@@ -234,14 +240,14 @@ void FillAgents(ReplayTable& t, int agents, int n, uint64_t seed) {
 
 TEST(MaddpgTrainerTest, StackedDdpgAgentsLearnExactlyAsTheyWouldAlone) {
   ConfigureComputeThreads(1);
-  TrainerConfig c;
+  TrainerSettings c = DefaultExperiment().learner.trainer;
   c.centralised = false;
   c.batch_size = 64;
   c.actor_hidden = {16, 16};
   ReplayTable alone_table({1, 4, 2}, 300, 5), fleet_table({3, 4, 2}, 300, 5);
   FillAgents(alone_table, 1, 300, 6);
   FillAgents(fleet_table, 3, 300, 6);
-  MaddpgTrainer alone(c, {1, 4, 2}, 8), fleet(c, {3, 4, 2}, 8);
+  MaddpgTrainer alone(WithSeed(c, 8), {1, 4, 2}), fleet(WithSeed(c, 8), {3, 4, 2});
   for (int u = 0; u < 10; ++u) {
     alone.Update(alone_table, 0);
     fleet.Update(fleet_table, 0);
@@ -255,15 +261,15 @@ TEST(MaddpgTrainerTest, StackedDdpgAgentsLearnExactlyAsTheyWouldAlone) {
 }
 
 TEST(MaddpgTrainerTest, TwoWorkersSplittingTheBatchMakeTheSameUpdateAsOne) {
-  TrainerConfig c;
+  TrainerSettings c = DefaultExperiment().learner.trainer;
   c.batch_size = 96;
   c.actor_hidden = {16, 16};
   ReplayTable t1({3, 4, 2}, 300, 5), t2({3, 4, 2}, 300, 5);
   FillAgents(t1, 3, 300, 6);
   FillAgents(t2, 3, 300, 6);
-  MaddpgTrainer one(c, {3, 4, 2}, 8);
+  MaddpgTrainer one(WithSeed(c, 8), {3, 4, 2});
   c.threads = 2;
-  MaddpgTrainer two(c, {3, 4, 2}, 8);
+  MaddpgTrainer two(WithSeed(c, 8), {3, 4, 2});
   for (int u = 0; u < 5; ++u) {
     const UpdateStats s1 = one.Update(t1, 0), s2 = two.Update(t2, 0);
     EXPECT_NEAR(s1.critic_loss, s2.critic_loss, 1e-5 * std::abs(s1.critic_loss));
@@ -279,18 +285,39 @@ TEST(MaddpgTrainerTest, TwoWorkersSplittingTheBatchMakeTheSameUpdateAsOne) {
   }
 }
 
-TEST(MaddpgTrainerTest, DdpgCriticsSeeOnlyTheirOwnAgent) {
-  const ReplayShape shape{2, 4, 2};
+// Agent 0's update after one step on two tables that differ only in agent 1's observations
+// and actions: identical for independent DDPG critics (each sees its own agent only),
+// different for MADDPG's centralised ones (which see every agent).
+std::vector<float> AgentZeroActorAfterOneUpdate(bool centralised, float agent1_value) {
+  const EnvSpec shape{2, 4, 2};
   ReplayTable table(shape, 64, 1);
-  std::vector<float> o(2 * 4, 0.1f), a(2 * 2, 0.2f), r(2, 1.0f);
-  std::vector<uint8_t> d(2, 0);
-  for (int i = 0; i < 64; ++i)
-    table.Insert({o.data(), a.data(), r.data(), o.data(), d.data(), 1, 0, 0});
-  TrainerConfig c;
-  c.centralised = false;
-  c.batch_size = 8;
-  MaddpgTrainer ddpg(c, shape, 1);
-  EXPECT_TRUE(std::isfinite(ddpg.Update(table, 0).critic_loss));
+  Rng rng(3, 0);
+  for (int i = 0; i < 64; ++i) {
+    std::vector<float> o(2 * 4), n(2 * 4), a(2 * 2), r(2);
+    for (float& x : o) x = rng.Uniform(-1, 1);
+    for (float& x : n) x = rng.Uniform(-1, 1);
+    for (float& x : a) x = rng.Uniform(-1, 1);
+    for (float& x : r) x = rng.Uniform(-1, 0);
+    for (int d = 0; d < 4; ++d) o[4 + d] = n[4 + d] = agent1_value * (d + 1);
+    for (int d = 0; d < 2; ++d) a[2 + d] = agent1_value;
+    std::vector<uint8_t> term(2, 0);
+    table.Insert({o.data(), a.data(), r.data(), n.data(), term.data(), 1, 0, 0});
+  }
+  TrainerSettings c = DefaultExperiment().learner.trainer;
+  c.centralised = centralised;
+  c.batch_size = 16;
+  c.seed = 1;
+  MaddpgTrainer trainer(c, shape);
+  trainer.Update(table, 0);
+  trainer.Update(table, 0);  // the second actor step goes through an updated critic
+  return trainer.Policy().agents[0][0].weight;
+}
+
+TEST(MaddpgTrainerTest, DdpgCriticsSeeOnlyTheirOwnAgent) {
+  EXPECT_EQ(AgentZeroActorAfterOneUpdate(/*centralised=*/false, 0.5f),
+            AgentZeroActorAfterOneUpdate(/*centralised=*/false, -0.7f));
+  EXPECT_NE(AgentZeroActorAfterOneUpdate(/*centralised=*/true, 0.5f),
+            AgentZeroActorAfterOneUpdate(/*centralised=*/true, -0.7f));
 }
 
 }  // namespace

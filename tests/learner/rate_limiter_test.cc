@@ -44,17 +44,30 @@ TEST(RateLimiterTest, AsksInsertersToSlowDownWhenFarAhead) {
   EXPECT_FALSE(r.InsertsAhead());
 }
 
+// Both waits below have a 10 s deadline; ending within a fraction of it shows the wake-up
+// came from Inserted()/Cancel(), not from the timeout (which gives the same answer).
+constexpr auto kDeadline = std::chrono::seconds(10);
+constexpr auto kWellBefore = std::chrono::seconds(5);
+
 TEST(RateLimiterTest, WakesAWaitingSamplerWhenDataArrives) {
   RateLimiter r({1, 10, 16}, 8);
-  std::thread inserter([&] { r.Inserted(20); });
-  EXPECT_TRUE(r.AwaitSample(milliseconds(10000)));
+  std::thread inserter([&] {
+    // Insert only once the sampler is (very likely) waiting; correctness holds either way.
+    std::this_thread::yield();
+    r.Inserted(20);
+  });
+  const auto start = std::chrono::steady_clock::now();
+  EXPECT_TRUE(r.AwaitSample(std::chrono::duration_cast<milliseconds>(kDeadline)));
+  EXPECT_LT(std::chrono::steady_clock::now() - start, kWellBefore);
   inserter.join();
 }
 
 TEST(RateLimiterTest, CancelReleasesAWaitingSampler) {
   RateLimiter r({1, 10, 16}, 8);
   std::thread canceller([&] { r.Cancel(); });
-  EXPECT_FALSE(r.AwaitSample(milliseconds(10000)));
+  const auto start = std::chrono::steady_clock::now();
+  EXPECT_FALSE(r.AwaitSample(std::chrono::duration_cast<milliseconds>(kDeadline)));
+  EXPECT_LT(std::chrono::steady_clock::now() - start, kWellBefore);
   canceller.join();
 }
 

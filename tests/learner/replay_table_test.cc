@@ -12,7 +12,7 @@
 namespace flotilla::learner {
 namespace {
 
-const ReplayShape kShape{2, 3, 2};
+const EnvSpec kShape{2, 3, 2};
 
 // Inserts transitions whose every float equals their global index.
 void InsertIndexed(ReplayTable& t, int first, int count, uint32_t actor = 1) {

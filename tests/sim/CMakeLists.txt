@@ -3,4 +3,4 @@ flotilla_test(sim_test
           mpe_golden_test.cc observation_test.cc reward_test.cc scenario_test.cc
           vec_env_test.cc test_worlds.cc
   LIBS flotilla_sim)
-add_subdirectory(tools)
+

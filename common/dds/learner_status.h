@@ -1,0 +1,47 @@
+#pragma once
+
+#include <chrono>
+#include <memory>
+#include <string>
+
+#include "common/dds/topics.h"
+#include "idl/messages.h"
+
+namespace flotilla::dds {
+
+// Both ends of the LearnerStatus topic (best-effort, keep-last 1): the learner writes one
+// sample a second, and at once when its slow_down request changes; actors follow it.
+class LearnerStatusWriter {
+ public:
+  static Result<std::unique_ptr<LearnerStatusWriter>> Create(const Domain& domain,
+                                                             const std::string& run);
+  Status Publish(const flotilla_msg_LearnerStatus& status);
+
+ private:
+  LearnerStatusWriter() = default;
+  Endpoint writer_;
+};
+
+// Follows the run's LearnerStatus for its slow_down request, the learner's side of the rate
+// limiter: actors pause while the trainer is far behind them. Polled from the env loop
+// without blocking. A learner not heard from for `stale_after` does not count as asking,
+// so an actor never stalls on a learner that went away (it keeps its data and its pace).
+class LearnerStatusReader {
+ public:
+  using Clock = std::chrono::steady_clock;
+
+  static Result<std::unique_ptr<LearnerStatusReader>> Open(const Domain& domain,
+                                                           const std::string& run,
+                                                           Clock::duration stale_after);
+  // Takes what arrived; true while the newest status asks to slow down and is fresh.
+  bool SlowDown(Clock::time_point now);
+
+ private:
+  LearnerStatusReader() = default;
+  Endpoint reader_;
+  Clock::duration stale_after_{};
+  bool slow_down_ = false;
+  Clock::time_point heard_at_{};
+};
+
+}  // namespace flotilla::dds

@@ -1,0 +1,101 @@
+#pragma once
+
+#include <array>
+#include <atomic>
+#include <chrono>
+#include <condition_variable>
+#include <cstdint>
+#include <functional>
+#include <map>
+#include <memory>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include "common/dds/sequence_tracker.h"
+#include "common/dds/topics.h"
+#include "common/dds/transition_codec.h"
+#include "common/env_spec.h"
+
+namespace flotilla::dds {
+
+struct IngestCounters {
+  uint64_t batches = 0;
+  uint64_t transitions = 0;
+  uint64_t bytes = 0;         // payload bytes of accepted batches
+  uint64_t gaps = 0;          // batches lost (sequence gaps), over all actors
+  uint64_t out_of_order = 0;  // batches older than one already received
+  std::array<uint64_t, kNumRejectReasons> rejected{};
+  int actors_alive = 0;
+  int actors_gone = 0;
+
+  uint64_t total_rejected() const {
+    uint64_t n = 0;
+    for (uint64_t r : rejected) n += r;
+    return n;
+  }
+};
+
+// The learner's side of the transitions topic. Data path: DDS reader (RELIABLE, KEEP_ALL)
+// -> data-available listener takes into a ring of reused samples (on Cyclone's receive
+// thread: a take and nothing else) -> ingest thread: ValidateBatch -> sink, with counters,
+// per-actor sequence tracking (SequenceTracker) and liveliness. Handing over through the ring instead of a
+// waitset wake-up per sample tripled the receive rate (as ddsperf's listener vs waitset
+// modes show). A bad batch is counted by reason and dropped; nothing stops the thread but
+// destruction.
+class TransitionIngest {
+ public:
+  // Called on the ingest thread for every accepted batch; must not keep the reference.
+  using Sink = std::function<void(const flotilla_msg_TransitionBatch&)>;
+
+  // Starts receiving run `run`'s transitions of shape `shape` on `domain`.
+  static Result<std::unique_ptr<TransitionIngest>> Start(const Domain& domain,
+                                                         const std::string& run,
+                                                         const EnvSpec& spec, Sink sink);
+  ~TransitionIngest();
+  TransitionIngest(const TransitionIngest&) = delete;
+  TransitionIngest& operator=(const TransitionIngest&) = delete;
+
+  IngestCounters counters() const;
+  std::vector<ActorRecord> actors() const;
+  // Waits until pred(counters) holds or the timeout passes; returns whether it held.
+  bool WaitUntil(const std::function<bool(const IngestCounters&)>& pred,
+                 std::chrono::milliseconds timeout) const;
+
+ private:
+  TransitionIngest(std::string run, EnvSpec spec, Sink sink);
+  void Loop();
+  // Takes into free ring slots, in arrival order (the listener and the ingest thread both
+  // call it; take_mu_ keeps their takes in order).
+  void Fill();
+  static void OnDataAvailable(dds_entity_t reader, void* arg);
+  void Handle(const flotilla_msg_TransitionBatch& b, const dds_sample_info_t& info);
+  void CheckLiveliness();
+  void Accept(const flotilla_msg_TransitionBatch& b, dds_instance_handle_t publication);
+
+  const std::string run_;
+  const EnvSpec spec_;
+  Sink sink_;
+  Endpoint reader_;
+  std::thread thread_;
+  std::atomic<bool> stop_{false};
+
+  static constexpr size_t kRing = 64;
+  std::array<flotilla_msg_TransitionBatch, kRing> ring_{};
+  std::array<dds_sample_info_t, kRing> ring_info_{};
+  std::mutex take_mu_;
+  std::mutex ring_mu_;
+  std::condition_variable ring_cv_;
+  size_t ring_head_ = 0;           // guarded by ring_mu_: oldest filled slot
+  size_t ring_count_ = 0;          // guarded by ring_mu_: filled slots
+  bool consumer_waiting_ = false;  // guarded by ring_mu_
+
+  mutable std::mutex mu_;
+  mutable std::condition_variable changed_;
+  IngestCounters counters_;                                      // guarded by mu_
+  SequenceTracker sequences_;                                    // guarded by mu_
+  std::map<dds_instance_handle_t, uint32_t> publication_actor_;  // guarded by mu_
+};
+
+}  // namespace flotilla::dds

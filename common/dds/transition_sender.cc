@@ -1,0 +1,101 @@
+#include "common/dds/transition_sender.h"
+
+#include <algorithm>
+#include <cstring>
+#include <thread>
+
+
+namespace flotilla::dds {
+namespace {
+
+constexpr std::chrono::milliseconds kFirstBackoff{10};
+constexpr std::chrono::milliseconds kMaxBackoff{1000};
+constexpr std::chrono::milliseconds kMatchRecheck{20};
+
+}  // namespace
+
+TransitionSender::TransitionSender(std::string run, uint32_t actor_id, EnvSpec spec, size_t cap)
+    : run_(std::move(run)), actor_id_(actor_id), spec_(spec), queue_(cap) {}
+
+Result<std::unique_ptr<TransitionSender>> TransitionSender::Create(
+    const Domain& domain, const std::string& run, uint32_t actor_id, const EnvSpec& spec,
+    int write_timeout_ms, size_t memory_cap_bytes) {
+  std::unique_ptr<TransitionSender> s(new TransitionSender(run, actor_id, spec, memory_cap_bytes));
+  auto writer = OpenWriter(domain, run, &flotilla_msg_TransitionBatch_desc, kTransitionsTopic,
+                           TransitionQos(write_timeout_ms));
+  if (!writer.ok()) return writer.status();
+  s->writer_ = std::move(writer).value();
+  return s;
+}
+
+void TransitionSender::Enqueue(OwnedBatch batch) {
+  Enqueue(std::make_shared<const OwnedBatch>(std::move(batch)));
+}
+
+void TransitionSender::Enqueue(std::shared_ptr<const OwnedBatch> batch) {
+  queue_.Push(std::move(batch));
+}
+
+bool TransitionSender::learner_matched() const {
+  dds_publication_matched_status_t st;
+  if (dds_get_publication_matched_status(writer_.endpoint.get(), &st) < 0) return false;
+  return st.current_count > 0;
+}
+
+dds_return_t TransitionSender::Write(const SendQueue::Item& q) {
+  flotilla_msg_TransitionBatch m;
+  std::memset(&m, 0, sizeof(m));
+  m.run = const_cast<char*>(run_.c_str());
+  m.actor_id = actor_id_;
+  m.sequence_number = q.sequence;
+  m.num_agents = static_cast<uint32_t>(spec_.num_agents);
+  m.obs_dim = static_cast<uint32_t>(spec_.obs_dim);
+  m.action_dim = static_cast<uint32_t>(spec_.action_dim);
+  ViewAsSample(*q.batch, &m);
+  return dds_write(writer_.endpoint.get(), &m);
+}
+
+void TransitionSender::Pump() {
+  if (queue_.empty()) return;
+  const auto now = std::chrono::steady_clock::now();
+  if (now < retry_at_) return;
+  // Without a matched learner a write would go nowhere: keep the data instead. The match
+  // is re-read every kMatchRecheck (the query takes locks; a learner appearing or going
+  // is noticed that much later, a lease takes far longer anyway).
+  if (now >= match_checked_at_ + kMatchRecheck || !matched_) {
+    matched_ = learner_matched();
+    match_checked_at_ = now;
+  }
+  if (!matched_) return;
+  bool wrote = false;
+  while (!queue_.empty()) {
+    const dds_return_t rc = Write(queue_.front());
+    if (rc == DDS_RETCODE_OK) {
+      queue_.PopSent();
+      backoff_ = std::chrono::milliseconds(0);
+      wrote = true;
+      continue;
+    }
+    // Back-pressure (TIMEOUT) or a transient error: keep the batch, retry later.
+    queue_.CountTimeout();
+    backoff_ = std::min(kMaxBackoff, backoff_.count() == 0 ? kFirstBackoff : 2 * backoff_);
+    retry_at_ = std::chrono::steady_clock::now() + backoff_;
+    break;
+  }
+  if (wrote) dds_write_flush(writer_.endpoint.get());
+}
+
+bool TransitionSender::Drain(std::chrono::steady_clock::time_point deadline) {
+  while (!queue_.empty() && std::chrono::steady_clock::now() < deadline) {
+    Pump();
+    if (!queue_.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  if (!queue_.empty()) return false;
+  // Written is not delivered: wait until the learner acknowledged everything.
+  const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(
+      deadline - std::chrono::steady_clock::now());
+  return dds_wait_for_acks(writer_.endpoint.get(), std::max<int64_t>(0, left.count())) ==
+         DDS_RETCODE_OK;
+}
+
+}  // namespace flotilla::dds

@@ -1,0 +1,54 @@
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <memory>
+#include <string>
+
+#include "common/dds/send_queue.h"
+#include "common/dds/topics.h"
+#include "common/dds/transition_codec.h"
+#include "common/env_spec.h"
+
+namespace flotilla::dds {
+
+// Streams one actor's batches to the transitions topic (RELIABLE, KEEP_ALL). Batches get
+// their sequence numbers when queued, wait in a FIFO while no learner is matched or writes
+// time out (retried with exponential back-off), and the oldest are dropped, counted, only
+// beyond the memory cap. Data path: Enqueue -> FIFO -> Pump: dds_write (+ flush) -> network.
+class TransitionSender {
+ public:
+  static Result<std::unique_ptr<TransitionSender>> Create(const Domain& domain,
+                                                          const std::string& run, uint32_t actor_id,
+                                                          const EnvSpec& spec, int write_timeout_ms,
+                                                          size_t memory_cap_bytes);
+  // Takes the batch and queues it (drops the oldest beyond the cap).
+  void Enqueue(OwnedBatch batch);
+  // Queues a shared, immutable batch (the transport benchmark re-sends one without copying).
+  void Enqueue(std::shared_ptr<const OwnedBatch> batch);
+  // Writes what it can now: returns when the queue is empty, no learner is matched, or a
+  // write timed out (then no write is tried again until the back-off has passed).
+  void Pump();
+  // Pumps until the queue is empty and the learner acknowledged it all, or the deadline
+  // passes; true if everything was delivered.
+  bool Drain(std::chrono::steady_clock::time_point deadline);
+  bool learner_matched() const;
+  const SenderCounters& counters() const { return queue_.counters(); }
+
+ private:
+  TransitionSender(std::string run, uint32_t actor_id, EnvSpec spec, size_t cap);
+  // One write; DDS_RETCODE_OK, DDS_RETCODE_TIMEOUT or another error.
+  dds_return_t Write(const SendQueue::Item& q);
+
+  const std::string run_;
+  const uint32_t actor_id_;
+  const EnvSpec spec_;
+  Endpoint writer_;
+  SendQueue queue_;
+  std::chrono::milliseconds backoff_{0};
+  std::chrono::steady_clock::time_point retry_at_{};
+  bool matched_ = false;
+  std::chrono::steady_clock::time_point match_checked_at_{};
+};
+
+}  // namespace flotilla::dds

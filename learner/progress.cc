@@ -1,0 +1,191 @@
+#include "learner/progress.h"
+
+#include <nlohmann/json.hpp>
+
+#include <cstdio>
+#include <functional>
+#include <utility>
+
+namespace flotilla::learner {
+namespace {
+
+using nlohmann::json;
+
+void PutOptional(nlohmann::ordered_json& j, const char* key, const std::optional<double>& v) {
+  if (v) j[key] = *v;
+}
+
+template <typename T>
+void Get(const json& j, const char* key, T* out) {
+  auto it = j.find(key);
+  if (it != j.end() && !it->is_null()) *out = it->get<T>();
+}
+
+void GetOptional(const json& j, const char* key, std::optional<double>* out) {
+  auto it = j.find(key);
+  if (it != j.end() && it->is_number()) *out = it->get<double>();
+}
+
+// The metrics.csv columns: name and how a record's value is printed.
+struct Column {
+  const char* name;
+  std::function<std::string(const ProgressRecord&)> value;
+};
+
+std::string Num(double v, const char* fmt) {
+  char buf[64];
+  std::snprintf(buf, sizeof(buf), fmt, v);
+  return buf;
+}
+std::string Opt(const std::optional<double>& v) { return v ? Num(*v, "%.6g") : ""; }
+
+const std::vector<Column>& Columns() {
+  static const std::vector<Column> columns = {
+      {"wall_s", [](const ProgressRecord& r) { return Num(r.wall_s, "%.1f"); }},
+      {"env_transitions", [](const ProgressRecord& r) { return std::to_string(r.transitions); }},
+      {"updates", [](const ProgressRecord& r) { return std::to_string(r.updates); }},
+      {"transitions_per_s",
+       [](const ProgressRecord& r) { return Num(r.transitions_per_s, "%.0f"); }},
+      {"updates_per_s", [](const ProgressRecord& r) { return Num(r.updates_per_s, "%.2f"); }},
+      {"replay_size", [](const ProgressRecord& r) { return std::to_string(r.replay_size); }},
+      {"lag_mean", [](const ProgressRecord& r) { return Num(r.lag_mean, "%.2f"); }},
+      {"lag_max", [](const ProgressRecord& r) { return std::to_string(r.lag_max); }},
+      {"critic_loss", [](const ProgressRecord& r) { return Num(r.critic_loss, "%.5g"); }},
+      {"actor_loss", [](const ProgressRecord& r) { return Num(r.actor_loss, "%.5g"); }},
+      {"actor_mean_return", [](const ProgressRecord& r) { return Opt(r.actor_mean_return); }},
+      {"actor_success_rate", [](const ProgressRecord& r) { return Opt(r.actor_success_rate); }},
+      {"actor_collision_rate",
+       [](const ProgressRecord& r) { return Opt(r.actor_collision_rate); }},
+      {"eval_success_rate", [](const ProgressRecord& r) { return Opt(r.eval_success_rate); }},
+      {"eval_usv_collision_rate",
+       [](const ProgressRecord& r) { return Opt(r.eval_usv_collision_rate); }},
+      {"eval_mean_return", [](const ProgressRecord& r) { return Opt(r.eval_mean_return); }},
+  };
+  return columns;
+}
+
+}  // namespace
+
+std::string ProgressRecord::ToJson() const {
+  nlohmann::ordered_json j;  // in this order on the line: the event first
+  j["event"] = event;
+  j["wall_s"] = wall_s;
+  j["updates"] = updates;
+  j["policy_version"] = policy_version;
+  j["transitions"] = transitions;
+  j["transitions_per_s"] = transitions_per_s;
+  j["updates_per_s"] = updates_per_s;
+  j["replay_size"] = replay_size;
+  j["actors_alive"] = actors_alive;
+  j["slow_down"] = slow_down;
+  j["gaps"] = gaps;
+  j["rejected"] = rejected;
+  j["lag_mean"] = lag_mean;
+  j["lag_max"] = lag_max;
+  j["critic_loss"] = critic_loss;
+  j["actor_loss"] = actor_loss;
+  PutOptional(j, "actor_mean_return", actor_mean_return);
+  PutOptional(j, "actor_success_rate", actor_success_rate);
+  PutOptional(j, "actor_collision_rate", actor_collision_rate);
+  PutOptional(j, "eval_success_rate", eval_success_rate);
+  PutOptional(j, "eval_usv_collision_rate", eval_usv_collision_rate);
+  PutOptional(j, "eval_mean_return", eval_mean_return);
+  if (event == "checkpoint") {
+    j["seconds"] = checkpoint_seconds;
+    j["manifest"] = checkpoint_manifest;
+    j["replay_saved"] = checkpoint_replay;
+  }
+  // Non-finite losses become null (JSON has no NaN) rather than an exception.
+  return j.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
+}
+
+Result<ProgressRecord> ProgressRecord::FromJson(const std::string& line) {
+  const json j = json::parse(line, nullptr, /*allow_exceptions=*/false);
+  if (!j.is_object() || !j.contains("event")) {
+    return Status::BadInput("not a learner progress record: " + line.substr(0, 120));
+  }
+  ProgressRecord r;
+  try {
+    Get(j, "event", &r.event);
+    Get(j, "wall_s", &r.wall_s);
+    Get(j, "updates", &r.updates);
+    Get(j, "policy_version", &r.policy_version);
+    Get(j, "transitions", &r.transitions);
+    Get(j, "transitions_per_s", &r.transitions_per_s);
+    Get(j, "updates_per_s", &r.updates_per_s);
+    Get(j, "replay_size", &r.replay_size);
+    Get(j, "actors_alive", &r.actors_alive);
+    Get(j, "slow_down", &r.slow_down);
+    Get(j, "gaps", &r.gaps);
+    Get(j, "rejected", &r.rejected);
+    Get(j, "lag_mean", &r.lag_mean);
+    Get(j, "lag_max", &r.lag_max);
+    Get(j, "critic_loss", &r.critic_loss);
+    Get(j, "actor_loss", &r.actor_loss);
+    GetOptional(j, "actor_mean_return", &r.actor_mean_return);
+    GetOptional(j, "actor_success_rate", &r.actor_success_rate);
+    GetOptional(j, "actor_collision_rate", &r.actor_collision_rate);
+    GetOptional(j, "eval_success_rate", &r.eval_success_rate);
+    GetOptional(j, "eval_usv_collision_rate", &r.eval_usv_collision_rate);
+    GetOptional(j, "eval_mean_return", &r.eval_mean_return);
+    Get(j, "seconds", &r.checkpoint_seconds);
+    Get(j, "manifest", &r.checkpoint_manifest);
+    Get(j, "replay_saved", &r.checkpoint_replay);
+  } catch (const json::exception& e) {
+    return Status::BadInput(std::string("learner progress record: ") + e.what());
+  }
+  return r;
+}
+
+void JsonLinesLogger::Write(const ProgressRecord& r) { out_ << r.ToJson() << std::endl; }
+
+void ConsoleLogger::Write(const ProgressRecord& r) {
+  char line[512];
+  if (r.event == "checkpoint") {
+    std::snprintf(line, sizeof(line), "[checkpoint] %lld updates, replay %s, in %.2fs: %s",
+                  static_cast<long long>(r.updates),
+                  r.checkpoint_replay ? std::to_string(r.replay_size).c_str() : "not saved",
+                  r.checkpoint_seconds, r.checkpoint_manifest.c_str());
+  } else {
+    char eval[64] = "no evaluation yet";
+    if (r.eval_success_rate) {
+      std::snprintf(eval, sizeof(eval), "eval success %.2f collisions %.2f", *r.eval_success_rate,
+                    r.eval_usv_collision_rate.value_or(0));
+    }
+    std::snprintf(line, sizeof(line),
+                  "[%s] %.0fs updates %lld (%.1f/s), transitions %llu (%.0f/s), replay %lld, "
+                  "actors %d%s, lag %.1f, %s",
+                  r.event.c_str(), r.wall_s, static_cast<long long>(r.updates), r.updates_per_s,
+                  static_cast<unsigned long long>(r.transitions), r.transitions_per_s,
+                  static_cast<long long>(r.replay_size), r.actors_alive,
+                  r.slow_down ? " (asked to slow down)" : "", r.lag_mean, eval);
+  }
+  out_ << line << std::endl;
+}
+
+Result<std::unique_ptr<CsvLogger>> CsvLogger::Open(const std::string& path, bool append) {
+  std::unique_ptr<CsvLogger> l(new CsvLogger());
+  l->out_.open(path, append ? std::ios::app : std::ios::out);
+  if (!l->out_) return Status::Io(path + ": cannot create");
+  if (!append) l->out_ << Header() << "\n" << std::flush;
+  return l;
+}
+
+std::string CsvLogger::Header() {
+  std::string h;
+  for (const Column& c : Columns()) h += (h.empty() ? "" : ",") + std::string(c.name);
+  return h;
+}
+
+void CsvLogger::Write(const ProgressRecord& r) {
+  std::string row;
+  bool first = true;
+  for (const Column& c : Columns()) {
+    if (!first) row += ",";
+    row += c.value(r);
+    first = false;
+  }
+  out_ << row << "\n" << std::flush;
+}
+
+}  // namespace flotilla::learner

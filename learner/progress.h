@@ -1,0 +1,91 @@
+#pragma once
+
+#include <cstdint>
+#include <fstream>
+#include <memory>
+#include <optional>
+#include <ostream>
+#include <string>
+#include <vector>
+
+#include "common/status.h"
+
+namespace flotilla::learner {
+
+// One progress record of the learner: what the console line, the --json event and the
+// metrics.csv row are all written from. The --json form is the schema `flotilla train`
+// reads back (ToJson/FromJson), so writer and reader share one definition.
+struct ProgressRecord {
+  // start | resumed | status | eval | checkpoint | final
+  std::string event;
+  double wall_s = 0;  // training seconds over the whole run
+  int64_t updates = 0;
+  uint64_t policy_version = 0;
+  uint64_t transitions = 0;  // received over the whole run
+  double transitions_per_s = 0;
+  double updates_per_s = 0;
+  int64_t replay_size = 0;
+  int actors_alive = 0;
+  bool slow_down = false;
+  uint64_t gaps = 0;
+  uint64_t rejected = 0;
+  double lag_mean = 0;
+  uint64_t lag_max = 0;
+  double critic_loss = 0;
+  double actor_loss = 0;
+  // Averages of the actors' ActorStatus figures (recent episodes), when any reported.
+  std::optional<double> actor_mean_return, actor_success_rate, actor_collision_rate;
+  // The latest evaluation (held-out seeds), once one ran.
+  std::optional<double> eval_success_rate, eval_usv_collision_rate, eval_mean_return;
+  // checkpoint events only
+  double checkpoint_seconds = 0;
+  std::string checkpoint_manifest;
+  bool checkpoint_replay = false;
+
+  // One JSON object on one line.
+  std::string ToJson() const;
+  // Reads a line ToJson() wrote; fields it lacks keep their defaults.
+  static Result<ProgressRecord> FromJson(const std::string& line);
+};
+
+// Where progress records go; the learner only calls Write().
+class ProgressLogger {
+ public:
+  virtual ~ProgressLogger() = default;
+  virtual void Write(const ProgressRecord& r) = 0;
+};
+
+// --json: one object per line on `out`.
+class JsonLinesLogger : public ProgressLogger {
+ public:
+  explicit JsonLinesLogger(std::ostream& out) : out_(out) {}
+  void Write(const ProgressRecord& r) override;
+
+ private:
+  std::ostream& out_;
+};
+
+// The human form: one line per record on `out`.
+class ConsoleLogger : public ProgressLogger {
+ public:
+  explicit ConsoleLogger(std::ostream& out) : out_(out) {}
+  void Write(const ProgressRecord& r) override;
+
+ private:
+  std::ostream& out_;
+};
+
+// RUN_DIR/metrics.csv: the header and every row come from one column list, so they cannot
+// drift apart. A resumed run appends to its file.
+class CsvLogger : public ProgressLogger {
+ public:
+  static Result<std::unique_ptr<CsvLogger>> Open(const std::string& path, bool append);
+  void Write(const ProgressRecord& r) override;
+  // The header line (without newline).
+  static std::string Header();
+
+ private:
+  std::ofstream out_;
+};
+
+}  // namespace flotilla::learner

@@ -1,0 +1,22 @@
+#pragma once
+
+#include <string>
+
+#include "common/atomic_file.h"
+#include "common/status.h"
+
+namespace flotilla::learner {
+
+// A part of the learner's state that saves itself to a file of its own and restores itself
+// from one (trainer, replay table); the Checkpointer only gathers the parts, checks the
+// files against its manifest and names them.
+class Saveable {
+ public:
+  virtual ~Saveable() = default;
+  // Writes the state to `path` atomically; `digest` receives the file's size and checksum.
+  virtual Status Save(const std::string& path, FileDigest* digest) const = 0;
+  // Replaces the state with the file's, or leaves it as it was and says why not.
+  virtual Status Restore(const std::string& path) = 0;
+};
+
+}  // namespace flotilla::learner

@@ -1,0 +1,53 @@
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+
+#include "common/policy_params.h"
+#include "common/status.h"
+#include "learner/maddpg_trainer.h"
+#include "learner/rate_limiter.h"
+#include "learner/replay_table.h"
+
+namespace flotilla::learner {
+
+// Sends a policy version to the actors (the learner passes its DDS WeightsPublisher; a test
+// passes a function that records what it got).
+using PublishPolicy = std::function<Status(const PolicyParams& params, uint64_t version)>;
+
+// The learner's core, apart from transport, logging, evaluation and checkpoints: wait until
+// the rate limiter allows a sample, sample and update, and every publish_every updates
+// publish the actors as version = update count. Data path of Step(): RateLimiter.AwaitSample
+// -> MaddpgTrainer.Update(ReplayTable) -> RateLimiter.Sampled -> PublishPolicy. Its parts
+// come in through the constructor and must outlive it; it runs on one thread.
+class TrainingLoop {
+ public:
+  struct Parts {
+    ReplayTable* replay;
+    RateLimiter* limiter;
+    MaddpgTrainer* trainer;
+    PublishPolicy publish;
+  };
+
+  // `version`: the policy version in force (a resumed run's).
+  TrainingLoop(Parts parts, int publish_every, uint64_t version);
+
+  // Waits up to `timeout` for the limiter; true if an update ran. A failed publish is the
+  // error; the update it followed stands.
+  Result<bool> Step(std::chrono::milliseconds timeout);
+  // Publishes the current actors as version = update count (at start and at the end).
+  Status PublishNow();
+
+  int64_t updates() const { return parts_.trainer->updates(); }
+  uint64_t version() const { return version_; }
+  const UpdateStats& last_stats() const { return stats_; }
+
+ private:
+  Parts parts_;
+  const int publish_every_;
+  uint64_t version_;
+  UpdateStats stats_;
+};
+
+}  // namespace flotilla::learner

@@ -1,0 +1,73 @@
+#include "policy/policy_runtime.h"
+
+#include <algorithm>
+#include <stdexcept>
+
+namespace flotilla::policy {
+
+PolicyRuntime::Activation PolicyRuntime::Parse(const std::string& name) {
+  if (name == "relu") return Activation::kRelu;
+  if (name == "tanh") return Activation::kTanh;
+  if (name == "linear") return Activation::kLinear;
+  throw std::invalid_argument("PolicyRuntime: unknown activation '" + name + "'");
+}
+
+PolicyRuntime::PolicyRuntime(const PolicyParams& params, uint64_t version, int max_envs)
+    : version_(version),
+      obs_dim_(static_cast<int>(params.obs_dim)),
+      action_dim_(static_cast<int>(params.action_dim)),
+      max_envs_(max_envs),
+      hidden_(Parse(params.hidden_activation)),
+      output_(Parse(params.output_activation)) {
+  using RowMajor = Eigen::Matrix<float, Eigen::Dynamic, Eigen::Dynamic, Eigen::RowMajor>;
+  int widest = 1;
+  for (const auto& layers : params.agents) {
+    std::vector<Layer> out;
+    for (const DenseLayer& d : layers) {
+      Layer l;
+      l.weight = Eigen::Map<const RowMajor>(d.weight.data(), d.rows, d.cols);
+      l.bias = Eigen::Map<const Eigen::VectorXf>(d.bias.data(), d.rows);
+      widest = std::max(widest, static_cast<int>(d.rows));
+      out.push_back(std::move(l));
+    }
+    agents_.push_back(std::move(out));
+  }
+  a_.resize(widest, max_envs);
+  b_.resize(widest, max_envs);
+}
+
+void PolicyRuntime::Act(const float* obs, int num_envs, float* actions) {
+  if (num_envs > max_envs_) throw std::invalid_argument("PolicyRuntime: too many envs");
+  const int k = num_agents();
+  using Strided = Eigen::OuterStride<>;
+  for (int agent = 0; agent < k; ++agent) {
+    const Eigen::Map<const Eigen::MatrixXf, 0, Strided> x(obs + agent * obs_dim_, obs_dim_,
+                                                          num_envs, Strided(k * obs_dim_));
+    Eigen::Map<Eigen::MatrixXf, 0, Strided> y(actions + agent * action_dim_, action_dim_, num_envs,
+                                              Strided(k * action_dim_));
+    const std::vector<Layer>& layers = agents_[agent];
+    Eigen::MatrixXf* in = &a_;
+    Eigen::MatrixXf* out = &b_;
+    for (size_t l = 0; l < layers.size(); ++l) {
+      const Layer& layer = layers[l];
+      const int rows = static_cast<int>(layer.weight.rows());
+      auto block = out->topLeftCorner(rows, num_envs);
+      if (l == 0) {
+        block.noalias() = layer.weight * x;
+      } else {
+        block.noalias() = layer.weight * in->topLeftCorner(layer.weight.cols(), num_envs);
+      }
+      block.colwise() += layer.bias;
+      const Activation act = l + 1 == layers.size() ? output_ : hidden_;
+      if (act == Activation::kRelu) {
+        block = block.cwiseMax(0.0f);
+      } else if (act == Activation::kTanh) {
+        block = block.array().tanh().matrix();
+      }
+      std::swap(in, out);
+    }
+    y = in->topLeftCorner(action_dim_, num_envs);
+  }
+}
+
+}  // namespace flotilla::policy

@@ -1,0 +1,138 @@
+// Runs the real `flotilla` binary as a user would and checks exit codes and output.
+#include <gtest/gtest.h>
+#include <sys/wait.h>
+
+#include <cstdio>
+#include <cstdlib>
+#include <fstream>
+#include <string>
+
+#include "policy/policy_file.h"
+#include "policy/random_policy.h"
+
+namespace {
+
+struct RunResult {
+  int exit_code;
+  std::string out;  // stdout and stderr together
+};
+
+RunResult Flotilla(const std::string& args) {
+  const std::string cmd = std::string(FLOTILLA_BINARY_DIR) + "/bin/flotilla " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  RunResult r{-1, ""};
+  if (p == nullptr) return r;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) r.out.append(buf, n);
+  const int status = pclose(p);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+std::string Config(const std::string& name) {
+  return std::string(FLOTILLA_SOURCE_DIR) + "/deploy/configs/" + name;
+}
+
+class TempDir {
+ public:
+  TempDir() {
+    char tmpl[] = "/tmp/flotilla_cli_XXXXXX";
+    path_ = mkdtemp(tmpl);
+  }
+  ~TempDir() { std::system(("rm -rf '" + path_ + "'").c_str()); }
+  const std::string& path() const { return path_; }
+
+ private:
+  std::string path_;
+};
+
+TEST(CliTest, EvalPrintsEveryMetricAsJson) {
+  const RunResult r = Flotilla("eval --controller apf --config " + Config("paper_2usv.textproto") +
+                               " --episodes 20 --seed 3 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  for (const char* key :
+       {"success_rate", "usv_collision_rate", "obstacle_collision_rate", "threat_rate",
+        "disconnect_rate", "mean_return", "mean_steps", "mean_path_length"}) {
+    EXPECT_NE(r.out.find(std::string("\"") + key + "\":"), std::string::npos) << key << r.out;
+  }
+  EXPECT_EQ(r.out.front(), '{');
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1);
+}
+
+TEST(CliTest, SameSeedGivesTheSameEvaluation) {
+  const std::string args = "eval --controller random --config " + Config("paper_3usv.textproto") +
+                           " --episodes 10 --seed 4 --json";
+  EXPECT_EQ(Flotilla(args).out, Flotilla(args).out);
+}
+
+TEST(CliTest, ABadConfigExitsTwoWithFileLineAndField) {
+  TempDir dir;
+  const std::string path = dir.path() + "/bad.textproto";
+  std::ofstream(path) << "num_usvs: 2\nusv_size: 0\n";
+  const RunResult r = Flotilla("eval --config " + path + " --episodes 1");
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find(path + ":2: usv_size: must be a finite number > 0"), std::string::npos)
+      << r.out;
+  EXPECT_EQ(std::count(r.out.begin(), r.out.end(), '\n'), 1) << r.out;
+}
+
+TEST(CliTest, AMissingConfigOrUnknownControllerExitsTwo) {
+  EXPECT_EQ(Flotilla("eval --config /no/such.textproto").exit_code, 2);
+  const RunResult r =
+      Flotilla("eval --controller magic --config " + Config("paper_2usv.textproto"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find("--controller"), std::string::npos) << r.out;
+  EXPECT_EQ(Flotilla("eval --episodes 3").exit_code, 2);  // --config is required
+}
+
+TEST(CliTest, HelpExitsZero) {
+  for (const char* args : {"--help", "eval --help", "render --help", "bench sim --help"}) {
+    const RunResult r = Flotilla(args);
+    EXPECT_EQ(r.exit_code, 0) << args;
+    EXPECT_NE(r.out.find("--"), std::string::npos) << args;
+  }
+}
+
+TEST(CliTest, RenderWritesAPng) {
+  TempDir dir;
+  const std::string out = dir.path() + "/traj.png";
+  const RunResult r = Flotilla("render --controller apf --config " +
+                               Config("paper_4usv.textproto") + " --seed 2 --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  std::ifstream png(out, std::ios::binary);
+  char magic[8] = {};
+  png.read(magic, 8);
+  EXPECT_EQ(std::string(magic + 1, 3), "PNG");
+  const RunResult bad =
+      Flotilla("render --config " + Config("paper_2usv.textproto") + " --out /no/such/dir/x.png");
+  EXPECT_EQ(bad.exit_code, 1);
+  EXPECT_NE(bad.out.find("/no/such/dir/x.png"), std::string::npos) << bad.out;
+}
+
+TEST(CliTest, EvalRefusesAPolicyForAnotherScenario) {
+  TempDir dir;
+  const std::string path = dir.path() + "/policy.pb";
+  // A 3-agent policy cannot drive the 2-USV scenario.
+  ASSERT_TRUE(flotilla::policy::SavePolicy(path, flotilla::policy::RandomPolicy({{3, 13, 2}, {8}}, 1),
+                                   {1, "other", "LOCAL", 3})
+                  .ok());
+  const RunResult r =
+      Flotilla("eval --policy " + path + " --config " + Config("paper_2usv.textproto"));
+  EXPECT_EQ(r.exit_code, 2);
+  EXPECT_NE(r.out.find("does not fit scenario 'paper_2usv'"), std::string::npos) << r.out;
+  const RunResult ok = Flotilla("eval --policy " + path + " --config " +
+                                Config("paper_3usv.textproto") + " --episodes 1");
+  EXPECT_NE(ok.exit_code, 0);  // right K, wrong observation size (paper_3usv has obstacles)
+}
+
+TEST(CliTest, BenchSimReportsEnvStepsPerSecond) {
+  const RunResult r = Flotilla("bench sim --config " + Config("mpe_simple_spread.textproto") +
+                               " --envs 8 --seconds 0.1 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  const size_t at = r.out.find("\"env_steps_per_s\":");
+  ASSERT_NE(at, std::string::npos) << r.out;
+  EXPECT_GT(std::atof(r.out.c_str() + at + 18), 0.0);
+}
+
+}  // namespace

@@ -1,0 +1,290 @@
+#include <unistd.h>
+
+#include <algorithm>
+#include <chrono>
+#include <cstdio>
+#include <cstdlib>
+#include <iostream>
+#include <memory>
+#include <mutex>
+#include <sstream>
+#include <thread>
+#include <vector>
+
+#include <nlohmann/json.hpp>
+
+#include "common/dds/domain.h"
+#include "common/dds/transition_ingest.h"
+#include "common/dds/transition_sender.h"
+#include "common/log.h"
+#include "common/rng.h"
+#include "common/rng_streams.h"
+#include "common/subprocess.h"
+#include "sim/env_spec.h"
+#include "sim/scenario.h"
+#include "tools/commands.h"
+#include "tools/process_setup.h"
+
+namespace flotilla::tools {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+
+struct TransportFlags {
+  std::string config;
+  int actors = 2;
+  double seconds = 5.0;
+  uint32_t batch_bytes = 49152;
+  int domain = -1;  // -1: derived from the process id
+  bool json = false;
+  bool ddsperf = true;
+};
+
+// What a spawned publisher prints (one JSON line) and the benchmark reads back.
+struct PublisherReport {
+  uint32_t actor_id = 0;
+  uint64_t transitions_sent = 0;
+  uint64_t batches_sent = 0;
+  uint64_t write_timeouts = 0;
+  uint64_t dropped = 0;
+  bool drained = false;
+};
+NLOHMANN_DEFINE_TYPE_NON_INTRUSIVE(PublisherReport, actor_id, transitions_sent, batches_sent,
+                                   write_timeouts, dropped, drained)
+
+struct PublisherFlags {
+  std::string config, run;
+  uint32_t domain = 0;
+  uint32_t actor_id = 0;
+  uint32_t batch_bytes = 49152;
+  double seconds = 5.0;
+};
+
+// A batch of plausible, finite random transitions, built once.
+dds::OwnedBatch PrebuiltBatch(const EnvSpec& shape, uint32_t count, uint32_t seed) {
+  Rng rng(seed, rng_stream::kBenchData);
+  dds::OwnedBatch b;
+  b.count = count;
+  b.policy_version = 1;
+  const size_t k = shape.num_agents;
+  for (auto* v : {&b.obs, &b.next_obs}) v->resize(count * k * shape.obs_dim);
+  b.actions.resize(count * k * shape.action_dim);
+  b.rewards.resize(count * k);
+  for (auto* v : {&b.obs, &b.next_obs, &b.actions, &b.rewards}) {
+    for (float& x : *v) x = rng.Uniform(-1, 1);
+  }
+  b.terminal.assign(count * k, 0);
+  b.truncated.assign(count * k, 0);
+  b.Seal();
+  return b;
+}
+
+// The spawned role: the actor's own sender fed with a pre-built batch, for `seconds`.
+int RunPublisher(const PublisherFlags& f) {
+  Result<sim::ScenarioConfig> cfg = sim::LoadScenario(f.config);
+  if (!cfg.ok()) {
+    return log::Fail(cfg.status());
+  }
+  const EnvSpec shape = sim::MakeEnvSpec(cfg.value());
+  auto domain = OpenDomain(f.domain);
+  if (!domain.ok()) {
+    return log::Fail(domain.status());
+  }
+  auto sender = dds::TransitionSender::Create(domain.value(), f.run, f.actor_id, shape,
+                                              /*write_timeout_ms=*/100, size_t{64} << 20);
+  if (!sender.ok()) {
+    return log::Fail(sender.status());
+  }
+  dds::TransitionSender& s = *sender.value();
+  const auto batch = std::make_shared<const dds::OwnedBatch>(
+      PrebuiltBatch(shape, dds::TransitionsPerBatch(shape, f.batch_bytes), f.actor_id));
+  const auto match_deadline = Clock::now() + std::chrono::seconds(20);
+  while (!s.learner_matched() && Clock::now() < match_deadline) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(5));
+  }
+  const auto end = Clock::now() + std::chrono::duration<double>(f.seconds);
+  while (Clock::now() < end) {
+    // Keep a few batches queued: the sender, not the queue, is what is measured.
+    while (s.counters().transitions_queued < 4ull * batch->count) s.Enqueue(batch);
+    s.Pump();
+  }
+  const bool drained = s.Drain(Clock::now() + std::chrono::seconds(20));
+  const dds::SenderCounters& c = s.counters();
+  const PublisherReport report{f.actor_id,       c.transitions_sent,    c.batches_sent,
+                               c.write_timeouts, c.transitions_dropped, drained};
+  std::cout << nlohmann::json(report).dump() << std::endl;
+  return drained ? 0 : 1;
+}
+
+// Cyclone's own ddsperf, pub -> sub, same sample size, on the configuration our processes
+// use (the built-in loopback one unless CYCLONEDDS_URI is set): the median of its
+// per-second rates, in MB/s (-1 when ddsperf is not installed).
+double MeasureDdsperf(uint32_t sample_bytes, double seconds) {
+  if (access("/usr/bin/ddsperf", X_OK) != 0) return -1;
+  std::vector<std::string> env;
+  const char* uri = std::getenv("CYCLONEDDS_URI");
+  // Never let ddsperf fall back to Cyclone's default (multicast on every interface).
+  if (uri == nullptr || *uri == '\0') {
+    env.push_back(std::string("CYCLONEDDS_URI=") + dds::LoopbackConfig());
+  }
+  const std::string dur = std::to_string(static_cast<int>(std::max(3.0, seconds)) + 1);
+  auto sub = Subprocess::Spawn({"/usr/bin/ddsperf", "-D", dur, "sub"}, true, env);
+  if (!sub.ok()) return -1;
+  auto pub = Subprocess::Spawn(
+      {"/usr/bin/ddsperf", "-D", dur, "pub", "size", std::to_string(sample_bytes)}, true, env);
+  if (!pub.ok()) return -1;
+  std::istringstream lines(sub.value().ReadAll());
+  pub.value().ReadAll();
+  sub.value().Wait();
+  pub.value().Wait();
+  std::vector<double> rates;
+  for (std::string line; std::getline(lines, line);) {
+    const size_t at = line.find(" rate ");
+    const size_t mb = line.find(" Mb/s");
+    if (at == std::string::npos || mb == std::string::npos) continue;
+    const size_t ks = line.find("kS/s ", at);
+    if (ks == std::string::npos) continue;
+    rates.push_back(std::atof(line.c_str() + ks + 5) / 8.0);  // Mb/s -> MB/s
+  }
+  if (rates.size() < 2) return -1;
+  rates.erase(rates.begin());  // the first second includes discovery
+  std::sort(rates.begin(), rates.end());
+  return rates[rates.size() / 2];
+}
+
+int RunTransport(const TransportFlags& f) {
+  Result<sim::ScenarioConfig> cfg = sim::LoadScenario(f.config);
+  if (!cfg.ok()) {
+    return log::Fail(cfg.status());
+  }
+  const EnvSpec shape = sim::MakeEnvSpec(cfg.value());
+  const uint32_t domain_id = f.domain >= 0 ? f.domain : 1 + getpid() % 200;
+  const std::string run = "bench-transport-" + std::to_string(getpid());
+  auto domain = OpenDomain(domain_id);
+  if (!domain.ok()) {
+    return log::Fail(domain.status());
+  }
+  std::mutex mu;
+  Clock::time_point first{}, last{};
+  uint64_t in_window = 0;
+  auto ingest = dds::TransitionIngest::Start(domain.value(), run, shape,
+                                        [&](const flotilla_msg_TransitionBatch& b) {
+                                          std::lock_guard<std::mutex> lock(mu);
+                                          const auto now = Clock::now();
+                                          if (first == Clock::time_point{}) first = now;
+                                          last = now;
+                                          in_window += b.count;
+                                        });
+  if (!ingest.ok()) {
+    return log::Fail(ingest.status());
+  }
+  const std::string self = SelfExecutable();
+  std::vector<Subprocess> publishers;
+  for (int a = 0; a < f.actors; ++a) {
+    auto p = Subprocess::Spawn(
+        {self, "bench", "transport-publisher", "--config", f.config, "--run", run, "--domain",
+         std::to_string(domain_id), "--actor-id", std::to_string(a), "--batch-bytes",
+         std::to_string(f.batch_bytes), "--seconds", std::to_string(f.seconds)},
+        true);
+    if (!p.ok()) {
+      return log::Fail(p.status());
+    }
+    publishers.push_back(std::move(p).value());
+  }
+  uint64_t sent = 0;
+  int failed = 0;
+  for (Subprocess& p : publishers) {
+    const std::string out = p.ReadAll();
+    if (p.Wait() != 0) ++failed;
+    const nlohmann::json j = nlohmann::json::parse(out, nullptr, /*allow_exceptions=*/false);
+    if (j.is_object()) {
+      sent += j.get<PublisherReport>().transitions_sent;
+    } else {
+      ++failed;
+      log::Error("a transport publisher printed no report: {}", out.substr(0, 200));
+    }
+  }
+  ingest.value()->WaitUntil([&](const dds::IngestCounters& c) { return c.transitions >= sent; },
+                            std::chrono::seconds(10));
+  const dds::IngestCounters c = ingest.value()->counters();
+  double window;
+  uint64_t received;
+  {
+    std::lock_guard<std::mutex> lock(mu);
+    window = std::chrono::duration<double>(last - first).count();
+    received = in_window;
+  }
+  const double rate = window > 0 ? received / window : 0;
+  const uint32_t per_batch = dds::TransitionsPerBatch(shape, f.batch_bytes);
+  const double transition_bytes = static_cast<double>(dds::TransitionBytes(shape));
+  const double sample_bytes = per_batch * transition_bytes;
+  const double mbps = rate * transition_bytes / 1e6;
+  const int64_t lost = static_cast<int64_t>(sent) - static_cast<int64_t>(c.transitions) +
+                       static_cast<int64_t>(c.total_rejected());
+  const double ddsperf = f.ddsperf ? MeasureDdsperf(static_cast<uint32_t>(sample_bytes), 4) : -1;
+  if (f.json) {
+    const nlohmann::ordered_json j = {{"bench", "transport"},
+                              {"scenario", cfg.value().name},
+                              {"actors", f.actors},
+                              {"seconds", window},
+                              {"transitions_per_batch", per_batch},
+                              {"transition_bytes", transition_bytes},
+                              {"sample_bytes", sample_bytes},
+                              {"transitions_sent", sent},
+                              {"transitions_received", c.transitions},
+                              {"transitions_per_s", rate},
+                              {"megabytes_per_s", mbps},
+                              {"lost", lost},
+                              {"gaps", c.gaps},
+                              {"rejected", c.total_rejected()},
+                              {"ddsperf_megabytes_per_s", ddsperf}};
+    std::cout << j.dump() << "\n";
+  } else {
+    std::printf("%s: %d publishers -> 1 ingest, %u transitions per %.0f-byte sample, %.1f s\n",
+                cfg.value().name.c_str(), f.actors, per_batch, sample_bytes, window);
+    std::printf("  %.0f transitions/s, %.1f MB/s, lost %lld, gaps %llu, rejected %llu\n", rate,
+                mbps, static_cast<long long>(lost), static_cast<unsigned long long>(c.gaps),
+                static_cast<unsigned long long>(c.total_rejected()));
+    if (ddsperf > 0) {
+      std::printf("  ddsperf, same sample size and configuration: %.1f MB/s (ours %.0f%%)\n",
+                  ddsperf, 100.0 * mbps / ddsperf);
+    }
+  }
+  return failed == 0 && lost == 0 ? 0 : 1;
+}
+
+}  // namespace
+
+void AddBenchTransportCommand(CLI::App& bench, int* exit_code) {
+  auto f = std::make_shared<TransportFlags>();
+  CLI::App* cmd = bench.add_subcommand(
+      "transport", "N publisher processes (the actor's sender) streaming to one ingest");
+  cmd->add_option("--config", f->config, "scenario .textproto (sets K and obs size)")->required();
+  cmd->add_option("--actors", f->actors, "publisher processes")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 32));
+  cmd->add_option("--seconds", f->seconds, "sending time per publisher")
+      ->capture_default_str()
+      ->check(CLI::Range(0.5, 600.0));
+  cmd->add_option("--batch-bytes", f->batch_bytes, "payload per sample")
+      ->capture_default_str()
+      ->check(CLI::Range(1024, 16 << 20));
+  cmd->add_option("--domain", f->domain, "DDS domain (default: derived from the pid)")
+      ->check(CLI::Range(0, 200));
+  cmd->add_flag("--json", f->json, "print one JSON object");
+  cmd->add_flag("!--no-ddsperf", f->ddsperf, "skip the ddsperf reference run");
+  cmd->callback([f, exit_code] { *exit_code = RunTransport(*f); });
+
+  auto p = std::make_shared<PublisherFlags>();
+  CLI::App* pub = bench.add_subcommand("transport-publisher", "");  // spawned by `transport`
+  pub->group("");
+  pub->add_option("--config", p->config)->required();
+  pub->add_option("--run", p->run)->required();
+  pub->add_option("--domain", p->domain)->required();
+  pub->add_option("--actor-id", p->actor_id)->required();
+  pub->add_option("--batch-bytes", p->batch_bytes);
+  pub->add_option("--seconds", p->seconds);
+  pub->callback([p, exit_code] { *exit_code = RunPublisher(*p); });
+}
+
+}  // namespace flotilla::tools

@@ -1,0 +1,44 @@
+#pragma once
+
+#include <cstdint>
+#include <optional>
+#include <string>
+
+#include "common/dds/domain.h"
+#include "common/experiment.h"
+#include "common/status.h"
+#include "sim/scenario.h"
+
+namespace flotilla::tools {
+
+// The convention both process mains follow. Settings live in the experiment file (and the
+// scenario file it names); a flag overrides a setting only where its help says
+// "(overrides <field>)", and that is applied right after loading, here, before anything is
+// built. Options that say what one process should do (run name, run dir, actor id, limits,
+// --json, --resume) are flags only and never in a file. The DDS configuration comes from
+// the CYCLONEDDS_URI environment variable (cluster users export it); without it,
+// loopback only.
+struct SettingOverrides {
+  std::optional<uint32_t> domain;  // dds.domain
+  std::optional<int> envs;         // actor.envs
+  std::optional<uint64_t> seed;    // actor.seed
+};
+
+// A process's validated experiment with the overrides applied, and its scenario.
+struct LoadedRun {
+  ExperimentConfig experiment;
+  sim::ScenarioConfig scenario;
+};
+
+// Errors (bad input) name the file, line and field.
+Result<LoadedRun> LoadRun(const std::string& experiment_path, const SettingOverrides& overrides);
+
+// Opens the experiment's DDS domain with the configuration CYCLONEDDS_URI names, or the
+// built-in loopback one.
+Result<dds::Domain> OpenDomain(const ExperimentConfig& experiment);
+Result<dds::Domain> OpenDomain(uint32_t domain_id);
+
+// A run name is a DDS partition: non-empty, without wildcard characters.
+Status CheckRunName(const std::string& run);
+
+}  // namespace flotilla::tools
