@@ -17,10 +17,9 @@ Result<std::unique_ptr<Actor>> Actor::Create(const dds::Domain& domain,
   a->settings_ = settings;
   a->on_status_ = std::move(on_status);
   Actor* self = a.get();
-  a->rollout_ = std::make_unique<Rollout>(scenario, settings, options.actor_id,
-                                          [self](dds::OwnedBatch b) {
-                                            self->sender_->Enqueue(std::move(b));
-                                          });
+  a->rollout_ = std::make_unique<Rollout>(
+      scenario, settings, options.actor_id,
+      [self](dds::OwnedBatch b) { self->sender_->Enqueue(std::move(b)); });
   const EnvSpec& spec = a->rollout_->spec();
   auto sender = dds::TransitionSender::Create(domain, options.run, options.actor_id, spec,
                                               static_cast<int>(settings.write_timeout_ms),
@@ -87,9 +86,10 @@ void Actor::Run(const std::atomic<bool>& stop) {
     }
     if (rollout_->needs_policy()) {
       if (!waiting_said_) {
-        log::Info("actor {}: warm-up done ({} env steps); waiting for the first policy weights "
-                  "from a learner on run '{}'",
-                  options_.actor_id, rollout_->env_steps(), options_.run);
+        log::Info(
+            "actor {}: warm-up done ({} env steps); waiting for the first policy weights "
+            "from a learner on run '{}'",
+            options_.actor_id, rollout_->env_steps(), options_.run);
         waiting_said_ = true;
       }
       weights_->WaitForPending(std::chrono::milliseconds(50));

@@ -7,11 +7,11 @@
 #include <vector>
 
 #include "actor/exploration.h"
+#include "actor/transition_batcher.h"
 #include "common/dds/transition_codec.h"
 #include "common/env_spec.h"
 #include "common/experiment.h"
 #include "policy/policy_runtime.h"
-#include "actor/transition_batcher.h"
 #include "sim/vec_env.h"
 
 namespace flotilla::actor {

@@ -2,7 +2,6 @@
 
 #include <algorithm>
 
-
 namespace flotilla::actor {
 
 TransitionBatcher::TransitionBatcher(const EnvSpec& shape, uint32_t per_batch)

@@ -45,7 +45,8 @@ class Checksum {
     size_t i = 0;
     uint32_t bad[kLanes] = {};
 #if defined(__SSE2__)
-    // Two 4-lane halves in SSE2 registers (every x86-64 has SSE2): ~3x the scalar speed.
+    // Two 4-lane halves in SSE2 registers (every x86-64 has SSE2); the scalar loop below is
+    // the same arithmetic for other machines.
     __m128i s1a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(sum_));
     __m128i s1b = _mm_loadu_si128(reinterpret_cast<const __m128i*>(sum_ + 4));
     __m128i s2a = _mm_loadu_si128(reinterpret_cast<const __m128i*>(sum2_));

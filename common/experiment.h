@@ -31,7 +31,7 @@ struct ActorSettings {
   uint32_t memory_cap_mb = 0;
   float status_period_s = 0;
   uint32_t write_timeout_ms = 0;
-  float max_env_steps_per_s = 0;  // 0 = unlimited
+  float max_env_steps_per_s = 0;        // 0 = unlimited
   std::vector<uint32_t> policy_hidden;  // policy.hidden: the networks the actor runs
 };
 
@@ -64,8 +64,8 @@ struct LearnerSettings {
   int eval_episodes = 0;
   uint64_t eval_seed = 0;
   float metrics_period_s = 0;
-  uint64_t seed = 0;                  // replay sampling and network initialisation
-  int64_t checkpoint_every = 0;       // updates; 0 = only on SIGTERM and at the end
+  uint64_t seed = 0;             // replay sampling and network initialisation
+  int64_t checkpoint_every = 0;  // updates; 0 = only on SIGTERM and at the end
   bool checkpoint_replay = false;
 };
 

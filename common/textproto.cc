@@ -51,7 +51,7 @@ Status TextProtoFile::ParseText(const std::string& text, const std::string& sour
   google::protobuf::io::ArrayInputStream stream(text.data(), static_cast<int>(text.size()));
   if (!parser.Parse(&stream, message) || errors.has_error_) {
     return Status::BadInput(path + ":" + std::to_string(errors.line_) + ":" +
-                         std::to_string(errors.column_) + ": " + errors.message_);
+                            std::to_string(errors.column_) + ": " + errors.message_);
   }
   return Status::Ok();
 }

@@ -15,8 +15,8 @@
 
 #include "common/atomic_file.h"
 #include "idl/checkpoint.pb.h"
-#include "idl/options.pb.h"
 #include "idl/experiment.pb.h"
+#include "idl/options.pb.h"
 #include "idl/scenario.pb.h"
 
 namespace flotilla::learner {
@@ -41,8 +41,8 @@ Result<std::string> VerifiedPath(const std::string& dir, const proto::Checkpoint
   if (!d.ok()) return Status::BadInput(d.status().message() + " (named by " + manifest + ")");
   if (d.value().bytes != f.bytes()) {
     return Status::BadInput(path + ": " + std::to_string(d.value().bytes) +
-                         " bytes, the manifest says " + std::to_string(f.bytes()) +
-                         " (truncated or overwritten)");
+                            " bytes, the manifest says " + std::to_string(f.bytes()) +
+                            " (truncated or overwritten)");
   }
   if (d.value().checksum != f.checksum()) {
     return Status::BadInput(path + ": checksum differs from the manifest's (corrupt file)");
@@ -93,9 +93,7 @@ std::string FirstDifference(const google::protobuf::Message& was,
 
 Checkpointer::Checkpointer(std::string dir, const ExperimentConfig& experiment,
                            const sim::ScenarioConfig& scenario)
-    : dir_(std::move(dir)),
-      experiment_text_(experiment.text),
-      scenario_text_(scenario.text) {}
+    : dir_(std::move(dir)), experiment_text_(experiment.text), scenario_text_(scenario.text) {}
 
 bool Checkpointer::Exists() const {
   struct stat st;
@@ -189,8 +187,8 @@ Result<proto::CheckpointManifest> ReadManifest(const std::string& manifest) {
   std::ifstream in(manifest);
   if (!in) {
     return Status::BadInput(manifest +
-                         ": no checkpoint there (missing; was the run ever "
-                         "checkpointed?)");
+                            ": no checkpoint there (missing; was the run ever "
+                            "checkpointed?)");
   }
   std::stringstream text;
   text << in.rdbuf();
@@ -200,7 +198,8 @@ Result<proto::CheckpointManifest> ReadManifest(const std::string& manifest) {
   }
   if (m.format() != kFormat || !m.has_trainer() || !m.has_updates()) {
     return Status::BadInput(manifest + ": format " + std::to_string(m.format()) +
-                         " or missing fields; this build reads format " + std::to_string(kFormat));
+                            " or missing fields; this build reads format " +
+                            std::to_string(kFormat));
   }
   return m;
 }
@@ -234,8 +233,12 @@ Result<RestoredCounters> Checkpointer::Restore(const CheckpointParts& parts) con
     if (Status s = parts.replay->Restore(replay_path); !s.ok()) return s;
     r.replay_restored = true;
   }
-  r.counters = {m.updates(),         m.policy_version(),       m.limiter_inserted(),
-                m.limiter_sampled(), m.transitions_received(), m.training_s()};
+  r.counters.updates = m.updates();
+  r.counters.policy_version = m.policy_version();
+  r.counters.limiter_inserted = m.limiter_inserted();
+  r.counters.limiter_sampled = m.limiter_sampled();
+  r.counters.transitions_received = m.transitions_received();
+  r.counters.training_s = m.training_s();
   return r;
 }
 

@@ -3,10 +3,10 @@
 namespace flotilla::learner {
 
 // Holds LibTorch's intra-op and inter-op pools and OpenBLAS's pool to `threads` each.
-// OpenBLAS threads and torch threads oversubscribe a small machine (a training step ran 5x
-// slower with two of each on 2 cores), so each worker thread gets one BLAS thread.
-// It also tells glibc to keep freed memory in the process: training frees and reallocates
-// the same tensors every update, and handing them back to the kernel cost page faults.
+// OpenBLAS threads and torch threads oversubscribe a small machine (README, "Measured"), so
+// each worker thread gets one BLAS thread. It also tells glibc to keep freed memory in the
+// process: training frees and reallocates the same tensors every update, and handing them
+// back to the kernel costs page faults.
 // Returns the OpenBLAS thread count now in force, or -1 if OpenBLAS is not the BLAS loaded.
 int ConfigureComputeThreads(int threads);
 

@@ -53,10 +53,10 @@ class Evaluator {
     PolicyParams params;
     uint64_t version;
   };
-  std::optional<Job> pending_;       // guarded by mu_
-  std::optional<EvalResult> done_;   // guarded by mu_
-  bool busy_ = false;                // guarded by mu_
-  bool stop_ = false;                // guarded by mu_
+  std::optional<Job> pending_;      // guarded by mu_
+  std::optional<EvalResult> done_;  // guarded by mu_
+  bool busy_ = false;               // guarded by mu_
+  bool stop_ = false;               // guarded by mu_
   std::thread worker_;
 };
 

@@ -127,9 +127,13 @@ Status Learner::ExportPolicy() {
 
 Status Learner::Checkpoint(double wall_s) {
   const auto start = Clock::now();
-  const CheckpointCounters c{trainer_->updates(),   loop_->version(),
-                             limiter_->inserted(),  limiter_->sampled(),
-                             TransitionsReceived(), training_s_before_ + wall_s};
+  CheckpointCounters c;
+  c.updates = trainer_->updates();
+  c.policy_version = loop_->version();
+  c.limiter_inserted = limiter_->inserted();
+  c.limiter_sampled = limiter_->sampled();
+  c.transitions_received = TransitionsReceived();
+  c.training_s = training_s_before_ + wall_s;
   const bool with_replay = experiment_.learner.checkpoint_replay;
   if (Status s = checkpoints_->Write({trainer_.get(), with_replay ? replay_.get() : nullptr}, c);
       !s.ok()) {

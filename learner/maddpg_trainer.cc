@@ -188,8 +188,8 @@ Status MaddpgTrainer::Load(const std::string& path, bool weights_only) {
       for (size_t p = 0; p < got.size(); ++p) {
         if (p >= want.size() || got[p].sizes().vec() != want[p]) {
           return Status::BadInput(path + ": " + name +
-                               " has other layer sizes or agent count than this run's "
-                               "configuration");
+                                  " has other layer sizes or agent count than this run's "
+                                  "configuration");
         }
       }
     }
@@ -205,7 +205,7 @@ Status MaddpgTrainer::Load(const std::string& path, bool weights_only) {
     }
   } catch (const c10::Error& e) {
     return Status::BadInput(path + ": not a usable trainer checkpoint for this run (" +
-                         std::string(e.what_without_backtrace()).substr(0, 200) + ")");
+                            std::string(e.what_without_backtrace()).substr(0, 200) + ")");
   }
   impl_ = std::move(fresh);
   return Status::Ok();

@@ -19,10 +19,10 @@ struct MlpOptions {
 
 // K same-shaped MLPs (the paper's actor obs -> 64 -> 64 -> action with tanh, critic joint
 // obs+actions -> 64 -> 52 -> 30 -> 1) whose layers are stacked along a leading agent axis,
-// so one batched matmul runs a layer of all K agents: K times fewer ops than K modules,
+// so one batched matmul runs a layer of all K agents: one op where K modules need K,
 // the same arithmetic. Parameters weight<l> [K, in, out] and bias<l> [K, 1, out]; agent k
-// starts from PyTorch's Linear initialisation drawn from Rng(seed, rng_stream::NetworkInit(k)), so it does not
-// depend on K. forward: [K, B, in] (or [B, in], shared by all agents) -> [K, B, out].
+// starts from PyTorch's Linear initialisation drawn from Rng(seed, rng_stream::NetworkInit(k)), so
+// it does not depend on K. forward: [K, B, in] (or [B, in], shared by all agents) -> [K, B, out].
 struct StackedMlpImpl : torch::nn::Module {
   StackedMlpImpl(const MlpOptions& options, uint64_t seed);
   torch::Tensor forward(torch::Tensor x);

@@ -16,10 +16,11 @@ Status RateLimiter::Validate(const RateLimiterSettings& o, int64_t batch) {
   // to land, or sampler and inserters can each wait for the other forever.
   const double need = std::max(static_cast<double>(batch), o.samples_per_insert);
   if (o.error_buffer < need) {
-    return Status::BadInput("error_buffer: " + std::to_string(o.error_buffer) +
-                         " can deadlock: it must be at least max(batch_size, samples_per_insert) "
-                         "= " +
-                         std::to_string(need));
+    return Status::BadInput(
+        "error_buffer: " + std::to_string(o.error_buffer) +
+        " can deadlock: it must be at least max(batch_size, samples_per_insert) "
+        "= " +
+        std::to_string(need));
   }
   return Status::Ok();
 }

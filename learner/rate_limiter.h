@@ -17,7 +17,6 @@ namespace flotilla::learner {
 // down while diff exceeds min_size_to_sample * samples_per_insert + error_buffer.
 class RateLimiter {
  public:
-
   // Errors name the option; a configuration that can deadlock (error_buffer smaller than
   // one insert's or one batch's worth) is refused.
   static Status Validate(const RateLimiterSettings& o, int64_t batch);

@@ -120,15 +120,15 @@ Result<std::unique_ptr<ReplayTable>> ReplayTable::Load(const std::string& path,
   }
   if (head.format != kFormat) {
     return Status::BadInput(path + ": replay checkpoint format " + std::to_string(head.format) +
-                         ", this build reads " + std::to_string(kFormat));
+                            ", this build reads " + std::to_string(kFormat));
   }
   if (head.num_agents != shape.num_agents || head.obs_dim != shape.obs_dim ||
       head.action_dim != shape.action_dim || head.capacity != capacity) {
-    return Status::BadInput(path + ": replay of " + std::to_string(head.num_agents) + " agents, obs " +
-                         std::to_string(head.obs_dim) + ", capacity " +
-                         std::to_string(head.capacity) + "; this run has " +
-                         std::to_string(shape.num_agents) + " agents, obs " +
-                         std::to_string(shape.obs_dim) + ", capacity " + std::to_string(capacity));
+    return Status::BadInput(
+        path + ": replay of " + std::to_string(head.num_agents) + " agents, obs " +
+        std::to_string(head.obs_dim) + ", capacity " + std::to_string(head.capacity) +
+        "; this run has " + std::to_string(shape.num_agents) + " agents, obs " +
+        std::to_string(shape.obs_dim) + ", capacity " + std::to_string(capacity));
   }
   if (head.size < 0 || head.size > capacity || head.next < 0 || head.next >= capacity ||
       head.inserted < head.size || (head.size < capacity && head.next != head.size)) {

@@ -55,8 +55,8 @@ class ReplayTable : public Saveable {
   void Save(AtomicFile& out) const;
   // Reads what Save() wrote into a new table of this shape and capacity. A file of another
   // shape or capacity, truncated or inconsistent, is refused with a message naming it.
-  static Result<std::unique_ptr<ReplayTable>> Load(const std::string& path,
-                                                   const EnvSpec& shape, int64_t capacity);
+  static Result<std::unique_ptr<ReplayTable>> Load(const std::string& path, const EnvSpec& shape,
+                                                   int64_t capacity);
 
   // Saveable: Save(AtomicFile) into `path`; Restore() replaces this table's contents with
   // a file Load() accepts, or leaves it untouched.

@@ -16,10 +16,10 @@ Result<std::unique_ptr<sim::Controller>> LoadPolicyController(const std::string&
       p.value().obs_dim != obs_dim ||
       p.value().action_dim != static_cast<uint32_t>(spec.action_dim)) {
     return Status::BadInput(path + ": policy for " + std::to_string(p.value().agents.size()) +
-                         " agents with observation size " + std::to_string(p.value().obs_dim) +
-                         " (scenario '" + meta.scenario_name + "') does not fit scenario '" +
-                         scenario.name + "' (" + std::to_string(scenario.num_usvs) +
-                         " USVs, observation size " + std::to_string(obs_dim) + ")");
+                            " agents with observation size " + std::to_string(p.value().obs_dim) +
+                            " (scenario '" + meta.scenario_name + "') does not fit scenario '" +
+                            scenario.name + "' (" + std::to_string(scenario.num_usvs) +
+                            " USVs, observation size " + std::to_string(obs_dim) + ")");
   }
   return std::unique_ptr<sim::Controller>(
       new PolicyController(std::make_unique<PolicyRuntime>(p.value(), meta.version, 1)));

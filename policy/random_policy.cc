@@ -16,7 +16,8 @@ PolicyParams RandomPolicy(const PolicyShape& shape, uint64_t seed) {
   for (auto& layers : p.agents) {
     uint32_t in = static_cast<uint32_t>(shape.env.obs_dim);
     for (size_t l = 0; l <= shape.hidden.size(); ++l) {
-      const uint32_t out = l < shape.hidden.size() ? shape.hidden[l] : static_cast<uint32_t>(shape.env.action_dim);
+      const uint32_t out =
+          l < shape.hidden.size() ? shape.hidden[l] : static_cast<uint32_t>(shape.env.action_dim);
       DenseLayer d;
       d.rows = out;
       d.cols = in;

@@ -55,7 +55,6 @@ class Env {
   void ApplyForces(const float* actions);
   void MoveObstacles();
   void UpdateAssignmentAndGraph();
-  void Finish(float* obs);
 
   const ScenarioConfig& cfg_;
   Rng rng_;

@@ -22,23 +22,20 @@ struct Part {
 const std::vector<Part>& Parts() {
   // The most specific folder is listed first; a file belongs to the first that matches.
   static const std::vector<Part> parts = {
-      {"common/dds/",
-       {"common/", "idl/"},
-       {"torch/", "ATen/", "c10/", "Eigen/"},
-       {}},
+      {"common/dds/", {"common/", "idl/"}, {"torch/", "ATen/", "c10/", "Eigen/"}, {}},
       {"common/",
        {"common/", "idl/"},
        {"torch/", "ATen/", "c10/", "dds/", "Eigen/"},
        {"idl/messages.h"}},
-      {"sim/", {"sim/", "common/", "idl/"}, {"torch/", "ATen/", "c10/", "dds/"}, {"idl/messages.h"}},
+      {"sim/",
+       {"sim/", "common/", "idl/"},
+       {"torch/", "ATen/", "c10/", "dds/"},
+       {"idl/messages.h"}},
       {"policy/",
        {"policy/", "sim/", "common/", "idl/"},
        {"torch/", "ATen/", "c10/", "dds/"},
        {"idl/messages.h"}},
-      {"actor/",
-       {"actor/", "policy/", "sim/", "common/", "idl/"},
-       {"torch/", "ATen/", "c10/"},
-       {}},
+      {"actor/", {"actor/", "policy/", "sim/", "common/", "idl/"}, {"torch/", "ATen/", "c10/"}, {}},
       {"learner/", {"learner/", "policy/", "sim/", "common/", "idl/"}, {}, {}},
       {"tools/", {""}, {}, {}},
   };
@@ -92,7 +89,8 @@ std::vector<std::string> Violations(const std::string& root) {
                                   line.substr(open, end - open + 1) + ": ";
         if (close == '>') {
           for (const std::string& bad : part.forbidden_system) {
-            if (StartsWith(inc, bad)) out.push_back(where + part.folder + " may not use <" + bad + ">");
+            if (StartsWith(inc, bad))
+              out.push_back(where + part.folder + " may not use <" + bad + ">");
           }
           continue;
         }

@@ -48,8 +48,8 @@ int RunBenchActor(const BenchActorFlags& f) {
     ++batches;
   });
   const PolicyShape shape{rollout.spec(), settings.policy_hidden};
-  rollout.SetPolicy(std::make_shared<policy::PolicyRuntime>(policy::RandomPolicy(shape, 1), 1,
-                                                            f.envs));
+  rollout.SetPolicy(
+      std::make_shared<policy::PolicyRuntime>(policy::RandomPolicy(shape, 1), 1, f.envs));
   using Clock = std::chrono::steady_clock;
   auto run_for = [&](double seconds) {
     const auto start = Clock::now();
@@ -66,13 +66,13 @@ int RunBenchActor(const BenchActorFlags& f) {
   const double rate = steps / elapsed;
   if (f.json) {
     const nlohmann::ordered_json j = {{"bench", "actor"},
-                              {"scenario", cfg.name},
-                              {"envs", f.envs},
-                              {"hidden", settings.policy_hidden},
-                              {"transitions_per_batch", rollout.per_batch()},
-                              {"batches", batches},
-                              {"seconds", elapsed},
-                              {"env_steps_per_s", rate}};
+                                      {"scenario", cfg.name},
+                                      {"envs", f.envs},
+                                      {"hidden", settings.policy_hidden},
+                                      {"transitions_per_batch", rollout.per_batch()},
+                                      {"batches", batches},
+                                      {"seconds", elapsed},
+                                      {"env_steps_per_s", rate}};
     std::cout << j.dump() << "\n";
   } else {
     std::printf(

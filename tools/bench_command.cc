@@ -11,8 +11,8 @@
 #include "common/rng.h"
 #include "common/rng_streams.h"
 #include "sim/scenario.h"
-#include "tools/commands.h"
 #include "sim/vec_env.h"
+#include "tools/commands.h"
 
 namespace flotilla::tools {
 namespace {
@@ -56,9 +56,9 @@ int RunBenchSim(const BenchSimFlags& f) {
   const auto [steps, elapsed] = run_for(f.seconds);
   const double rate = steps / elapsed;
   if (f.json) {
-    const nlohmann::ordered_json j = {{"bench", "sim"},     {"scenario", cfg.name}, {"envs", f.envs},
-                              {"usvs", cfg.num_usvs}, {"threads", 1},         {"seconds", elapsed},
-                              {"env_steps", steps}, {"env_steps_per_s", rate}};
+    const nlohmann::ordered_json j = {
+        {"bench", "sim"}, {"scenario", cfg.name}, {"envs", f.envs},     {"usvs", cfg.num_usvs},
+        {"threads", 1},   {"seconds", elapsed},   {"env_steps", steps}, {"env_steps_per_s", rate}};
     std::cout << j.dump() << "\n";
   } else {
     std::printf("%s: %d envs x %d USVs, 1 thread, %.1f s: %.0f env-steps/s (%.1f ns/step)\n",

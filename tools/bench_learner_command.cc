@@ -92,17 +92,13 @@ int RunBenchLearner(const BenchLearnerFlags& f) {
   const double rate = updates / elapsed;
   const double gflops = rate * UpdateFlops(f, c) / 1e9;
   if (f.json) {
-    const nlohmann::ordered_json j = {{"bench", "learner"},
-                              {"agents", f.agents},
-                              {"obs", f.obs},
-                              {"batch", c.batch_size},
-                              {"threads", c.threads},
-                              {"blas_threads", blas},
-                              {"seconds", elapsed},
-                              {"updates", updates},
-                              {"updates_per_s", rate},
-                              {"gflop_per_update", UpdateFlops(f, c) / 1e9},
-                              {"gflops", gflops}};
+    const nlohmann::ordered_json j = {
+        {"bench", "learner"},    {"agents", f.agents},
+        {"obs", f.obs},          {"batch", c.batch_size},
+        {"threads", c.threads},  {"blas_threads", blas},
+        {"seconds", elapsed},    {"updates", updates},
+        {"updates_per_s", rate}, {"gflop_per_update", UpdateFlops(f, c) / 1e9},
+        {"gflops", gflops}};
     std::cout << j.dump() << "\n";
   } else {
     std::printf(

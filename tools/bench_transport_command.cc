@@ -168,13 +168,13 @@ int RunTransport(const TransportFlags& f) {
   Clock::time_point first{}, last{};
   uint64_t in_window = 0;
   auto ingest = dds::TransitionIngest::Start(domain.value(), run, shape,
-                                        [&](const flotilla_msg_TransitionBatch& b) {
-                                          std::lock_guard<std::mutex> lock(mu);
-                                          const auto now = Clock::now();
-                                          if (first == Clock::time_point{}) first = now;
-                                          last = now;
-                                          in_window += b.count;
-                                        });
+                                             [&](const flotilla_msg_TransitionBatch& b) {
+                                               std::lock_guard<std::mutex> lock(mu);
+                                               const auto now = Clock::now();
+                                               if (first == Clock::time_point{}) first = now;
+                                               last = now;
+                                               in_window += b.count;
+                                             });
   if (!ingest.ok()) {
     return log::Fail(ingest.status());
   }
@@ -224,20 +224,20 @@ int RunTransport(const TransportFlags& f) {
   const double ddsperf = f.ddsperf ? MeasureDdsperf(static_cast<uint32_t>(sample_bytes), 4) : -1;
   if (f.json) {
     const nlohmann::ordered_json j = {{"bench", "transport"},
-                              {"scenario", cfg.value().name},
-                              {"actors", f.actors},
-                              {"seconds", window},
-                              {"transitions_per_batch", per_batch},
-                              {"transition_bytes", transition_bytes},
-                              {"sample_bytes", sample_bytes},
-                              {"transitions_sent", sent},
-                              {"transitions_received", c.transitions},
-                              {"transitions_per_s", rate},
-                              {"megabytes_per_s", mbps},
-                              {"lost", lost},
-                              {"gaps", c.gaps},
-                              {"rejected", c.total_rejected()},
-                              {"ddsperf_megabytes_per_s", ddsperf}};
+                                      {"scenario", cfg.value().name},
+                                      {"actors", f.actors},
+                                      {"seconds", window},
+                                      {"transitions_per_batch", per_batch},
+                                      {"transition_bytes", transition_bytes},
+                                      {"sample_bytes", sample_bytes},
+                                      {"transitions_sent", sent},
+                                      {"transitions_received", c.transitions},
+                                      {"transitions_per_s", rate},
+                                      {"megabytes_per_s", mbps},
+                                      {"lost", lost},
+                                      {"gaps", c.gaps},
+                                      {"rejected", c.total_rejected()},
+                                      {"ddsperf_megabytes_per_s", ddsperf}};
     std::cout << j.dump() << "\n";
   } else {
     std::printf("%s: %d publishers -> 1 ingest, %u transitions per %.0f-byte sample, %.1f s\n",

@@ -9,7 +9,7 @@ Result<std::unique_ptr<sim::Controller>> MakeController(const std::string& name,
   if (name == "apf") return std::unique_ptr<sim::Controller>(new sim::ApfController());
   if (name == "random") return std::unique_ptr<sim::Controller>(new sim::RandomController(seed));
   return Status::BadInput("--controller: unknown controller '" + name + "' (choose " +
-                       kControllerNames + ")");
+                          kControllerNames + ")");
 }
 
 Result<ControlledScenario> LoadControlled(const std::string& config_path,

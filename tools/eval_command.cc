@@ -41,18 +41,19 @@ int RunEval(const EvalFlags& f) {
   const sim::EvalSummary s =
       sim::Evaluate(scenario, *setup->controller, f.episodes, f.seed, progress);
   if (f.json) {
-    nlohmann::ordered_json j = {{"scenario", scenario.name},
-                        {"controller", f.policy.empty() ? f.controller : "policy:" + f.policy},
-                        {"episodes", s.episodes},
-                        {"seed", f.seed},
-                        {"success_rate", s.success_rate},
-                        {"usv_collision_rate", s.usv_collision_rate},
-                        {"obstacle_collision_rate", s.obstacle_collision_rate},
-                        {"threat_rate", s.threat_rate},
-                        {"disconnect_rate", s.disconnect_rate},
-                        {"mean_return", s.mean_return},
-                        {"mean_steps", s.mean_steps},
-                        {"mean_path_length", s.mean_path_length}};
+    nlohmann::ordered_json j = {
+        {"scenario", scenario.name},
+        {"controller", f.policy.empty() ? f.controller : "policy:" + f.policy},
+        {"episodes", s.episodes},
+        {"seed", f.seed},
+        {"success_rate", s.success_rate},
+        {"usv_collision_rate", s.usv_collision_rate},
+        {"obstacle_collision_rate", s.obstacle_collision_rate},
+        {"threat_rate", s.threat_rate},
+        {"disconnect_rate", s.disconnect_rate},
+        {"mean_return", s.mean_return},
+        {"mean_steps", s.mean_steps},
+        {"mean_path_length", s.mean_path_length}};
     for (int c = 0; c < sim::kNumRewardComponents; ++c) {
       j[std::string("return_") + sim::kRewardComponentNames[c]] = s.component_return[c];
     }

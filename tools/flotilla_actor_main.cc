@@ -17,22 +17,23 @@ namespace {
 
 void PrintStatus(const flotilla_msg_ActorStatus& s, bool json) {
   if (json) {
-    const nlohmann::ordered_json j = {{"actor_id", s.actor_id},
-                              {"env_steps", s.env_steps},
-                              {"env_steps_per_s", s.env_steps_per_s},
-                              {"episodes", s.episodes},
-                              {"mean_return", s.mean_return},
-                              {"success_rate", s.success_rate},
-                              {"collision_rate", s.collision_rate},
-                              {"policy_version", s.policy_version},
-                              {"weights_rejected", s.weights_rejected},
-                              {"write_timeouts", s.write_timeouts},
-                              {"transitions_sent", s.transitions_sent},
-                              {"transitions_queued", s.transitions_queued},
-                              {"transitions_dropped", s.transitions_dropped},
-                              {"waiting_for_weights", static_cast<bool>(s.waiting_for_weights)},
-                              {"stopping", static_cast<bool>(s.stopping)},
-                              {"throttled", static_cast<bool>(s.throttled)}};
+    const nlohmann::ordered_json j = {
+        {"actor_id", s.actor_id},
+        {"env_steps", s.env_steps},
+        {"env_steps_per_s", s.env_steps_per_s},
+        {"episodes", s.episodes},
+        {"mean_return", s.mean_return},
+        {"success_rate", s.success_rate},
+        {"collision_rate", s.collision_rate},
+        {"policy_version", s.policy_version},
+        {"weights_rejected", s.weights_rejected},
+        {"write_timeouts", s.write_timeouts},
+        {"transitions_sent", s.transitions_sent},
+        {"transitions_queued", s.transitions_queued},
+        {"transitions_dropped", s.transitions_dropped},
+        {"waiting_for_weights", static_cast<bool>(s.waiting_for_weights)},
+        {"stopping", static_cast<bool>(s.stopping)},
+        {"throttled", static_cast<bool>(s.throttled)}};
     std::cout << j.dump() << std::endl;
   } else {
     std::printf(

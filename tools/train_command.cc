@@ -107,8 +107,8 @@ int RunTrain(TrainFlags f) {
         Status::BadInput("--resume needs --run-dir: the run folder holding checkpoint/"));
   }
   if (f.max_updates == 0 && f.minutes == 0) {
-    return log::Fail(Status::BadInput(
-        "give --max-updates N or --minutes M (training has no natural end)"));
+    return log::Fail(
+        Status::BadInput("give --max-updates N or --minutes M (training has no natural end)"));
   }
   char stamp[32];
   const std::time_t now = std::time(nullptr);
@@ -123,15 +123,29 @@ int RunTrain(TrainFlags f) {
 
   SupervisedRun processes;
   processes.actors = f.actors;
-  processes.learner_args = {Executable("flotilla-learner"), "--config", f.config, "--run", run,
-                            "--run-dir", f.run_dir, "--domain", domain, "--json"};
+  processes.learner_args = {Executable("flotilla-learner"),
+                            "--config",
+                            f.config,
+                            "--run",
+                            run,
+                            "--run-dir",
+                            f.run_dir,
+                            "--domain",
+                            domain,
+                            "--json"};
   std::vector<std::string>& la = processes.learner_args;
   if (f.max_updates > 0) la.insert(la.end(), {"--max-updates", std::to_string(f.max_updates)});
   if (f.minutes > 0) la.insert(la.end(), {"--minutes", std::to_string(f.minutes)});
   if (f.resume) la.push_back("--resume");
   if (!f.init_from.empty()) la.insert(la.end(), {"--init-from", f.init_from});
-  processes.actor_args = {Executable("flotilla-actor"), "--config", f.config, "--run", run,
-                          "--domain", domain, "--json"};
+  processes.actor_args = {Executable("flotilla-actor"),
+                          "--config",
+                          f.config,
+                          "--run",
+                          run,
+                          "--domain",
+                          domain,
+                          "--json"};
   if (f.envs_per_actor > 0) {
     processes.actor_args.insert(processes.actor_args.end(),
                                 {"--envs", std::to_string(f.envs_per_actor)});
@@ -140,7 +154,8 @@ int RunTrain(TrainFlags f) {
   std::printf("run %s: 1 learner + %d actors on DDS domain %s (loopback), run dir %s\n",
               run.c_str(), f.actors, domain.c_str(), f.run_dir.c_str());
   std::fflush(stdout);
-  TrainSupervisor supervisor(processes, [&view](const learner::ProgressRecord& r) { view.Show(r); });
+  TrainSupervisor supervisor(processes,
+                             [&view](const learner::ProgressRecord& r) { view.Show(r); });
   Result<SupervisorResult> result = supervisor.Run(stop);
   if (!result.ok()) return log::Fail(result.status());
   if (result.value().learner_exit != 0) {

@@ -40,9 +40,9 @@ struct IngestCounters {
 // The learner's side of the transitions topic. Data path: DDS reader (RELIABLE, KEEP_ALL)
 // -> data-available listener takes into a ring of reused samples (on Cyclone's receive
 // thread: a take and nothing else) -> ingest thread: ValidateBatch -> sink, with counters,
-// per-actor sequence tracking (SequenceTracker) and liveliness. Handing over through the ring instead of a
-// waitset wake-up per sample tripled the receive rate (as ddsperf's listener vs waitset
-// modes show). A bad batch is counted by reason and dropped; nothing stops the thread but
+// per-actor sequence tracking (SequenceTracker) and liveliness. The ring, not a waitset
+// wake-up per sample, keeps Cyclone's receive thread from waiting on the ingest (README,
+// "Measured"). A bad batch is counted by reason and dropped; nothing stops the thread but
 // destruction.
 class TransitionIngest {
  public:

@@ -4,7 +4,6 @@
 #include <cstring>
 #include <thread>
 
-
 namespace flotilla::dds {
 namespace {
 

@@ -27,7 +27,8 @@ struct ReceivedPolicy {
 // Thread-safe: Offer() runs on the reader thread, Take() on the env thread.
 class WeightsInbox {
  public:
-  WeightsInbox(std::string run, PolicyShape shape) : run_(std::move(run)), shape_(std::move(shape)) {}
+  WeightsInbox(std::string run, PolicyShape shape)
+      : run_(std::move(run)), shape_(std::move(shape)) {}
 
   // Ok when `w` was valid (pending now unless an equal or newer version came before);
   // otherwise why it was rejected.

@@ -81,11 +81,10 @@ Status ValidatePolicy(const flotilla_msg_PolicyWeights& w, const std::string& ru
   const uint32_t obs_dim = static_cast<uint32_t>(shape.env.obs_dim);
   const uint32_t action_dim = static_cast<uint32_t>(shape.env.action_dim);
   if (w.run == nullptr || run != w.run) {
-    return Status::BadInput("weights for run '" + std::string(w.run ? w.run : "") + "', expected '" +
-                         run + "'");
+    return Status::BadInput("weights for run '" + std::string(w.run ? w.run : "") +
+                            "', expected '" + run + "'");
   }
-  if (w.obs_dim != obs_dim || w.action_dim != action_dim ||
-      w.agents._length != num_agents) {
+  if (w.obs_dim != obs_dim || w.action_dim != action_dim || w.agents._length != num_agents) {
     return Status::BadInput(
         "weights shape (agents " + std::to_string(w.agents._length) + ", obs " +
         std::to_string(w.obs_dim) + ", actions " + std::to_string(w.action_dim) +
@@ -100,8 +99,8 @@ Status ValidatePolicy(const flotilla_msg_PolicyWeights& w, const std::string& ru
       return Status::BadInput(who + ": unknown activation");
     }
     if (ap.layers._length != shape.hidden.size() + 1) {
-      return Status::BadInput(who + ": " + std::to_string(ap.layers._length) + " layers, expected " +
-                           std::to_string(shape.hidden.size() + 1));
+      return Status::BadInput(who + ": " + std::to_string(ap.layers._length) +
+                              " layers, expected " + std::to_string(shape.hidden.size() + 1));
     }
     uint32_t in = obs_dim;
     for (uint32_t l = 0; l < ap.layers._length; ++l) {
@@ -111,9 +110,9 @@ Status ValidatePolicy(const flotilla_msg_PolicyWeights& w, const std::string& ru
       if (layer.rows != out || layer.cols != in ||
           layer.weight._length != static_cast<uint64_t>(out) * in || layer.bias._length != out) {
         return Status::BadInput(where + ": shape " + std::to_string(layer.rows) + "x" +
-                             std::to_string(layer.cols) + " with " +
-                             std::to_string(layer.weight._length) + " weights, expected " +
-                             std::to_string(out) + "x" + std::to_string(in));
+                                std::to_string(layer.cols) + " with " +
+                                std::to_string(layer.weight._length) + " weights, expected " +
+                                std::to_string(out) + "x" + std::to_string(in));
       }
       if (!Finite(layer.weight) || !Finite(layer.bias)) {
         return Status::BadInput(where + ": non-finite parameter");

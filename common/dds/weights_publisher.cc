@@ -2,15 +2,14 @@
 
 #include <vector>
 
-
 namespace flotilla::dds {
 
 Result<std::unique_ptr<WeightsPublisher>> WeightsPublisher::Create(const Domain& domain,
                                                                    const std::string& run) {
   std::unique_ptr<WeightsPublisher> w(new WeightsPublisher());
   w->run_ = run;
-  auto writer = OpenWriter(domain, run, &flotilla_msg_PolicyWeights_desc, kWeightsTopic,
-                                WeightsQos());
+  auto writer =
+      OpenWriter(domain, run, &flotilla_msg_PolicyWeights_desc, kWeightsTopic, WeightsQos());
   if (!writer.ok()) return writer.status();
   w->writer_ = std::move(writer).value();
   return w;

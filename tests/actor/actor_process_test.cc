@@ -10,12 +10,12 @@
 #include <mutex>
 
 #include "common/dds/topics.h"
-#include "tests/support/json_support.h"
-#include "common/subprocess.h"
 #include "common/dds/transition_ingest.h"
 #include "common/dds/weights_publisher.h"
+#include "common/subprocess.h"
 #include "policy/random_policy.h"
 #include "tests/support/dds_test_support.h"
+#include "tests/support/json_support.h"
 
 namespace flotilla {
 namespace {
@@ -36,10 +36,10 @@ class ActorProcessTest : public ::testing::Test {
   }
   void StartIngest() {
     auto in = dds::TransitionIngest::Start(*domain_, run_, kShape,
-                                      [this](const flotilla_msg_TransitionBatch& b) {
-                                        std::lock_guard<std::mutex> lock(mu_);
-                                        versions_[b.policy_version] += b.count;
-                                      });
+                                           [this](const flotilla_msg_TransitionBatch& b) {
+                                             std::lock_guard<std::mutex> lock(mu_);
+                                             versions_[b.policy_version] += b.count;
+                                           });
     ASSERT_TRUE(in.ok()) << in.status().message();
     ingest_ = std::move(in).value();
   }
@@ -199,19 +199,20 @@ TEST_F(ActorProcessTest, AKilledActorIsSeenGoneWithinThreeSecondsAndOthersKeepSt
   const std::string exp = StreamingExperiment();
   Subprocess victim = StartActor(exp, 1, 0);
   Subprocess survivor = StartActor(exp, 2, 0);
-  ASSERT_TRUE(
-      ingest_->WaitUntil([](const dds::IngestCounters& c) { return c.actors_alive == 2; }, seconds(15)));
+  ASSERT_TRUE(ingest_->WaitUntil([](const dds::IngestCounters& c) { return c.actors_alive == 2; },
+                                 seconds(15)));
   const auto killed_at = Clock::now();
   victim.Signal(SIGKILL);
   EXPECT_EQ(victim.Wait(), 128 + SIGKILL);
-  ASSERT_TRUE(
-      ingest_->WaitUntil([](const dds::IngestCounters& c) { return c.actors_gone == 1; }, seconds(10)));
+  ASSERT_TRUE(ingest_->WaitUntil([](const dds::IngestCounters& c) { return c.actors_gone == 1; },
+                                 seconds(10)));
   const double seen_after = std::chrono::duration<double>(Clock::now() - killed_at).count();
   EXPECT_LE(seen_after, 3.0);
   for (const dds::ActorRecord& r : ingest_->actors()) EXPECT_EQ(r.alive, r.actor_id == 2);
   const uint64_t before = ingest_->counters().transitions;
   EXPECT_TRUE(ingest_->WaitUntil(
-      [before](const dds::IngestCounters& c) { return c.transitions >= before + 2000; }, seconds(10)));
+      [before](const dds::IngestCounters& c) { return c.transitions >= before + 2000; },
+      seconds(10)));
   survivor.Signal(SIGTERM);  // a clean stop: flush, final status, exit 0
   EXPECT_EQ(survivor.Wait(), 0);
   EXPECT_NE(LastLine(survivor).find("\"stopping\":true"), std::string::npos);
@@ -276,7 +277,9 @@ TEST_F(ActorProcessTest, AnActorKeepsItsDataUntilALearnerAppears) {
   ASSERT_GE(queued, 2000) << "the actor did not queue data while no learner was there";
   StartIngest();
   ASSERT_TRUE(ingest_->WaitUntil(
-      [queued](const dds::IngestCounters& c) { return c.transitions >= static_cast<uint64_t>(queued); },
+      [queued](const dds::IngestCounters& c) {
+        return c.transitions >= static_cast<uint64_t>(queued);
+      },
       seconds(15)));
   a.Signal(SIGTERM);
   EXPECT_EQ(a.Wait(), 0);

@@ -13,7 +13,8 @@ namespace flotilla::actor {
 namespace {
 
 sim::ScenarioConfig Scenario() {
-  auto s = sim::LoadScenario(std::string(FLOTILLA_SOURCE_DIR) + "/deploy/configs/paper_2usv.textproto");
+  auto s =
+      sim::LoadScenario(std::string(FLOTILLA_SOURCE_DIR) + "/deploy/configs/paper_2usv.textproto");
   EXPECT_TRUE(s.ok()) << s.status().message();
   return s.value();
 }
@@ -34,8 +35,8 @@ TEST(RolloutTest, EmitsEveryEnvStepOnceInBatchesOfOneVersion) {
   EXPECT_FALSE(r.needs_policy());
   for (int i = 0; i < 10; ++i) r.Step();  // 40 env steps: warm-up
   EXPECT_TRUE(r.needs_policy());
-  r.SetPolicy(std::make_shared<policy::PolicyRuntime>(
-      policy::RandomPolicy({r.spec(), {16}}, 1), /*version=*/7, /*max_envs=*/4));
+  r.SetPolicy(std::make_shared<policy::PolicyRuntime>(policy::RandomPolicy({r.spec(), {16}}, 1),
+                                                      /*version=*/7, /*max_envs=*/4));
   EXPECT_FALSE(r.needs_policy());
   for (int i = 0; i < 10; ++i) r.Step();
   r.Flush();

@@ -3,6 +3,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <set>
+
+#include "common/rng_streams.h"
 
 namespace flotilla {
 namespace {
@@ -52,6 +55,21 @@ TEST(RngTest, BelowStaysInRange) {
   int counts[5] = {};
   for (int i = 0; i < 50000; ++i) ++counts[rng.Below(5)];
   for (int c : counts) EXPECT_NEAR(c, 10000, 600);
+}
+
+// No two named streams share an id, and none falls into the ranges entities index into
+// (envs, agents' networks), so no two users draw the same numbers from one seed.
+TEST(RngStreamsTest, NamedStreamsAreDistinctAndOutsideTheIndexedRanges) {
+  const uint64_t named[] = {rng_stream::kExploration,  rng_stream::kRandomController,
+                            rng_stream::kRandomPolicy, rng_stream::kReplaySampling,
+                            rng_stream::kBenchActions, rng_stream::kBenchData};
+  std::set<uint64_t> seen;
+  for (uint64_t s : named) {
+    EXPECT_TRUE(seen.insert(s).second) << s;
+    EXPECT_GE(s, 2 * rng_stream::kIndexRange) << s;
+  }
+  EXPECT_LT(rng_stream::Env(rng_stream::kIndexRange - 1), rng_stream::NetworkInit(0));
+  EXPECT_LT(rng_stream::NetworkInit(rng_stream::kIndexRange - 1), rng_stream::kExploration);
 }
 
 }  // namespace

@@ -9,11 +9,11 @@
 #include <iterator>
 #include <string>
 
-#include "tests/support/json_support.h"
-#include "policy/policy_file.h"
 #include "common/subprocess.h"
+#include "policy/policy_file.h"
 #include "policy/random_policy.h"
 #include "tests/support/dds_test_support.h"
+#include "tests/support/json_support.h"
 
 namespace flotilla {
 namespace {
@@ -73,7 +73,8 @@ TEST(LearnerProcessTest, TrainsOnTwoActorsWithEveryTransitionCountedOnBothSides)
   const auto deadline = Clock::now() + std::chrono::seconds(30);
   while (Clock::now() < deadline) {
     auto l = learner.value().ReadLine(milliseconds(500));
-    if (l && testing::JsonField(*l, "transitions") >= 16000 && testing::JsonField(*l, "updates") >= 300) {
+    if (l && testing::JsonField(*l, "transitions") >= 16000 &&
+        testing::JsonField(*l, "updates") >= 300) {
       line = *l;
       break;
     }
@@ -159,7 +160,8 @@ TEST(LearnerProcessTest, AStoppedRunResumesFromItsCheckpointWithTheSameUpdateCou
   EXPECT_EQ(testing::JsonField(final_line, "policy_version"), 300);
   // The transitions of both lives are counted together.
   const std::string last_first = first.substr(first.rfind("{\"event\":\"final\""));
-  EXPECT_GT(testing::JsonField(final_line, "transitions"), testing::JsonField(last_first, "transitions"));
+  EXPECT_GT(testing::JsonField(final_line, "transitions"),
+            testing::JsonField(last_first, "transitions"));
   actor.value().Signal(SIGTERM);
   EXPECT_EQ(actor.value().Wait(), 0);
 

@@ -4,10 +4,10 @@
 #include <cstdlib>
 #include <string>
 
-#include "tests/support/json_support.h"
 #include "common/subprocess.h"
 #include "policy/random_policy.h"
 #include "tests/support/dds_test_support.h"
+#include "tests/support/json_support.h"
 
 namespace flotilla {
 namespace {

@@ -8,11 +8,11 @@
 #include <cstdlib>
 #include <vector>
 
-#include "policy/policy_runtime.h"
 #include "common/experiment.h"
 #include "common/rng.h"
 #include "learner/compute_threads.h"
 #include "learner/networks.h"
+#include "policy/policy_runtime.h"
 
 namespace flotilla::learner {
 namespace {

@@ -114,8 +114,9 @@ TEST(CliTest, EvalRefusesAPolicyForAnotherScenario) {
   TempDir dir;
   const std::string path = dir.path() + "/policy.pb";
   // A 3-agent policy cannot drive the 2-USV scenario.
-  ASSERT_TRUE(flotilla::policy::SavePolicy(path, flotilla::policy::RandomPolicy({{3, 13, 2}, {8}}, 1),
-                                   {1, "other", "LOCAL", 3})
+  ASSERT_TRUE(flotilla::policy::SavePolicy(path,
+                                           flotilla::policy::RandomPolicy({{3, 13, 2}, {8}}, 1),
+                                           {1, "other", "LOCAL", 3})
                   .ok());
   const RunResult r =
       Flotilla("eval --policy " + path + " --config " + Config("paper_2usv.textproto"));
