@@ -12,14 +12,22 @@ Result<std::unique_ptr<sim::Controller>> MakeController(const std::string& name,
                           kControllerNames + ")");
 }
 
-Result<ControlledScenario> LoadControlled(const std::string& config_path,
-                                          const std::string& controller, uint64_t seed,
-                                          const std::string& policy) {
-  Result<sim::ScenarioConfig> cfg = sim::LoadScenario(config_path);
+void AddControllerFlags(CLI::App* cmd, ControllerFlags* flags, const std::string& seed_help) {
+  cmd->add_option("--controller", flags->controller, std::string("controller: ") + kControllerNames)
+      ->capture_default_str();
+  cmd->add_option("--policy", flags->policy,
+                  "a learned policy (RUN_DIR/policy.pb); replaces --controller");
+  cmd->add_option("--config", flags->config, "scenario .textproto (see deploy/configs/)")
+      ->required();
+  cmd->add_option("--seed", flags->seed, seed_help)->capture_default_str();
+}
+
+Result<ControlledScenario> LoadControlled(const ControllerFlags& f) {
+  Result<sim::ScenarioConfig> cfg = sim::LoadScenario(f.config);
   if (!cfg.ok()) return cfg.status();
   Result<std::unique_ptr<sim::Controller>> made =
-      policy.empty() ? MakeController(controller, seed)
-                     : policy::LoadPolicyController(policy, cfg.value());
+      f.policy.empty() ? MakeController(f.controller, f.seed)
+                       : policy::LoadPolicyController(f.policy, cfg.value());
   if (!made.ok()) return made.status();
   return ControlledScenario{std::move(cfg).value(), std::move(made).value()};
 }

@@ -1,5 +1,7 @@
 #pragma once
 
+#include <CLI/CLI.hpp>
+
 #include <memory>
 #include <string>
 
@@ -21,10 +23,20 @@ struct ControlledScenario {
   std::unique_ptr<sim::Controller> controller;
 };
 
+// The flags eval and render share: which scenario, which controller or learned policy,
+// which episodes.
+struct ControllerFlags {
+  std::string config;
+  std::string controller = "apf";
+  std::string policy;  // a policy.pb; replaces --controller
+  uint64_t seed = 1;
+  // What the output calls the controller.
+  std::string Label() const { return policy.empty() ? controller : "policy:" + policy; }
+};
+void AddControllerFlags(CLI::App* cmd, ControllerFlags* flags, const std::string& seed_help);
+
 // Loads both; errors name the file or flag. A non-empty `policy` (a policy.pb) replaces the
 // named controller.
-Result<ControlledScenario> LoadControlled(const std::string& config_path,
-                                          const std::string& controller, uint64_t seed,
-                                          const std::string& policy = "");
+Result<ControlledScenario> LoadControlled(const ControllerFlags& flags);
 
 }  // namespace flotilla::tools

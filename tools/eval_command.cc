@@ -17,16 +17,13 @@ namespace flotilla::tools {
 namespace {
 
 struct EvalFlags {
-  std::string controller = "apf";
-  std::string policy;  // a policy.pb; replaces --controller
-  std::string config;
+  ControllerFlags which;
   int episodes = 100;
-  uint64_t seed = 1;
   bool json = false;
 };
 
 int RunEval(const EvalFlags& f) {
-  Result<ControlledScenario> loaded = LoadControlled(f.config, f.controller, f.seed, f.policy);
+  Result<ControlledScenario> loaded = LoadControlled(f.which);
   if (!loaded.ok()) return log::Fail(loaded.status());
   ControlledScenario* setup = &loaded.value();
   const sim::ScenarioConfig& scenario = setup->scenario;
@@ -39,29 +36,28 @@ int RunEval(const EvalFlags& f) {
     }
   };
   const sim::EvalSummary s =
-      sim::Evaluate(scenario, *setup->controller, f.episodes, f.seed, progress);
+      sim::Evaluate(scenario, *setup->controller, f.episodes, f.which.seed, progress);
   if (f.json) {
-    nlohmann::ordered_json j = {
-        {"scenario", scenario.name},
-        {"controller", f.policy.empty() ? f.controller : "policy:" + f.policy},
-        {"episodes", s.episodes},
-        {"seed", f.seed},
-        {"success_rate", s.success_rate},
-        {"usv_collision_rate", s.usv_collision_rate},
-        {"obstacle_collision_rate", s.obstacle_collision_rate},
-        {"threat_rate", s.threat_rate},
-        {"disconnect_rate", s.disconnect_rate},
-        {"mean_return", s.mean_return},
-        {"mean_steps", s.mean_steps},
-        {"mean_path_length", s.mean_path_length}};
+    nlohmann::ordered_json j = {{"scenario", scenario.name},
+                                {"controller", f.which.Label()},
+                                {"episodes", s.episodes},
+                                {"seed", f.which.seed},
+                                {"success_rate", s.success_rate},
+                                {"usv_collision_rate", s.usv_collision_rate},
+                                {"obstacle_collision_rate", s.obstacle_collision_rate},
+                                {"threat_rate", s.threat_rate},
+                                {"disconnect_rate", s.disconnect_rate},
+                                {"mean_return", s.mean_return},
+                                {"mean_steps", s.mean_steps},
+                                {"mean_path_length", s.mean_path_length}};
     for (int c = 0; c < sim::kNumRewardComponents; ++c) {
       j[std::string("return_") + sim::kRewardComponentNames[c]] = s.component_return[c];
     }
     std::cout << j.dump() << "\n";
   } else {
     std::printf("%s, controller %s, %d episodes from seed %llu\n", scenario.name.c_str(),
-                (f.policy.empty() ? f.controller : f.policy).c_str(), s.episodes,
-                static_cast<unsigned long long>(f.seed));
+                (f.which.policy.empty() ? f.which.controller : f.which.policy).c_str(), s.episodes,
+                static_cast<unsigned long long>(f.which.seed));
     std::printf("  success rate             %.3f\n", s.success_rate);
     std::printf("  USV collision rate       %.3f  (episodes with any USV-USV contact)\n",
                 s.usv_collision_rate);
@@ -87,17 +83,10 @@ void AddEvalCommand(CLI::App& app, int* exit_code) {
   auto flags = std::make_shared<EvalFlags>();
   CLI::App* cmd = app.add_subcommand(
       "eval", "Run a controller for N episodes and print the averaged episode metrics");
-  cmd->add_option("--controller", flags->controller, std::string("controller: ") + kControllerNames)
-      ->capture_default_str();
-  cmd->add_option("--policy", flags->policy,
-                  "a learned policy (RUN_DIR/policy.pb); replaces --controller");
-  cmd->add_option("--config", flags->config, "scenario .textproto (see deploy/configs/)")
-      ->required();
+  AddControllerFlags(cmd, &flags->which, "seed of the episodes (same seed, same episodes)");
   cmd->add_option("--episodes", flags->episodes, "episodes to run")
       ->capture_default_str()
       ->check(CLI::Range(1, 100000000));
-  cmd->add_option("--seed", flags->seed, "seed of the episodes (same seed, same episodes)")
-      ->capture_default_str();
   cmd->add_flag("--json", flags->json, "print one JSON object instead of a table");
   cmd->callback([flags, exit_code] { *exit_code = RunEval(*flags); });
 }

@@ -55,33 +55,23 @@ int Main(int argc, char** argv) {
   using flotilla::log::Fail;
   flotilla::StopSignal stop;  // first: catches SIGINT/SIGTERM before any thread starts
   flotilla::log::Init("flotilla-actor");
-  CLI::App app{"flotilla-actor: run simulated USV fleets and stream transitions to a learner"};
+  CLI::App app{"run simulated USV fleets and stream transitions to a learner", "flotilla-actor"};
   std::string config;
   flotilla::tools::SettingOverrides overrides;
   flotilla::actor::ActorOptions options;
   bool json = false;
-  app.add_option("--config", config, "experiment .textproto (names its scenario)")->required();
-  app.add_option("--run", options.run, "run name: the DDS partition shared with the learner")
-      ->required();
+  flotilla::tools::AddRunFlags(app, "learner", &config, &options.run, &overrides);
   app.add_option("--actor-id", options.actor_id, "this actor's id, unique within the run")
       ->capture_default_str();
   app.add_option("--envs", overrides.envs, "environments (overrides actor.envs)")
       ->check(CLI::Range(1, 65536));
   app.add_option("--seed", overrides.seed, "seed (overrides actor.seed)");
-  app.add_option("--domain", overrides.domain, "DDS domain (overrides dds.domain)")
-      ->check(CLI::Range(0, 200));
   app.add_option("--max-steps", options.max_steps,
                  "stop after this many env steps (0: until signalled)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
   app.add_flag("--json", json, "status as one JSON object per line on stdout");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    return Fail(flotilla::Status::BadInput(std::string(e.what()) + " (see flotilla-actor --help)"));
-  }
+  if (std::optional<int> done = flotilla::tools::ParseFlags(app, argc, argv)) return *done;
   if (flotilla::Status s = flotilla::tools::CheckRunName(options.run); !s.ok()) return Fail(s);
   auto run = flotilla::tools::LoadRun(config, overrides);
   if (!run.ok()) return Fail(run.status());

@@ -18,13 +18,12 @@ int Main(int argc, char** argv) {
   using flotilla::log::Fail;
   flotilla::StopSignal stop;  // first: catches SIGINT/SIGTERM before any thread starts
   flotilla::log::Init("flotilla-learner");
-  CLI::App app{"flotilla-learner: train MADDPG on transitions streamed by flotilla-actor"};
+  CLI::App app{"train MADDPG on transitions streamed by flotilla-actor", "flotilla-learner"};
   std::string config;
   flotilla::tools::SettingOverrides overrides;
   flotilla::learner::LearnerOptions o;
   bool json = false;
-  app.add_option("--config", config, "experiment .textproto (names its scenario)")->required();
-  app.add_option("--run", o.run, "run name: the DDS partition shared with the actors")->required();
+  flotilla::tools::AddRunFlags(app, "actors", &config, &o.run, &overrides);
   app.add_option("--run-dir", o.run_dir, "where metrics.csv, policy.pb and checkpoint/ go")
       ->required();
   app.add_option("--max-updates", o.max_updates,
@@ -34,8 +33,6 @@ int Main(int argc, char** argv) {
   app.add_option("--minutes", o.max_minutes, "stop after this many minutes (0: no limit)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
-  app.add_option("--domain", overrides.domain, "DDS domain (overrides dds.domain)")
-      ->check(CLI::Range(0, 200));
   app.add_flag("--json", json, "progress as one JSON object per line on stdout");
   app.add_flag("--resume", o.resume,
                "continue the run in --run-dir from its checkpoint (same update count and "
@@ -43,14 +40,7 @@ int Main(int argc, char** argv) {
   app.add_option("--init-from", o.init_from,
                  "start from the networks of another run's checkpoint (RUN_DIR; same "
                  "shapes, e.g. the same fleet without obstacles): a curriculum step");
-  try {
-    app.parse(argc, argv);
-  } catch (const CLI::CallForHelp& e) {
-    return app.exit(e);
-  } catch (const CLI::ParseError& e) {
-    return Fail(
-        flotilla::Status::BadInput(std::string(e.what()) + " (see flotilla-learner --help)"));
-  }
+  if (std::optional<int> done = flotilla::tools::ParseFlags(app, argc, argv)) return *done;
   if (flotilla::Status s = flotilla::tools::CheckRunName(o.run); !s.ok()) return Fail(s);
   auto run = flotilla::tools::LoadRun(config, overrides);
   if (!run.ok()) return Fail(run.status());

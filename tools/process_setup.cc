@@ -2,6 +2,8 @@
 
 #include <cstdlib>
 
+#include "common/log.h"
+
 namespace flotilla::tools {
 
 Result<LoadedRun> LoadRun(const std::string& experiment_path, const SettingOverrides& overrides) {
@@ -25,6 +27,26 @@ Result<dds::Domain> OpenDomain(const ExperimentConfig& experiment) {
 Result<dds::Domain> OpenDomain(uint32_t domain_id) {
   const char* uri = std::getenv("CYCLONEDDS_URI");
   return dds::Domain::Open(domain_id, uri == nullptr ? "" : uri);
+}
+
+void AddRunFlags(CLI::App& app, const std::string& peer, std::string* config, std::string* run,
+                 SettingOverrides* overrides) {
+  app.add_option("--config", *config, "experiment .textproto (names its scenario)")->required();
+  app.add_option("--run", *run, "run name: the DDS partition shared with the " + peer)->required();
+  app.add_option("--domain", overrides->domain, "DDS domain (overrides dds.domain)")
+      ->check(CLI::Range(0, 200));
+}
+
+std::optional<int> ParseFlags(CLI::App& app, int argc, char** argv) {
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    return log::Fail(
+        Status::BadInput(std::string(e.what()) + " (see " + app.get_name() + " --help)"));
+  }
+  return std::nullopt;
 }
 
 Status CheckRunName(const std::string& run) {

@@ -1,5 +1,7 @@
 #pragma once
 
+#include <CLI/CLI.hpp>
+
 #include <cstdint>
 #include <optional>
 #include <string>
@@ -40,5 +42,13 @@ Result<dds::Domain> OpenDomain(uint32_t domain_id);
 
 // A run name is a DDS partition: non-empty, without wildcard characters.
 Status CheckRunName(const std::string& run);
+
+// Adds the flags both process mains take: --config, --run (shared with `peer`, the other
+// side) and --domain.
+void AddRunFlags(CLI::App& app, const std::string& peer, std::string* config, std::string* run,
+                 SettingOverrides* overrides);
+// Parses the command line: nullopt to go on, or the exit code to leave with (help printed,
+// or a bad flag reported as one line).
+std::optional<int> ParseFlags(CLI::App& app, int argc, char** argv);
 
 }  // namespace flotilla::tools

@@ -16,10 +16,7 @@ namespace flotilla::tools {
 namespace {
 
 struct RenderFlags {
-  std::string controller = "apf";
-  std::string policy;  // a policy.pb; replaces --controller
-  std::string config;
-  uint64_t seed = 1;
+  ControllerFlags which;
   std::string out = "traj.png";
   int size = 800;
 };
@@ -184,8 +181,8 @@ Status Draw(const sim::ScenarioConfig& cfg, const Trajectory& t, const RenderFla
   cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
   cairo_set_font_size(cr, 14);
   const std::string caption =
-      cfg.name + "  controller " + (f.policy.empty() ? f.controller : "policy") + "  seed " +
-      std::to_string(f.seed) + "  steps " + std::to_string(last) +
+      cfg.name + "  controller " + (f.which.policy.empty() ? f.which.controller : "policy") +
+      "  seed " + std::to_string(f.which.seed) + "  steps " + std::to_string(last) +
       (t.success ? "  success" : "  not solved") + "  USV contact steps " +
       std::to_string(t.usv_collision_steps.size()) + "  obstacle contact steps " +
       std::to_string(t.obstacle_collision_steps.size());
@@ -202,11 +199,11 @@ Status Draw(const sim::ScenarioConfig& cfg, const Trajectory& t, const RenderFla
 }
 
 int RunRender(const RenderFlags& f) {
-  Result<ControlledScenario> loaded = LoadControlled(f.config, f.controller, f.seed, f.policy);
+  Result<ControlledScenario> loaded = LoadControlled(f.which);
   if (!loaded.ok()) return log::Fail(loaded.status());
   ControlledScenario* setup = &loaded.value();
   const sim::ScenarioConfig& scenario = setup->scenario;
-  const Trajectory t = RecordEpisode(scenario, *setup->controller, f.seed);
+  const Trajectory t = RecordEpisode(scenario, *setup->controller, f.which.seed);
   if (Status s = Draw(scenario, t, f); !s.ok()) {
     return log::Fail(s);
   }
@@ -220,12 +217,7 @@ int RunRender(const RenderFlags& f) {
 void AddRenderCommand(CLI::App& app, int* exit_code) {
   auto flags = std::make_shared<RenderFlags>();
   CLI::App* cmd = app.add_subcommand("render", "Draw one episode's trajectories to a PNG");
-  cmd->add_option("--controller", flags->controller, std::string("controller: ") + kControllerNames)
-      ->capture_default_str();
-  cmd->add_option("--policy", flags->policy,
-                  "a learned policy (RUN_DIR/policy.pb); replaces --controller");
-  cmd->add_option("--config", flags->config, "scenario .textproto")->required();
-  cmd->add_option("--seed", flags->seed, "episode seed")->capture_default_str();
+  AddControllerFlags(cmd, &flags->which, "episode seed");
   cmd->add_option("--out", flags->out, "output PNG")->capture_default_str();
   cmd->add_option("--size", flags->size, "image width and height, pixels")
       ->capture_default_str()
