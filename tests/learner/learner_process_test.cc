@@ -205,5 +205,27 @@ TEST(LearnerProcessTest, ABadExperimentIsRefusedWithTheField) {
   EXPECT_EQ(p.value().Wait(), 2);
 }
 
+// Exit codes follow the kind of failure: 2 for what the user must fix (a config), 1 for work
+// that failed (here the run folder cannot be created), each with one line naming it.
+TEST(LearnerProcessTest, ExitCodesSayWhetherTheInputOrTheWorkFailed) {
+  testing::TempDir dir;
+  const std::string exp = WriteLearnerExperiment(dir);
+  const std::string domain = std::to_string(testing::TestDomain());
+  const std::string bad = dir.path() + "/bad.textproto";
+  std::ofstream(bad) << "scenario_file: \"x.textproto\"\nlearner { trainer { gamma: 2 } }\n";
+  auto [bad_code, bad_out] = RunLearner(
+      {"--config", bad, "--run", "r", "--run-dir", dir.path() + "/run", "--domain", domain});
+  EXPECT_EQ(bad_code, 2) << bad_out;
+  EXPECT_NE(bad_out.find("flotilla-learner: error: " + bad + ":2: learner.trainer.gamma"),
+            std::string::npos)
+      << bad_out;
+  std::ofstream(dir.path() + "/file") << "a file, not a folder";
+  auto [io_code, io_out] =
+      RunLearner({"--config", exp, "--run", "r", "--run-dir", dir.path() + "/file/run", "--domain",
+                  domain, "--max-updates", "1"});
+  EXPECT_EQ(io_code, 1) << io_out;
+  EXPECT_NE(io_out.find("cannot create run directory"), std::string::npos) << io_out;
+}
+
 }  // namespace
 }  // namespace flotilla
