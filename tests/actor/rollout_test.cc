@@ -7,17 +7,12 @@
 
 #include "common/experiment.h"
 #include "policy/random_policy.h"
-#include "sim/scenario.h"
+#include "tests/support/shipped_scenario.h"
 
 namespace flotilla::actor {
 namespace {
 
-sim::ScenarioConfig Scenario() {
-  auto s =
-      sim::LoadScenario(std::string(FLOTILLA_SOURCE_DIR) + "/deploy/configs/paper_2usv.textproto");
-  EXPECT_TRUE(s.ok()) << s.status().message();
-  return s.value();
-}
+sim::ScenarioConfig Scenario() { return testing::ShippedScenario("paper_2usv"); }
 
 ActorSettings Settings(int warmup) {
   ActorSettings a = DefaultExperiment().actor;

@@ -5,10 +5,14 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <set>
 #include <vector>
 
 #include "common/experiment.h"
 #include "common/rng.h"
+#include "idl/experiment.pb.h"
+#include "idl/options.pb.h"
+#include "idl/scenario.pb.h"
 #include "learner/maddpg_trainer.h"
 #include "learner/replay_table.h"
 #include "tests/support/dds_test_support.h"
@@ -238,6 +242,33 @@ TEST(CheckpointTest, AnotherConfigurationIsRefusedNamingTheFieldButOperationalCh
                    Scenario())
           .Restore(Fresh().parts());
   EXPECT_TRUE(more_threads.ok()) << more_threads.status().message();
+}
+
+// The fields a resume may change are marked in the schema; this is the list the README
+// gives, so marking or unmarking one is a visible decision.
+void CollectMarked(const google::protobuf::Descriptor* d, const std::string& prefix,
+                   std::set<std::string>* out) {
+  for (int i = 0; i < d->field_count(); ++i) {
+    const google::protobuf::FieldDescriptor* f = d->field(i);
+    const std::string name = prefix + f->name();
+    if (f->options().GetExtension(proto::resume_may_change)) {
+      out->insert(name);
+    } else if (f->message_type() != nullptr) {
+      CollectMarked(f->message_type(), name + ".", out);
+    }
+  }
+}
+
+TEST(CheckpointTest, TheSchemaMarksExactlyTheOperationalFields) {
+  std::set<std::string> experiment, scenario;
+  CollectMarked(proto::Experiment::descriptor(), "", &experiment);
+  CollectMarked(proto::Scenario::descriptor(), "", &scenario);
+  EXPECT_EQ(experiment,
+            (std::set<std::string>{"name", "scenario_file", "actor", "dds", "learner.publish_every",
+                                   "learner.eval_every", "learner.eval_episodes",
+                                   "learner.metrics_period_s", "learner.threads",
+                                   "learner.checkpoint_every", "learner.checkpoint_replay"}));
+  EXPECT_EQ(scenario, (std::set<std::string>{"name"}));
 }
 
 }  // namespace

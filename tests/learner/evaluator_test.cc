@@ -7,16 +7,12 @@
 
 #include "policy/random_policy.h"
 #include "sim/env_spec.h"
+#include "tests/support/shipped_scenario.h"
 
 namespace flotilla::learner {
 namespace {
 
-sim::ScenarioConfig Scenario() {
-  auto s =
-      sim::LoadScenario(std::string(FLOTILLA_SOURCE_DIR) + "/deploy/configs/paper_2usv.textproto");
-  EXPECT_TRUE(s.ok()) << s.status().message();
-  return s.value();
-}
+sim::ScenarioConfig Scenario() { return testing::ShippedScenario("paper_2usv"); }
 
 TEST(EvaluatorTest, EvaluatesInTheBackgroundOnTheSameEpisodesAsInTheForeground) {
   const sim::ScenarioConfig cfg = Scenario();
