@@ -29,3 +29,8 @@ add_subdirectory(tools)
 
 # The layering of ../shared/design.md, held against every #include line.
 flotilla_test(include_rules_test SOURCES include_rules_test.cc LIBS flotilla_common)
+
+# The lower layers link no transport and no LibTorch: sim/ and policy/ binaries load
+# neither Cyclone DDS nor torch.
+add_test(NAME LinkRules.SimAndPolicyLoadNoDdsNorTorch
+         COMMAND sh -c "! ldd '$<TARGET_FILE:sim_test>' '$<TARGET_FILE:policy_test>' | grep -E 'libddsc|libtorch|libc10'")

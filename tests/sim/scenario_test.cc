@@ -40,6 +40,45 @@ TEST(ScenarioTest, DefaultsAreThePapersValues) {
   EXPECT_FLOAT_EQ(c.arena_half_width, 1.0f);
 }
 
+// ScenarioConfig's member defaults (used by tests that build worlds by hand) are the
+// schema's: a file that sets only K, start and targets loads to the same values.
+TEST(ScenarioTest, StructDefaultsAreTheSchemasDefaults) {
+  Result<ScenarioConfig> r = ScenarioFromText(kValid, "s.textproto");
+  ASSERT_TRUE(r.ok()) << r.status().message();
+  const ScenarioConfig& f = r.value();
+  const ScenarioConfig d;
+  EXPECT_EQ(d.kind, f.kind);
+  EXPECT_EQ(d.num_usvs, f.num_usvs);
+  EXPECT_EQ(d.arena_half_width, f.arena_half_width);
+  EXPECT_EQ(d.start_jitter, f.start_jitter);
+  EXPECT_EQ(d.usv_size, f.usv_size);
+  EXPECT_EQ(d.usv_mass, f.usv_mass);
+  EXPECT_EQ(d.damping, f.damping);
+  EXPECT_EQ(d.max_speed, f.max_speed);
+  EXPECT_EQ(d.force_scale, f.force_scale);
+  EXPECT_EQ(d.dt, f.dt);
+  EXPECT_EQ(d.contact_force, f.contact_force);
+  EXPECT_EQ(d.contact_margin, f.contact_margin);
+  EXPECT_EQ(d.target_size, f.target_size);
+  EXPECT_EQ(d.random_targets, f.random_targets);
+  EXPECT_EQ(d.num_dynamic_obstacles, f.num_dynamic_obstacles);
+  EXPECT_EQ(d.obstacle_size, f.obstacle_size);
+  EXPECT_EQ(d.relocate_every, f.relocate_every);
+  EXPECT_EQ(d.drift_speed, f.drift_speed);
+  EXPECT_EQ(d.rho_c, f.rho_c);
+  EXPECT_EQ(d.sigma, f.sigma);
+  EXPECT_EQ(d.reward.leave_penalty, f.reward.leave_penalty);
+  EXPECT_EQ(d.reward.collision_penalty, f.reward.collision_penalty);
+  EXPECT_EQ(d.reward.threat_penalty, f.reward.threat_penalty);
+  EXPECT_EQ(d.reward.k_dis, f.reward.k_dis);
+  EXPECT_EQ(d.reward.distance_floor, f.reward.distance_floor);
+  EXPECT_EQ(d.reward.shared, f.reward.shared);
+  EXPECT_EQ(d.reward.local_ratio, f.reward.local_ratio);
+  EXPECT_EQ(d.observation, f.observation);
+  EXPECT_EQ(d.max_steps, f.max_steps);
+  EXPECT_EQ(d.end_on_success, f.end_on_success);
+}
+
 TEST(ScenarioTest, UnknownFieldNamesFileLineAndField) {
   const std::string e = ErrorOf(std::string(kValid) + "max_stepz: 10\n");
   EXPECT_NE(e.find("s.textproto:5:"), std::string::npos) << e;
