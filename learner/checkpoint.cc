@@ -91,6 +91,20 @@ std::string FirstDifference(const google::protobuf::Message& was,
 
 }  // namespace
 
+void RunCounters::SaveTo(proto::CheckpointManifest* manifest) const {
+  manifest->set_updates(updates);
+  manifest->set_policy_version(policy_version);
+  manifest->set_transitions_received(transitions_received);
+  manifest->set_training_s(training_s);
+}
+
+void RunCounters::RestoreFrom(const proto::CheckpointManifest& manifest) {
+  updates = manifest.updates();
+  policy_version = manifest.policy_version();
+  transitions_received = manifest.transitions_received();
+  training_s = manifest.training_s();
+}
+
 Checkpointer::Checkpointer(std::string dir, const ExperimentConfig& experiment,
                            const sim::ScenarioConfig& scenario)
     : dir_(std::move(dir)), experiment_text_(experiment.text), scenario_text_(scenario.text) {}
@@ -100,7 +114,7 @@ bool Checkpointer::Exists() const {
   return stat(manifest_path().c_str(), &st) == 0;
 }
 
-Status Checkpointer::Write(const CheckpointParts& parts, const CheckpointCounters& c) {
+Status Checkpointer::Write(const CheckpointParts& parts, int64_t updates) {
   if (mkdir(dir_.c_str(), 0755) != 0 && errno != EEXIST) {
     return Status::Io(dir_ + ": cannot create checkpoint folder: " + std::strerror(errno));
   }
@@ -108,15 +122,11 @@ Status Checkpointer::Write(const CheckpointParts& parts, const CheckpointCounter
   const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(
                       std::chrono::system_clock::now().time_since_epoch())
                       .count();
-  const std::string stem = std::to_string(c.updates) + "-" + std::to_string(ms);
+  const std::string stem = std::to_string(updates) + "-" + std::to_string(ms);
   proto::CheckpointManifest m;
   m.set_format(kFormat);
-  m.set_updates(c.updates);
-  m.set_policy_version(c.policy_version);
-  m.set_limiter_inserted(c.limiter_inserted);
-  m.set_limiter_sampled(c.limiter_sampled);
-  m.set_transitions_received(c.transitions_received);
-  m.set_training_s(c.training_s);
+  parts.run->SaveTo(&m);
+  if (parts.replay != nullptr) parts.limiter->SaveTo(&m);
   char when[32];
   const std::time_t now = std::time(nullptr);
   std::strftime(when, sizeof(when), "%Y-%m-%d %H:%M:%S", std::localtime(&now));
@@ -213,7 +223,7 @@ Result<std::string> Checkpointer::TrainerFile(const std::string& dir) {
   return VerifiedPath(dir, m.value().trainer(), manifest);
 }
 
-Result<RestoredCounters> Checkpointer::Restore(const CheckpointParts& parts) const {
+Result<bool> Checkpointer::Restore(const CheckpointParts& parts) const {
   const std::string manifest = manifest_path();
   Result<proto::CheckpointManifest> read = ReadManifest(manifest);
   if (!read.ok()) return read.status();
@@ -228,18 +238,11 @@ Result<RestoredCounters> Checkpointer::Restore(const CheckpointParts& parts) con
     replay_path = p.value();
   }
   if (Status s = parts.trainer->Restore(trainer_path.value()); !s.ok()) return s;
-  RestoredCounters r;
-  if (!replay_path.empty()) {
-    if (Status s = parts.replay->Restore(replay_path); !s.ok()) return s;
-    r.replay_restored = true;
-  }
-  r.counters.updates = m.updates();
-  r.counters.policy_version = m.policy_version();
-  r.counters.limiter_inserted = m.limiter_inserted();
-  r.counters.limiter_sampled = m.limiter_sampled();
-  r.counters.transitions_received = m.transitions_received();
-  r.counters.training_s = m.training_s();
-  return r;
+  parts.run->RestoreFrom(m);
+  if (replay_path.empty()) return false;
+  if (Status s = parts.replay->Restore(replay_path); !s.ok()) return s;
+  parts.limiter->RestoreFrom(m);
+  return true;
 }
 
 }  // namespace flotilla::learner

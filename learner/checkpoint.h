@@ -11,26 +11,27 @@
 
 namespace flotilla::learner {
 
-// The learner's counters a checkpoint keeps beside the trainer and the replay table.
-struct CheckpointCounters {
+// The run's own counters, kept in the manifest beside the parts: updates and policy version
+// (the trainer's file holds its update count too; Restore() checks they agree), the
+// transitions received and the training time over the whole run.
+struct RunCounters : ManifestPart {
   int64_t updates = 0;
   uint64_t policy_version = 0;
-  int64_t limiter_inserted = 0;
-  int64_t limiter_sampled = 0;
   uint64_t transitions_received = 0;
   double training_s = 0;
+
+  void SaveTo(proto::CheckpointManifest* manifest) const override;
+  void RestoreFrom(const proto::CheckpointManifest& manifest) override;
 };
 
-// The parts a checkpoint holds, each saving and restoring its own file.
+// The parts a checkpoint gathers; each saves and restores its own state.
 struct CheckpointParts {
   Saveable* trainer = nullptr;
   Saveable* replay = nullptr;  // null: the table is not saved (learner.checkpoint_replay off)
-};
-
-// What Restore() found beside the parts it restored.
-struct RestoredCounters {
-  CheckpointCounters counters;
-  bool replay_restored = false;  // the checkpoint held a table and it was restored
+  // Counts that describe the replay table: saved and restored with it (without a table a
+  // resumed run refills min_size_to_sample before training).
+  ManifestPart* limiter = nullptr;
+  ManifestPart* run = nullptr;
 };
 
 // The learner's checkpoints in one folder (RUN_DIR/checkpoint). Write(): each part saves
@@ -48,8 +49,11 @@ class Checkpointer {
 
   // Whether the folder holds a manifest (a run that can be resumed).
   bool Exists() const;
-  Status Write(const CheckpointParts& parts, const CheckpointCounters& counters);
-  Result<RestoredCounters> Restore(const CheckpointParts& parts) const;
+  // `updates` is the trainer's count (it names the files).
+  Status Write(const CheckpointParts& parts, int64_t updates);
+  // Restores every part the checkpoint holds into `parts`; true when it held a replay
+  // table (and so also the limiter's counts).
+  Result<bool> Restore(const CheckpointParts& parts) const;
 
   // The trainer archive of the checkpoint in `dir`, its size and checksum verified against
   // the manifest; for a warm start, so the configuration is not compared.

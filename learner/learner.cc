@@ -53,7 +53,7 @@ Result<std::unique_ptr<Learner>> Learner::Create(const dds::Domain& domain,
                           [publisher](const PolicyParams& p, uint64_t version) {
                             return publisher->Publish(p, version);
                           }},
-      s.publish_every, l->version_before_);
+      s.publish_every, l->before_.policy_version);
   l->evaluator_ = std::make_unique<Evaluator>(scenario, s.eval_episodes, s.eval_seed);
   auto metrics = CsvLogger::Open(options.run_dir + "/metrics.csv", options.resume);
   if (!metrics.ok()) return metrics.status();
@@ -94,24 +94,19 @@ Status Learner::StartFrom() {
     }
     return Status::Ok();
   }
-  auto restored = checkpoints_->Restore({trainer_.get(), replay_.get()});
+  Result<bool> restored =
+      checkpoints_->Restore({trainer_.get(), replay_.get(), limiter_.get(), &before_});
   if (!restored.ok()) return restored.status();
-  const CheckpointCounters& c = restored.value().counters;
-  if (trainer_->updates() != c.updates) {
+  if (trainer_->updates() != before_.updates) {
     return Status::BadInput(checkpoints_->manifest_path() + ": the trainer file holds " +
                             std::to_string(trainer_->updates()) + " updates, the manifest says " +
-                            std::to_string(c.updates));
+                            std::to_string(before_.updates));
   }
-  // Without a saved table the limiter starts over: the table must refill before training.
-  if (restored.value().replay_restored) limiter_->Restore(c.limiter_inserted, c.limiter_sampled);
-  transitions_before_ = c.transitions_received;
-  version_before_ = c.policy_version;
-  training_s_before_ = c.training_s;
   return Status::Ok();
 }
 
 uint64_t Learner::TransitionsReceived() const {
-  return transitions_before_ + ingest_->counters().transitions;
+  return before_.transitions_received + ingest_->counters().transitions;
 }
 
 Status Learner::ExportPolicy() {
@@ -127,18 +122,15 @@ Status Learner::ExportPolicy() {
 
 Status Learner::Checkpoint(double wall_s) {
   const auto start = Clock::now();
-  CheckpointCounters c;
-  c.updates = trainer_->updates();
-  c.policy_version = loop_->version();
-  c.limiter_inserted = limiter_->inserted();
-  c.limiter_sampled = limiter_->sampled();
-  c.transitions_received = TransitionsReceived();
-  c.training_s = training_s_before_ + wall_s;
+  RunCounters now;
+  now.updates = trainer_->updates();
+  now.policy_version = loop_->version();
+  now.transitions_received = TransitionsReceived();
+  now.training_s = before_.training_s + wall_s;
   const bool with_replay = experiment_.learner.checkpoint_replay;
-  if (Status s = checkpoints_->Write({trainer_.get(), with_replay ? replay_.get() : nullptr}, c);
-      !s.ok()) {
-    return s;
-  }
+  const CheckpointParts parts{trainer_.get(), with_replay ? replay_.get() : nullptr, limiter_.get(),
+                              &now};
+  if (Status s = checkpoints_->Write(parts, now.updates); !s.ok()) return s;
   if (Status s = ExportPolicy(); !s.ok()) return s;
   ProgressRecord r = Record("checkpoint", wall_s);
   r.checkpoint_seconds = std::chrono::duration<double>(Clock::now() - start).count();
@@ -159,7 +151,7 @@ ProgressRecord Learner::Record(const std::string& event, double wall_s) const {
   const UpdateStats& s = loop_->last_stats();
   ProgressRecord r;
   r.event = event;
-  r.wall_s = training_s_before_ + wall_s;
+  r.wall_s = before_.training_s + wall_s;
   r.updates = trainer_->updates();
   r.policy_version = loop_->version();
   r.transitions = TransitionsReceived();

@@ -91,10 +91,8 @@ class Learner {
   std::optional<EvalResult> last_eval_;
   double updates_per_s_ = 0, transitions_per_s_ = 0;
   bool slow_down_sent_ = false;  // in the last LearnerStatus
-  // What the run did before this process resumed it.
-  uint64_t transitions_before_ = 0;
-  uint64_t version_before_ = 0;
-  double training_s_before_ = 0;
+  // What the run did before this process resumed it (zeros for a fresh run).
+  RunCounters before_;
 };
 
 }  // namespace flotilla::learner

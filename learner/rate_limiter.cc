@@ -92,4 +92,14 @@ void RateLimiter::Restore(int64_t inserted, int64_t sampled) {
   sampled_ = sampled;
 }
 
+void RateLimiter::SaveTo(proto::CheckpointManifest* manifest) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  manifest->set_limiter_inserted(inserted_);
+  manifest->set_limiter_sampled(sampled_);
+}
+
+void RateLimiter::RestoreFrom(const proto::CheckpointManifest& manifest) {
+  Restore(manifest.limiter_inserted(), manifest.limiter_sampled());
+}
+
 }  // namespace flotilla::learner

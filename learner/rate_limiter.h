@@ -7,6 +7,7 @@
 
 #include "common/experiment.h"
 #include "common/status.h"
+#include "learner/saveable.h"
 
 namespace flotilla::learner {
 
@@ -15,7 +16,7 @@ namespace flotilla::learner {
 // fewer than min_size_to_sample items were inserted or diff would drop below
 // min_size_to_sample * samples_per_insert - error_buffer, and the actors are asked to slow
 // down while diff exceeds min_size_to_sample * samples_per_insert + error_buffer.
-class RateLimiter {
+class RateLimiter : public ManifestPart {
  public:
   // Errors name the option; a configuration that can deadlock (error_buffer smaller than
   // one insert's or one batch's worth) is refused.
@@ -33,6 +34,9 @@ class RateLimiter {
   void Cancel();
   // Continues from a checkpoint's counters.
   void Restore(int64_t inserted, int64_t sampled);
+  // ManifestPart: the inserted and sampled counts (limiter_inserted, limiter_sampled).
+  void SaveTo(proto::CheckpointManifest* manifest) const override;
+  void RestoreFrom(const proto::CheckpointManifest& manifest) override;
 
   int64_t inserted() const;
   int64_t sampled() const;

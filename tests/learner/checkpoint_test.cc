@@ -14,6 +14,7 @@
 #include "idl/options.pb.h"
 #include "idl/scenario.pb.h"
 #include "learner/maddpg_trainer.h"
+#include "learner/rate_limiter.h"
 #include "learner/replay_table.h"
 #include "tests/support/dds_test_support.h"
 
@@ -74,24 +75,40 @@ std::string CheckpointFile(const std::string& dir, const std::string& prefix) {
   return "";
 }
 
+const RateLimiterSettings kLimits{/*samples_per_insert=*/1, /*min_size_to_sample=*/1,
+                                  /*error_buffer=*/1000};
+
 struct Trained {
-  Trained() : table(kShape, 400, 3), trainer(SmallTrainer(7), kShape) {
+  Trained() : table(kShape, 400, 3), limiter(kLimits, 32), trainer(SmallTrainer(7), kShape) {
     FillRandom(table, 300, 11);
-    for (int i = 0; i < 5; ++i) trainer.Update(table, 0);
+    limiter.Inserted(300);
+    for (int i = 0; i < 5; ++i) {
+      trainer.Update(table, 0);
+      limiter.Sampled();
+    }
+    run.updates = 5;
+    run.policy_version = 4;
+    run.transitions_received = 300;
+    run.training_s = 1.5;
+  }
+  CheckpointParts parts(bool with_replay = true) {
+    return {&trainer, with_replay ? &table : nullptr, &limiter, &run};
   }
   ReplayTable table;
+  RateLimiter limiter;
   MaddpgTrainer trainer;
+  RunCounters run;
 };
 
-// Parts a resumed run restores into: other initial weights, an empty table.
+// Parts a resumed run restores into: other initial weights, an empty table, zero counts.
 struct Fresh {
-  Fresh() : table(kShape, 400, 0), trainer(SmallTrainer(99), kShape) {}
-  CheckpointParts parts() { return {&trainer, &table}; }
+  Fresh() : table(kShape, 400, 0), limiter(kLimits, 32), trainer(SmallTrainer(99), kShape) {}
+  CheckpointParts parts() { return {&trainer, &table, &limiter, &run}; }
   ReplayTable table;
+  RateLimiter limiter;
   MaddpgTrainer trainer;
+  RunCounters run;
 };
-
-const CheckpointCounters kCounters{5, 4, 300, 160, 300, 1.5};
 
 // Every actor weight and bias of two policies, bit for bit.
 void ExpectSameActors(const PolicyParams& a, const PolicyParams& b) {
@@ -108,7 +125,7 @@ TEST(CheckpointTest, AResumedRunMakesTheSameNextUpdateAsAnUninterruptedOne) {
   testing::TempDir dir;
   Checkpointer ck(dir.path() + "/checkpoint", Experiment(""), Scenario());
   Trained run;
-  ASSERT_TRUE(ck.Write({&run.trainer, &run.table}, kCounters).ok());
+  ASSERT_TRUE(ck.Write(run.parts(), 5).ok());
   // Uninterrupted: insert more data, then update.
   FillRandom(run.table, 50, 12);
   const UpdateStats a = run.trainer.Update(run.table, 9);
@@ -116,14 +133,14 @@ TEST(CheckpointTest, AResumedRunMakesTheSameNextUpdateAsAnUninterruptedOne) {
   Fresh f;
   auto restored = ck.Restore(f.parts());
   ASSERT_TRUE(restored.ok()) << restored.status().message();
-  RestoredCounters& r = restored.value();
-  EXPECT_TRUE(r.replay_restored);
+  EXPECT_TRUE(restored.value()) << "the table was restored";
   EXPECT_EQ(f.trainer.updates(), 5);
-  EXPECT_EQ(r.counters.policy_version, 4u);
-  EXPECT_EQ(r.counters.limiter_inserted, 300);
-  EXPECT_EQ(r.counters.limiter_sampled, 160);
-  EXPECT_EQ(r.counters.transitions_received, 300u);
-  EXPECT_DOUBLE_EQ(r.counters.training_s, 1.5);
+  EXPECT_EQ(f.run.updates, 5);
+  EXPECT_EQ(f.run.policy_version, 4u);
+  EXPECT_EQ(f.run.transitions_received, 300u);
+  EXPECT_DOUBLE_EQ(f.run.training_s, 1.5);
+  EXPECT_EQ(f.limiter.inserted(), 300);
+  EXPECT_EQ(f.limiter.sampled(), 5 * 32);
   FillRandom(f.table, 50, 12);
   const UpdateStats b = f.trainer.Update(f.table, 9);
 
@@ -142,12 +159,11 @@ TEST(CheckpointTest, ANewCheckpointReplacesThePreviousOneAndRemovesItsFiles) {
   Checkpointer ck(folder, Experiment(""), Scenario());
   EXPECT_FALSE(ck.Exists());
   Trained run;
-  ASSERT_TRUE(ck.Write({&run.trainer, &run.table}, kCounters).ok());
+  ASSERT_TRUE(ck.Write(run.parts(), 5).ok());
   EXPECT_TRUE(ck.Exists());
   run.trainer.Update(run.table, 5);
-  CheckpointCounters later = kCounters;
-  later.updates = 6;
-  ASSERT_TRUE(ck.Write({&run.trainer, nullptr}, later).ok());  // this time without the table
+  run.run.updates = 6;
+  ASSERT_TRUE(ck.Write(run.parts(/*with_replay=*/false), 6).ok());  // this time without the table
   int files = 0;
   for (const auto& e : std::filesystem::directory_iterator(folder)) {
     (void)e;
@@ -158,8 +174,9 @@ TEST(CheckpointTest, ANewCheckpointReplacesThePreviousOneAndRemovesItsFiles) {
   auto r = ck.Restore(f.parts());
   ASSERT_TRUE(r.ok()) << r.status().message();
   EXPECT_EQ(f.trainer.updates(), 6);
-  EXPECT_FALSE(r.value().replay_restored);
+  EXPECT_FALSE(r.value()) << "no table in this checkpoint";
   EXPECT_EQ(f.table.size(), 0);
+  EXPECT_EQ(f.limiter.inserted(), 0) << "the limiter's counts go with the table";
 }
 
 TEST(CheckpointTest, ACorruptOrTruncatedFileIsRefusedNamingIt) {
@@ -167,7 +184,7 @@ TEST(CheckpointTest, ACorruptOrTruncatedFileIsRefusedNamingIt) {
   const std::string folder = dir.path() + "/checkpoint";
   Checkpointer ck(folder, Experiment(""), Scenario());
   Trained run;
-  ASSERT_TRUE(ck.Write({&run.trainer, &run.table}, kCounters).ok());
+  ASSERT_TRUE(ck.Write(run.parts(), 5).ok());
 
   const std::string trainer_file = CheckpointFile(folder, "trainer-");
   std::string bytes = Read(trainer_file);
@@ -179,7 +196,7 @@ TEST(CheckpointTest, ACorruptOrTruncatedFileIsRefusedNamingIt) {
   EXPECT_NE(corrupt.status().message().find("checksum"), std::string::npos)
       << corrupt.status().message();
 
-  ASSERT_TRUE(ck.Write({&run.trainer, &run.table}, kCounters).ok());
+  ASSERT_TRUE(ck.Write(run.parts(), 5).ok());
   const std::string replay_file = CheckpointFile(folder, "replay-");
   bytes = Read(replay_file);
   ASSERT_TRUE(WriteFileAtomically(replay_file, bytes.substr(0, bytes.size() - 100)).ok());
@@ -204,9 +221,7 @@ TEST(CheckpointTest, AWarmStartTakesTheNetworksOnlyWhateverTheConfiguration) {
   testing::TempDir dir;
   const std::string folder = dir.path() + "/checkpoint";
   Trained run;
-  ASSERT_TRUE(Checkpointer(folder, Experiment(""), Scenario())
-                  .Write({&run.trainer, &run.table}, kCounters)
-                  .ok());
+  ASSERT_TRUE(Checkpointer(folder, Experiment(""), Scenario()).Write(run.parts(), 5).ok());
   Result<std::string> file = Checkpointer::TrainerFile(folder);
   ASSERT_TRUE(file.ok()) << file.status().message();
   MaddpgTrainer warm(SmallTrainer(/*seed=*/99), kShape);
@@ -225,7 +240,7 @@ TEST(CheckpointTest, AnotherConfigurationIsRefusedNamingTheFieldButOperationalCh
   const std::string folder = dir.path() + "/checkpoint";
   Trained run;
   ASSERT_TRUE(Checkpointer(folder, Experiment("trainer { batch_size: 32 }"), Scenario())
-                  .Write({&run.trainer, &run.table}, kCounters)
+                  .Write(run.parts(), 5)
                   .ok());
   auto other = Checkpointer(folder, Experiment("trainer { batch_size: 64 }"), Scenario())
                    .Restore(Fresh().parts());
