@@ -110,7 +110,7 @@ Checkpointer::Checkpointer(std::string dir, const ExperimentConfig& experiment,
     : dir_(std::move(dir)), experiment_text_(experiment.text), scenario_text_(scenario.text) {}
 
 bool Checkpointer::Exists() const {
-  struct stat st;
+  struct stat st {};
   return stat(manifest_path().c_str(), &st) == 0;
 }
 

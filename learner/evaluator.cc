@@ -26,7 +26,7 @@ void Evaluator::Request(PolicyParams params, uint64_t version) {
 
 std::optional<EvalResult> Evaluator::TakeResult() {
   std::lock_guard<std::mutex> lock(mu_);
-  std::optional<EvalResult> r = std::move(done_);
+  std::optional<EvalResult> r = done_;
   done_.reset();
   return r;
 }
@@ -54,7 +54,7 @@ void Evaluator::Loop() {
     EvalResult r = EvaluateNow(job.params, job.version);
     lock.lock();
     busy_ = false;
-    done_ = std::move(r);
+    done_ = r;
     cv_.notify_all();
   }
 }

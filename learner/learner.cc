@@ -233,7 +233,7 @@ Status Learner::Run(const std::atomic<bool>& stop) {
       }
     }
     if (std::optional<EvalResult> e = evaluator_->TakeResult()) {
-      last_eval_ = std::move(e);
+      last_eval_ = e;
       progress_->Write(Record("eval", since_start()));
     }
     const auto now = Clock::now();

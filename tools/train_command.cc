@@ -42,7 +42,7 @@ std::string Executable(const std::string& name) {
 // summary at the end. Knows nothing of processes.
 class TrainView {
  public:
-  TrainView(const TrainFlags& f) : f_(f), started_(Clock::now()) {}
+  explicit TrainView(const TrainFlags& f) : f_(f), started_(Clock::now()) {}
 
   void Show(const learner::ProgressRecord& r) {
     if (r.event == "eval" || r.event == "final") last_eval_ = r;
