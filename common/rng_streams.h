@@ -20,5 +20,6 @@ inline constexpr uint64_t kRandomPolicy = 2 * kIndexRange + 2;      // RandomPol
 inline constexpr uint64_t kReplaySampling = 2 * kIndexRange + 3;    // ReplayTable::Sample
 inline constexpr uint64_t kBenchActions = 2 * kIndexRange + 4;      // bench sim's actions
 inline constexpr uint64_t kBenchData = 2 * kIndexRange + 5;         // bench transport/learner data
+inline constexpr uint64_t kBootstrap = 2 * kIndexRange + 6;         // confidence intervals
 
 }  // namespace flotilla::rng_stream

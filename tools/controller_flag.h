@@ -4,6 +4,7 @@
 
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "common/status.h"
 #include "sim/controller.h"
@@ -28,15 +29,21 @@ struct ControlledScenario {
 struct ControllerFlags {
   std::string config;
   std::string controller = "apf";
-  std::string policy;  // a policy.pb; replaces --controller
+  std::vector<std::string> policies;  // policy.pb files; replace --controller
   uint64_t seed = 1;
-  // What the output calls the controller.
-  std::string Label() const { return policy.empty() ? controller : "policy:" + policy; }
+  // How many controllers the flags name: the policies, or the one --controller.
+  size_t count() const { return policies.empty() ? 1 : policies.size(); }
+  // What the output calls controller i (the JSON form), and its plain name.
+  std::string Label(size_t i = 0) const {
+    return policies.empty() ? controller : "policy:" + policies[i];
+  }
+  std::string Name(size_t i = 0) const { return policies.empty() ? controller : policies[i]; }
 };
-void AddControllerFlags(CLI::App* cmd, ControllerFlags* flags, const std::string& seed_help);
+// `max_policies`: how many --policy files the command takes (0: any number).
+void AddControllerFlags(CLI::App* cmd, ControllerFlags* flags, const std::string& seed_help,
+                        size_t max_policies);
 
-// Loads both; errors name the file or flag. A non-empty `policy` (a policy.pb) replaces the
-// named controller.
-Result<ControlledScenario> LoadControlled(const ControllerFlags& flags);
+// Loads the scenario and controller i; errors name the file or flag.
+Result<ControlledScenario> LoadControlled(const ControllerFlags& flags, size_t i = 0);
 
 }  // namespace flotilla::tools

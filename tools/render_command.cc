@@ -181,7 +181,7 @@ Status Draw(const sim::ScenarioConfig& cfg, const Trajectory& t, const RenderFla
   cairo_select_font_face(cr, "sans-serif", CAIRO_FONT_SLANT_NORMAL, CAIRO_FONT_WEIGHT_NORMAL);
   cairo_set_font_size(cr, 14);
   const std::string caption =
-      cfg.name + "  controller " + (f.which.policy.empty() ? f.which.controller : "policy") +
+      cfg.name + "  controller " + (f.which.policies.empty() ? f.which.controller : "policy") +
       "  seed " + std::to_string(f.which.seed) + "  steps " + std::to_string(last) +
       (t.success ? "  success" : "  not solved") + "  USV contact steps " +
       std::to_string(t.usv_collision_steps.size()) + "  obstacle contact steps " +
@@ -217,7 +217,7 @@ int RunRender(const RenderFlags& f) {
 void AddRenderCommand(CLI::App& app, int* exit_code) {
   auto flags = std::make_shared<RenderFlags>();
   CLI::App* cmd = app.add_subcommand("render", "Draw one episode's trajectories to a PNG");
-  AddControllerFlags(cmd, &flags->which, "episode seed");
+  AddControllerFlags(cmd, &flags->which, "episode seed", /*max_policies=*/1);
   cmd->add_option("--out", flags->out, "output PNG")->capture_default_str();
   cmd->add_option("--size", flags->size, "image width and height, pixels")
       ->capture_default_str()

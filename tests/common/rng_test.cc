@@ -62,7 +62,8 @@ TEST(RngTest, BelowStaysInRange) {
 TEST(RngStreamsTest, NamedStreamsAreDistinctAndOutsideTheIndexedRanges) {
   const uint64_t named[] = {rng_stream::kExploration,  rng_stream::kRandomController,
                             rng_stream::kRandomPolicy, rng_stream::kReplaySampling,
-                            rng_stream::kBenchActions, rng_stream::kBenchData};
+                            rng_stream::kBenchActions, rng_stream::kBenchData,
+                            rng_stream::kBootstrap};
   std::set<uint64_t> seen;
   for (uint64_t s : named) {
     EXPECT_TRUE(seen.insert(s).second) << s;

@@ -2,13 +2,16 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <cstdio>
 #include <cstdlib>
 #include <fstream>
 #include <string>
+#include <vector>
 
 #include "policy/policy_file.h"
 #include "policy/random_policy.h"
+#include "tests/support/json_support.h"
 
 namespace {
 
@@ -125,6 +128,50 @@ TEST(CliTest, EvalRefusesAPolicyForAnotherScenario) {
   const RunResult ok = Flotilla("eval --policy " + path + " --config " +
                                 Config("paper_3usv.textproto") + " --episodes 1");
   EXPECT_NE(ok.exit_code, 0);  // right K, wrong observation size (paper_3usv has obstacles)
+}
+
+// Several policies (one per training seed) on the same episodes: a line each, then their
+// interquartile mean and 95% bootstrap interval; each policy's line is what evaluating it
+// alone prints.
+TEST(CliTest, EvalOfSeveralPoliciesAddsTheirIqmAndConfidenceInterval) {
+  TempDir dir;
+  std::vector<std::string> paths;
+  for (uint64_t seed : {1, 2, 3}) {
+    paths.push_back(dir.path() + "/policy" + std::to_string(seed) + ".pb");
+    ASSERT_TRUE(flotilla::policy::SavePolicy(
+                    paths.back(), flotilla::policy::RandomPolicy({{2, 13, 2}, {8}}, seed),
+                    {1, "paper_2usv", "LOCAL", 2})
+                    .ok());
+  }
+  const std::string common =
+      " --config " + Config("paper_2usv.textproto") + " --episodes 20 --json";
+  const RunResult r =
+      Flotilla("eval --policy " + paths[0] + " " + paths[1] + " --policy " + paths[2] + common);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  std::vector<std::string> lines;
+  size_t start = 0;
+  for (size_t nl; (nl = r.out.find('\n', start)) != std::string::npos; start = nl + 1) {
+    lines.push_back(r.out.substr(start, nl - start));
+  }
+  ASSERT_EQ(lines.size(), 4u) << r.out;
+  std::vector<double> returns;
+  for (int i = 0; i < 3; ++i) {
+    const RunResult alone = Flotilla("eval --policy " + paths[i] + common);
+    EXPECT_EQ(alone.out, lines[i] + "\n");
+    returns.push_back(flotilla::testing::JsonField(lines[i], "mean_return"));
+  }
+  const std::string& agg = lines[3];
+  EXPECT_NE(agg.find("\"aggregate\":\"iqm\""), std::string::npos) << agg;
+  EXPECT_EQ(flotilla::testing::JsonField(agg, "policies"), 3);
+  // With 3 values the interquartile mean is the mean (nothing to trim).
+  EXPECT_NEAR(flotilla::testing::JsonField(agg, "mean_return_iqm"),
+              (returns[0] + returns[1] + returns[2]) / 3, 1e-9);
+  const double low = flotilla::testing::JsonField(agg, "mean_return_ci_low");
+  const double high = flotilla::testing::JsonField(agg, "mean_return_ci_high");
+  EXPECT_LE(low, flotilla::testing::JsonField(agg, "mean_return_iqm"));
+  EXPECT_GE(high, flotilla::testing::JsonField(agg, "mean_return_iqm"));
+  EXPECT_GE(low, std::min({returns[0], returns[1], returns[2]}));
+  EXPECT_LE(high, std::max({returns[0], returns[1], returns[2]}));
 }
 
 TEST(CliTest, BenchSimReportsEnvStepsPerSecond) {
