@@ -22,4 +22,8 @@ struct Interval {
 Interval BootstrapIqmInterval(const std::vector<double>& values, double level, int resamples,
                               uint64_t seed);
 
+// The 97.5 % quantile of Student's t with `df` degrees of freedom (df >= 1): the half-width
+// of a 95 % confidence interval of a mean of df + 1 values is this times s / sqrt(n).
+double StudentT975(int df);
+
 }  // namespace flotilla

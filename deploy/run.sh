@@ -24,6 +24,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libcairo2-dev
   nlohmann-json3-dev libspdlog-dev
+  gnuplot-nox
 )
 
 log() { echo "[run.sh] $*" >&2; }

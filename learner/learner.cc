@@ -142,7 +142,7 @@ Status Learner::Checkpoint(double wall_s) {
 
 void Learner::ReadActorStatus() {
   actor_status_->TakeAll([this](const flotilla_msg_ActorStatus& st) {
-    actor_figures_[st.actor_id] = {st.mean_return, st.success_rate, st.collision_rate};
+    actor_figures_[st.actor_id] = {st.mean_return, st.success_rate, st.collision_rate, st.episodes};
   });
 }
 
@@ -172,6 +172,7 @@ ProgressRecord Learner::Record(const std::string& event, double wall_s) const {
       ret += f.mean_return;
       success += f.success_rate;
       collision += f.collision_rate;
+      r.actor_episodes += f.episodes;
     }
     const double n = static_cast<double>(actor_figures_.size());
     r.actor_mean_return = ret / n;

@@ -85,6 +85,7 @@ class Learner {
   // The recent episode figures each actor reported (training thread only).
   struct ActorFigures {
     double mean_return = 0, success_rate = 0, collision_rate = 0;
+    uint64_t episodes = 0;
   };
   std::map<uint32_t, ActorFigures> actor_figures_;
   std::unique_ptr<dds::TransitionIngest> ingest_;  // last: it feeds the members above

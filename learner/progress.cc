@@ -59,6 +59,8 @@ const std::vector<Column>& Columns() {
       {"eval_usv_collision_rate",
        [](const ProgressRecord& r) { return Opt(r.eval_usv_collision_rate); }},
       {"eval_mean_return", [](const ProgressRecord& r) { return Opt(r.eval_mean_return); }},
+      // Added last, so the columns before it keep their positions.
+      {"actor_episodes", [](const ProgressRecord& r) { return std::to_string(r.actor_episodes); }},
   };
   return columns;
 }
@@ -86,6 +88,7 @@ std::string ProgressRecord::ToJson() const {
   PutOptional(j, "actor_mean_return", actor_mean_return);
   PutOptional(j, "actor_success_rate", actor_success_rate);
   PutOptional(j, "actor_collision_rate", actor_collision_rate);
+  j["actor_episodes"] = actor_episodes;
   PutOptional(j, "eval_success_rate", eval_success_rate);
   PutOptional(j, "eval_usv_collision_rate", eval_usv_collision_rate);
   PutOptional(j, "eval_mean_return", eval_mean_return);
@@ -124,6 +127,7 @@ Result<ProgressRecord> ProgressRecord::FromJson(const std::string& line) {
     GetOptional(j, "actor_mean_return", &r.actor_mean_return);
     GetOptional(j, "actor_success_rate", &r.actor_success_rate);
     GetOptional(j, "actor_collision_rate", &r.actor_collision_rate);
+    Get(j, "actor_episodes", &r.actor_episodes);
     GetOptional(j, "eval_success_rate", &r.eval_success_rate);
     GetOptional(j, "eval_usv_collision_rate", &r.eval_usv_collision_rate);
     GetOptional(j, "eval_mean_return", &r.eval_mean_return);

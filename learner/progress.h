@@ -35,6 +35,9 @@ struct ProgressRecord {
   double actor_loss = 0;
   // Averages of the actors' ActorStatus figures (recent episodes), when any reported.
   std::optional<double> actor_mean_return, actor_success_rate, actor_collision_rate;
+  // Episodes the actors finished, summed over the actors heard from (the x axis of a
+  // learning curve in episodes).
+  uint64_t actor_episodes = 0;
   // The latest evaluation (held-out seeds), once one ran.
   std::optional<double> eval_success_rate, eval_usv_collision_rate, eval_mean_return;
   // checkpoint events only

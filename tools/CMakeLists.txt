@@ -15,8 +15,8 @@ target_compile_options(flotilla-learner PRIVATE ${FLOTILLA_WARNINGS})
 
 add_library(flotilla_tools STATIC
   bench_actor_command.cc bench_command.cc bench_learner_command.cc bench_transport_command.cc
-  controller_flag.cc eval_command.cc render_command.cc train_command.cc train_supervisor.cc
-  trajectory.cc)
+  controller_flag.cc eval_command.cc learning_curve.cc plot_command.cc render_command.cc
+  train_command.cc train_supervisor.cc trajectory.cc)
 target_link_libraries(flotilla_tools PUBLIC flotilla_actor flotilla_learner flotilla_process
                       nlohmann_json::nlohmann_json PkgConfig::CAIRO)
 target_compile_options(flotilla_tools PRIVATE ${FLOTILLA_WARNINGS})

@@ -11,6 +11,8 @@ namespace flotilla::tools {
 void AddTrainCommand(CLI::App& app, int* exit_code);
 void AddEvalCommand(CLI::App& app, int* exit_code);
 void AddRenderCommand(CLI::App& app, int* exit_code);
+// `flotilla plot`: learning curves from runs' metrics.csv (gnuplot).
+void AddPlotCommand(CLI::App& app, int* exit_code);
 // `flotilla bench`; the benchmarks below register under it.
 CLI::App* AddBenchCommand(CLI::App& app, int* exit_code);
 // `flotilla bench actor`: one actor's env loop with policy inference and batching.

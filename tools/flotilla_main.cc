@@ -1,4 +1,4 @@
-// flotilla: the user-facing tool: train, eval, render, bench.
+// flotilla: the user-facing tool: train, eval, render, plot, bench.
 #include <CLI/CLI.hpp>
 
 #include <exception>
@@ -20,6 +20,7 @@ int Run(int argc, char** argv) {
   flotilla::tools::AddTrainCommand(app, &exit_code);
   flotilla::tools::AddEvalCommand(app, &exit_code);
   flotilla::tools::AddRenderCommand(app, &exit_code);
+  flotilla::tools::AddPlotCommand(app, &exit_code);
   CLI::App* bench = flotilla::tools::AddBenchCommand(app, &exit_code);
   flotilla::tools::AddBenchActorCommand(*bench, &exit_code);
   flotilla::tools::AddBenchTransportCommand(*bench, &exit_code);

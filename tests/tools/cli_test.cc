@@ -174,6 +174,32 @@ TEST(CliTest, EvalOfSeveralPoliciesAddsTheirIqmAndConfidenceInterval) {
   EXPECT_LE(high, std::max({returns[0], returns[1], returns[2]}));
 }
 
+TEST(CliTest, PlotDrawsAPngWithItsDataAndScriptBesideIt) {
+  TempDir dir;
+  for (const char* run : {"a", "b"}) {
+    const std::string run_dir = dir.path() + "/" + run;
+    ASSERT_EQ(std::system(("mkdir -p '" + run_dir + "'").c_str()), 0);
+    std::ofstream(run_dir + "/metrics.csv") << "wall_s,updates,eval_success_rate,actor_episodes\n"
+                                            << "1,100,0.1,10\n2,200,0.5,20\n3,300,0.9,30\n";
+  }
+  const std::string out = dir.path() + "/fig.png";
+  const RunResult r = Flotilla("plot --curve 'MADDPG=" + dir.path() + "/a," + dir.path() +
+                               "/b' --curve 'one=" + dir.path() + "/a' --out " + out);
+  ASSERT_EQ(r.exit_code, 0) << r.out;
+  std::ifstream png(out, std::ios::binary);
+  char magic[8] = {};
+  png.read(magic, 8);
+  EXPECT_EQ(std::string(magic + 1, 3), "PNG");
+  std::ifstream tsv(dir.path() + "/fig.tsv");
+  std::string first;
+  std::getline(tsv, first);
+  EXPECT_NE(first.find("MADDPG: mean of 2 run(s) of eval_success_rate"), std::string::npos)
+      << first;
+  const RunResult bad = Flotilla("plot --curve 'x=" + dir.path() + "/none' --out " + out);
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.out.find("/none/metrics.csv"), std::string::npos) << bad.out;
+}
+
 TEST(CliTest, BenchSimReportsEnvStepsPerSecond) {
   const RunResult r = Flotilla("bench sim --config " + Config("mpe_simple_spread.textproto") +
                                " --envs 8 --seconds 0.1 --json");
