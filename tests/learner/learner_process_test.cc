@@ -158,10 +158,19 @@ TEST(LearnerProcessTest, AStoppedRunResumesFromItsCheckpointWithTheSameUpdateCou
   const std::string final_line = second.substr(second.rfind("{\"event\":\"final\""));
   EXPECT_EQ(testing::JsonField(final_line, "updates"), 300);
   EXPECT_EQ(testing::JsonField(final_line, "policy_version"), 300);
-  // The transitions of both lives are counted together.
-  const std::string last_first = first.substr(first.rfind("{\"event\":\"final\""));
-  EXPECT_GT(testing::JsonField(final_line, "transitions"),
-            testing::JsonField(last_first, "transitions"));
+  // The transitions of both lives are counted together: the second starts from the count
+  // its checkpoint recorded (those that arrived after it, before the first life ended, are
+  // not in its replay table either) and adds its own.
+  const size_t tr = manifest.find("transitions_received: ");
+  ASSERT_NE(tr, std::string::npos) << manifest;
+  const double checkpointed = std::atof(manifest.c_str() + tr + 22);
+  EXPECT_GE(checkpointed, 1000) << manifest;
+  // (At the resumed event, the first thing the second life reports, its own ingest has
+  // barely matched the actor: a count from zero would be far below the checkpoint's.)
+  EXPECT_GE(testing::JsonField(resumed, "transitions"), checkpointed) << resumed;
+  EXPECT_GE(testing::JsonField(final_line, "transitions"),
+            testing::JsonField(resumed, "transitions"))
+      << final_line;
   actor.value().Signal(SIGTERM);
   EXPECT_EQ(actor.value().Wait(), 0);
 
