@@ -126,16 +126,6 @@ void Validate(const proto::Experiment& p, FieldChecker& check) {
 
 }  // namespace
 
-Result<ExperimentConfig> ExperimentFromText(const std::string& text, const std::string& source) {
-  proto::Experiment p;
-  TextProtoFile file;
-  if (Status s = file.ParseText(text, source, &p); !s.ok()) return s;
-  FieldChecker check(file);
-  Validate(p, check);
-  if (!check.ok()) return Status::BadInput(check.error());
-  return FromProto(p, source);
-}
-
 Result<ExperimentConfig> LoadExperiment(const std::string& path) {
   proto::Experiment p;
   TextProtoFile file;

@@ -81,8 +81,6 @@ struct ExperimentConfig {
 
 // Reads an experiment `.textproto`; errors are `file:line: field: what is wrong`.
 Result<ExperimentConfig> LoadExperiment(const std::string& path);
-// The same from text in memory; `source` names it in errors and resolves scenario_file.
-Result<ExperimentConfig> ExperimentFromText(const std::string& text, const std::string& source);
 // What an experiment file without any setting means: the schema's defaults.
 ExperimentConfig DefaultExperiment();
 

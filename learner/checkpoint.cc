@@ -114,7 +114,7 @@ bool Checkpointer::Exists() const {
   return stat(manifest_path().c_str(), &st) == 0;
 }
 
-Status Checkpointer::Write(const CheckpointParts& parts, int64_t updates) {
+Status Checkpointer::Write(const CheckpointParts& parts) {
   if (mkdir(dir_.c_str(), 0755) != 0 && errno != EEXIST) {
     return Status::Io(dir_ + ": cannot create checkpoint folder: " + std::strerror(errno));
   }
@@ -122,7 +122,7 @@ Status Checkpointer::Write(const CheckpointParts& parts, int64_t updates) {
   const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(
                       std::chrono::system_clock::now().time_since_epoch())
                       .count();
-  const std::string stem = std::to_string(updates) + "-" + std::to_string(ms);
+  const std::string stem = std::to_string(parts.run->updates) + "-" + std::to_string(ms);
   proto::CheckpointManifest m;
   m.set_format(kFormat);
   parts.run->SaveTo(&m);

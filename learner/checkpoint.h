@@ -31,7 +31,7 @@ struct CheckpointParts {
   // Counts that describe the replay table: saved and restored with it (without a table a
   // resumed run refills min_size_to_sample before training).
   ManifestPart* limiter = nullptr;
-  ManifestPart* run = nullptr;
+  RunCounters* run = nullptr;
 };
 
 // The learner's checkpoints in one folder (RUN_DIR/checkpoint). Write(): each part saves
@@ -49,8 +49,7 @@ class Checkpointer {
 
   // Whether the folder holds a manifest (a run that can be resumed).
   bool Exists() const;
-  // `updates` is the trainer's count (it names the files).
-  Status Write(const CheckpointParts& parts, int64_t updates);
+  Status Write(const CheckpointParts& parts);
   // Restores every part the checkpoint holds into `parts`; true when it held a replay
   // table (and so also the limiter's counts).
   Result<bool> Restore(const CheckpointParts& parts) const;

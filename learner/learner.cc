@@ -109,7 +109,7 @@ uint64_t Learner::TransitionsReceived() const {
   return before_.transitions_received + ingest_->counters().transitions;
 }
 
-Status Learner::ExportPolicy() {
+Status Learner::ExportPolicy(const PolicyParams& params) {
   policy::PolicyMeta meta;
   meta.version = loop_->version();
   meta.scenario_name = scenario_.name;
@@ -117,7 +117,7 @@ Status Learner::ExportPolicy() {
   meta.observation = scenario_.observation == sim::ScenarioConfig::Observation::kLocal   ? "LOCAL"
                      : scenario_.observation == sim::ScenarioConfig::Observation::kPaper ? "PAPER"
                                                                                          : "MPE";
-  return policy::SavePolicy(options_.run_dir + "/policy.pb", trainer_->Policy(), meta);
+  return policy::SavePolicy(options_.run_dir + "/policy.pb", params, meta);
 }
 
 Status Learner::Checkpoint(double wall_s) {
@@ -130,8 +130,8 @@ Status Learner::Checkpoint(double wall_s) {
   const bool with_replay = experiment_.learner.checkpoint_replay;
   const CheckpointParts parts{trainer_.get(), with_replay ? replay_.get() : nullptr, limiter_.get(),
                               &now};
-  if (Status s = checkpoints_->Write(parts, now.updates); !s.ok()) return s;
-  if (Status s = ExportPolicy(); !s.ok()) return s;
+  if (Status s = checkpoints_->Write(parts); !s.ok()) return s;
+  if (Status s = ExportPolicy(trainer_->Policy()); !s.ok()) return s;
   ProgressRecord r = Record("checkpoint", wall_s);
   r.checkpoint_seconds = std::chrono::duration<double>(Clock::now() - start).count();
   r.checkpoint_manifest = checkpoints_->manifest_path();
@@ -225,8 +225,9 @@ Status Learner::Run(const std::atomic<bool>& stop) {
     if (stepped.value()) {
       const int64_t u = trainer_->updates();
       if (u % s.eval_every == 0) {
-        if (Status e = ExportPolicy(); !e.ok()) return e;
-        evaluator_->Request(trainer_->Policy(), loop_->version());
+        PolicyParams policy = trainer_->Policy();
+        if (Status e = ExportPolicy(policy); !e.ok()) return e;
+        evaluator_->Request(std::move(policy), loop_->version());
       }
       if (s.checkpoint_every > 0 && u % s.checkpoint_every == 0) {
         if (Status c = Checkpoint(wall); !c.ok()) return c;
@@ -245,7 +246,11 @@ Status Learner::Run(const std::atomic<bool>& stop) {
       PublishStatus();
       last_flip = now;
     }
-    if (now - last_status >= std::chrono::seconds(1)) {
+    const bool status_due = now - last_status >= std::chrono::seconds(1);
+    const bool metrics_due =
+        now - last_metrics >= std::chrono::duration<double>(s.metrics_period_s);
+    if (status_due || metrics_due) ReadActorStatus();
+    if (status_due) {
       const double dt = std::chrono::duration<double>(now - last_status).count();
       const uint64_t transitions = ingest_->counters().transitions;
       updates_per_s_ = (trainer_->updates() - updates_at_status) / dt;
@@ -254,12 +259,10 @@ Status Learner::Run(const std::atomic<bool>& stop) {
       transitions_at_status = transitions;
       last_status = now;
       PublishStatus();
-      ReadActorStatus();
       progress_->Write(Record("status", since_start()));
     }
-    if (now - last_metrics >= std::chrono::duration<double>(s.metrics_period_s)) {
+    if (metrics_due) {
       last_metrics = now;
-      ReadActorStatus();
       metrics_->Write(Record("metrics", since_start()));
     }
   }

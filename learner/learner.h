@@ -59,7 +59,7 @@ class Learner {
   Learner(const sim::ScenarioConfig& scenario, const ExperimentConfig& experiment,
           const LearnerOptions& options, ProgressLogger* progress);
   Status StartFrom();
-  Status ExportPolicy();
+  Status ExportPolicy(const PolicyParams& params);
   // Checkpoint + policy.pb; `wall_s` is this process's training time so far.
   Status Checkpoint(double wall_s);
   uint64_t TransitionsReceived() const;

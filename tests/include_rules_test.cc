@@ -16,25 +16,26 @@ struct Part {
   std::string folder;
   std::vector<std::string> may_use;           // quoted-include prefixes
   std::vector<std::string> forbidden_system;  // <...> prefixes it may not include
-  std::vector<std::string> forbidden_files;   // exact quoted includes it may not use
+  std::vector<std::string> forbidden;         // quoted-include prefixes it may not use after all
 };
 
 const std::vector<Part>& Parts() {
   // The most specific folder is listed first; a file belongs to the first that matches.
   static const std::vector<Part> parts = {
       {"common/dds/", {"common/", "idl/"}, {"torch/", "ATen/", "c10/", "Eigen/"}, {}},
+      // The base, the simulator and the policy sit below the transport.
       {"common/",
        {"common/", "idl/"},
        {"torch/", "ATen/", "c10/", "dds/", "Eigen/"},
-       {"idl/messages.h"}},
+       {"common/dds/", "idl/messages.h"}},
       {"sim/",
        {"sim/", "common/", "idl/"},
        {"torch/", "ATen/", "c10/", "dds/"},
-       {"idl/messages.h"}},
+       {"common/dds/", "idl/messages.h"}},
       {"policy/",
        {"policy/", "sim/", "common/", "idl/"},
        {"torch/", "ATen/", "c10/", "dds/"},
-       {"idl/messages.h"}},
+       {"common/dds/", "idl/messages.h"}},
       {"actor/", {"actor/", "policy/", "sim/", "common/", "idl/"}, {"torch/", "ATen/", "c10/"}, {}},
       {"learner/", {"learner/", "policy/", "sim/", "common/", "idl/"}, {}, {}},
       {"tools/", {""}, {}, {}},
@@ -44,13 +45,6 @@ const std::vector<Part>& Parts() {
 
 bool StartsWith(const std::string& s, const std::string& prefix) {
   return s.compare(0, prefix.size(), prefix) == 0;
-}
-
-// common/ (the base) may not use common/dds/: the transport sits above it.
-bool CrossesIntoDds(const std::string& file, const std::string& include) {
-  return !StartsWith(file, "common/dds/") && StartsWith(include, "common/dds/") &&
-         !StartsWith(file, "actor/") && !StartsWith(file, "learner/") &&
-         !StartsWith(file, "tools/");
 }
 
 std::vector<std::string> Violations(const std::string& root) {
@@ -96,8 +90,7 @@ std::vector<std::string> Violations(const std::string& root) {
         }
         bool allowed = false;
         for (const std::string& ok : part.may_use) allowed = allowed || StartsWith(inc, ok);
-        for (const std::string& bad : part.forbidden_files) allowed = allowed && inc != bad;
-        if (allowed && CrossesIntoDds(rel, inc)) allowed = false;
+        for (const std::string& bad : part.forbidden) allowed = allowed && !StartsWith(inc, bad);
         if (!allowed) out.push_back(where + part.folder + " may not use it (see design.md)");
       }
     }

@@ -6,17 +6,17 @@ namespace flotilla::dds {
 namespace {
 
 IngestCounters WithSequences(IngestCounters c, const SequenceCounts& s) {
-  c.gaps = s.gaps;
-  c.out_of_order = s.out_of_order;
-  c.actors_alive = s.actors_alive;
-  c.actors_gone = s.actors_gone;
+  static_cast<SequenceCounts&>(c) = s;
   return c;
 }
 
 }  // namespace
 
 TransitionIngest::TransitionIngest(std::string run, EnvSpec spec, Sink sink)
-    : run_(std::move(run)), spec_(spec), sink_(std::move(sink)) {}
+    : run_(std::move(run)),
+      spec_(spec),
+      transition_bytes_(TransitionBytes(spec)),
+      sink_(std::move(sink)) {}
 
 Result<std::unique_ptr<TransitionIngest>> TransitionIngest::Start(const Domain& domain,
                                                                   const std::string& run,
@@ -144,7 +144,7 @@ void TransitionIngest::Accept(const flotilla_msg_TransitionBatch& b,
                      std::chrono::steady_clock::now());
   ++counters_.batches;
   counters_.transitions += b.count;
-  counters_.bytes += static_cast<uint64_t>(b.count) * TransitionBytes(spec_);
+  counters_.bytes += b.count * transition_bytes_;
 }
 
 IngestCounters TransitionIngest::counters() const {

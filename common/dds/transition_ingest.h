@@ -20,15 +20,12 @@
 
 namespace flotilla::dds {
 
-struct IngestCounters {
+// The SequenceTracker's totals (gaps, out of order, actors alive and gone) and the ingest's own.
+struct IngestCounters : SequenceCounts {
   uint64_t batches = 0;
   uint64_t transitions = 0;
-  uint64_t bytes = 0;         // payload bytes of accepted batches
-  uint64_t gaps = 0;          // batches lost (sequence gaps), over all actors
-  uint64_t out_of_order = 0;  // batches older than one already received
+  uint64_t bytes = 0;  // payload bytes of accepted batches
   std::array<uint64_t, kNumRejectReasons> rejected{};
-  int actors_alive = 0;
-  int actors_gone = 0;
 
   uint64_t total_rejected() const {
     uint64_t n = 0;
@@ -76,6 +73,7 @@ class TransitionIngest {
 
   const std::string run_;
   const EnvSpec spec_;
+  const uint64_t transition_bytes_;  // TransitionBytes(spec_)
   Sink sink_;
   Endpoint reader_;
   std::thread thread_;
@@ -93,8 +91,8 @@ class TransitionIngest {
 
   mutable std::mutex mu_;
   mutable std::condition_variable changed_;
-  IngestCounters counters_;                                      // guarded by mu_
-  SequenceTracker sequences_;                                    // guarded by mu_
+  IngestCounters counters_;    // guarded by mu_; counters() fills its SequenceCounts part
+  SequenceTracker sequences_;  // guarded by mu_
   std::map<dds_instance_handle_t, uint32_t> publication_actor_;  // guarded by mu_
 };
 

@@ -125,7 +125,7 @@ TEST(CheckpointTest, AResumedRunMakesTheSameNextUpdateAsAnUninterruptedOne) {
   testing::TempDir dir;
   Checkpointer ck(dir.path() + "/checkpoint", Experiment(""), Scenario());
   Trained run;
-  ASSERT_TRUE(ck.Write(run.parts(), 5).ok());
+  ASSERT_TRUE(ck.Write(run.parts()).ok());
   // Uninterrupted: insert more data, then update.
   FillRandom(run.table, 50, 12);
   const UpdateStats a = run.trainer.Update(run.table, 9);
@@ -159,11 +159,11 @@ TEST(CheckpointTest, ANewCheckpointReplacesThePreviousOneAndRemovesItsFiles) {
   Checkpointer ck(folder, Experiment(""), Scenario());
   EXPECT_FALSE(ck.Exists());
   Trained run;
-  ASSERT_TRUE(ck.Write(run.parts(), 5).ok());
+  ASSERT_TRUE(ck.Write(run.parts()).ok());
   EXPECT_TRUE(ck.Exists());
   run.trainer.Update(run.table, 5);
   run.run.updates = 6;
-  ASSERT_TRUE(ck.Write(run.parts(/*with_replay=*/false), 6).ok());  // this time without the table
+  ASSERT_TRUE(ck.Write(run.parts(/*with_replay=*/false)).ok());  // this time without the table
   int files = 0;
   for (const auto& e : std::filesystem::directory_iterator(folder)) {
     (void)e;
@@ -184,7 +184,7 @@ TEST(CheckpointTest, ACorruptOrTruncatedFileIsRefusedNamingIt) {
   const std::string folder = dir.path() + "/checkpoint";
   Checkpointer ck(folder, Experiment(""), Scenario());
   Trained run;
-  ASSERT_TRUE(ck.Write(run.parts(), 5).ok());
+  ASSERT_TRUE(ck.Write(run.parts()).ok());
 
   const std::string trainer_file = CheckpointFile(folder, "trainer-");
   std::string bytes = Read(trainer_file);
@@ -196,7 +196,7 @@ TEST(CheckpointTest, ACorruptOrTruncatedFileIsRefusedNamingIt) {
   EXPECT_NE(corrupt.status().message().find("checksum"), std::string::npos)
       << corrupt.status().message();
 
-  ASSERT_TRUE(ck.Write(run.parts(), 5).ok());
+  ASSERT_TRUE(ck.Write(run.parts()).ok());
   const std::string replay_file = CheckpointFile(folder, "replay-");
   bytes = Read(replay_file);
   ASSERT_TRUE(WriteFileAtomically(replay_file, bytes.substr(0, bytes.size() - 100)).ok());
@@ -221,7 +221,7 @@ TEST(CheckpointTest, AWarmStartTakesTheNetworksOnlyWhateverTheConfiguration) {
   testing::TempDir dir;
   const std::string folder = dir.path() + "/checkpoint";
   Trained run;
-  ASSERT_TRUE(Checkpointer(folder, Experiment(""), Scenario()).Write(run.parts(), 5).ok());
+  ASSERT_TRUE(Checkpointer(folder, Experiment(""), Scenario()).Write(run.parts()).ok());
   Result<std::string> file = Checkpointer::TrainerFile(folder);
   ASSERT_TRUE(file.ok()) << file.status().message();
   MaddpgTrainer warm(SmallTrainer(/*seed=*/99), kShape);
@@ -240,7 +240,7 @@ TEST(CheckpointTest, AnotherConfigurationIsRefusedNamingTheFieldButOperationalCh
   const std::string folder = dir.path() + "/checkpoint";
   Trained run;
   ASSERT_TRUE(Checkpointer(folder, Experiment("trainer { batch_size: 32 }"), Scenario())
-                  .Write(run.parts(), 5)
+                  .Write(run.parts())
                   .ok());
   auto other = Checkpointer(folder, Experiment("trainer { batch_size: 64 }"), Scenario())
                    .Restore(Fresh().parts());
