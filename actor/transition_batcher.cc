@@ -4,8 +4,8 @@
 
 namespace flotilla::actor {
 
-TransitionBatcher::TransitionBatcher(const EnvSpec& shape, uint32_t per_batch)
-    : shape_(shape), per_batch_(std::max(1u, per_batch)) {
+TransitionBatcher::TransitionBatcher(const EnvSpec& shape, uint32_t per_batch, uint32_t num_envs)
+    : shape_(shape), per_batch_(std::max(1u, per_batch)), num_envs_(num_envs) {
   Open();
 }
 
@@ -24,7 +24,12 @@ bool TransitionBatcher::Add(const float* obs, const float* actions, const float*
                             const float* next_obs, bool terminal, bool truncated,
                             uint64_t policy_version) {
   const size_t k = shape_.num_agents;
-  if (open_.count == 0) open_.policy_version = policy_version;
+  if (open_.count == 0) {
+    open_.policy_version = policy_version;
+    open_.num_envs = num_envs_;
+    open_.first_env = next_env_;
+  }
+  if (num_envs_ > 0) next_env_ = (next_env_ + 1) % num_envs_;
   open_.obs.insert(open_.obs.end(), obs, obs + k * shape_.obs_dim);
   open_.next_obs.insert(open_.next_obs.end(), next_obs, next_obs + k * shape_.obs_dim);
   open_.actions.insert(open_.actions.end(), actions, actions + k * shape_.action_dim);

@@ -9,10 +9,12 @@
 namespace flotilla::actor {
 
 // Collects single transitions (all K agents of one env step) into batches of `per_batch`.
-// A batch holds one policy version only: a new version closes the open batch early.
+// A batch holds one policy version only: a new version closes the open batch early. With
+// `num_envs`, the caller adds the envs' transitions in order, env 0 to num_envs - 1 each
+// step, and every batch says which env its first transition came from.
 class TransitionBatcher {
  public:
-  TransitionBatcher(const EnvSpec& shape, uint32_t per_batch);
+  TransitionBatcher(const EnvSpec& shape, uint32_t per_batch, uint32_t num_envs = 0);
 
   // Rows are K * obs_dim (obs, next_obs), K * action_dim (actions), K (rewards).
   // Returns true when the open batch became full (take it with Take()).
@@ -32,6 +34,8 @@ class TransitionBatcher {
   void Open();
   const EnvSpec shape_;
   const uint32_t per_batch_;
+  const uint32_t num_envs_;
+  uint32_t next_env_ = 0;  // env of the next transition added
   dds::OwnedBatch open_;
 };
 

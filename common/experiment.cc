@@ -14,9 +14,15 @@ ExperimentConfig FromProto(const proto::Experiment& p, const std::string& source
   c.name = p.name();
   const size_t slash = source.find_last_of('/');
   const std::string dir = slash == std::string::npos ? "" : source.substr(0, slash + 1);
-  c.scenario_path = p.scenario_file().empty() || p.scenario_file()[0] == '/'
-                        ? p.scenario_file()
-                        : dir + p.scenario_file();
+  auto resolve = [&dir](const std::string& file) {
+    return file.empty() || file[0] == '/' ? file : dir + file;
+  };
+  c.scenario_path = resolve(p.scenario_file());
+  for (const proto::CurriculumStage& st : p.curriculum()) {
+    c.curriculum.push_back({resolve(st.scenario_file()), st.promote_success(),
+                            static_cast<int>(st.promote_evals()),
+                            static_cast<int64_t>(st.max_updates())});
+  }
   c.domain = p.dds().domain();
 
   const proto::ActorConfig& a = p.actor();
@@ -45,6 +51,11 @@ ExperimentConfig FromProto(const proto::Experiment& p, const std::string& source
   s.limiter.samples_per_insert = l.samples_per_insert();
   s.limiter.min_size_to_sample = static_cast<int64_t>(l.min_size_to_sample());
   s.limiter.error_buffer = l.error_buffer();
+  s.trainer.algorithm = t.algorithm() == proto::TrainerProto::REINFORCE
+                            ? TrainerSettings::Algorithm::kReinforce
+                            : TrainerSettings::Algorithm::kMaddpg;
+  s.trainer.episodes_per_update = static_cast<int>(t.episodes_per_update());
+  s.trainer.policy_sigma = x.sigma_end();
   s.trainer.centralised = t.centralised();
   s.trainer.gamma = t.gamma();
   s.trainer.tau = t.tau();
@@ -122,6 +133,26 @@ void Validate(const proto::Experiment& p, FieldChecker& check) {
   check.Require(!(l.eval_episodes() < 1), "learner.eval_episodes", "must be >= 1");
   check.Require(l.metrics_period_s() > 0, "learner.metrics_period_s", "must be > 0");
   check.Require(!(l.threads() < 1 || l.threads() > 64), "learner.threads", "must be in 1..64");
+  if (t.algorithm() == proto::TrainerProto::REINFORCE) {
+    check.Require(x.warmup_steps() == 0, "actor.exploration.warmup_steps",
+                  "must be 0 for REINFORCE: it learns only from its own policy's actions");
+    check.Require(x.sigma_end() > 0 && x.sigma_start() == x.sigma_end(),
+                  "actor.exploration.sigma_end",
+                  "REINFORCE needs a fixed Gaussian policy: sigma_start = sigma_end > 0");
+    check.Require(!(t.episodes_per_update() < 1), "learner.trainer.episodes_per_update",
+                  "must be >= 1");
+  }
+  for (int i = 0; i < p.curriculum_size(); ++i) {
+    const proto::CurriculumStage& st = p.curriculum(i);
+    const std::string field = "curriculum[" + std::to_string(i) + "].";
+    check.Require(!st.scenario_file().empty(), field + "scenario_file",
+                  "required: the scenario .textproto of this stage");
+    check.Require(st.promote_success() >= 0 && st.promote_success() <= 1,
+                  field + "promote_success", "must be in [0, 1]");
+    check.Require(!(st.promote_evals() < 1), field + "promote_evals", "must be >= 1");
+    check.Require(st.promote_success() > 0 || st.max_updates() > 0, field + "max_updates",
+                  "a stage needs promote_success > 0 or max_updates > 0, or it never ends");
+  }
 }
 
 }  // namespace

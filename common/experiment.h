@@ -45,6 +45,10 @@ struct RateLimiterSettings {
 // learner.trainer, with the learner fields the trainer needs (policy.hidden,
 // learner.threads, learner.seed).
 struct TrainerSettings {
+  enum class Algorithm { kMaddpg, kReinforce };
+  Algorithm algorithm = Algorithm::kMaddpg;
+  int episodes_per_update = 0;  // REINFORCE
+  float policy_sigma = 0;       // REINFORCE: actor.exploration.sigma_end, the actors' noise
   bool centralised = false;
   double gamma = 0, tau = 0, actor_lr = 0, critic_lr = 0, grad_clip = 0, action_l2 = 0;
   int batch_size = 0;
@@ -69,6 +73,14 @@ struct LearnerSettings {
   bool checkpoint_replay = false;
 };
 
+// One entry of curriculum.
+struct CurriculumStage {
+  std::string scenario_path;  // resolved against the experiment file's folder
+  float promote_success = 0;  // 0 = not by evaluation
+  int promote_evals = 0;
+  int64_t max_updates = 0;  // 0 = no cap
+};
+
 // A validated experiment: the scenario it trains on and the settings of each process.
 struct ExperimentConfig {
   std::string name;
@@ -76,6 +88,7 @@ struct ExperimentConfig {
   uint32_t domain = 0;        // dds.domain
   ActorSettings actor;
   LearnerSettings learner;
+  std::vector<CurriculumStage> curriculum;  // trained before scenario_path, in order
   std::string text;  // the parsed file in canonical text format (checkpoints compare it)
 };
 

@@ -7,6 +7,8 @@
 
 #include "common/log.h"
 #include "learner/compute_threads.h"
+#include "learner/on_policy_loop.h"
+#include "learner/reinforce_trainer.h"
 #include "policy/policy_file.h"
 #include "sim/env_spec.h"
 
@@ -25,7 +27,8 @@ Result<std::unique_ptr<Learner>> Learner::Create(const dds::Domain& domain,
                                                  ProgressLogger* progress) {
   std::unique_ptr<Learner> l(new Learner(scenario, experiment, options, progress));
   const LearnerSettings& s = experiment.learner;
-  if (Status v = RateLimiter::Validate(s.limiter, s.trainer.batch_size); !v.ok()) {
+  const bool on_policy = s.trainer.algorithm == TrainerSettings::Algorithm::kReinforce;
+  if (Status v = RateLimiter::Validate(s.limiter, s.trainer.batch_size); !on_policy && !v.ok()) {
     return v.Prefixed("learner.");
   }
   if (options.resume && !options.init_from.empty()) {
@@ -37,9 +40,20 @@ Result<std::unique_ptr<Learner>> Learner::Create(const dds::Domain& domain,
     return Status::Io(options.run_dir + ": cannot create run directory: " + std::strerror(errno));
   }
   const EnvSpec spec = sim::MakeEnvSpec(scenario);
-  l->replay_ = std::make_unique<ReplayTable>(spec, s.replay_capacity, s.seed);
-  l->limiter_ = std::make_unique<RateLimiter>(s.limiter, s.trainer.batch_size);
-  l->trainer_ = std::make_unique<MaddpgTrainer>(s.trainer, spec);
+  MaddpgTrainer* maddpg = nullptr;
+  ReinforceTrainer* reinforce = nullptr;
+  if (on_policy) {
+    l->episodes_ = std::make_unique<EpisodeAssembler>(spec, s.trainer.gamma);
+    auto t = std::make_unique<ReinforceTrainer>(s.trainer, spec);
+    reinforce = t.get();
+    l->trainer_ = std::move(t);
+  } else {
+    l->replay_ = std::make_unique<ReplayTable>(spec, s.replay_capacity, s.seed);
+    l->limiter_ = std::make_unique<RateLimiter>(s.limiter, s.trainer.batch_size);
+    auto t = std::make_unique<MaddpgTrainer>(s.trainer, spec);
+    maddpg = t.get();
+    l->trainer_ = std::move(t);
+  }
   l->checkpoints_ =
       std::make_unique<Checkpointer>(options.run_dir + "/checkpoint", experiment, scenario);
   if (Status st = l->StartFrom(); !st.ok()) return st;
@@ -48,12 +62,18 @@ Result<std::unique_ptr<Learner>> Learner::Create(const dds::Domain& domain,
   if (!weights.ok()) return weights.status();
   l->weights_ = std::move(weights).value();
   dds::WeightsPublisher* publisher = l->weights_.get();
-  l->loop_ = std::make_unique<TrainingLoop>(
-      TrainingLoop::Parts{l->replay_.get(), l->limiter_.get(), l->trainer_.get(),
-                          [publisher](const PolicyParams& p, uint64_t version) {
-                            return publisher->Publish(p, version);
-                          }},
-      s.publish_every, l->before_.policy_version);
+  PublishPolicy publish = [publisher](const PolicyParams& p, uint64_t version) {
+    return publisher->Publish(p, version);
+  };
+  if (on_policy) {
+    l->loop_ = std::make_unique<OnPolicyLoop>(l->episodes_.get(), reinforce, publish,
+                                              s.trainer.episodes_per_update,
+                                              l->before_.policy_version);
+  } else {
+    l->loop_ = std::make_unique<TrainingLoop>(
+        TrainingLoop::Parts{l->replay_.get(), l->limiter_.get(), maddpg, publish},
+        s.publish_every, l->before_.policy_version);
+  }
   l->evaluator_ = std::make_unique<Evaluator>(scenario, s.eval_episodes, s.eval_seed);
   auto metrics = CsvLogger::Open(options.run_dir + "/metrics.csv", options.resume);
   if (!metrics.ok()) return metrics.status();
@@ -66,8 +86,16 @@ Result<std::unique_ptr<Learner>> Learner::Create(const dds::Domain& domain,
   l->actor_status_ = std::move(actor_status).value();
   ReplayTable* replay = l->replay_.get();
   RateLimiter* limiter = l->limiter_.get();
+  EpisodeAssembler* episodes = l->episodes_.get();
   auto ingest = dds::TransitionIngest::Start(
-      domain, options.run, spec, [replay, limiter](const flotilla_msg_TransitionBatch& b) {
+      domain, options.run, spec,
+      [replay, limiter, episodes](const flotilla_msg_TransitionBatch& b) {
+        if (episodes != nullptr) {
+          episodes->Insert({b.obs._buffer, b.actions._buffer, b.rewards._buffer, b.terminal._buffer,
+                            b.truncated._buffer, static_cast<int>(b.count), b.policy_version,
+                            b.actor_id, b.sequence_number, b.num_envs, b.first_env});
+          return;
+        }
         replay->Insert({b.obs._buffer, b.actions._buffer, b.rewards._buffer, b.next_obs._buffer,
                         b.terminal._buffer, static_cast<int>(b.count), b.policy_version,
                         b.actor_id});
@@ -157,9 +185,13 @@ ProgressRecord Learner::Record(const std::string& event, double wall_s) const {
   r.transitions = TransitionsReceived();
   r.transitions_per_s = transitions_per_s_;
   r.updates_per_s = updates_per_s_;
-  r.replay_size = replay_->size();
+  r.replay_size = replay_ ? replay_->size() : 0;
   r.actors_alive = c.actors_alive;
-  r.slow_down = limiter_->InsertsAhead();
+  r.slow_down = limiter_ && limiter_->InsertsAhead();
+  if (episodes_) {
+    const AssemblerCounts a = episodes_->counts();
+    r.discarded = a.stale + a.partial;
+  }
   r.gaps = c.gaps;
   r.rejected = c.total_rejected();
   r.lag_mean = s.lag_mean;
@@ -182,6 +214,8 @@ ProgressRecord Learner::Record(const std::string& event, double wall_s) const {
   if (last_eval_) {
     r.eval_success_rate = last_eval_->summary.success_rate;
     r.eval_usv_collision_rate = last_eval_->summary.usv_collision_rate;
+    r.eval_obstacle_collision_rate = last_eval_->summary.obstacle_collision_rate;
+    r.eval_critical_area_rate = last_eval_->summary.obstacle_critical_rate;
     r.eval_mean_return = last_eval_->summary.mean_return;
   }
   return r;
@@ -197,10 +231,10 @@ void Learner::PublishStatus() {
   st.transitions_received = TransitionsReceived();
   st.transitions_per_s = transitions_per_s_;
   st.updates_per_s = updates_per_s_;
-  st.replay_size = static_cast<uint64_t>(replay_->size());
+  st.replay_size = replay_ ? static_cast<uint64_t>(replay_->size()) : 0;
   st.rejected = c.total_rejected();
   st.gaps = c.gaps;
-  st.slow_down = limiter_->InsertsAhead();
+  st.slow_down = limiter_ && limiter_->InsertsAhead();
   slow_down_sent_ = st.slow_down;
   // Best effort: a lost status sample is harmless, the next one follows in a second.
   status_writer_->Publish(st);
@@ -241,7 +275,7 @@ Status Learner::Run(const std::atomic<bool>& stop) {
     const auto now = Clock::now();
     // A change of slow_down goes out at once (at most every 50 ms), or actors would pause or
     // run on for up to a second too long.
-    if (limiter_->InsertsAhead() != slow_down_sent_ &&
+    if (limiter_ && limiter_->InsertsAhead() != slow_down_sent_ &&
         now - last_flip >= std::chrono::milliseconds(50)) {
       PublishStatus();
       last_flip = now;

@@ -16,6 +16,7 @@
 #include "common/experiment.h"
 #include "learner/checkpoint.h"
 #include "learner/evaluator.h"
+#include "learner/episode_assembler.h"
 #include "learner/maddpg_trainer.h"
 #include "learner/progress.h"
 #include "learner/rate_limiter.h"
@@ -37,9 +38,11 @@ struct LearnerOptions {
   std::string init_from;
 };
 
-// The learner process, assembled from its roles. Data path: TransitionIngest (DDS) ->
-// ReplayTable (+ RateLimiter inserts); on the training thread a TrainingLoop (sample,
-// update, publish PolicyWeights) and around it: once a second a LearnerStatus and a
+// The learner process, assembled from its roles. Data path, MADDPG/DDPG: TransitionIngest
+// (DDS) -> ReplayTable (+ RateLimiter inserts); on the training thread a TrainingLoop
+// (sample, update, publish PolicyWeights). REINFORCE: TransitionIngest -> EpisodeAssembler;
+// on the training thread an OnPolicyLoop (complete episodes of the current version, update,
+// publish). Around either: once a second a LearnerStatus and a
 // progress record (console or --json), every metrics period a metrics.csv row, every
 // eval_every updates a policy.pb and a request to the Evaluator (its own thread, held-out
 // seeds), every checkpoint_every updates, on SIGTERM and at the end a checkpoint of the
@@ -72,12 +75,14 @@ class Learner {
   const ExperimentConfig experiment_;
   const LearnerOptions options_;
   ProgressLogger* progress_;
+  // MADDPG/DDPG: replay_ and limiter_; REINFORCE: episodes_.
   std::unique_ptr<ReplayTable> replay_;
   std::unique_ptr<RateLimiter> limiter_;
-  std::unique_ptr<MaddpgTrainer> trainer_;
+  std::unique_ptr<EpisodeAssembler> episodes_;
+  std::unique_ptr<Trainer> trainer_;
   std::unique_ptr<Checkpointer> checkpoints_;
   std::unique_ptr<dds::WeightsPublisher> weights_;
-  std::unique_ptr<TrainingLoop> loop_;
+  std::unique_ptr<UpdateLoop> loop_;
   std::unique_ptr<Evaluator> evaluator_;
   std::unique_ptr<CsvLogger> metrics_;
   std::unique_ptr<dds::LearnerStatusWriter> status_writer_;

@@ -10,16 +10,10 @@
 #include "common/policy_params.h"
 #include "common/status.h"
 #include "learner/replay_table.h"
-#include "learner/saveable.h"
+#include "learner/trainer.h"
+#include "learner/update_loop.h"
 
 namespace flotilla::learner {
-
-struct UpdateStats {
-  double critic_loss = 0;  // mean over agents
-  double actor_loss = 0;   // mean over agents
-  double lag_mean = 0;     // of (current version - version that produced the sample)
-  uint64_t lag_max = 0;
-};
 
 // K decentralised actors and K critics (each centralised: all observations and actions;
 // or, for DDPG, its own only), with target networks and Adam. The K agents' networks are
@@ -28,7 +22,7 @@ struct UpdateStats {
 // target actions -> TD targets -> critic gradients ; summed, clipped per agent, Adam step
 // -> per worker: actor gradients through the updated critics ; the same -> soft target
 // updates.
-class MaddpgTrainer : public Saveable {
+class MaddpgTrainer : public Trainer {
  public:
   // Settings as learner.trainer (idl/experiment.proto); networks start from settings.seed.
   MaddpgTrainer(const TrainerSettings& settings, const EnvSpec& spec);
@@ -40,22 +34,21 @@ class MaddpgTrainer : public Saveable {
   // version, for the policy lag of the sampled data.
   UpdateStats Update(ReplayTable& table, uint64_t version);
   // The actors as plain arrays, for PolicyWeights and export.
-  PolicyParams Policy() const;
+  PolicyParams Policy() const override;
   // Deterministic actions of all agents for obs [n][K][obs_dim] (tests, evaluation).
   std::vector<float> Act(const std::vector<float>& obs, int n) const;
-  int64_t updates() const;
+  int64_t updates() const override;
 
   // Writes networks, target networks, Adam states and the update count to `path`
   // atomically. Errors name the file. `digest`, when given, receives the file's digest.
   Status Save(const std::string& path, FileDigest* digest) const override;
   Status Save(const std::string& path) const { return Save(path, nullptr); }
-  // Saveable: Load(path) with everything.
-  Status Restore(const std::string& path) override { return Load(path); }
   // Restores what Save() wrote. A missing, corrupt or mismatched file (other sizes) is
   // refused with a message naming it, and the trainer is left exactly as it was.
   // weights_only: the networks and target networks only, with fresh Adam states and the
   // update count at 0 (a warm start on another task of the same shapes).
-  Status Load(const std::string& path, bool weights_only = false);
+  Status Load(const std::string& path, bool weights_only) override;
+  Status Load(const std::string& path) { return Load(path, false); }
 
  private:
   struct Impl;

@@ -61,6 +61,11 @@ const std::vector<Column>& Columns() {
       {"eval_mean_return", [](const ProgressRecord& r) { return Opt(r.eval_mean_return); }},
       // Added last, so the columns before it keep their positions.
       {"actor_episodes", [](const ProgressRecord& r) { return std::to_string(r.actor_episodes); }},
+      {"discarded", [](const ProgressRecord& r) { return std::to_string(r.discarded); }},
+      {"eval_obstacle_collision_rate",
+       [](const ProgressRecord& r) { return Opt(r.eval_obstacle_collision_rate); }},
+      {"eval_critical_area_rate",
+       [](const ProgressRecord& r) { return Opt(r.eval_critical_area_rate); }},
   };
   return columns;
 }
@@ -81,6 +86,7 @@ std::string ProgressRecord::ToJson() const {
   j["slow_down"] = slow_down;
   j["gaps"] = gaps;
   j["rejected"] = rejected;
+  j["discarded"] = discarded;
   j["lag_mean"] = lag_mean;
   j["lag_max"] = lag_max;
   j["critic_loss"] = critic_loss;
@@ -92,6 +98,8 @@ std::string ProgressRecord::ToJson() const {
   PutOptional(j, "eval_success_rate", eval_success_rate);
   PutOptional(j, "eval_usv_collision_rate", eval_usv_collision_rate);
   PutOptional(j, "eval_mean_return", eval_mean_return);
+  PutOptional(j, "eval_obstacle_collision_rate", eval_obstacle_collision_rate);
+  PutOptional(j, "eval_critical_area_rate", eval_critical_area_rate);
   if (event == "checkpoint") {
     j["seconds"] = checkpoint_seconds;
     j["manifest"] = checkpoint_manifest;
@@ -120,6 +128,7 @@ Result<ProgressRecord> ProgressRecord::FromJson(const std::string& line) {
     Get(j, "slow_down", &r.slow_down);
     Get(j, "gaps", &r.gaps);
     Get(j, "rejected", &r.rejected);
+    Get(j, "discarded", &r.discarded);
     Get(j, "lag_mean", &r.lag_mean);
     Get(j, "lag_max", &r.lag_max);
     Get(j, "critic_loss", &r.critic_loss);
@@ -131,6 +140,8 @@ Result<ProgressRecord> ProgressRecord::FromJson(const std::string& line) {
     GetOptional(j, "eval_success_rate", &r.eval_success_rate);
     GetOptional(j, "eval_usv_collision_rate", &r.eval_usv_collision_rate);
     GetOptional(j, "eval_mean_return", &r.eval_mean_return);
+    GetOptional(j, "eval_obstacle_collision_rate", &r.eval_obstacle_collision_rate);
+    GetOptional(j, "eval_critical_area_rate", &r.eval_critical_area_rate);
     Get(j, "seconds", &r.checkpoint_seconds);
     Get(j, "manifest", &r.checkpoint_manifest);
     Get(j, "replay_saved", &r.checkpoint_replay);

@@ -29,6 +29,9 @@ struct ProgressRecord {
   bool slow_down = false;
   uint64_t gaps = 0;
   uint64_t rejected = 0;
+  // On-policy learners: transitions not used because a newer policy replaced the one that
+  // acted, or their episode's start was not received.
+  uint64_t discarded = 0;
   double lag_mean = 0;
   uint64_t lag_max = 0;
   double critic_loss = 0;
@@ -40,6 +43,7 @@ struct ProgressRecord {
   uint64_t actor_episodes = 0;
   // The latest evaluation (held-out seeds), once one ran.
   std::optional<double> eval_success_rate, eval_usv_collision_rate, eval_mean_return;
+  std::optional<double> eval_obstacle_collision_rate, eval_critical_area_rate;
   // checkpoint events only
   double checkpoint_seconds = 0;
   std::string checkpoint_manifest;

@@ -9,19 +9,16 @@
 #include "learner/maddpg_trainer.h"
 #include "learner/rate_limiter.h"
 #include "learner/replay_table.h"
+#include "learner/update_loop.h"
 
 namespace flotilla::learner {
-
-// Sends a policy version to the actors (the learner passes its DDS WeightsPublisher; a test
-// passes a function that records what it got).
-using PublishPolicy = std::function<Status(const PolicyParams& params, uint64_t version)>;
 
 // The learner's core, apart from transport, logging, evaluation and checkpoints: wait until
 // the rate limiter allows a sample, sample and update, and every publish_every updates
 // publish the actors as version = update count. Data path of Step(): RateLimiter.AwaitSample
 // -> MaddpgTrainer.Update(ReplayTable) -> RateLimiter.Sampled -> PublishPolicy. Its parts
 // come in through the constructor and must outlive it; it runs on one thread.
-class TrainingLoop {
+class TrainingLoop : public UpdateLoop {
  public:
   struct Parts {
     ReplayTable* replay;
@@ -35,13 +32,13 @@ class TrainingLoop {
 
   // Waits up to `timeout` for the limiter; true if an update ran. A failed publish is the
   // error; the update it followed stands.
-  Result<bool> Step(std::chrono::milliseconds timeout);
+  Result<bool> Step(std::chrono::milliseconds timeout) override;
   // Publishes the current actors as version = update count (at start and at the end).
-  Status PublishNow();
+  Status PublishNow() override;
 
-  int64_t updates() const { return parts_.trainer->updates(); }
-  uint64_t version() const { return version_; }
-  const UpdateStats& last_stats() const { return stats_; }
+  int64_t updates() const override { return parts_.trainer->updates(); }
+  uint64_t version() const override { return version_; }
+  const UpdateStats& last_stats() const override { return stats_; }
 
  private:
   Parts parts_;

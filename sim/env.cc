@@ -256,6 +256,7 @@ StepResult Env::Step(const float* actions, float* obs, float* rewards) {
   UpdateAssignmentAndGraph();
 
   info_.usv_collisions = info_.obstacle_collisions = info_.threat_intrusions = 0;
+  info_.obstacle_threat_intrusions = 0;
   info_.out_of_arena = 0;
   ComputeRewards(cfg_, world_, &info_, rewards);
   info_.connected = world_.graph.connected();
@@ -291,6 +292,7 @@ StepResult Env::Step(const float* actions, float* obs, float* rewards) {
   metrics_.usv_collisions += info_.usv_collisions;
   metrics_.obstacle_collisions += info_.obstacle_collisions;
   metrics_.threat_intrusions += info_.threat_intrusions;
+  metrics_.obstacle_threat_intrusions += info_.obstacle_threat_intrusions;
   metrics_.out_of_arena_steps += info_.out_of_arena;
   metrics_.disconnected_steps += info_.connected ? 0 : 1;
   if (success && metrics_.steps_to_success < 0) metrics_.steps_to_success = world_.step;

@@ -26,6 +26,7 @@ EvalSummary Evaluate(const ScenarioConfig& cfg, Controller& controller, int epis
     s.usv_collision_rate += m.usv_collisions > 0 ? 1 : 0;
     s.obstacle_collision_rate += m.obstacle_collisions > 0 ? 1 : 0;
     s.threat_rate += m.threat_intrusions > 0 ? 1 : 0;
+    s.obstacle_critical_rate += m.obstacle_threat_intrusions + m.obstacle_collisions > 0 ? 1 : 0;
     s.disconnect_rate += m.disconnected_steps > 0 ? 1 : 0;
     s.mean_steps += m.steps;
     double ret = 0, path = 0;
@@ -42,7 +43,7 @@ EvalSummary Evaluate(const ScenarioConfig& cfg, Controller& controller, int epis
   if (episodes > 0) {
     for (double* v :
          {&s.success_rate, &s.usv_collision_rate, &s.obstacle_collision_rate, &s.threat_rate,
-          &s.disconnect_rate, &s.mean_return, &s.mean_steps, &s.mean_path_length}) {
+          &s.obstacle_critical_rate, &s.disconnect_rate, &s.mean_return, &s.mean_steps, &s.mean_path_length}) {
       *v /= episodes;
     }
     for (double& v : s.component_return) v /= episodes;

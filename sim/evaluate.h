@@ -18,6 +18,9 @@ struct EvalSummary {
   double usv_collision_rate = 0;
   double obstacle_collision_rate = 0;
   double threat_rate = 0;
+  // Episodes in which a USV entered an obstacle's critical area (within obstacle radius +
+  // usv_size + sigma of its centre, contact included): the paper's Figure 5 event.
+  double obstacle_critical_rate = 0;
   double disconnect_rate = 0;
   double mean_return = 0;       // per USV, undiscounted
   double mean_steps = 0;        // episode length

@@ -40,6 +40,7 @@ void UsvNavigationRewards(const ScenarioConfig& cfg, const WorldState& w, StepIn
         comp[kCollision] -= rc.collision_penalty;
       } else if (const float f = ThreatFraction(d, contact, cfg.sigma); f > 0.0f) {
         ++info->threat_intrusions;
+        ++info->obstacle_threat_intrusions;
         comp[kThreat] -= rc.threat_penalty * f;
       }
     }

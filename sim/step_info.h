@@ -20,6 +20,7 @@ struct StepInfo {
   int usv_collisions = 0;       // USV pairs in contact
   int obstacle_collisions = 0;  // USV-obstacle pairs in contact
   int threat_intrusions = 0;    // pairs inside a critical area but not in contact
+  int obstacle_threat_intrusions = 0;  // of those, USV-obstacle pairs
   int out_of_arena = 0;         // USVs outside the arena
   bool connected = true;        // the communication graph is connected
   bool success = false;         // every target area holds a distinct USV
@@ -33,6 +34,7 @@ struct EpisodeMetrics {
   int usv_collisions = 0;     // summed over steps (pair-steps in contact)
   int obstacle_collisions = 0;
   int threat_intrusions = 0;
+  int obstacle_threat_intrusions = 0;
   int disconnected_steps = 0;
   int out_of_arena_steps = 0;                 // USV-steps outside the arena
   std::array<float, kMaxUsvs> path_length{};  // m, per USV

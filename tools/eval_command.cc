@@ -39,6 +39,8 @@ const std::vector<Metric>& Metrics() {
        [](const sim::EvalSummary& s) { return s.obstacle_collision_rate; }},
       {"threat_rate", "critical-area rate",
        [](const sim::EvalSummary& s) { return s.threat_rate; }},
+      {"obstacle_critical_rate", "obstacle critical-area rate",
+       [](const sim::EvalSummary& s) { return s.obstacle_critical_rate; }},
       {"disconnect_rate", "disconnect rate",
        [](const sim::EvalSummary& s) { return s.disconnect_rate; }},
       {"mean_return", "mean return per USV",
@@ -57,6 +59,7 @@ nlohmann::ordered_json SummaryJson(const sim::ScenarioConfig& scenario, const Ev
                               {"usv_collision_rate", s.usv_collision_rate},
                               {"obstacle_collision_rate", s.obstacle_collision_rate},
                               {"threat_rate", s.threat_rate},
+                              {"obstacle_critical_rate", s.obstacle_critical_rate},
                               {"disconnect_rate", s.disconnect_rate},
                               {"mean_return", s.mean_return},
                               {"mean_steps", s.mean_steps},
@@ -76,6 +79,8 @@ void PrintTable(const sim::ScenarioConfig& scenario, const EvalFlags& f, size_t 
               s.usv_collision_rate);
   std::printf("  obstacle collision rate  %.3f\n", s.obstacle_collision_rate);
   std::printf("  critical-area rate       %.3f  (episodes with any intrusion)\n", s.threat_rate);
+  std::printf("  obstacle critical area   %.3f  (episodes with a USV in an obstacle's)\n",
+              s.obstacle_critical_rate);
   std::printf("  disconnect rate          %.3f  (episodes with the fleet split)\n",
               s.disconnect_rate);
   std::printf("  mean return per USV      %.3f  (", s.mean_return);

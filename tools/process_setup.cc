@@ -14,8 +14,12 @@ Result<LoadedRun> LoadRun(const std::string& experiment_path, const SettingOverr
   if (overrides.domain) run.experiment.domain = *overrides.domain;
   if (overrides.envs) run.experiment.actor.envs = *overrides.envs;
   if (overrides.seed) run.experiment.actor.seed = *overrides.seed;
+  if (overrides.scenario) run.experiment.scenario_path = *overrides.scenario;
   Result<sim::ScenarioConfig> scenario = sim::LoadScenario(run.experiment.scenario_path);
-  if (!scenario.ok()) return scenario.status().Prefixed(experiment_path + ": scenario_file: ");
+  if (!scenario.ok()) {
+    return scenario.status().Prefixed(overrides.scenario ? "--scenario: "
+                                                         : experiment_path + ": scenario_file: ");
+  }
   run.scenario = std::move(scenario).value();
   return run;
 }
@@ -35,6 +39,9 @@ void AddRunFlags(CLI::App& app, const std::string& peer, std::string* config, st
   app.add_option("--run", *run, "run name: the DDS partition shared with the " + peer)->required();
   app.add_option("--domain", overrides->domain, "DDS domain (overrides dds.domain)")
       ->check(CLI::Range(0, 200));
+  app.add_option("--scenario", overrides->scenario,
+                 "scenario .textproto (overrides scenario_file; flotilla train passes each "
+                 "curriculum stage's)");
 }
 
 std::optional<int> ParseFlags(CLI::App& app, int argc, char** argv) {

@@ -24,6 +24,8 @@ struct SettingOverrides {
   std::optional<uint32_t> domain;  // dds.domain
   std::optional<int> envs;         // actor.envs
   std::optional<uint64_t> seed;    // actor.seed
+  // scenario_file (as given, not relative to the experiment): a curriculum stage's
+  std::optional<std::string> scenario;
 };
 
 // A process's validated experiment with the overrides applied, and its scenario.
@@ -44,7 +46,7 @@ Result<dds::Domain> OpenDomain(uint32_t domain_id);
 Status CheckRunName(const std::string& run);
 
 // Adds the flags both process mains take: --config, --run (shared with `peer`, the other
-// side) and --domain.
+// side), --domain and --scenario.
 void AddRunFlags(CLI::App& app, const std::string& peer, std::string* config, std::string* run,
                  SettingOverrides* overrides);
 // Parses the command line: nullopt to go on, or the exit code to leave with (help printed,

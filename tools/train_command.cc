@@ -9,11 +9,14 @@
 #include <string>
 #include <vector>
 
+#include "common/atomic_file.h"
 #include "common/experiment.h"
 #include "common/log.h"
 #include "common/stop_signal.h"
 #include "common/subprocess.h"
 #include "learner/progress.h"
+#include "sim/env_spec.h"
+#include "sim/scenario.h"
 #include "tools/commands.h"
 #include "tools/train_supervisor.h"
 
@@ -38,11 +41,25 @@ std::string Executable(const std::string& name) {
   return self.substr(0, self.find_last_of('/') + 1) + name;
 }
 
+// One learner run of the command: a curriculum stage or the experiment's own scenario.
+struct Stage {
+  std::string label;  // "stage 1/2 (paper_3usv_open)" or "" for a run without curriculum
+  std::string scenario_path;
+  std::string run_dir;
+  CurriculumStage promotion;  // unused for the final stage
+  bool final = false;
+};
+
 // The progress view: one line rewritten in place from the learner's records, and the
 // summary at the end. Knows nothing of processes.
 class TrainView {
  public:
   explicit TrainView(const TrainFlags& f) : f_(f), started_(Clock::now()) {}
+
+  void StartStage(const Stage& stage) {
+    stage_ = &stage;
+    last_eval_ = last_checkpoint_ = learner::ProgressRecord();
+  }
 
   void Show(const learner::ProgressRecord& r) {
     if (r.event == "eval" || r.event == "final") last_eval_ = r;
@@ -52,25 +69,28 @@ class TrainView {
     }
     if (r.event == "resumed") {
       std::printf("resumed from %s/checkpoint at update %lld (policy version %llu, replay %lld)\n",
-                  f_.run_dir.c_str(), static_cast<long long>(r.updates),
+                  stage_->run_dir.c_str(), static_cast<long long>(r.updates),
                   static_cast<unsigned long long>(r.policy_version),
                   static_cast<long long>(r.replay_size));
     }
-    const double wall = std::chrono::duration<double>(Clock::now() - started_).count();
     double left = -1;
-    if (f_.minutes > 0) left = f_.minutes * 60 - wall;
-    if (f_.max_updates > 0 && r.updates_per_s > 0) {
+    if (f_.minutes > 0) left = f_.minutes * 60 - Elapsed();
+    if (stage_->final && f_.max_updates > 0 && r.updates_per_s > 0) {
       const double by_updates = (f_.max_updates - r.updates) / r.updates_per_s;
       left = left < 0 ? by_updates : std::min(left, by_updates);
     }
     std::printf(
-        "\rupdates %7lld | %6.0f transitions/s | %5.1f updates/s | lag %7.1f | "
+        "\r%s%supdates %7lld | %6.0f transitions/s | %5.1f updates/s | lag %7.1f | "
         "eval success %5.2f collisions %4.2f | %4.0fs left   ",
+        stage_->label.c_str(), stage_->label.empty() ? "" : ": ",
         static_cast<long long>(r.updates), r.transitions_per_s, r.updates_per_s, r.lag_mean,
         r.eval_success_rate.value_or(-1), r.eval_usv_collision_rate.value_or(-1),
         std::max(0.0, left));
     std::fflush(stdout);
   }
+
+  double Elapsed() const { return std::chrono::duration<double>(Clock::now() - started_).count(); }
+  const learner::ProgressRecord& last_eval() const { return last_eval_; }
 
   void Summary(const ExperimentConfig& e, int restarts) const {
     std::printf("\n");
@@ -79,25 +99,84 @@ class TrainView {
         "(%d episodes, held-out seeds)\n",
         last_eval_.eval_success_rate.value_or(-1), last_eval_.eval_usv_collision_rate.value_or(-1),
         last_eval_.eval_mean_return.value_or(0), e.learner.eval_episodes);
-    std::printf("policy:  %s/policy.pb\nmetrics: %s/metrics.csv\n", f_.run_dir.c_str(),
-                f_.run_dir.c_str());
+    std::printf("policy:  %s/policy.pb\nmetrics: %s/metrics.csv\n", stage_->run_dir.c_str(),
+                stage_->run_dir.c_str());
     std::printf(
         "checkpoint: %s/checkpoint (update %lld; continue with flotilla train --resume "
         "--run-dir %s --config %s --minutes M)\nactor restarts: %d\n",
-        f_.run_dir.c_str(), static_cast<long long>(last_checkpoint_.updates), f_.run_dir.c_str(),
-        f_.config.c_str(), restarts);
+        stage_->run_dir.c_str(), static_cast<long long>(last_checkpoint_.updates),
+        f_.run_dir.c_str(), f_.config.c_str(), restarts);
     std::printf("compare: flotilla eval --policy %s/policy.pb --config %s --episodes 500\n",
-                f_.run_dir.c_str(), e.scenario_path.c_str());
+                stage_->run_dir.c_str(), stage_->scenario_path.c_str());
   }
 
  private:
   const TrainFlags& f_;
   const Clock::time_point started_;
+  const Stage* stage_ = nullptr;
   learner::ProgressRecord last_eval_, last_checkpoint_;
 };
 
+// Promotion rule of a curriculum stage, fed the learner's records: true once
+// promote_evals evaluations in a row reach promote_success.
+class PromotionWatch {
+ public:
+  explicit PromotionWatch(const CurriculumStage& rule) : rule_(rule) {}
+  bool Met(const learner::ProgressRecord& r) {
+    if (rule_.promote_success <= 0 || r.event != "eval" || !r.eval_success_rate) return false;
+    in_a_row_ = *r.eval_success_rate >= rule_.promote_success ? in_a_row_ + 1 : 0;
+    return in_a_row_ >= rule_.promote_evals;
+  }
+
+ private:
+  const CurriculumStage rule_;
+  int in_a_row_ = 0;
+};
+
+bool Exists(const std::string& path) {
+  std::error_code ec;
+  return std::filesystem::exists(path, ec);
+}
+
+// The learner runs of the command: the curriculum's stages, each in RUN_DIR/stage-N-NAME,
+// then the experiment's scenario in RUN_DIR. Every stage must give the final shapes, since
+// each starts from the previous one's networks.
+Result<std::vector<Stage>> PlanStages(const ExperimentConfig& e, const std::string& run_dir) {
+  Result<sim::ScenarioConfig> last = sim::LoadScenario(e.scenario_path);
+  if (!last.ok()) return last.status().Prefixed("scenario_file: ");
+  const EnvSpec spec = sim::MakeEnvSpec(last.value());
+  std::vector<Stage> stages;
+  const size_t n = e.curriculum.size() + 1;
+  for (size_t i = 0; i < e.curriculum.size(); ++i) {
+    const std::string field = "curriculum[" + std::to_string(i) + "].scenario_file: ";
+    Result<sim::ScenarioConfig> sc = sim::LoadScenario(e.curriculum[i].scenario_path);
+    if (!sc.ok()) return sc.status().Prefixed(field);
+    const EnvSpec s = sim::MakeEnvSpec(sc.value());
+    if (s != spec) {
+      return Status::BadInput(
+          field + e.curriculum[i].scenario_path + " gives " + std::to_string(s.num_agents) +
+          " agents x " + std::to_string(s.obs_dim) + " observations, scenario_file " +
+          std::to_string(spec.num_agents) + " x " + std::to_string(spec.obs_dim) +
+          ": a stage must match (set observed_obstacles to the final scenario's)");
+    }
+    const std::string name = sc.value().name.empty() ? "stage" : sc.value().name;
+    stages.push_back({"stage " + std::to_string(i + 1) + "/" + std::to_string(n) + " (" + name +
+                          ")",
+                      e.curriculum[i].scenario_path,
+                      run_dir + "/stage-" + std::to_string(i + 1) + "-" + name, e.curriculum[i],
+                      false});
+  }
+  Stage final{"", e.scenario_path, run_dir, {}, true};
+  if (!stages.empty()) {
+    final.label = "stage " + std::to_string(n) + "/" + std::to_string(n) + " (" +
+                  (last.value().name.empty() ? "final" : last.value().name) + ")";
+  }
+  stages.push_back(final);
+  return stages;
+}
+
 // One box: a learner and N actors on the loopback configuration under a run name of
-// their own, supervised, with one progress line.
+// their own, supervised, with one progress line; stage after stage for a curriculum.
 int RunTrain(TrainFlags f) {
   StopSignal stop;
   Result<ExperimentConfig> exp = LoadExperiment(f.config);
@@ -116,55 +195,121 @@ int RunTrain(TrainFlags f) {
   const std::string name = (exp.value().name.empty() ? "run" : exp.value().name);
   const std::string run = name + "-" + stamp + "-" + std::to_string(getpid());
   if (f.run_dir.empty()) f.run_dir = "runs/" + run;
-  std::error_code ec;
-  std::filesystem::create_directories(f.run_dir, ec);
-  if (ec) return log::Fail(Status::Io(f.run_dir + ": cannot create: " + ec.message()));
+  Result<std::vector<Stage>> planned = PlanStages(exp.value(), f.run_dir);
+  if (!planned.ok()) return log::Fail(planned.status().Prefixed(f.config + ": "));
+  const std::vector<Stage>& stages = planned.value();
   const std::string domain = std::to_string(1 + getpid() % 200);
 
-  SupervisedRun processes;
-  processes.actors = f.actors;
-  processes.learner_args = {Executable("flotilla-learner"),
-                            "--config",
-                            f.config,
-                            "--run",
-                            run,
-                            "--run-dir",
-                            f.run_dir,
-                            "--domain",
-                            domain,
-                            "--json"};
-  std::vector<std::string>& la = processes.learner_args;
-  if (f.max_updates > 0) la.insert(la.end(), {"--max-updates", std::to_string(f.max_updates)});
-  if (f.minutes > 0) la.insert(la.end(), {"--minutes", std::to_string(f.minutes)});
-  if (f.resume) la.push_back("--resume");
-  if (!f.init_from.empty()) la.insert(la.end(), {"--init-from", f.init_from});
-  processes.actor_args = {Executable("flotilla-actor"),
-                          "--config",
-                          f.config,
-                          "--run",
-                          run,
-                          "--domain",
-                          domain,
-                          "--json"};
-  if (f.envs_per_actor > 0) {
-    processes.actor_args.insert(processes.actor_args.end(),
-                                {"--envs", std::to_string(f.envs_per_actor)});
-  }
   TrainView view(f);
   std::printf("run %s: 1 learner + %d actors on DDS domain %s (loopback), run dir %s\n",
               run.c_str(), f.actors, domain.c_str(), f.run_dir.c_str());
   std::fflush(stdout);
-  TrainSupervisor supervisor(processes,
-                             [&view](const learner::ProgressRecord& r) { view.Show(r); });
-  Result<SupervisorResult> result = supervisor.Run(stop);
-  if (!result.ok()) return log::Fail(result.status());
-  if (result.value().learner_exit != 0) {
-    std::printf("\n");
-    log::Error("the learner failed (exit {}); its last output: {}", result.value().learner_exit,
-               result.value().last_learner_line);
-    return kExitFailure;
+  std::string init_from = f.init_from;
+  int restarts = 0;
+  for (size_t i = 0; i < stages.size(); ++i) {
+    const Stage& stage = stages[i];
+    const std::string promoted_marker = stage.run_dir + "/promoted";
+    if (!stage.final && Exists(promoted_marker)) {
+      std::printf("%s: promoted in an earlier invocation; starting from %s\n", stage.label.c_str(),
+                  stage.run_dir.c_str());
+      init_from = stage.run_dir;
+      continue;
+    }
+    std::error_code ec;
+    std::filesystem::create_directories(stage.run_dir, ec);
+    if (ec) return log::Fail(Status::Io(stage.run_dir + ": cannot create: " + ec.message()));
+    const bool resume = f.resume && Exists(stage.run_dir + "/checkpoint");
+    const std::string stage_run = stage.final ? run : run + "-s" + std::to_string(i + 1);
+    SupervisedRun processes;
+    processes.actors = f.actors;
+    processes.learner_args = {Executable("flotilla-learner"),
+                              "--config",
+                              f.config,
+                              "--scenario",
+                              stage.scenario_path,
+                              "--run",
+                              stage_run,
+                              "--run-dir",
+                              stage.run_dir,
+                              "--domain",
+                              domain,
+                              "--json"};
+    std::vector<std::string>& la = processes.learner_args;
+    const int64_t max_updates = stage.final ? f.max_updates : stage.promotion.max_updates;
+    if (max_updates > 0) la.insert(la.end(), {"--max-updates", std::to_string(max_updates)});
+    if (f.minutes > 0) {
+      const double left = f.minutes - view.Elapsed() / 60;
+      if (left <= 0) {
+        std::printf("\n");
+        log::Error("no time left for {} (--minutes {}); continue with flotilla train --resume "
+                   "--run-dir {} --config {} --minutes M",
+                   stage.label, f.minutes, f.run_dir, f.config);
+        return kExitFailure;
+      }
+      la.insert(la.end(), {"--minutes", std::to_string(left)});
+    }
+    if (resume) {
+      la.push_back("--resume");
+    } else if (!init_from.empty()) {
+      la.insert(la.end(), {"--init-from", init_from});
+    }
+    processes.actor_args = {Executable("flotilla-actor"),
+                            "--config",
+                            f.config,
+                            "--scenario",
+                            stage.scenario_path,
+                            "--run",
+                            stage_run,
+                            "--domain",
+                            domain,
+                            "--json"};
+    if (f.envs_per_actor > 0) {
+      processes.actor_args.insert(processes.actor_args.end(),
+                                  {"--envs", std::to_string(f.envs_per_actor)});
+    }
+    if (!stage.label.empty()) {
+      std::printf("%s%s: %s\n", i > 0 ? "\n" : "", stage.label.c_str(), stage.run_dir.c_str());
+    }
+    view.StartStage(stage);
+    PromotionWatch promotion(stage.promotion);
+    learner::ProgressRecord last;
+    TrainSupervisor supervisor(processes, [&](const learner::ProgressRecord& r) {
+      view.Show(r);
+      last = r;
+      return !stage.final && promotion.Met(r);
+    });
+    Result<SupervisorResult> result = supervisor.Run(stop);
+    if (!result.ok()) return log::Fail(result.status());
+    restarts += result.value().actor_restarts;
+    if (result.value().learner_exit != 0) {
+      std::printf("\n");
+      log::Error("the learner failed (exit {}); its last output: {}", result.value().learner_exit,
+                 result.value().last_learner_line);
+      return kExitFailure;
+    }
+    if (stage.final || stop.stopped()) break;
+    std::string reason;
+    if (result.value().finished_on_request) {
+      char buf[128];
+      std::snprintf(buf, sizeof(buf), "evaluation success >= %.3g in %d evaluation(s) in a row",
+                    stage.promotion.promote_success, stage.promotion.promote_evals);
+      reason = buf;
+    } else if (stage.promotion.max_updates > 0 && last.updates >= stage.promotion.max_updates) {
+      reason = "reached max_updates " + std::to_string(stage.promotion.max_updates);
+    } else {
+      std::printf("\n");
+      log::Error("{} did not reach its promotion condition within --minutes {}; continue with "
+                 "flotilla train --resume --run-dir {} --config {} --minutes M",
+                 stage.label, f.minutes, f.run_dir, f.config);
+      return kExitFailure;
+    }
+    if (Status s = WriteFileAtomically(promoted_marker, reason + "\n"); !s.ok()) return log::Fail(s);
+    std::printf("\n%s promoted at update %lld: %s (final evaluation success %.3f)\n",
+                stage.label.c_str(), static_cast<long long>(last.updates), reason.c_str(),
+                view.last_eval().eval_success_rate.value_or(-1));
+    init_from = stage.run_dir;
   }
-  view.Summary(exp.value(), result.value().actor_restarts);
+  view.Summary(exp.value(), restarts);
   return kExitOk;
 }
 

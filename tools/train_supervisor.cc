@@ -19,7 +19,7 @@ Result<std::unique_ptr<Subprocess>> TrainSupervisor::StartActor(int id) const {
 void TrainSupervisor::Handle(const std::string& line, SupervisorResult* result) {
   result->last_learner_line = line;
   Result<learner::ProgressRecord> r = learner::ProgressRecord::FromJson(line);
-  if (r.ok()) on_record_(r.value());
+  if (r.ok() && on_record_(r.value())) finish_ = true;
 }
 
 Result<SupervisorResult> TrainSupervisor::Run(const StopSignal& stop) {
@@ -33,7 +33,8 @@ Result<SupervisorResult> TrainSupervisor::Run(const StopSignal& stop) {
   }
   SupervisorResult result;
   for (;;) {
-    if (stop.stopped()) {
+    if (stop.stopped() || finish_) {
+      result.finished_on_request = finish_ && !stop.stopped();
       learner.value().Signal(SIGTERM);
       break;
     }

@@ -25,15 +25,17 @@ struct SupervisorResult {
   int learner_exit = 0;
   int actor_restarts = 0;
   std::string last_learner_line;
+  bool finished_on_request = false;  // on_record asked for the end
 };
 
 // `flotilla train`'s process supervisor, without any display: starts one learner and N
-// actors, reads the learner's --json progress records and hands each to `on_record`,
+// actors, reads the learner's --json progress records and hands each to `on_record` (which
+// returns true to have the learner finish now, as on SIGTERM: a curriculum promotion),
 // drains the actors' output so their pipes never fill, restarts an actor that dies, and
 // on SIGINT/SIGTERM stops the learner (which checkpoints and evaluates), then the actors.
 class TrainSupervisor {
  public:
-  using OnRecord = std::function<void(const learner::ProgressRecord&)>;
+  using OnRecord = std::function<bool(const learner::ProgressRecord&)>;
 
   TrainSupervisor(SupervisedRun run, OnRecord on_record)
       : run_(std::move(run)), on_record_(std::move(on_record)) {}
@@ -44,6 +46,7 @@ class TrainSupervisor {
  private:
   Result<std::unique_ptr<Subprocess>> StartActor(int id) const;
   void Handle(const std::string& line, SupervisorResult* result);
+  bool finish_ = false;  // on_record asked the learner to finish
 
   SupervisedRun run_;
   OnRecord on_record_;

@@ -44,6 +44,8 @@ void OwnedBatch::Seal() {
 void ViewAsSample(const OwnedBatch& b, flotilla_msg_TransitionBatch* m) {
   m->policy_version = b.policy_version;
   m->count = b.count;
+  m->num_envs = b.num_envs;
+  m->first_env = b.first_env;
   BorrowSequence(b.obs, &m->obs);
   BorrowSequence(b.actions, &m->actions);
   BorrowSequence(b.rewards, &m->rewards);
@@ -63,7 +65,8 @@ std::optional<RejectReason> ValidateBatch(const flotilla_msg_TransitionBatch& b,
   if (b.run == nullptr || run != b.run) return RejectReason::kWrongRun;
   if (b.num_agents != static_cast<uint32_t>(spec.num_agents) ||
       b.obs_dim != static_cast<uint32_t>(spec.obs_dim) ||
-      b.action_dim != static_cast<uint32_t>(spec.action_dim) || b.count == 0) {
+      b.action_dim != static_cast<uint32_t>(spec.action_dim) || b.count == 0 ||
+      (b.num_envs > 0 && b.first_env >= b.num_envs)) {
     return RejectReason::kWrongShape;
   }
   const uint64_t per_agent = static_cast<uint64_t>(b.count) * b.num_agents;

@@ -23,6 +23,7 @@ uint32_t TransitionsPerBatch(const EnvSpec& spec, uint32_t batch_bytes);
 struct OwnedBatch {
   uint64_t policy_version = 0;
   uint32_t count = 0;
+  uint32_t num_envs = 0, first_env = 0;  // transition t: env (first_env + t) % num_envs
   std::vector<float> obs, actions, rewards, next_obs;
   std::vector<uint8_t> terminal, truncated;
   uint64_t checksum = 0;  // PayloadChecksum of the arrays, stamped by Seal()
@@ -35,7 +36,7 @@ struct OwnedBatch {
   }
 };
 
-// Points the payload of `m` (count, policy version, the six arrays, checksum) at `b`
+// Points the payload of `m` (count, policy version, env order, the six arrays, checksum) at `b`
 // without copying; the caller fills in run, actor, sequence number and shape.
 void ViewAsSample(const OwnedBatch& b, flotilla_msg_TransitionBatch* m);
 

@@ -96,6 +96,13 @@ TEST(ExperimentTest, ABadFieldIsNamedWithItsLine) {
       {"learner {\n  threads: 0\n}\n", ":4: learner.threads"},
       {"actor {\n  envs: 0\n}\n", ":4: actor.envs"},
       {"policy {\n  hidden: 0\n}\n", ":4: policy.hidden[0]"},
+      {"curriculum {\n  scenario_file: \"a\"\n}\n", ":3: curriculum[0].max_updates"},
+      {"curriculum {\n  scenario_file: \"a\" promote_success: 1.5\n}\n",
+       ":4: curriculum[0].promote_success"},
+      {"learner { trainer { algorithm: REINFORCE } }\n", "actor.exploration.warmup_steps"},
+      {"actor {\n  exploration { warmup_steps: 0 sigma_start: 0.3 sigma_end: 0.1 }\n}\n"
+       "learner { trainer { algorithm: REINFORCE } }\n",
+       ":4: actor.exploration.sigma_end"},
   };
   for (const auto& c : cases) {
     Result<ExperimentConfig> e = LoadExperiment(Write(dir, c.text));
@@ -118,6 +125,9 @@ TEST(ExperimentTest, EveryShippedExperimentLoadsAndNamesAnExistingScenario) {
     Result<ExperimentConfig> e = LoadExperiment(entry.path().string());
     ASSERT_TRUE(e.ok()) << e.status().message();
     EXPECT_TRUE(std::filesystem::exists(e.value().scenario_path)) << name;
+    for (const CurriculumStage& stage : e.value().curriculum) {
+      EXPECT_TRUE(std::filesystem::exists(stage.scenario_path)) << name;
+    }
   }
   EXPECT_GE(found, 4);
 }

@@ -236,5 +236,50 @@ TEST(LearnerProcessTest, ExitCodesSayWhetherTheInputOrTheWorkFailed) {
   EXPECT_NE(io_out.find("cannot create run directory"), std::string::npos) << io_out;
 }
 
+// A curriculum: flotilla train runs the stage (promoted at its max_updates), then the final
+// scenario from the stage's networks, each in its own folder, with the stage named in the
+// output.
+TEST(LearnerProcessTest, TrainRunsACurriculumStageThenTheFinalScenarioFromItsNetworks) {
+  testing::TempDir dir;
+  const std::string fixed = WriteLearnerExperiment(dir);
+  std::ofstream(fixed, std::ios::app)
+      << "curriculum { scenario_file: \"" << FLOTILLA_SOURCE_DIR
+      << "/deploy/configs/paper_2usv.textproto\" max_updates: 120 }\n";
+  const std::string run_dir = dir.path() + "/run";
+  auto train = Subprocess::Spawn({testing::FlotillaBinary(), "train", "--config", fixed,
+                                  "--max-updates", "150", "--run-dir", run_dir},
+                                 true);
+  ASSERT_TRUE(train.ok());
+  const std::string out = train.value().ReadAll();
+  ASSERT_EQ(train.value().Wait(), 0) << out;
+  EXPECT_NE(out.find("stage 1/2 (paper_2usv) promoted at update 120: reached max_updates 120"),
+            std::string::npos)
+      << out;
+  EXPECT_TRUE(std::filesystem::exists(run_dir + "/stage-1-paper_2usv/promoted"));
+  EXPECT_TRUE(std::filesystem::exists(run_dir + "/stage-1-paper_2usv/policy.pb"));
+  EXPECT_TRUE(std::filesystem::exists(run_dir + "/policy.pb"));
+  std::ifstream final_metrics(run_dir + "/metrics.csv");
+  EXPECT_TRUE(final_metrics.good());
+}
+
+TEST(LearnerProcessTest, ACurriculumStageOfAnotherShapeIsRefusedBeforeAnythingStarts) {
+  testing::TempDir dir;
+  const std::string exp = WriteLearnerExperiment(dir);
+  std::ofstream(exp, std::ios::app) << "curriculum { scenario_file: \"" << FLOTILLA_SOURCE_DIR
+                                    << "/deploy/configs/paper_3usv_open.textproto\" "
+                                       "max_updates: 10 }\n";
+  auto p = Subprocess::Spawn({"/bin/sh", "-c",
+                              testing::FlotillaBinary() + " train --config '" + exp +
+                                  "' --max-updates 10 --run-dir '" + dir.path() + "/run' 2>&1"},
+                             true);
+  ASSERT_TRUE(p.ok());
+  const std::string out = p.value().ReadAll();
+  EXPECT_EQ(p.value().Wait(), 2) << out;
+  EXPECT_NE(out.find("curriculum[0].scenario_file: "), std::string::npos) << out;
+  EXPECT_NE(out.find("gives 3 agents x 32 observations, scenario_file 2 x 13"), std::string::npos)
+      << out;
+  EXPECT_FALSE(std::filesystem::exists(dir.path() + "/run/policy.pb"));
+}
+
 }  // namespace
 }  // namespace flotilla

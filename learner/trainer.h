@@ -1,0 +1,26 @@
+#pragma once
+
+#include <cstdint>
+#include <string>
+
+#include "common/policy_params.h"
+#include "common/status.h"
+#include "learner/saveable.h"
+
+namespace flotilla::learner {
+
+// What the learner needs of a learning algorithm's networks, whichever it is (MADDPG/DDPG
+// or REINFORCE): the actors to publish and export, the update count, and the file that
+// checkpoints and warm starts read.
+class Trainer : public Saveable {
+ public:
+  // The actors as plain arrays, for PolicyWeights and policy.pb.
+  virtual PolicyParams Policy() const = 0;
+  virtual int64_t updates() const = 0;
+  // Restores what Save() wrote, or leaves the trainer as it was and says why not.
+  // weights_only: the networks only, with fresh optimiser states and 0 updates.
+  virtual Status Load(const std::string& path, bool weights_only) = 0;
+  Status Restore(const std::string& path) override { return Load(path, false); }
+};
+
+}  // namespace flotilla::learner

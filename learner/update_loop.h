@@ -1,0 +1,38 @@
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <functional>
+
+#include "common/policy_params.h"
+#include "common/status.h"
+
+namespace flotilla::learner {
+
+// Sends a policy version to the actors (the learner passes its DDS WeightsPublisher; a test
+// passes a function that records what it got).
+using PublishPolicy = std::function<Status(const PolicyParams& params, uint64_t version)>;
+
+struct UpdateStats {
+  double critic_loss = 0;  // mean over agents (REINFORCE: the value baseline's)
+  double actor_loss = 0;   // mean over agents
+  double lag_mean = 0;     // of (current version - version that produced the sample)
+  uint64_t lag_max = 0;
+};
+
+// The learner's core loop of one algorithm, apart from transport, logging, evaluation and
+// checkpoints: wait for data, update, publish. Runs on the training thread.
+class UpdateLoop {
+ public:
+  virtual ~UpdateLoop() = default;
+  // Waits up to `timeout` for data; true if an update ran. A failed publish is the error;
+  // the update it followed stands.
+  virtual Result<bool> Step(std::chrono::milliseconds timeout) = 0;
+  // Publishes the current actors as the current version (at start and at the end).
+  virtual Status PublishNow() = 0;
+  virtual int64_t updates() const = 0;
+  virtual uint64_t version() const = 0;
+  virtual const UpdateStats& last_stats() const = 0;
+};
+
+}  // namespace flotilla::learner
