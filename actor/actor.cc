@@ -47,6 +47,7 @@ void Actor::PublishStatus(bool stopping, double steps_per_s) {
   st.env_steps = static_cast<uint64_t>(rollout_->env_steps());
   st.env_steps_per_s = steps_per_s;
   st.episodes = static_cast<uint64_t>(rollout_->episodes());
+  st.critical_area_episodes = static_cast<uint64_t>(rollout_->critical_area_episodes());
   const RecentEpisodes r = rollout_->recent();
   st.mean_return = r.mean_return;
   st.success_rate = r.success_rate;

@@ -60,6 +60,7 @@ void Rollout::Step() {
           {ret / static_cast<float>(k), m.success, m.usv_collisions + m.obstacle_collisions > 0});
       if (recent_.size() > kRecentEpisodes) recent_.pop_front();
       ++episodes_;
+      critical_area_episodes_ += m.obstacle_threat_intrusions + m.obstacle_collisions > 0 ? 1 : 0;
     }
   }
   env_steps_ += envs;

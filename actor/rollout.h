@@ -49,6 +49,8 @@ class Rollout {
 
   int64_t env_steps() const { return env_steps_; }
   int64_t episodes() const { return episodes_; }
+  // Episodes so far in which a USV entered an obstacle's critical area (contact included).
+  int64_t critical_area_episodes() const { return critical_area_episodes_; }
   RecentEpisodes recent() const;
   const EnvSpec& spec() const { return spec_; }
   uint32_t per_batch() const { return batcher_.per_batch(); }
@@ -64,6 +66,7 @@ class Rollout {
   std::vector<float> prev_obs_, actions_;
   int64_t env_steps_ = 0;
   int64_t episodes_ = 0;
+  int64_t critical_area_episodes_ = 0;
   struct Episode {
     float ret;
     bool success, collided;

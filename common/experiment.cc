@@ -147,8 +147,8 @@ void Validate(const proto::Experiment& p, FieldChecker& check) {
     const std::string field = "curriculum[" + std::to_string(i) + "].";
     check.Require(!st.scenario_file().empty(), field + "scenario_file",
                   "required: the scenario .textproto of this stage");
-    check.Require(st.promote_success() >= 0 && st.promote_success() <= 1,
-                  field + "promote_success", "must be in [0, 1]");
+    check.Require(st.promote_success() >= 0 && st.promote_success() <= 1, field + "promote_success",
+                  "must be in [0, 1]");
     check.Require(!(st.promote_evals() < 1), field + "promote_evals", "must be >= 1");
     check.Require(st.promote_success() > 0 || st.max_updates() > 0, field + "max_updates",
                   "a stage needs promote_success > 0 or max_updates > 0, or it never ends");

@@ -3,10 +3,17 @@
 #   deploy/run.sh setup   install the Debian packages the project needs (idempotent)
 #   deploy/run.sh build   configure and build (Release, ccache when present) into build/
 #   deploy/run.sh test    setup + build + the whole test suite (ctest)
-#   deploy/run.sh train   setup + build + train paper_2usv on this box, then evaluate it
+#   deploy/run.sh train [SCENARIO]   setup + build + train SCENARIO (2usv, 3usv or 4usv;
+#                         default 2usv) on this box, then evaluate it next to APF
+#   deploy/run.sh paper   setup + build + the paper's Figures 3-7 and result tables (>= 3
+#                         training seeds per curve) in PAPER_DIR
 # Environment: BUILD_DIR (default <repo>/build), JOBS (default: number of cores),
 #   CTEST_ARGS (extra ctest arguments, e.g. "-LE long" to skip long tests),
-#   TRAIN_MINUTES (default 5), RUN_DIR (default runs/paper_2usv-<time>).
+#   TRAIN_MINUTES (default 5 for 2usv, 15 for 3usv and 4usv), RUN_DIR (default
+#   runs/paper_<K>usv-<time>); PAPER_DIR (default runs/paper-<time>), PAPER_SEEDS (default
+#   "1 2 3"), PAPER_MINUTES_2USV (default 1.5), PAPER_MINUTES_OBSTACLES (default 11),
+#   PAPER_KEEP_CHECKPOINTS (set: keep each run's checkpoint; default: removed when it ends),
+#   PAPER_OBSTACLE_BASELINES (set: also DDPG and REINFORCE on paper_3usv and paper_4usv).
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -24,7 +31,7 @@ PACKAGES=(
   libgtest-dev libgmock-dev libbenchmark-dev
   libcairo2-dev
   nlohmann-json3-dev libspdlog-dev
-  gnuplot-nox
+  gnuplot-nox jq
 )
 
 log() { echo "[run.sh] $*" >&2; }
@@ -63,24 +70,182 @@ run_tests() {
 }
 
 train() {
-  local minutes="${TRAIN_MINUTES:-5}"
-  local run_dir="${RUN_DIR:-$ROOT/runs/paper_2usv-$(date +%Y%m%d-%H%M%S)}"
-  "$BUILD_DIR/bin/flotilla" train --config "$ROOT/deploy/configs/experiment_paper_2usv.textproto" \
+  local scenario="${1:-2usv}"
+  case "$scenario" in
+    2usv | 3usv | 4usv) ;;
+    *) log "train: unknown scenario '$scenario' (choose 2usv, 3usv or 4usv)"; exit 2 ;;
+  esac
+  local default_minutes=15
+  [ "$scenario" = 2usv ] && default_minutes=5
+  local minutes="${TRAIN_MINUTES:-$default_minutes}"
+  local run_dir="${RUN_DIR:-$ROOT/runs/paper_$scenario-$(date +%Y%m%d-%H%M%S)}"
+  local config="$ROOT/deploy/configs/paper_$scenario.textproto"
+  "$BUILD_DIR/bin/flotilla" train --config "$ROOT/deploy/configs/experiment_paper_$scenario.textproto" \
     --actors 2 --minutes "$minutes" --run-dir "$run_dir"
   log "evaluating the learned policy and the APF baseline on the same 500 episodes"
-  "$BUILD_DIR/bin/flotilla" eval --policy "$run_dir/policy.pb" \
-    --config "$ROOT/deploy/configs/paper_2usv.textproto" --episodes 500 --seed 1
-  "$BUILD_DIR/bin/flotilla" eval --controller apf \
-    --config "$ROOT/deploy/configs/paper_2usv.textproto" --episodes 500 --seed 1
+  "$BUILD_DIR/bin/flotilla" eval --policy "$run_dir/policy.pb" --config "$config" --episodes 500 --seed 1
+  "$BUILD_DIR/bin/flotilla" eval --controller apf --config "$config" --episodes 500 --seed 1
+}
+
+# One training run of the paper job, logged to its own file; skipped when it already ended
+# (its policy.pb and final metrics are there), so an interrupted job continues.
+paper_run() {
+  local experiment="$1" seed="$2" minutes="$3" run_dir="$4"
+  if [ -f "$run_dir/done" ]; then
+    log "  $run_dir: done before, kept"
+    return 0
+  fi
+  rm -rf "$run_dir"
+  mkdir -p "$run_dir"
+  log "  $(basename "$run_dir"): $minutes min"
+  "$BUILD_DIR/bin/flotilla" train --config "$ROOT/deploy/configs/$experiment" --actors 2 \
+    --seed "$seed" --minutes "$minutes" --run-dir "$run_dir" >"$run_dir/train.log" 2>&1 ||
+    { log "training failed: see $run_dir/train.log"; tail -3 "$run_dir/train.log" >&2; exit 1; }
+  # The figures and tables need policy.pb and metrics.csv only; a checkpoint with its replay
+  # table is up to a GB per stage.
+  [ -n "${PAPER_KEEP_CHECKPOINTS:-}" ] || rm -rf "$run_dir/checkpoint" "$run_dir"/stage-*/checkpoint
+  touch "$run_dir/done"
+}
+
+# Comma-separated run folders of one curve: DIR/<name>-s<seed> for every seed.
+runs_of() {
+  local name="$1" list=""
+  for seed in $SEEDS; do list="$list${list:+,}$RUNS/$name-s$seed"; done
+  echo "$list"
+}
+
+# One markdown table row per controller from `flotilla eval --json` lines (the last line of
+# several policies is their IQM and 95% CI).
+eval_rows() {
+  local scenario="$1"
+  shift
+  "$BUILD_DIR/bin/flotilla" eval "$@" --config "$ROOT/deploy/configs/$scenario.textproto" \
+    --episodes 500 --seed 1 --json |
+    jq -r --arg s "$scenario" '
+      def f: if . < 0 then "-" + (-. | f)
+             else (. * 1000 | round) as $v | "\($v / 1000 | floor).\($v % 1000 + 1000 | tostring | .[1:])"
+             end;
+      if .aggregate == "iqm" then
+        "| \($s) | learned, IQM [95% CI] over \(.policies) seeds | \(.success_rate_iqm|f) [\(.success_rate_ci_low|f), \(.success_rate_ci_high|f)] | \(.usv_collision_rate_iqm|f) [\(.usv_collision_rate_ci_low|f), \(.usv_collision_rate_ci_high|f)] | \(.obstacle_collision_rate_iqm|f) [\(.obstacle_collision_rate_ci_low|f), \(.obstacle_collision_rate_ci_high|f)] | \(.obstacle_critical_rate_iqm|f) | \(.mean_return_iqm|f) [\(.mean_return_ci_low|f), \(.mean_return_ci_high|f)] |"
+      else
+        "| \($s) | \(.controller | sub(".*/runs/"; "") | sub("/policy.pb"; "")) | \(.success_rate|f) | \(.usv_collision_rate|f) | \(.obstacle_collision_rate|f) | \(.obstacle_critical_rate|f) | \(.mean_return|f) |"
+      end'
+}
+
+policies_of() {
+  local name="$1"
+  for seed in $SEEDS; do echo "$RUNS/$name-s$seed/policy.pb"; done
+}
+
+paper() {
+  local out="${PAPER_DIR:-$ROOT/runs/paper-$(date +%Y%m%d-%H%M%S)}"
+  local m2="${PAPER_MINUTES_2USV:-1.5}" m34="${PAPER_MINUTES_OBSTACLES:-11}"
+  SEEDS="${PAPER_SEEDS:-1 2 3}"
+  RUNS="$out/runs"
+  local bin="$BUILD_DIR/bin/flotilla" started=$SECONDS
+  mkdir -p "$RUNS"
+  log "paper: seeds $SEEDS; 2-USV runs $m2 min, 3/4-USV runs $m34 min; output in $out"
+  log "Figure 3: MADDPG, DDPG and REINFORCE on paper_2usv"
+  for seed in $SEEDS; do
+    paper_run experiment_paper_2usv.textproto "$seed" "$m2" "$RUNS/2usv-maddpg-s$seed"
+    paper_run experiment_paper_2usv_ddpg.textproto "$seed" "$m2" "$RUNS/2usv-ddpg-s$seed"
+    paper_run experiment_paper_2usv_reinforce.textproto "$seed" "$m2" "$RUNS/2usv-reinforce-s$seed"
+  done
+  log "Figures 4-6: MADDPG on paper_3usv and paper_4usv (curriculum in the experiment files)"
+  for seed in $SEEDS; do
+    paper_run experiment_paper_3usv.textproto "$seed" "$m34" "$RUNS/3usv-maddpg-s$seed"
+    paper_run experiment_paper_4usv.textproto "$seed" "$m34" "$RUNS/4usv-maddpg-s$seed"
+  done
+  if [ -n "${PAPER_OBSTACLE_BASELINES:-}" ]; then
+    log "the Figure 3 comparison on paper_3usv and paper_4usv (DDPG, REINFORCE)"
+    for seed in $SEEDS; do
+      for k in 3 4; do
+        paper_run "experiment_paper_${k}usv_ddpg.textproto" "$seed" "$m34" "$RUNS/${k}usv-ddpg-s$seed"
+        paper_run "experiment_paper_${k}usv_reinforce.textproto" "$seed" "$m34" \
+          "$RUNS/${k}usv-reinforce-s$seed"
+      done
+    done
+  fi
+  log "figures"
+  local algos=(--curve "MADDPG=$(runs_of 2usv-maddpg)" --curve "DDPG=$(runs_of 2usv-ddpg)"
+    --curve "REINFORCE=$(runs_of 2usv-reinforce)")
+  local fleets=(--curve "2 USVs=$(runs_of 2usv-maddpg)" --curve "3 USVs=$(runs_of 3usv-maddpg)"
+    --curve "4 USVs=$(runs_of 4usv-maddpg)")
+  "$bin" plot "${algos[@]}" --x actor_episodes --logx --y eval_mean_return --ylabel "return per USV" \
+    --title "Figure 3: reward per episode, 2 USVs (evaluation, held-out seeds)" --out "$out/fig3_reward_2usv.png"
+  "$bin" plot "${algos[@]}" --x wall_s --y eval_mean_return --ylabel "return per USV" \
+    --title "Figure 3 (wall clock): reward, 2 USVs" --out "$out/fig3_reward_2usv_wall.png"
+  "$bin" plot "${fleets[@]}" --x actor_episodes --y eval_usv_collision_rate \
+    --ylabel "share of episodes with a USV-USV collision" \
+    --title "Figure 4: USV collision rate per episode (evaluation)" --out "$out/fig4_usv_collisions.png"
+  "$bin" plot --curve "3 USVs=$(runs_of 3usv-maddpg)" --curve "4 USVs=$(runs_of 4usv-maddpg)" \
+    --x actor_episodes --y critical_area_rate_total \
+    --ylabel "share of all training episodes so far" \
+    --title "Figure 5: obstacle critical-area intrusions, in total" --out "$out/fig5_critical_area.png"
+  "$bin" plot "${fleets[@]}" --x actor_episodes --y eval_mean_return --ylabel "return per USV" \
+    --title "Figure 6: reward per episode, 2-4 USVs (evaluation)" --out "$out/fig6_reward_fleets.png"
+  if [ -n "${PAPER_OBSTACLE_BASELINES:-}" ]; then
+    for k in 3 4; do
+      "$bin" plot --curve "MADDPG=$(runs_of ${k}usv-maddpg)" --curve "DDPG=$(runs_of ${k}usv-ddpg)" \
+        --curve "REINFORCE=$(runs_of ${k}usv-reinforce)" --x actor_episodes --logx \
+        --y eval_mean_return --ylabel "return per USV" \
+        --title "Figure 3 on paper_${k}usv: reward per episode" --out "$out/fig3_reward_${k}usv.png"
+    done
+  fi
+  for k in 2 3 4; do
+    "$bin" render --policy "$RUNS/${k}usv-maddpg-s1/policy.pb" \
+      --config "$ROOT/deploy/configs/paper_${k}usv.textproto" --seed 2 --out "$out/fig7_${k}usv.png"
+  done
+  log "tables: 500 evaluation episodes from seed 1, learned policies (one per seed) and APF"
+  local table="$out/results.md"
+  local header="| scenario | controller | success | USV collision | obstacle collision | obstacle critical area | mean return |
+| --- | --- | --- | --- | --- | --- | --- |"
+  {
+    echo "# Paper results ($(date -u +%Y-%m-%d), seeds: $SEEDS)"
+    echo
+    echo "Rates are shares of the 500 episodes in which the event happened at least once."
+    echo
+    echo "## Trained scenarios"
+    echo
+    echo "$header"
+    for algo in maddpg ddpg reinforce; do
+      # shellcheck disable=SC2046
+      eval_rows paper_2usv --policy $(policies_of "2usv-$algo") | sed "s/| learned,/| $algo,/"
+    done
+    eval_rows paper_2usv --controller apf
+    for k in 3 4; do
+      # shellcheck disable=SC2046
+      for algo in maddpg ddpg reinforce; do
+        [ -f "$RUNS/${k}usv-$algo-s${SEEDS%% *}/policy.pb" ] || continue
+        # shellcheck disable=SC2046
+        eval_rows "paper_${k}usv" --policy $(policies_of "${k}usv-$algo") | sed "s/| learned,/| $algo,/"
+      done
+      eval_rows "paper_${k}usv" --controller apf
+    done
+    echo
+    echo "## Generalisation: variants never trained on"
+    echo
+    echo "$header"
+    for k in 3 4; do
+      for variant in more_dynamic fast_drift start_left; do
+        # shellcheck disable=SC2046
+        eval_rows "paper_${k}usv_$variant" --policy $(policies_of "${k}usv-maddpg") |
+          sed "s/| learned,/| maddpg,/"
+        eval_rows "paper_${k}usv_$variant" --controller apf
+      done
+    done
+  } >"$table"
+  log "done in $(((SECONDS - started) / 60)) min: $out (figures fig3-fig7 *.png, $table)"
 }
 
 case "${1:-}" in
   setup) setup ;;
   build) build ;;
   test) setup; build; run_tests ;;
-  train) setup; build; train ;;
+  train) setup; build; train "${2:-2usv}" ;;
+  paper) setup; build; paper ;;
   *)
-    sed -n '2,9p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+    sed -n '2,16p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
     [ -n "${1:-}" ] && { log "unknown verb '$1'"; exit 2; }
     exit 2
     ;;

@@ -66,13 +66,13 @@ Result<std::unique_ptr<Learner>> Learner::Create(const dds::Domain& domain,
     return publisher->Publish(p, version);
   };
   if (on_policy) {
-    l->loop_ = std::make_unique<OnPolicyLoop>(l->episodes_.get(), reinforce, publish,
-                                              s.trainer.episodes_per_update,
-                                              l->before_.policy_version);
+    l->loop_ =
+        std::make_unique<OnPolicyLoop>(l->episodes_.get(), reinforce, publish,
+                                       s.trainer.episodes_per_update, l->before_.policy_version);
   } else {
     l->loop_ = std::make_unique<TrainingLoop>(
-        TrainingLoop::Parts{l->replay_.get(), l->limiter_.get(), maddpg, publish},
-        s.publish_every, l->before_.policy_version);
+        TrainingLoop::Parts{l->replay_.get(), l->limiter_.get(), maddpg, publish}, s.publish_every,
+        l->before_.policy_version);
   }
   l->evaluator_ = std::make_unique<Evaluator>(scenario, s.eval_episodes, s.eval_seed);
   auto metrics = CsvLogger::Open(options.run_dir + "/metrics.csv", options.resume);
@@ -170,7 +170,8 @@ Status Learner::Checkpoint(double wall_s) {
 
 void Learner::ReadActorStatus() {
   actor_status_->TakeAll([this](const flotilla_msg_ActorStatus& st) {
-    actor_figures_[st.actor_id] = {st.mean_return, st.success_rate, st.collision_rate, st.episodes};
+    actor_figures_[st.actor_id] = {st.mean_return, st.success_rate, st.collision_rate, st.episodes,
+                                   st.critical_area_episodes};
   });
 }
 
@@ -205,6 +206,7 @@ ProgressRecord Learner::Record(const std::string& event, double wall_s) const {
       success += f.success_rate;
       collision += f.collision_rate;
       r.actor_episodes += f.episodes;
+      r.actor_critical_area_episodes += f.critical_area_episodes;
     }
     const double n = static_cast<double>(actor_figures_.size());
     r.actor_mean_return = ret / n;

@@ -15,8 +15,8 @@
 #include "common/dds/weights_publisher.h"
 #include "common/experiment.h"
 #include "learner/checkpoint.h"
-#include "learner/evaluator.h"
 #include "learner/episode_assembler.h"
+#include "learner/evaluator.h"
 #include "learner/maddpg_trainer.h"
 #include "learner/progress.h"
 #include "learner/rate_limiter.h"
@@ -90,7 +90,7 @@ class Learner {
   // The recent episode figures each actor reported (training thread only).
   struct ActorFigures {
     double mean_return = 0, success_rate = 0, collision_rate = 0;
-    uint64_t episodes = 0;
+    uint64_t episodes = 0, critical_area_episodes = 0;
   };
   std::map<uint32_t, ActorFigures> actor_figures_;
   std::unique_ptr<dds::TransitionIngest> ingest_;  // last: it feeds the members above

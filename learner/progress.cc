@@ -66,6 +66,14 @@ const std::vector<Column>& Columns() {
        [](const ProgressRecord& r) { return Opt(r.eval_obstacle_collision_rate); }},
       {"eval_critical_area_rate",
        [](const ProgressRecord& r) { return Opt(r.eval_critical_area_rate); }},
+      // Over every training episode so far: the paper's Figure 5 indicator.
+      {"critical_area_rate_total",
+       [](const ProgressRecord& r) {
+         return r.actor_episodes == 0 ? std::string()
+                                      : Num(static_cast<double>(r.actor_critical_area_episodes) /
+                                                static_cast<double>(r.actor_episodes),
+                                            "%.6g");
+       }},
   };
   return columns;
 }
@@ -95,6 +103,7 @@ std::string ProgressRecord::ToJson() const {
   PutOptional(j, "actor_success_rate", actor_success_rate);
   PutOptional(j, "actor_collision_rate", actor_collision_rate);
   j["actor_episodes"] = actor_episodes;
+  j["actor_critical_area_episodes"] = actor_critical_area_episodes;
   PutOptional(j, "eval_success_rate", eval_success_rate);
   PutOptional(j, "eval_usv_collision_rate", eval_usv_collision_rate);
   PutOptional(j, "eval_mean_return", eval_mean_return);
@@ -137,6 +146,7 @@ Result<ProgressRecord> ProgressRecord::FromJson(const std::string& line) {
     GetOptional(j, "actor_success_rate", &r.actor_success_rate);
     GetOptional(j, "actor_collision_rate", &r.actor_collision_rate);
     Get(j, "actor_episodes", &r.actor_episodes);
+    Get(j, "actor_critical_area_episodes", &r.actor_critical_area_episodes);
     GetOptional(j, "eval_success_rate", &r.eval_success_rate);
     GetOptional(j, "eval_usv_collision_rate", &r.eval_usv_collision_rate);
     GetOptional(j, "eval_mean_return", &r.eval_mean_return);

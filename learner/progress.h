@@ -41,6 +41,8 @@ struct ProgressRecord {
   // Episodes the actors finished, summed over the actors heard from (the x axis of a
   // learning curve in episodes).
   uint64_t actor_episodes = 0;
+  // Of those, the episodes in which a USV entered an obstacle's critical area.
+  uint64_t actor_critical_area_episodes = 0;
   // The latest evaluation (held-out seeds), once one ran.
   std::optional<double> eval_success_rate, eval_usv_collision_rate, eval_mean_return;
   std::optional<double> eval_obstacle_collision_rate, eval_critical_area_rate;

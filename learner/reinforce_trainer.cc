@@ -50,9 +50,9 @@ UpdateStats ReinforceTrainer::Update(const EpisodeBatch& b) {
   auto view = [n, &m](const std::vector<float>& v, int64_t dim) {
     return torch::from_blob(const_cast<float*>(v.data()), {n, m.k, dim}).transpose(0, 1);
   };
-  const torch::Tensor obs = view(b.obs, m.shape.obs_dim);              // [K, n, obs]
-  const torch::Tensor actions = view(b.actions, m.shape.action_dim);   // [K, n, act]
-  const torch::Tensor returns = view(b.returns, 1).squeeze(2);         // [K, n]
+  const torch::Tensor obs = view(b.obs, m.shape.obs_dim);             // [K, n, obs]
+  const torch::Tensor actions = view(b.actions, m.shape.action_dim);  // [K, n, act]
+  const torch::Tensor returns = view(b.returns, 1).squeeze(2);        // [K, n]
   UpdateStats stats;
   // The baseline as it was before this update, so the advantage does not see its own data.
   const torch::Tensor v = m.values->forward(obs).squeeze(2);
@@ -64,8 +64,8 @@ UpdateStats ReinforceTrainer::Update(const EpisodeBatch& b) {
   // log N(a; mu, sigma) up to a constant; the action is as the env executed it (clipped to
   // [-1, 1]), which biases the gradient slightly near saturation.
   const torch::Tensor log_prob = -0.5 * ((actions - mu) / sigma).pow(2).sum(2);  // [K, n]
-  const torch::Tensor policy_loss = -(log_prob * advantage).mean(1).sum() +
-                                    m.config.action_l2 * mu.pow(2).mean(2).mean(1).sum();
+  const torch::Tensor policy_loss =
+      -(log_prob * advantage).mean(1).sum() + m.config.action_l2 * mu.pow(2).mean(2).mean(1).sum();
   m.Step(policy_loss, *m.actors, m.actor_opt);
   m.Step(value_loss, *m.values, m.value_opt);
   stats.actor_loss = policy_loss.item<double>() / static_cast<double>(m.k);

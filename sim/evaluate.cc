@@ -41,9 +41,9 @@ EvalSummary Evaluate(const ScenarioConfig& cfg, Controller& controller, int epis
     if (on_episode) on_episode(ep + 1);
   }
   if (episodes > 0) {
-    for (double* v :
-         {&s.success_rate, &s.usv_collision_rate, &s.obstacle_collision_rate, &s.threat_rate,
-          &s.obstacle_critical_rate, &s.disconnect_rate, &s.mean_return, &s.mean_steps, &s.mean_path_length}) {
+    for (double* v : {&s.success_rate, &s.usv_collision_rate, &s.obstacle_collision_rate,
+                      &s.threat_rate, &s.obstacle_critical_rate, &s.disconnect_rate, &s.mean_return,
+                      &s.mean_steps, &s.mean_path_length}) {
       *v /= episodes;
     }
     for (double& v : s.component_return) v /= episodes;

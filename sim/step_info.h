@@ -17,13 +17,13 @@ inline constexpr const char* kRewardComponentNames[kNumRewardComponents] = {"lea
 struct StepInfo {
   // Signed contribution of each component to each USV's individual reward.
   std::array<std::array<float, kNumRewardComponents>, kMaxUsvs> components{};
-  int usv_collisions = 0;       // USV pairs in contact
-  int obstacle_collisions = 0;  // USV-obstacle pairs in contact
-  int threat_intrusions = 0;    // pairs inside a critical area but not in contact
+  int usv_collisions = 0;              // USV pairs in contact
+  int obstacle_collisions = 0;         // USV-obstacle pairs in contact
+  int threat_intrusions = 0;           // pairs inside a critical area but not in contact
   int obstacle_threat_intrusions = 0;  // of those, USV-obstacle pairs
-  int out_of_arena = 0;         // USVs outside the arena
-  bool connected = true;        // the communication graph is connected
-  bool success = false;         // every target area holds a distinct USV
+  int out_of_arena = 0;                // USVs outside the arena
+  bool connected = true;               // the communication graph is connected
+  bool success = false;                // every target area holds a distinct USV
 };
 
 // Totals over one episode (the figures the paper reports, and more).

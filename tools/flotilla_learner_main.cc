@@ -33,6 +33,8 @@ int Main(int argc, char** argv) {
   app.add_option("--minutes", o.max_minutes, "stop after this many minutes (0: no limit)")
       ->capture_default_str()
       ->check(CLI::NonNegativeNumber);
+  app.add_option("--seed", overrides.learner_seed,
+                 "seed of network initialisation and replay sampling (overrides learner.seed)");
   app.add_flag("--json", json, "progress as one JSON object per line on stdout");
   app.add_flag("--resume", o.resume,
                "continue the run in --run-dir from its checkpoint (same update count and "

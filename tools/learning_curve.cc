@@ -3,8 +3,10 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 #include <sstream>
+#include <utility>
 
 #include "common/stats.h"
 
@@ -68,7 +70,43 @@ Result<RunSeries> ReadSeries(const std::string& csv_path, const std::string& x,
   return s;
 }
 
-Result<std::vector<CurvePoint>> MeanCurve(const std::vector<RunSeries>& runs, int points) {
+Result<RunSeries> ReadRun(const std::string& run_dir, const std::string& x, const std::string& y,
+                          bool with_stages) {
+  std::vector<std::pair<int, std::string>> stages;
+  std::error_code ec;
+  for (const auto& entry : std::filesystem::directory_iterator(run_dir, ec)) {
+    const std::string name = entry.path().filename().string();
+    if (name.rfind("stage-", 0) != 0 || !entry.is_directory()) continue;
+    stages.emplace_back(std::atoi(name.c_str() + 6), entry.path().string());
+  }
+  std::sort(stages.begin(), stages.end());
+  RunSeries out;
+  out.source = run_dir + "/metrics.csv";
+  double offset = 0;
+  for (const auto& [n, dir] : stages) {
+    Result<RunSeries> rows = ReadSeries(dir + "/metrics.csv", x, x);
+    if (!rows.ok()) return rows.status();
+    if (with_stages) {
+      Result<RunSeries> s = ReadSeries(dir + "/metrics.csv", x, y);
+      if (!s.ok()) return s.status();
+      for (size_t i = 0; i < s.value().x.size(); ++i) {
+        out.x.push_back(s.value().x[i] + offset);
+        out.y.push_back(s.value().y[i]);
+      }
+    }
+    if (!rows.value().x.empty()) offset += rows.value().x.back();
+  }
+  Result<RunSeries> last = ReadSeries(run_dir + "/metrics.csv", x, y);
+  if (!last.ok()) return last.status();
+  for (size_t i = 0; i < last.value().x.size(); ++i) {
+    out.x.push_back(last.value().x[i] + offset);
+    out.y.push_back(last.value().y[i]);
+  }
+  return out;
+}
+
+Result<std::vector<CurvePoint>> MeanCurve(const std::vector<RunSeries>& runs, int points,
+                                          bool log_x) {
   if (runs.empty() || points < 2) return Status::BadInput("MeanCurve: no runs or < 2 points");
   double lo = -INFINITY, hi = INFINITY;
   for (const RunSeries& r : runs) {
@@ -79,11 +117,13 @@ Result<std::vector<CurvePoint>> MeanCurve(const std::vector<RunSeries>& runs, in
     hi = std::min(hi, r.x.back());
   }
   if (!(hi > lo)) return Status::BadInput("the runs share no range of the x column");
+  if (log_x && !(lo > 0)) return Status::BadInput("a log x axis needs x > 0 (the runs start at 0)");
   std::vector<CurvePoint> curve;
   const double n = static_cast<double>(runs.size());
   for (int p = 0; p < points; ++p) {
     CurvePoint c;
-    c.x = lo + (hi - lo) * p / (points - 1);
+    const double f = static_cast<double>(p) / (points - 1);
+    c.x = log_x ? lo * std::pow(hi / lo, f) : lo + (hi - lo) * f;
     double sum = 0, sum2 = 0;
     for (const RunSeries& r : runs) {
       const double v = At(r, c.x);

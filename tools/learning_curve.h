@@ -18,15 +18,23 @@ struct RunSeries {
 Result<RunSeries> ReadSeries(const std::string& csv_path, const std::string& x,
                              const std::string& y);
 
+// A run folder's series. With curriculum stages (RUN_DIR/stage-N-NAME/metrics.csv, as
+// flotilla train writes them), x continues across the stages: each stage's x is offset by
+// where the stages before it ended. The stages' own rows are included with `with_stages`;
+// otherwise the series is the final scenario's rows only, starting where the stages ended.
+Result<RunSeries> ReadRun(const std::string& run_dir, const std::string& x, const std::string& y,
+                          bool with_stages);
+
 // The mean of several runs (training seeds) at one x, and its 95 % confidence band (Student
 // t over the runs; low = high = mean for a single run).
 struct CurvePoint {
   double x = 0, mean = 0, low = 0, high = 0;
 };
 
-// The runs interpolated linearly onto `points` evenly spaced x values over the range every
-// run covers, then averaged. Errors: a run with fewer than 2 points, or runs that share no
-// x range.
-Result<std::vector<CurvePoint>> MeanCurve(const std::vector<RunSeries>& runs, int points);
+// The runs interpolated linearly onto `points` evenly spaced x values (evenly in log x with
+// `log_x`) over the range every run covers, then averaged. Errors: a run with fewer than 2
+// points, runs that share no x range, a log x range that reaches 0.
+Result<std::vector<CurvePoint>> MeanCurve(const std::vector<RunSeries>& runs, int points,
+                                          bool log_x = false);
 
 }  // namespace flotilla::tools

@@ -23,6 +23,8 @@ struct PlotFlags {
   std::string title;
   std::string ylabel;
   int points = 200;
+  bool log_x = false;
+  bool with_stages = false;
 };
 
 struct Curve {
@@ -80,11 +82,20 @@ int RunPlot(const PlotFlags& f) {
     if (!c.ok()) return log::Fail(c.status());
     std::vector<RunSeries> runs;
     for (const std::string& dir : c.value().run_dirs) {
-      Result<RunSeries> s = ReadSeries(dir + "/metrics.csv", f.x, f.y);
+      Result<RunSeries> s = ReadRun(dir, f.x, f.y, f.with_stages);
       if (!s.ok()) return log::Fail(s.status());
       runs.push_back(std::move(s).value());
     }
-    Result<std::vector<CurvePoint>> curve = MeanCurve(runs, f.points);
+    // A log axis starts at the first row with x > 0.
+    if (f.log_x) {
+      for (RunSeries& r : runs) {
+        while (!r.x.empty() && r.x.front() <= 0) {
+          r.x.erase(r.x.begin());
+          r.y.erase(r.y.begin());
+        }
+      }
+    }
+    Result<std::vector<CurvePoint>> curve = MeanCurve(runs, f.points, f.log_x);
     if (!curve.ok()) return log::Fail(curve.status().Prefixed("--curve " + c.value().label + ": "));
     tsv << "# " << c.value().label << ": mean of " << runs.size() << " run(s) of " << f.y
         << " against " << f.x << ", 95% CI (Student t)\n# x\tmean\tlow\thigh\n";
@@ -103,6 +114,7 @@ int RunPlot(const PlotFlags& f) {
      << "set title " << Quote(f.title.empty() ? f.y : f.title) << " noenhanced\n"
      << "set xlabel " << Quote(xlabel ? xlabel : f.x) << " noenhanced\n"
      << "set ylabel " << Quote(f.ylabel.empty() ? f.y : f.ylabel) << " noenhanced\n"
+     << (f.log_x ? "set logscale x\n" : "")
      << "set key bottom right noenhanced\nset grid\nset style fill transparent solid 0.2 "
         "noborder\nplot ";
   for (size_t i = 0; i < labels.size(); ++i) {
@@ -151,6 +163,10 @@ void AddPlotCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--points", f->points, "x values the runs are interpolated onto")
       ->capture_default_str()
       ->check(CLI::Range(2, 100000));
+  cmd->add_flag("--logx", f->log_x, "logarithmic x axis (runs whose x ranges differ by decades)");
+  cmd->add_flag("--with-stages", f->with_stages,
+                "include a curriculum's earlier stages (RUN_DIR/stage-N-*) as rows, not only "
+                "as the x offset where the final scenario starts");
   cmd->callback([f, exit_code] { *exit_code = RunPlot(*f); });
 }
 

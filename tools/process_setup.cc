@@ -14,6 +14,10 @@ Result<LoadedRun> LoadRun(const std::string& experiment_path, const SettingOverr
   if (overrides.domain) run.experiment.domain = *overrides.domain;
   if (overrides.envs) run.experiment.actor.envs = *overrides.envs;
   if (overrides.seed) run.experiment.actor.seed = *overrides.seed;
+  if (overrides.learner_seed) {
+    run.experiment.learner.seed = *overrides.learner_seed;
+    run.experiment.learner.trainer.seed = *overrides.learner_seed;
+  }
   if (overrides.scenario) run.experiment.scenario_path = *overrides.scenario;
   Result<sim::ScenarioConfig> scenario = sim::LoadScenario(run.experiment.scenario_path);
   if (!scenario.ok()) {

@@ -21,9 +21,10 @@ namespace flotilla::tools {
 // the CYCLONEDDS_URI environment variable (cluster users export it); without it,
 // loopback only.
 struct SettingOverrides {
-  std::optional<uint32_t> domain;  // dds.domain
-  std::optional<int> envs;         // actor.envs
-  std::optional<uint64_t> seed;    // actor.seed
+  std::optional<uint32_t> domain;        // dds.domain
+  std::optional<int> envs;               // actor.envs
+  std::optional<uint64_t> seed;          // actor.seed
+  std::optional<uint64_t> learner_seed;  // learner.seed
   // scenario_file (as given, not relative to the experiment): a curriculum stage's
   std::optional<std::string> scenario;
 };

@@ -6,6 +6,7 @@
 #include <ctime>
 #include <filesystem>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -18,6 +19,7 @@
 #include "sim/env_spec.h"
 #include "sim/scenario.h"
 #include "tools/commands.h"
+#include "tools/promotion_watch.h"
 #include "tools/train_supervisor.h"
 
 namespace flotilla::tools {
@@ -34,6 +36,7 @@ struct TrainFlags {
   double minutes = 0;
   bool resume = false;
   std::string init_from;
+  std::optional<uint64_t> seed;
 };
 
 std::string Executable(const std::string& name) {
@@ -82,10 +85,9 @@ class TrainView {
     std::printf(
         "\r%s%supdates %7lld | %6.0f transitions/s | %5.1f updates/s | lag %7.1f | "
         "eval success %5.2f collisions %4.2f | %4.0fs left   ",
-        stage_->label.c_str(), stage_->label.empty() ? "" : ": ",
-        static_cast<long long>(r.updates), r.transitions_per_s, r.updates_per_s, r.lag_mean,
-        r.eval_success_rate.value_or(-1), r.eval_usv_collision_rate.value_or(-1),
-        std::max(0.0, left));
+        stage_->label.c_str(), stage_->label.empty() ? "" : ": ", static_cast<long long>(r.updates),
+        r.transitions_per_s, r.updates_per_s, r.lag_mean, r.eval_success_rate.value_or(-1),
+        r.eval_usv_collision_rate.value_or(-1), std::max(0.0, left));
     std::fflush(stdout);
   }
 
@@ -117,22 +119,6 @@ class TrainView {
   learner::ProgressRecord last_eval_, last_checkpoint_;
 };
 
-// Promotion rule of a curriculum stage, fed the learner's records: true once
-// promote_evals evaluations in a row reach promote_success.
-class PromotionWatch {
- public:
-  explicit PromotionWatch(const CurriculumStage& rule) : rule_(rule) {}
-  bool Met(const learner::ProgressRecord& r) {
-    if (rule_.promote_success <= 0 || r.event != "eval" || !r.eval_success_rate) return false;
-    in_a_row_ = *r.eval_success_rate >= rule_.promote_success ? in_a_row_ + 1 : 0;
-    return in_a_row_ >= rule_.promote_evals;
-  }
-
- private:
-  const CurriculumStage rule_;
-  int in_a_row_ = 0;
-};
-
 bool Exists(const std::string& path) {
   std::error_code ec;
   return std::filesystem::exists(path, ec);
@@ -160,11 +146,10 @@ Result<std::vector<Stage>> PlanStages(const ExperimentConfig& e, const std::stri
           ": a stage must match (set observed_obstacles to the final scenario's)");
     }
     const std::string name = sc.value().name.empty() ? "stage" : sc.value().name;
-    stages.push_back({"stage " + std::to_string(i + 1) + "/" + std::to_string(n) + " (" + name +
-                          ")",
-                      e.curriculum[i].scenario_path,
-                      run_dir + "/stage-" + std::to_string(i + 1) + "-" + name, e.curriculum[i],
-                      false});
+    stages.push_back(
+        {"stage " + std::to_string(i + 1) + "/" + std::to_string(n) + " (" + name + ")",
+         e.curriculum[i].scenario_path, run_dir + "/stage-" + std::to_string(i + 1) + "-" + name,
+         e.curriculum[i], false});
   }
   Stage final{"", e.scenario_path, run_dir, {}, true};
   if (!stages.empty()) {
@@ -241,13 +226,15 @@ int RunTrain(TrainFlags f) {
       const double left = f.minutes - view.Elapsed() / 60;
       if (left <= 0) {
         std::printf("\n");
-        log::Error("no time left for {} (--minutes {}); continue with flotilla train --resume "
-                   "--run-dir {} --config {} --minutes M",
-                   stage.label, f.minutes, f.run_dir, f.config);
+        log::Error(
+            "no time left for {} (--minutes {}); continue with flotilla train --resume "
+            "--run-dir {} --config {} --minutes M",
+            stage.label, f.minutes, f.run_dir, f.config);
         return kExitFailure;
       }
       la.insert(la.end(), {"--minutes", std::to_string(left)});
     }
+    if (f.seed) la.insert(la.end(), {"--seed", std::to_string(*f.seed)});
     if (resume) {
       la.push_back("--resume");
     } else if (!init_from.empty()) {
@@ -263,6 +250,9 @@ int RunTrain(TrainFlags f) {
                             "--domain",
                             domain,
                             "--json"};
+    if (f.seed) {
+      processes.actor_args.insert(processes.actor_args.end(), {"--seed", std::to_string(*f.seed)});
+    }
     if (f.envs_per_actor > 0) {
       processes.actor_args.insert(processes.actor_args.end(),
                                   {"--envs", std::to_string(f.envs_per_actor)});
@@ -298,12 +288,14 @@ int RunTrain(TrainFlags f) {
       reason = "reached max_updates " + std::to_string(stage.promotion.max_updates);
     } else {
       std::printf("\n");
-      log::Error("{} did not reach its promotion condition within --minutes {}; continue with "
-                 "flotilla train --resume --run-dir {} --config {} --minutes M",
-                 stage.label, f.minutes, f.run_dir, f.config);
+      log::Error(
+          "{} did not reach its promotion condition within --minutes {}; continue with "
+          "flotilla train --resume --run-dir {} --config {} --minutes M",
+          stage.label, f.minutes, f.run_dir, f.config);
       return kExitFailure;
     }
-    if (Status s = WriteFileAtomically(promoted_marker, reason + "\n"); !s.ok()) return log::Fail(s);
+    if (Status s = WriteFileAtomically(promoted_marker, reason + "\n"); !s.ok())
+      return log::Fail(s);
     std::printf("\n%s promoted at update %lld: %s (final evaluation success %.3f)\n",
                 stage.label.c_str(), static_cast<long long>(last.updates), reason.c_str(),
                 view.last_eval().eval_success_rate.value_or(-1));
@@ -330,6 +322,9 @@ void AddTrainCommand(CLI::App& app, int* exit_code) {
       ->check(CLI::NonNegativeNumber);
   cmd->add_option("--minutes", f->minutes, "stop after this many minutes")
       ->check(CLI::NonNegativeNumber);
+  cmd->add_option("--seed", f->seed,
+                  "training seed: overrides actor.seed and learner.seed (one per training seed "
+                  "of a comparison)");
   cmd->add_flag("--resume", f->resume,
                 "continue the run in --run-dir from its checkpoint (--max-updates counts the "
                 "updates of the whole run)");

@@ -19,7 +19,7 @@ struct Stream {
   int length;
   uint32_t actor = 1;
   uint64_t sequence = 0;
-  int step = 0;            // env steps so far
+  int step = 0;  // env steps so far
   std::vector<float> obs, actions, rewards;
   std::vector<uint8_t> terminal, truncated;
   uint32_t first_env = 0;

@@ -28,10 +28,10 @@ TEST_P(TrainingTest, Paper2UsvLiftsSuccessFarAboveRandom) {
   testing::TempDir dir;
   const std::string flotilla = testing::FlotillaBinary();
   const std::string run_dir = dir.path() + "/run";
-  const int rc = std::system((flotilla +
-                              " train --config " FLOTILLA_SOURCE_DIR
-                              "/deploy/configs/" + kind.experiment + " --actors 2 --max-updates " +
-                              std::to_string(kind.max_updates) + " --run-dir " + run_dir + " > " + dir.path() + "/train.log 2>&1")
+  const int rc = std::system((flotilla + " train --config " FLOTILLA_SOURCE_DIR "/deploy/configs/" +
+                              kind.experiment + " --actors 2 --max-updates " +
+                              std::to_string(kind.max_updates) + " --run-dir " + run_dir + " > " +
+                              dir.path() + "/train.log 2>&1")
                                  .c_str());
   ASSERT_EQ(rc, 0) << "flotilla train failed; see its log";
   auto eval =

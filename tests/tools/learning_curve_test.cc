@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <filesystem>
 #include <fstream>
 #include <string>
 
@@ -56,6 +57,30 @@ TEST(LearningCurveTest, OneRunHasNoBandAndDisjointRunsAreAnError) {
   Result<std::vector<CurvePoint>> short_run = MeanCurve({{"short", {1}, {1}}}, 2);
   ASSERT_FALSE(short_run.ok());
   EXPECT_NE(short_run.status().message().find("short"), std::string::npos);
+}
+
+// A curriculum run: the final scenario's x continues where the stage ended.
+TEST(LearningCurveTest, ARunWithCurriculumStagesContinuesItsXAcrossThem) {
+  testing::TempDir dir;
+  std::filesystem::create_directories(dir.path() + "/stage-1-open");
+  WriteCsv(dir, "stage-1-open/metrics.csv", "1,100,0.5\n2,200,1\n");
+  WriteCsv(dir, "metrics.csv", "1,50,0\n2,150,0.25\n");
+  Result<RunSeries> final_only = ReadRun(dir.path(), "updates", "eval_success_rate", false);
+  ASSERT_TRUE(final_only.ok()) << final_only.status().message();
+  EXPECT_EQ(final_only.value().x, (std::vector<double>{250, 350}));
+  EXPECT_EQ(final_only.value().y, (std::vector<double>{0, 0.25}));
+  Result<RunSeries> all = ReadRun(dir.path(), "updates", "eval_success_rate", true);
+  ASSERT_TRUE(all.ok());
+  EXPECT_EQ(all.value().x, (std::vector<double>{100, 200, 250, 350}));
+}
+
+TEST(LearningCurveTest, ALogAxisSpacesPointsEvenlyInLogX) {
+  RunSeries a{"a", {10, 1000}, {0, 1}};
+  Result<std::vector<CurvePoint>> curve = MeanCurve({a}, 3, /*log_x=*/true);
+  ASSERT_TRUE(curve.ok());
+  EXPECT_NEAR(curve.value()[1].x, 100, 1e-9);
+  RunSeries from_zero{"z", {0, 10}, {0, 1}};
+  EXPECT_FALSE(MeanCurve({from_zero}, 3, true).ok());
 }
 
 }  // namespace
