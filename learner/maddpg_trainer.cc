@@ -3,7 +3,6 @@
 #include <torch/torch.h>
 
 #include <algorithm>
-#include <sstream>
 
 #include "common/parallel_for.h"
 #include "learner/networks.h"
@@ -136,8 +135,8 @@ MaddpgTrainer::MaddpgTrainer(const TrainerSettings& settings, const EnvSpec& spe
     : impl_(std::make_unique<Impl>(settings, spec)) {}
 
 Status MaddpgTrainer::Save(const std::string& path, FileDigest* digest) const {
+  torch::serialize::OutputArchive ar;
   try {
-    torch::serialize::OutputArchive ar;
     const Impl& m = *impl_;
     const std::pair<const char*, const StackedMlp*> nets[] = {{"actor", &m.actors},
                                                               {"target_actor", &m.target_actors},
@@ -154,17 +153,10 @@ Status MaddpgTrainer::Save(const std::string& path, FileDigest* digest) const {
     ar.write("actor_adam", ao);
     ar.write("critic_adam", co);
     ar.write("updates", torch::tensor(m.updates, torch::kInt64));
-    std::ostringstream bytes;
-    ar.save_to(bytes);
-    AtomicFile file(path);
-    const std::string data = bytes.str();
-    file.Write(data.data(), data.size());
-    if (Status s = file.Commit(); !s.ok()) return s;
-    if (digest != nullptr) *digest = file.digest();
-    return Status::Ok();
   } catch (const c10::Error& e) {
     return Status::Io(path + ": cannot write the trainer state: " + e.what_without_backtrace());
   }
+  return SaveArchive(ar, path, digest);
 }
 
 Status MaddpgTrainer::Load(const std::string& path, bool weights_only) {
@@ -178,20 +170,7 @@ Status MaddpgTrainer::Load(const std::string& path, bool weights_only) {
                                                         {"critic", &fresh->critics},
                                                         {"target_critic", &fresh->target_critics}};
     for (const auto& [name, net] : nets) {
-      // Module::load adopts whatever shapes the file has: check them against ours.
-      std::vector<std::vector<int64_t>> want;
-      for (const torch::Tensor& p : (*net)->parameters()) want.push_back(p.sizes().vec());
-      torch::serialize::InputArchive a;
-      ar.read(name, a);
-      (*net)->load(a);
-      const std::vector<torch::Tensor> got = (*net)->parameters();
-      for (size_t p = 0; p < got.size(); ++p) {
-        if (p >= want.size() || got[p].sizes().vec() != want[p]) {
-          return Status::BadInput(path + ": " + name +
-                                  " has other layer sizes or agent count than this run's "
-                                  "configuration");
-        }
-      }
+      if (Status s = LoadShapeChecked(ar, name, *net, path); !s.ok()) return s;
     }
     if (!weights_only) {
       torch::serialize::InputArchive ao, co;
@@ -238,15 +217,7 @@ UpdateStats MaddpgTrainer::Update(ReplayTable& table, uint64_t version) {
   return stats;
 }
 
-PolicyParams MaddpgTrainer::Policy() const {
-  PolicyParams p;
-  p.obs_dim = static_cast<uint32_t>(impl_->shape.obs_dim);
-  p.action_dim = static_cast<uint32_t>(impl_->shape.action_dim);
-  p.hidden_activation = "relu";
-  p.output_activation = "tanh";
-  for (int64_t i = 0; i < impl_->k; ++i) p.agents.push_back(ToDense(impl_->actors, i));
-  return p;
-}
+PolicyParams MaddpgTrainer::Policy() const { return ActorsAsPolicy(impl_->actors, impl_->shape); }
 
 std::vector<float> MaddpgTrainer::Act(const std::vector<float>& obs, int n) const {
   torch::NoGradGuard no_grad;

@@ -1,6 +1,7 @@
 #include "learner/networks.h"
 
 #include <cmath>
+#include <sstream>
 
 #include "common/rng.h"
 #include "common/rng_streams.h"
@@ -104,6 +105,50 @@ void HardUpdate(torch::nn::Module& target, const torch::nn::Module& source) {
 torch::Tensor TdTarget(const torch::Tensor& reward, const torch::Tensor& terminal,
                        const torch::Tensor& next_q, double gamma) {
   return reward + gamma * (1.0 - terminal) * next_q;
+}
+
+PolicyParams ActorsAsPolicy(const StackedMlp& actors, const EnvSpec& spec) {
+  PolicyParams p;
+  p.obs_dim = static_cast<uint32_t>(spec.obs_dim);
+  p.action_dim = static_cast<uint32_t>(spec.action_dim);
+  p.hidden_activation = "relu";
+  p.output_activation = "tanh";
+  for (int64_t i = 0; i < spec.num_agents; ++i) p.agents.push_back(ToDense(actors, i));
+  return p;
+}
+
+Status SaveArchive(torch::serialize::OutputArchive& archive, const std::string& path,
+                   FileDigest* digest) {
+  try {
+    std::ostringstream bytes;
+    archive.save_to(bytes);
+    AtomicFile file(path);
+    const std::string data = bytes.str();
+    file.Write(data.data(), data.size());
+    if (Status s = file.Commit(); !s.ok()) return s;
+    if (digest != nullptr) *digest = file.digest();
+    return Status::Ok();
+  } catch (const c10::Error& e) {
+    return Status::Io(path + ": cannot write the trainer state: " + e.what_without_backtrace());
+  }
+}
+
+Status LoadShapeChecked(torch::serialize::InputArchive& archive, const std::string& name,
+                        StackedMlp& net, const std::string& path) {
+  std::vector<std::vector<int64_t>> want;
+  for (const torch::Tensor& p : net->parameters()) want.push_back(p.sizes().vec());
+  torch::serialize::InputArchive a;
+  archive.read(name, a);
+  net->load(a);
+  const std::vector<torch::Tensor> got = net->parameters();
+  for (size_t p = 0; p < got.size(); ++p) {
+    if (p >= want.size() || got[p].sizes().vec() != want[p]) {
+      return Status::BadInput(path + ": " + name +
+                              " has other layer sizes or agent count than this run's "
+                              "configuration");
+    }
+  }
+  return Status::Ok();
 }
 
 }  // namespace flotilla::learner

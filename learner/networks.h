@@ -4,7 +4,12 @@
 
 #include <vector>
 
+#include <string>
+
+#include "common/atomic_file.h"
 #include "common/dds/weights_codec.h"
+#include "common/env_spec.h"
+#include "common/status.h"
 
 namespace flotilla::learner {
 
@@ -35,6 +40,17 @@ TORCH_MODULE(StackedMlp);
 // Agent k's layers as plain arrays (y = W x + b, W row-major rows = outputs), for the
 // PolicyWeights the actors run with Eigen.
 std::vector<DenseLayer> ToDense(const StackedMlp& mlp, int64_t agent);
+
+// The K actors as the arrays of PolicyWeights and policy.pb (ReLU hidden, tanh output).
+PolicyParams ActorsAsPolicy(const StackedMlp& actors, const EnvSpec& spec);
+
+// A trainer file: `archive` written to `path` atomically; errors name the file.
+Status SaveArchive(torch::serialize::OutputArchive& archive, const std::string& path,
+                   FileDigest* digest);
+// Reads network `name` of a trainer file into `net`, refusing other layer shapes or agent
+// counts (Module::load would adopt whatever the file has). Torch's own errors propagate.
+Status LoadShapeChecked(torch::serialize::InputArchive& archive, const std::string& name,
+                        StackedMlp& net, const std::string& path);
 
 // For the actor steps of K centralised critics at once: [K, b, K, act] where entry
 // [i, :, j] is mu[i] if j == i and the sampled actions[:, j] otherwise (critic i sees agent

@@ -2,8 +2,6 @@
 
 #include <torch/torch.h>
 
-#include <sstream>
-
 #include "learner/networks.h"
 
 namespace flotilla::learner {
@@ -75,19 +73,14 @@ UpdateStats ReinforceTrainer::Update(const EpisodeBatch& b) {
 }
 
 PolicyParams ReinforceTrainer::Policy() const {
-  PolicyParams p;
-  p.obs_dim = static_cast<uint32_t>(impl_->shape.obs_dim);
-  p.action_dim = static_cast<uint32_t>(impl_->shape.action_dim);
-  p.hidden_activation = "relu";
-  p.output_activation = "tanh";
-  for (int64_t i = 0; i < impl_->k; ++i) p.agents.push_back(ToDense(impl_->actors, i));
-  return p;
+  return ActorsAsPolicy(impl_->actors, impl_->shape);
 }
 
 Status ReinforceTrainer::Save(const std::string& path, FileDigest* digest) const {
+  torch::serialize::OutputArchive ar;
   try {
     const Impl& m = *impl_;
-    torch::serialize::OutputArchive ar, actor, value, ao, vo;
+    torch::serialize::OutputArchive actor, value, ao, vo;
     m.actors->save(actor);
     m.values->save(value);
     m.actor_opt.save(ao);
@@ -97,17 +90,10 @@ Status ReinforceTrainer::Save(const std::string& path, FileDigest* digest) const
     ar.write("actor_adam", ao);
     ar.write("value_adam", vo);
     ar.write("updates", torch::tensor(m.updates, torch::kInt64));
-    std::ostringstream bytes;
-    ar.save_to(bytes);
-    AtomicFile file(path);
-    const std::string data = bytes.str();
-    file.Write(data.data(), data.size());
-    if (Status s = file.Commit(); !s.ok()) return s;
-    if (digest != nullptr) *digest = file.digest();
-    return Status::Ok();
   } catch (const c10::Error& e) {
     return Status::Io(path + ": cannot write the trainer state: " + e.what_without_backtrace());
   }
+  return SaveArchive(ar, path, digest);
 }
 
 Status ReinforceTrainer::Load(const std::string& path, bool weights_only) {
@@ -115,25 +101,11 @@ Status ReinforceTrainer::Load(const std::string& path, bool weights_only) {
   try {
     torch::serialize::InputArchive ar;
     ar.load_from(path);
-    auto read_net = [&](const char* name, StackedMlp& net) -> Status {
-      std::vector<std::vector<int64_t>> want;
-      for (const torch::Tensor& p : net->parameters()) want.push_back(p.sizes().vec());
-      torch::serialize::InputArchive a;
-      ar.read(name, a);
-      net->load(a);
-      const std::vector<torch::Tensor> got = net->parameters();
-      for (size_t p = 0; p < got.size(); ++p) {
-        if (p >= want.size() || got[p].sizes().vec() != want[p]) {
-          return Status::BadInput(path + ": " + name +
-                                  " has other layer sizes or agent count than this run's");
-        }
-      }
-      return Status::Ok();
-    };
-    if (Status s = read_net("actor", fresh->actors); !s.ok()) return s;
+    if (Status s = LoadShapeChecked(ar, "actor", fresh->actors, path); !s.ok()) return s;
+    // A MADDPG checkpoint has no value network: a warm start from it keeps a fresh one.
     torch::serialize::InputArchive probe;
     if (!weights_only || ar.try_read("value", probe)) {
-      if (Status s = read_net("value", fresh->values); !s.ok()) return s;
+      if (Status s = LoadShapeChecked(ar, "value", fresh->values, path); !s.ok()) return s;
     }
     if (!weights_only) {
       torch::serialize::InputArchive ao, vo;

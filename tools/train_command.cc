@@ -207,18 +207,13 @@ int RunTrain(TrainFlags f) {
     const std::string stage_run = stage.final ? run : run + "-s" + std::to_string(i + 1);
     SupervisedRun processes;
     processes.actors = f.actors;
-    processes.learner_args = {Executable("flotilla-learner"),
-                              "--config",
-                              f.config,
-                              "--scenario",
-                              stage.scenario_path,
-                              "--run",
-                              stage_run,
-                              "--run-dir",
-                              stage.run_dir,
-                              "--domain",
-                              domain,
-                              "--json"};
+    // What both executables are told: the run, its stage and the seed.
+    std::vector<std::string> shared = {"--config",          f.config, "--scenario",
+                                       stage.scenario_path, "--run",  stage_run,
+                                       "--domain",          domain,   "--json"};
+    if (f.seed) shared.insert(shared.end(), {"--seed", std::to_string(*f.seed)});
+    processes.learner_args = {Executable("flotilla-learner"), "--run-dir", stage.run_dir};
+    processes.learner_args.insert(processes.learner_args.end(), shared.begin(), shared.end());
     std::vector<std::string>& la = processes.learner_args;
     const int64_t max_updates = stage.final ? f.max_updates : stage.promotion.max_updates;
     if (max_updates > 0) la.insert(la.end(), {"--max-updates", std::to_string(max_updates)});
@@ -234,25 +229,13 @@ int RunTrain(TrainFlags f) {
       }
       la.insert(la.end(), {"--minutes", std::to_string(left)});
     }
-    if (f.seed) la.insert(la.end(), {"--seed", std::to_string(*f.seed)});
     if (resume) {
       la.push_back("--resume");
     } else if (!init_from.empty()) {
       la.insert(la.end(), {"--init-from", init_from});
     }
-    processes.actor_args = {Executable("flotilla-actor"),
-                            "--config",
-                            f.config,
-                            "--scenario",
-                            stage.scenario_path,
-                            "--run",
-                            stage_run,
-                            "--domain",
-                            domain,
-                            "--json"};
-    if (f.seed) {
-      processes.actor_args.insert(processes.actor_args.end(), {"--seed", std::to_string(*f.seed)});
-    }
+    processes.actor_args = {Executable("flotilla-actor")};
+    processes.actor_args.insert(processes.actor_args.end(), shared.begin(), shared.end());
     if (f.envs_per_actor > 0) {
       processes.actor_args.insert(processes.actor_args.end(),
                                   {"--envs", std::to_string(f.envs_per_actor)});
