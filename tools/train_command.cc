@@ -191,6 +191,15 @@ int RunTrain(TrainFlags f) {
   std::fflush(stdout);
   std::string init_from = f.init_from;
   int restarts = 0;
+  // --minutes ran out before the last stage: the run continues with --resume.
+  auto out_of_time = [&f](const std::string& what) {
+    std::printf("\n");
+    log::Error(
+        "{} within --minutes {}; continue with flotilla train --resume --run-dir {} "
+        "--config {} --minutes M",
+        what, f.minutes, f.run_dir, f.config);
+    return kExitFailure;
+  };
   for (size_t i = 0; i < stages.size(); ++i) {
     const Stage& stage = stages[i];
     const std::string promoted_marker = stage.run_dir + "/promoted";
@@ -220,12 +229,7 @@ int RunTrain(TrainFlags f) {
     if (f.minutes > 0) {
       const double left = f.minutes - view.Elapsed() / 60;
       if (left <= 0) {
-        std::printf("\n");
-        log::Error(
-            "no time left for {} (--minutes {}); continue with flotilla train --resume "
-            "--run-dir {} --config {} --minutes M",
-            stage.label, f.minutes, f.run_dir, f.config);
-        return kExitFailure;
+        return out_of_time("no time left for " + stage.label);
       }
       la.insert(la.end(), {"--minutes", std::to_string(left)});
     }
@@ -270,12 +274,7 @@ int RunTrain(TrainFlags f) {
     } else if (stage.promotion.max_updates > 0 && last.updates >= stage.promotion.max_updates) {
       reason = "reached max_updates " + std::to_string(stage.promotion.max_updates);
     } else {
-      std::printf("\n");
-      log::Error(
-          "{} did not reach its promotion condition within --minutes {}; continue with "
-          "flotilla train --resume --run-dir {} --config {} --minutes M",
-          stage.label, f.minutes, f.run_dir, f.config);
-      return kExitFailure;
+      return out_of_time(stage.label + " did not reach its promotion condition");
     }
     if (Status s = WriteFileAtomically(promoted_marker, reason + "\n"); !s.ok())
       return log::Fail(s);
