@@ -81,7 +81,10 @@ TEST(VecEnvTest, SameSeedSameResultsWhateverTheEnvCountOrThreads) {
 TEST(VecEnvTest, EnvZeroMatchesTheRecordedGoldenHash) {
   // Recorded from this implementation (x86-64, no FMA contraction). A change here means the
   // simulator's numbers changed: if that was intended, re-record and say why in the commit.
-  const ScenarioConfig cfg = testing::LoadDeployConfig("paper_4usv.textproto");
+  ScenarioConfig cfg = testing::LoadDeployConfig("paper_4usv.textproto");
+  // The weight the hash was recorded with; the shipped scenario now uses 3 (a training
+  // choice, not a change of the simulator).
+  cfg.reward.threat_penalty = 1.0f;
   EXPECT_EQ(StepHashes(cfg, 3, 2, 300)[0], 0xc7501482af075658ULL)
       << std::hex << StepHashes(cfg, 3, 2, 300)[0];
 }
