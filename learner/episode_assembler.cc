@@ -81,21 +81,27 @@ void EpisodeAssembler::SetVersion(uint64_t version) {
 
 std::optional<EpisodeBatch> EpisodeAssembler::Take(int episodes,
                                                    std::chrono::milliseconds timeout) {
-  std::unique_lock<std::mutex> lock(mu_);
-  if (!ready_cv_.wait_for(lock, timeout,
-                          [&] { return static_cast<int>(ready_.size()) >= episodes; })) {
-    return std::nullopt;
-  }
-  const size_t k = static_cast<size_t>(spec_.num_agents);
+  std::deque<Episode> taken;
   EpisodeBatch out;
-  out.version = version_;
-  for (const Episode& e : ready_) out.steps += e.steps;
+  {
+    std::unique_lock<std::mutex> lock(mu_);
+    if (!ready_cv_.wait_for(lock, timeout,
+                            [&] { return static_cast<int>(ready_.size()) >= episodes; })) {
+      return std::nullopt;
+    }
+    taken.swap(ready_);
+    out.version = version_;
+    for (const Episode& e : taken) out.steps += e.steps;
+    counts_.used += static_cast<uint64_t>(out.steps);
+  }
+  // Concatenated outside the lock: the ingest thread keeps inserting meanwhile.
+  const size_t k = static_cast<size_t>(spec_.num_agents);
   out.obs.reserve(static_cast<size_t>(out.steps) * k * spec_.obs_dim);
   out.actions.reserve(static_cast<size_t>(out.steps) * k * spec_.action_dim);
   out.returns.resize(static_cast<size_t>(out.steps) * k);
   size_t first = 0;
   double total = 0;
-  for (const Episode& e : ready_) {
+  for (const Episode& e : taken) {
     out.obs.insert(out.obs.end(), e.obs.begin(), e.obs.end());
     out.actions.insert(out.actions.end(), e.actions.begin(), e.actions.end());
     for (size_t i = 0; i < k; ++i) {
@@ -111,8 +117,6 @@ std::optional<EpisodeBatch> EpisodeAssembler::Take(int episodes,
     ++out.episodes;
   }
   out.mean_return = total / (static_cast<double>(k) * out.episodes);
-  counts_.used += static_cast<uint64_t>(out.steps);
-  ready_.clear();
   return out;
 }
 

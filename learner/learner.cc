@@ -28,8 +28,10 @@ Result<std::unique_ptr<Learner>> Learner::Create(const dds::Domain& domain,
   std::unique_ptr<Learner> l(new Learner(scenario, experiment, options, progress));
   const LearnerSettings& s = experiment.learner;
   const bool on_policy = s.trainer.algorithm == TrainerSettings::Algorithm::kReinforce;
-  if (Status v = RateLimiter::Validate(s.limiter, s.trainer.batch_size); !on_policy && !v.ok()) {
-    return v.Prefixed("learner.");
+  if (!on_policy) {  // REINFORCE has no rate limiter
+    if (Status v = RateLimiter::Validate(s.limiter, s.trainer.batch_size); !v.ok()) {
+      return v.Prefixed("learner.");
+    }
   }
   if (options.resume && !options.init_from.empty()) {
     return Status::BadInput(
