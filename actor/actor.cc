@@ -1,5 +1,7 @@
 #include "actor/actor.h"
 
+#include <unistd.h>
+
 #include <chrono>
 #include <cstring>
 #include <thread>
@@ -44,6 +46,8 @@ void Actor::PublishStatus(bool stopping, double steps_per_s) {
   std::memset(&st, 0, sizeof(st));
   st.run = const_cast<char*>(options_.run.c_str());
   st.actor_id = options_.actor_id;
+  st.host = const_cast<char*>(options_.host.c_str());
+  st.pid = static_cast<int32_t>(getpid());
   st.env_steps = static_cast<uint64_t>(rollout_->env_steps());
   st.env_steps_per_s = steps_per_s;
   st.episodes = static_cast<uint64_t>(rollout_->episodes());
@@ -53,6 +57,7 @@ void Actor::PublishStatus(bool stopping, double steps_per_s) {
   st.success_rate = r.success_rate;
   st.collision_rate = r.collision_rate;
   st.policy_version = rollout_->policy_version();
+  st.learner_incarnation = learner_incarnation_;
   st.weights_rejected = weights_->rejected();
   const dds::SenderCounters& c = sender_->counters();
   st.write_timeouts = c.write_timeouts;
@@ -84,6 +89,7 @@ void Actor::Run(const std::atomic<bool>& stop) {
     if (auto newer = weights_->TakeNewer()) {
       rollout_->SetPolicy(
           std::make_shared<policy::PolicyRuntime>(newer->params, newer->version, settings_.envs));
+      learner_incarnation_ = newer->incarnation;
     }
     if (rollout_->needs_policy()) {
       if (!waiting_said_) {

@@ -21,6 +21,7 @@ struct ActorOptions {
   std::string run;
   uint32_t actor_id = 0;
   int64_t max_steps = 0;  // env steps, 0 = until stopped
+  std::string host;       // reported in ActorStatus
 };
 
 // One flotilla-actor process: Rollout (envs + policy + exploration + batching) feeding a
@@ -54,6 +55,7 @@ class Actor {
   bool throttled_ = false;
   OnStatus on_status_;
   bool waiting_said_ = false;
+  uint64_t learner_incarnation_ = 0;  // of the policy in use
 };
 
 }  // namespace flotilla::actor

@@ -163,4 +163,10 @@ std::string SelfExecutable() {
   return buf;
 }
 
+std::string HostName() {
+  char name[256] = {0};
+  if (gethostname(name, sizeof(name) - 1) != 0) return "unknown";
+  return name;
+}
+
 }  // namespace flotilla

@@ -49,5 +49,7 @@ class Subprocess {
 
 // The running executable's own path (/proc/self/exe), to spawn helper roles of itself.
 std::string SelfExecutable();
+// This machine's host name (gethostname), as status messages report it.
+std::string HostName();
 
 }  // namespace flotilla

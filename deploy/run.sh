@@ -11,9 +11,11 @@
 #   CTEST_ARGS (extra ctest arguments, e.g. "-LE long" to skip long tests),
 #   TRAIN_MINUTES (default 5 for 2usv, 15 for 3usv and 4usv), RUN_DIR (default
 #   runs/paper_<K>usv-<time>); PAPER_DIR (default runs/paper-<time>), PAPER_SEEDS (default
-#   "1 2 3"), PAPER_MINUTES_2USV (default 1.5), PAPER_MINUTES_OBSTACLES (default 11),
+#   "1 2 3"), PAPER_MINUTES_2USV (default 1.5), PAPER_MINUTES_3USV (default 11),
+#   PAPER_MINUTES_4USV (default 13.5: three curriculum stages),
 #   PAPER_KEEP_CHECKPOINTS (set: keep each run's checkpoint; default: removed when it ends),
-#   PAPER_OBSTACLE_BASELINES (set: also DDPG and REINFORCE on paper_3usv and paper_4usv).
+#   PAPER_OBSTACLE_BASELINES (set: also DDPG and REINFORCE on the obstacle scenarios;
+#   PAPER_BASELINE_FLEETS, default "3 4", says on which of paper_3usv and paper_4usv).
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -32,6 +34,7 @@ PACKAGES=(
   libcairo2-dev
   nlohmann-json3-dev libspdlog-dev
   gnuplot-nox jq
+  iproute2 libyaml-cpp-dev prometheus prometheus-cpp-dev
 )
 
 log() { echo "[run.sh] $*" >&2; }
@@ -139,12 +142,12 @@ policies_of() {
 
 paper() {
   local out="${PAPER_DIR:-$ROOT/runs/paper-$(date +%Y%m%d-%H%M%S)}"
-  local m2="${PAPER_MINUTES_2USV:-1.5}" m34="${PAPER_MINUTES_OBSTACLES:-11}"
+  local m2="${PAPER_MINUTES_2USV:-1.5}" m3="${PAPER_MINUTES_3USV:-11}" m4="${PAPER_MINUTES_4USV:-13.5}"
   SEEDS="${PAPER_SEEDS:-1 2 3}"
   RUNS="$out/runs"
   local bin="$BUILD_DIR/bin/flotilla" started=$SECONDS
   mkdir -p "$RUNS"
-  log "paper: seeds $SEEDS; 2-USV runs $m2 min, 3/4-USV runs $m34 min; output in $out"
+  log "paper: seeds $SEEDS; runs of $m2 (2 USVs), $m3 (3) and $m4 (4) min; output in $out"
   log "Figure 3: MADDPG, DDPG and REINFORCE on paper_2usv"
   for seed in $SEEDS; do
     paper_run experiment_paper_2usv.textproto "$seed" "$m2" "$RUNS/2usv-maddpg-s$seed"
@@ -153,15 +156,17 @@ paper() {
   done
   log "Figures 4-6: MADDPG on paper_3usv and paper_4usv (curriculum in the experiment files)"
   for seed in $SEEDS; do
-    paper_run experiment_paper_3usv.textproto "$seed" "$m34" "$RUNS/3usv-maddpg-s$seed"
-    paper_run experiment_paper_4usv.textproto "$seed" "$m34" "$RUNS/4usv-maddpg-s$seed"
+    paper_run experiment_paper_3usv.textproto "$seed" "$m3" "$RUNS/3usv-maddpg-s$seed"
+    paper_run experiment_paper_4usv.textproto "$seed" "$m4" "$RUNS/4usv-maddpg-s$seed"
   done
   if [ -n "${PAPER_OBSTACLE_BASELINES:-}" ]; then
     log "the Figure 3 comparison on paper_3usv and paper_4usv (DDPG, REINFORCE)"
     for seed in $SEEDS; do
-      for k in 3 4; do
-        paper_run "experiment_paper_${k}usv_ddpg.textproto" "$seed" "$m34" "$RUNS/${k}usv-ddpg-s$seed"
-        paper_run "experiment_paper_${k}usv_reinforce.textproto" "$seed" "$m34" \
+      for k in ${PAPER_BASELINE_FLEETS:-3 4}; do
+        local mk="$m3"
+        [ "$k" = 4 ] && mk="$m4"
+        paper_run "experiment_paper_${k}usv_ddpg.textproto" "$seed" "$mk" "$RUNS/${k}usv-ddpg-s$seed"
+        paper_run "experiment_paper_${k}usv_reinforce.textproto" "$seed" "$mk" \
           "$RUNS/${k}usv-reinforce-s$seed"
       done
     done
@@ -185,7 +190,7 @@ paper() {
   "$bin" plot "${fleets[@]}" --x actor_episodes --y eval_mean_return --ylabel "return per USV" \
     --title "Figure 6: reward per episode, 2-4 USVs (evaluation)" --out "$out/fig6_reward_fleets.png"
   if [ -n "${PAPER_OBSTACLE_BASELINES:-}" ]; then
-    for k in 3 4; do
+    for k in ${PAPER_BASELINE_FLEETS:-3 4}; do
       "$bin" plot --curve "MADDPG=$(runs_of ${k}usv-maddpg)" --curve "DDPG=$(runs_of ${k}usv-ddpg)" \
         --curve "REINFORCE=$(runs_of ${k}usv-reinforce)" --x actor_episodes --logx \
         --y eval_mean_return --ylabel "return per USV" \

@@ -1,6 +1,7 @@
 #include "learner/learner.h"
 
 #include <sys/stat.h>
+#include <unistd.h>
 
 #include <cerrno>
 #include <cstring>
@@ -60,7 +61,7 @@ Result<std::unique_ptr<Learner>> Learner::Create(const dds::Domain& domain,
       std::make_unique<Checkpointer>(options.run_dir + "/checkpoint", experiment, scenario);
   if (Status st = l->StartFrom(); !st.ok()) return st;
 
-  auto weights = dds::WeightsPublisher::Create(domain, options.run);
+  auto weights = dds::WeightsPublisher::Create(domain, options.run, options.incarnation);
   if (!weights.ok()) return weights.status();
   l->weights_ = std::move(weights).value();
   dds::WeightsPublisher* publisher = l->weights_.get();
@@ -161,6 +162,7 @@ Status Learner::Checkpoint(double wall_s) {
   const CheckpointParts parts{trainer_.get(), with_replay ? replay_.get() : nullptr, limiter_.get(),
                               &now};
   if (Status s = checkpoints_->Write(parts); !s.ok()) return s;
+  last_checkpoint_updates_ = now.updates;
   if (Status s = ExportPolicy(trainer_->Policy()); !s.ok()) return s;
   ProgressRecord r = Record("checkpoint", wall_s);
   r.checkpoint_seconds = std::chrono::duration<double>(Clock::now() - start).count();
@@ -182,6 +184,7 @@ ProgressRecord Learner::Record(const std::string& event, double wall_s) const {
   const UpdateStats& s = loop_->last_stats();
   ProgressRecord r;
   r.event = event;
+  r.incarnation = options_.incarnation;
   r.wall_s = before_.training_s + wall_s;
   r.updates = trainer_->updates();
   r.policy_version = loop_->version();
@@ -190,6 +193,10 @@ ProgressRecord Learner::Record(const std::string& event, double wall_s) const {
   r.updates_per_s = updates_per_s_;
   r.replay_size = replay_ ? replay_->size() : 0;
   r.actors_alive = c.actors_alive;
+  r.actors_gone = c.actors_gone;
+  for (const dds::ActorRecord& a : ingest_->actors()) {
+    r.actors.push_back({a.actor_id, a.transitions, a.batches, a.next_sequence, a.gaps, a.alive});
+  }
   r.slow_down = limiter_ && limiter_->InsertsAhead();
   if (episodes_) {
     const AssemblerCounts a = episodes_->counts();
@@ -230,6 +237,9 @@ void Learner::PublishStatus() {
   flotilla_msg_LearnerStatus st;
   std::memset(&st, 0, sizeof(st));
   st.run = const_cast<char*>(options_.run.c_str());
+  st.incarnation = options_.incarnation;
+  st.host = const_cast<char*>(options_.host.c_str());
+  st.pid = static_cast<int32_t>(getpid());
   st.updates = static_cast<uint64_t>(trainer_->updates());
   st.policy_version = loop_->version();
   st.transitions_received = TransitionsReceived();
@@ -240,6 +250,14 @@ void Learner::PublishStatus() {
   st.gaps = c.gaps;
   st.slow_down = limiter_ && limiter_->InsertsAhead();
   slow_down_sent_ = st.slow_down;
+  if (limiter_ && limiter_->inserted() > 0) {
+    st.samples_per_insert =
+        static_cast<double>(limiter_->sampled()) / static_cast<double>(limiter_->inserted());
+  }
+  st.actors_alive = static_cast<uint32_t>(c.actors_alive);
+  st.actors_gone = static_cast<uint32_t>(c.actors_gone);
+  st.eval_success_rate = last_eval_ ? last_eval_->summary.success_rate : -1;
+  st.last_checkpoint_updates = static_cast<uint64_t>(last_checkpoint_updates_);
   // Best effort: a lost status sample is harmless, the next one follows in a second.
   status_writer_->Publish(st);
 }

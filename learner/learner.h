@@ -36,6 +36,9 @@ struct LearnerOptions {
   // Warm start: another run's folder whose checkpoint's networks this run starts from
   // (same shapes; fresh optimiser, replay and counters).
   std::string init_from;
+  // This life's id, sent with every PolicyWeights version (the main draws it at start).
+  uint64_t incarnation = 0;
+  std::string host;  // reported in LearnerStatus
 };
 
 // The learner process, assembled from its roles. Data path, MADDPG/DDPG: TransitionIngest
@@ -96,7 +99,8 @@ class Learner {
   std::unique_ptr<dds::TransitionIngest> ingest_;  // last: it feeds the members above
   std::optional<EvalResult> last_eval_;
   double updates_per_s_ = 0, transitions_per_s_ = 0;
-  bool slow_down_sent_ = false;  // in the last LearnerStatus
+  bool slow_down_sent_ = false;          // in the last LearnerStatus
+  int64_t last_checkpoint_updates_ = 0;  // of the newest checkpoint written (LearnerStatus)
   // What the run did before this process resumed it (zeros for a fresh run).
   RunCounters before_;
 };

@@ -83,6 +83,7 @@ const std::vector<Column>& Columns() {
 std::string ProgressRecord::ToJson() const {
   nlohmann::ordered_json j;  // in this order on the line: the event first
   j["event"] = event;
+  j["incarnation"] = incarnation;
   j["wall_s"] = wall_s;
   j["updates"] = updates;
   j["policy_version"] = policy_version;
@@ -91,6 +92,16 @@ std::string ProgressRecord::ToJson() const {
   j["updates_per_s"] = updates_per_s;
   j["replay_size"] = replay_size;
   j["actors_alive"] = actors_alive;
+  j["actors_gone"] = actors_gone;
+  j["actors"] = nlohmann::ordered_json::array();
+  for (const ActorIngest& a : actors) {
+    j["actors"].push_back({{"actor_id", a.actor_id},
+                           {"transitions", a.transitions},
+                           {"batches", a.batches},
+                           {"next_sequence", a.next_sequence},
+                           {"gaps", a.gaps},
+                           {"alive", a.alive}});
+  }
   j["slow_down"] = slow_down;
   j["gaps"] = gaps;
   j["rejected"] = rejected;
@@ -126,6 +137,7 @@ Result<ProgressRecord> ProgressRecord::FromJson(const std::string& line) {
   ProgressRecord r;
   try {
     Get(j, "event", &r.event);
+    Get(j, "incarnation", &r.incarnation);
     Get(j, "wall_s", &r.wall_s);
     Get(j, "updates", &r.updates);
     Get(j, "policy_version", &r.policy_version);
@@ -134,6 +146,19 @@ Result<ProgressRecord> ProgressRecord::FromJson(const std::string& line) {
     Get(j, "updates_per_s", &r.updates_per_s);
     Get(j, "replay_size", &r.replay_size);
     Get(j, "actors_alive", &r.actors_alive);
+    Get(j, "actors_gone", &r.actors_gone);
+    if (j.contains("actors") && j["actors"].is_array()) {
+      for (const json& a : j["actors"]) {
+        ProgressRecord::ActorIngest ai;
+        Get(a, "actor_id", &ai.actor_id);
+        Get(a, "transitions", &ai.transitions);
+        Get(a, "batches", &ai.batches);
+        Get(a, "next_sequence", &ai.next_sequence);
+        Get(a, "gaps", &ai.gaps);
+        Get(a, "alive", &ai.alive);
+        r.actors.push_back(ai);
+      }
+    }
     Get(j, "slow_down", &r.slow_down);
     Get(j, "gaps", &r.gaps);
     Get(j, "rejected", &r.rejected);

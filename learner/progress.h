@@ -18,7 +18,8 @@ namespace flotilla::learner {
 struct ProgressRecord {
   // start | resumed | status | eval | checkpoint | final
   std::string event;
-  double wall_s = 0;  // training seconds over the whole run
+  uint64_t incarnation = 0;  // the learner life's id (PolicyWeights.incarnation)
+  double wall_s = 0;         // training seconds over the whole run
   int64_t updates = 0;
   uint64_t policy_version = 0;
   uint64_t transitions = 0;  // received over the whole run
@@ -26,6 +27,18 @@ struct ProgressRecord {
   double updates_per_s = 0;
   int64_t replay_size = 0;
   int actors_alive = 0;
+  int actors_gone = 0;  // heard from once, now gone (DDS liveliness lost)
+  // What the ingest received from each actor heard from (the --json form only): a cluster
+  // test compares these with what each actor says it sent.
+  struct ActorIngest {
+    uint32_t actor_id = 0;
+    uint64_t transitions = 0;
+    uint64_t batches = 0;
+    uint64_t next_sequence = 0;  // the sequence number expected next
+    uint64_t gaps = 0;
+    bool alive = false;
+  };
+  std::vector<ActorIngest> actors;
   bool slow_down = false;
   uint64_t gaps = 0;
   uint64_t rejected = 0;

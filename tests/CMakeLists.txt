@@ -26,6 +26,7 @@ add_subdirectory(policy)
 add_subdirectory(actor)
 add_subdirectory(learner)
 add_subdirectory(tools)
+add_subdirectory(deploy)
 
 # The layering of ../shared/design.md, held against every #include line.
 flotilla_test(include_rules_test SOURCES include_rules_test.cc LIBS flotilla_common)

@@ -13,6 +13,10 @@ void AddEvalCommand(CLI::App& app, int* exit_code);
 void AddRenderCommand(CLI::App& app, int* exit_code);
 // `flotilla plot`: learning curves from runs' metrics.csv (gnuplot).
 void AddPlotCommand(CLI::App& app, int* exit_code);
+// `flotilla top`: the live table of a run's processes (FleetView over the status topics).
+void AddTopCommand(CLI::App& app, int* exit_code);
+// `flotilla dds-config`: the cluster template filled for one host.
+void AddDdsConfigCommand(CLI::App& app, int* exit_code);
 // `flotilla bench`; the benchmarks below register under it.
 CLI::App* AddBenchCommand(CLI::App& app, int* exit_code);
 // `flotilla bench actor`: one actor's env loop with policy inference and batching.
@@ -22,5 +26,7 @@ void AddBenchActorCommand(CLI::App& bench, int* exit_code);
 void AddBenchTransportCommand(CLI::App& bench, int* exit_code);
 // `flotilla bench learner`: MADDPG updates per second on synthetic replay data.
 void AddBenchLearnerCommand(CLI::App& bench, int* exit_code);
+// `flotilla bench scale`: one learner's intake from 1..N actor processes (real processes).
+void AddBenchScaleCommand(CLI::App& bench, int* exit_code);
 
 }  // namespace flotilla::tools

@@ -11,6 +11,8 @@
 #include "common/guarded_main.h"
 #include "common/log.h"
 #include "common/stop_signal.h"
+#include "common/subprocess.h"
+#include "tools/actor_metrics.h"
 #include "tools/process_setup.h"
 
 namespace {
@@ -26,6 +28,9 @@ void PrintStatus(const flotilla_msg_ActorStatus& s, bool json) {
         {"success_rate", s.success_rate},
         {"collision_rate", s.collision_rate},
         {"policy_version", s.policy_version},
+        {"learner_incarnation", s.learner_incarnation},
+        {"host", s.host},
+        {"pid", s.pid},
         {"weights_rejected", s.weights_rejected},
         {"write_timeouts", s.write_timeouts},
         {"transitions_sent", s.transitions_sent},
@@ -61,8 +66,22 @@ int Main(int argc, char** argv) {
   flotilla::actor::ActorOptions options;
   bool json = false;
   flotilla::tools::AddRunFlags(app, "learner", &config, &options.run, &overrides);
-  app.add_option("--actor-id", options.actor_id, "this actor's id, unique within the run")
-      ->capture_default_str();
+  CLI::Option* id_flag =
+      app.add_option("--actor-id", options.actor_id, "this actor's id, unique within the run")
+          ->capture_default_str();
+  bool id_from_host = false;
+  std::string tag;
+  app.add_flag("--actor-id-from-host", id_from_host,
+               "take the id from a hash of the host name and --actor-tag (Kubernetes pods and "
+               "systemd instances, which all run the same command)")
+      ->excludes(id_flag);
+  app.add_option("--actor-tag", tag, "with --actor-id-from-host: tells actors on one host apart");
+  flotilla::tools::MetricsFlags metrics_flags;
+  flotilla::tools::AddMetricsFlags(app, &metrics_flags);
+  bool dry_run = false;
+  app.add_flag("--dry-run", dry_run,
+               "load and check the flags and the experiment, say what would run, and exit "
+               "(no DDS)");
   app.add_option("--envs", overrides.envs, "environments (overrides actor.envs)")
       ->check(CLI::Range(1, 65536));
   app.add_option("--seed", overrides.seed, "seed (overrides actor.seed)");
@@ -73,13 +92,30 @@ int Main(int argc, char** argv) {
   app.add_flag("--json", json, "status as one JSON object per line on stdout");
   if (std::optional<int> done = flotilla::tools::ParseFlags(app, argc, argv)) return *done;
   if (flotilla::Status s = flotilla::tools::CheckRunName(options.run); !s.ok()) return Fail(s);
+  options.host = flotilla::HostName();
+  if (id_from_host) options.actor_id = flotilla::tools::ActorIdFromHost(options.host, tag);
   auto run = flotilla::tools::LoadRun(config, overrides);
   if (!run.ok()) return Fail(run.status());
+  if (dry_run) {
+    std::printf(
+        "flotilla-actor: would run actor %u of run '%s' (%s, scenario %s, %d envs) on "
+        "DDS domain %u\n",
+        options.actor_id, options.run.c_str(), config.c_str(), run.value().scenario.name.c_str(),
+        run.value().experiment.actor.envs, run.value().experiment.domain);
+    return flotilla::kExitOk;
+  }
+  auto metrics = flotilla::tools::StartMetrics(metrics_flags);
+  if (!metrics.ok()) return Fail(metrics.status());
+  flotilla::tools::MetricsExporter* exporter = metrics.value().get();
   auto domain = flotilla::tools::OpenDomain(run.value().experiment);
   if (!domain.ok()) return Fail(domain.status());
-  auto actor = flotilla::actor::Actor::Create(
-      domain.value(), run.value().scenario, run.value().experiment.actor, options,
-      [json](const flotilla_msg_ActorStatus& s) { PrintStatus(s, json); });
+  auto actor = flotilla::actor::Actor::Create(domain.value(), run.value().scenario,
+                                              run.value().experiment.actor, options,
+                                              [json, exporter](const flotilla_msg_ActorStatus& s) {
+                                                PrintStatus(s, json);
+                                                if (exporter != nullptr)
+                                                  flotilla::tools::ExportActorStatus(s, exporter);
+                                              });
   if (!actor.ok()) return Fail(actor.status());
   actor.value()->Run(stop.flag());
   return flotilla::kExitOk;

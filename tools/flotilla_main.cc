@@ -1,4 +1,4 @@
-// flotilla: the user-facing tool: train, eval, render, plot, bench.
+// flotilla: the user-facing tool: train, eval, render, plot, top, bench.
 #include <CLI/CLI.hpp>
 
 #include <exception>
@@ -21,10 +21,13 @@ int Run(int argc, char** argv) {
   flotilla::tools::AddEvalCommand(app, &exit_code);
   flotilla::tools::AddRenderCommand(app, &exit_code);
   flotilla::tools::AddPlotCommand(app, &exit_code);
+  flotilla::tools::AddTopCommand(app, &exit_code);
+  flotilla::tools::AddDdsConfigCommand(app, &exit_code);
   CLI::App* bench = flotilla::tools::AddBenchCommand(app, &exit_code);
   flotilla::tools::AddBenchActorCommand(*bench, &exit_code);
   flotilla::tools::AddBenchTransportCommand(*bench, &exit_code);
   flotilla::tools::AddBenchLearnerCommand(*bench, &exit_code);
+  flotilla::tools::AddBenchScaleCommand(*bench, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

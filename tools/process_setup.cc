@@ -60,6 +60,29 @@ std::optional<int> ParseFlags(CLI::App& app, int argc, char** argv) {
   return std::nullopt;
 }
 
+void AddMetricsFlags(CLI::App& app, MetricsFlags* flags) {
+  app.add_option("--metrics-port", flags->port,
+                 "serve Prometheus metrics on this port at /metrics (off without it)")
+      ->check(CLI::Range(1, 65535));
+  app.add_option("--metrics-address", flags->address,
+                 "address the metrics endpoint binds (0.0.0.0: every interface)")
+      ->capture_default_str();
+}
+
+Result<std::unique_ptr<MetricsExporter>> StartMetrics(const MetricsFlags& flags) {
+  if (!flags.port) return std::unique_ptr<MetricsExporter>();
+  return MetricsExporter::Start(flags.address, *flags.port);
+}
+
+uint32_t ActorIdFromHost(const std::string& host, const std::string& tag) {
+  uint32_t h = 2166136261u;
+  for (char c : host + "/" + tag) {
+    h ^= static_cast<uint8_t>(c);
+    h *= 16777619u;
+  }
+  return 1 + h % 2147483647u;
+}
+
 Status CheckRunName(const std::string& run) {
   if (run.empty() || run.find_first_of("*?[]\\") != std::string::npos) {
     return Status::BadInput("--run: must be non-empty without wildcard characters");

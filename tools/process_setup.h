@@ -3,6 +3,7 @@
 #include <CLI/CLI.hpp>
 
 #include <cstdint>
+#include <memory>
 #include <optional>
 #include <string>
 
@@ -10,6 +11,7 @@
 #include "common/experiment.h"
 #include "common/status.h"
 #include "sim/scenario.h"
+#include "tools/metrics_exporter.h"
 
 namespace flotilla::tools {
 
@@ -42,6 +44,19 @@ Result<LoadedRun> LoadRun(const std::string& experiment_path, const SettingOverr
 // built-in loopback one.
 Result<dds::Domain> OpenDomain(const ExperimentConfig& experiment);
 Result<dds::Domain> OpenDomain(uint32_t domain_id);
+
+// --metrics-port / --metrics-address, the same on both process mains.
+struct MetricsFlags {
+  std::optional<int> port;  // none: no endpoint
+  std::string address = "127.0.0.1";
+};
+void AddMetricsFlags(CLI::App& app, MetricsFlags* flags);
+// The Prometheus endpoint the flags ask for, or nullptr without --metrics-port.
+Result<std::unique_ptr<MetricsExporter>> StartMetrics(const MetricsFlags& flags);
+
+// An actor id in [1, 2^31) from the host name and a tag (FNV-1a): stable across restarts of
+// one pod or unit, distinct between hosts with high probability.
+uint32_t ActorIdFromHost(const std::string& host, const std::string& tag);
 
 // A run name is a DDS partition: non-empty, without wildcard characters.
 Status CheckRunName(const std::string& run);

@@ -3,6 +3,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstdio>
+#include <cstdlib>
 #include <ctime>
 #include <filesystem>
 #include <memory>
@@ -37,6 +38,7 @@ struct TrainFlags {
   bool resume = false;
   std::string init_from;
   std::optional<uint64_t> seed;
+  int metrics_port = 0;  // learner's; actor i gets metrics_port + i
 };
 
 std::string Executable(const std::string& name) {
@@ -186,8 +188,12 @@ int RunTrain(TrainFlags f) {
   const std::string domain = std::to_string(1 + getpid() % 200);
 
   TrainView view(f);
-  std::printf("run %s: 1 learner + %d actors on DDS domain %s (loopback), run dir %s\n",
-              run.c_str(), f.actors, domain.c_str(), f.run_dir.c_str());
+  const char* uri = std::getenv("CYCLONEDDS_URI");
+  std::printf("run %s: 1 learner + %d actors on DDS domain %s (%s), run dir %s\n", run.c_str(),
+              f.actors, domain.c_str(), uri && *uri ? uri : "loopback", f.run_dir.c_str());
+  // Curriculum stages run as RUN-s1, RUN-s2...: the pattern follows them all.
+  std::printf("watch it: %s top --run '%s*' --domain %s\n", SelfExecutable().c_str(), run.c_str(),
+              domain.c_str());
   std::fflush(stdout);
   std::string init_from = f.init_from;
   int restarts = 0;
@@ -243,6 +249,10 @@ int RunTrain(TrainFlags f) {
     if (f.envs_per_actor > 0) {
       processes.actor_args.insert(processes.actor_args.end(),
                                   {"--envs", std::to_string(f.envs_per_actor)});
+    }
+    if (f.metrics_port > 0) {
+      la.insert(la.end(), {"--metrics-port", std::to_string(f.metrics_port)});
+      processes.actor_metrics_base = f.metrics_port;
     }
     if (!stage.label.empty()) {
       std::printf("%s%s: %s\n", i > 0 ? "\n" : "", stage.label.c_str(), stage.run_dir.c_str());
@@ -312,6 +322,10 @@ void AddTrainCommand(CLI::App& app, int* exit_code) {
                 "updates of the whole run)");
   cmd->add_option("--init-from", f->init_from,
                   "start from the networks of another run's checkpoint (its RUN_DIR)");
+  cmd->add_option("--metrics-port", f->metrics_port,
+                  "Prometheus metrics: the learner on this port, actor i on this port + i "
+                  "(127.0.0.1)")
+      ->check(CLI::Range(1, 65000));
   cmd->callback([f, exit_code] { *exit_code = RunTrain(*f); });
 }
 

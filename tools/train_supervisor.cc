@@ -11,6 +11,9 @@ namespace flotilla::tools {
 Result<std::unique_ptr<Subprocess>> TrainSupervisor::StartActor(int id) const {
   std::vector<std::string> args = run_.actor_args;
   args.insert(args.end(), {"--actor-id", std::to_string(id)});
+  if (run_.actor_metrics_base > 0) {
+    args.insert(args.end(), {"--metrics-port", std::to_string(run_.actor_metrics_base + id)});
+  }
   auto p = Subprocess::Spawn(args, /*capture_stdout=*/true);
   if (!p.ok()) return p.status();
   return std::make_unique<Subprocess>(std::move(p).value());

@@ -17,6 +17,8 @@ namespace flotilla::tools {
 struct SupervisedRun {
   std::vector<std::string> learner_args;
   std::vector<std::string> actor_args;
+  // Actor i (from 1) serves Prometheus metrics on actor_metrics_base + i (0: none).
+  int actor_metrics_base = 0;
   int actors = 0;
 };
 

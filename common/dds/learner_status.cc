@@ -35,4 +35,18 @@ bool LearnerStatusReader::SlowDown(Clock::time_point now) {
   return slow_down_ && now - heard_at_ < stale_after_;
 }
 
+Result<std::unique_ptr<LearnerStatusFeed>> LearnerStatusFeed::Open(const Domain& domain,
+                                                                   const std::string& run) {
+  std::unique_ptr<LearnerStatusFeed> f(new LearnerStatusFeed());
+  auto reader =
+      OpenReader(domain, run, &flotilla_msg_LearnerStatus_desc, kLearnerStatusTopic, StatusQos());
+  if (!reader.ok()) return reader.status();
+  f->reader_ = std::move(reader).value();
+  return f;
+}
+
+int LearnerStatusFeed::TakeAll(const std::function<void(const flotilla_msg_LearnerStatus&)>& fn) {
+  return TakeEach<flotilla_msg_LearnerStatus>(reader_, fn);
+}
+
 }  // namespace flotilla::dds

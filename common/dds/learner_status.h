@@ -1,6 +1,7 @@
 #pragma once
 
 #include <chrono>
+#include <functional>
 #include <memory>
 #include <string>
 
@@ -42,6 +43,20 @@ class LearnerStatusReader {
   Clock::duration stale_after_{};
   bool slow_down_ = false;
   Clock::time_point heard_at_{};
+};
+
+// Every LearnerStatus sample as it comes, for watchers (`flotilla top`). `run` may be a
+// partition pattern: "*" follows every run on the domain.
+class LearnerStatusFeed {
+ public:
+  static Result<std::unique_ptr<LearnerStatusFeed>> Open(const Domain& domain,
+                                                         const std::string& run);
+  // Calls fn for every sample that arrived since the last call; returns how many.
+  int TakeAll(const std::function<void(const flotilla_msg_LearnerStatus&)>& fn);
+
+ private:
+  LearnerStatusFeed() = default;
+  Endpoint reader_;
 };
 
 }  // namespace flotilla::dds

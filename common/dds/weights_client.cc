@@ -11,11 +11,17 @@ Status WeightsInbox::Offer(const flotilla_msg_PolicyWeights& w) {
   }
   auto received = std::make_shared<ReceivedPolicy>();
   received->version = w.version;
+  received->incarnation = w.incarnation;
   received->params = ParamsFromMessage(w);
   std::lock_guard<std::mutex> lock(mu_);
-  if (!any_ || w.version >= newest_version_) {
+  if (!any_ || w.incarnation != incarnation_ || w.version >= newest_version_) {
+    if (any_ && w.incarnation != incarnation_) {
+      log::Info("weights from a new learner (incarnation {:x}) at version {}", w.incarnation,
+                w.version);
+    }
     any_ = true;
     newest_version_ = w.version;
+    incarnation_ = w.incarnation;
     pending_ = std::move(received);
     pending_cv_.notify_all();
   }

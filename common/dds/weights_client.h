@@ -18,6 +18,7 @@ namespace flotilla::dds {
 // A validated policy version as it arrived.
 struct ReceivedPolicy {
   uint64_t version = 0;
+  uint64_t incarnation = 0;  // of the learner that published it
   PolicyParams params;
 };
 
@@ -30,7 +31,8 @@ class WeightsInbox {
   WeightsInbox(std::string run, PolicyShape shape)
       : run_(std::move(run)), shape_(std::move(shape)) {}
 
-  // Ok when `w` was valid (pending now unless an equal or newer version came before);
+  // Ok when `w` was valid (pending now unless an equal or newer version of the same learner
+  // incarnation came before: a new incarnation's versions are taken whatever their number);
   // otherwise why it was rejected.
   Status Offer(const flotilla_msg_PolicyWeights& w);
   // The newest valid version if one arrived since the last call, else nullptr.
@@ -47,6 +49,7 @@ class WeightsInbox {
   std::condition_variable pending_cv_;
   std::shared_ptr<const ReceivedPolicy> pending_;  // guarded by mu_
   uint64_t newest_version_ = 0;                    // guarded by mu_
+  uint64_t incarnation_ = 0;                       // guarded by mu_: of newest_version_
   bool any_ = false;                               // guarded by mu_
 };
 

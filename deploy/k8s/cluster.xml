@@ -18,14 +18,18 @@
     <Discovery>
       <ParticipantIndex>auto</ParticipantIndex>
       <MaxAutoParticipantIndex>60</MaxAutoParticipantIndex>
-      <!-- Every host (DNS name or IP) that runs a learner; actors need only list the
-           learner (discovery may be asymmetric). In Kubernetes use the learner Service's
-           DNS name, e.g. flotilla-learner.default.svc.cluster.local. -->
+      <!-- Hosts to announce to (DNS names or IPs). Actors need only list the learner's host:
+           the learner answers whoever contacts it. In Kubernetes, the learner pod's name
+           under its headless Service, e.g. flotilla-learner-0.flotilla-learner. -->
       <Peers>
         <Peer Address="learner.example.internal"/>
       </Peers>
-      <!-- A dead learner or actor is noticed after this long. -->
-      <LeaseDuration>2s</LeaseDuration>
+      <!-- A host silent for this long is forgotten: a link down for less loses nothing (the
+           writers hold the data), a dead process is noticed by its 1 s writer liveliness. -->
+      <LeaseDuration>10s</LeaseDuration>
+      <!-- Announce to the peers every second (default 30 s): a process that started before
+           its peer finds it within a second of the peer's start. -->
+      <SPDPInterval>1s</SPDPInterval>
     </Discovery>
     <Internal>
       <SocketReceiveBufferSize min="default" max="4MB"/>

@@ -120,7 +120,7 @@ TEST_F(ActorProcessTest, TwoActorsDeliverEveryBatchIntactAndInOrder) {
 
 TEST_F(ActorProcessTest, ALateJoiningActorReceivesTheCurrentWeights) {
   StartIngest();
-  auto weights = dds::WeightsPublisher::Create(*domain_, run_);
+  auto weights = dds::WeightsPublisher::Create(*domain_, run_, 1);
   ASSERT_TRUE(weights.ok()) << weights.status().message();
   const PolicyParams p = policy::RandomPolicy({{2, 13, 2}, {16, 16}}, 3);
   ASSERT_TRUE(weights.value()->Publish(p, 6).ok());
@@ -140,7 +140,7 @@ TEST_F(ActorProcessTest, ALateJoiningActorReceivesTheCurrentWeights) {
 
 TEST_F(ActorProcessTest, BadWeightsAreRejectedAndTheActorKeepsItsPolicy) {
   StartIngest();
-  auto weights = dds::WeightsPublisher::Create(*domain_, run_);
+  auto weights = dds::WeightsPublisher::Create(*domain_, run_, 1);
   ASSERT_TRUE(weights.ok()) << weights.status().message();
   ASSERT_TRUE(weights.value()->Publish(policy::RandomPolicy({{2, 13, 2}, {16, 16}}, 3), 3).ok());
   const std::string exp = ActingExperiment();
@@ -163,7 +163,7 @@ TEST_F(ActorProcessTest, BadWeightsAreRejectedAndTheActorKeepsItsPolicy) {
 }
 
 TEST_F(ActorProcessTest, AnActorEndsUpOnTheNewestOfManyQuickVersions) {
-  auto weights = dds::WeightsPublisher::Create(*domain_, run_);
+  auto weights = dds::WeightsPublisher::Create(*domain_, run_, 1);
   ASSERT_TRUE(weights.ok()) << weights.status().message();
   const PolicyParams p = policy::RandomPolicy({{2, 13, 2}, {16, 16}}, 3);
   ASSERT_TRUE(weights.value()->Publish(p, 1).ok());

@@ -22,7 +22,8 @@ std::string ErrorOf(const std::string& text) {
 TEST(ScenarioTest, EveryDeployConfigLoads) {
   for (const char* name :
        {"paper_2usv.textproto", "paper_3usv.textproto", "paper_3usv_open.textproto",
-        "paper_4usv_open.textproto", "paper_4usv.textproto", "mpe_simple_spread.textproto"}) {
+        "paper_4usv_open.textproto", "paper_4usv.textproto", "paper_3usv_small_obstacles.textproto",
+        "paper_4usv_small_obstacles.textproto", "mpe_simple_spread.textproto"}) {
     const ScenarioConfig c = testing::LoadDeployConfig(name);
     EXPECT_FALSE(c.name.empty()) << name;
   }

@@ -4,3 +4,9 @@ flotilla_test(learning_curve_test
   SOURCES learning_curve_test.cc ${PROJECT_SOURCE_DIR}/tools/learning_curve.cc
   LIBS flotilla_common flotilla_test_support)
 flotilla_test(promotion_watch_test SOURCES promotion_watch_test.cc LIBS flotilla_common)
+flotilla_test(fleet_view_test
+  SOURCES fleet_view_test.cc ${PROJECT_SOURCE_DIR}/tools/fleet_view.cc
+  LIBS flotilla_common flotilla_msgs nlohmann_json::nlohmann_json)
+flotilla_test(top_process_test SOURCES top_process_test.cc LIBS flotilla_common flotilla_test_support
+  nlohmann_json::nlohmann_json LABELS dds)
+add_dependencies(top_process_test flotilla flotilla-learner flotilla-actor)

@@ -41,7 +41,7 @@ TEST(LoopbackOnlyTest, NoDdsPacketLeavesLoopback) {
   auto domain = dds::Domain::Open(domain_id);
   ASSERT_TRUE(domain.ok()) << domain.status().message();
   EXPECT_NE(domain.value().configuration().find("loopback"), std::string::npos);
-  auto weights = WeightsPublisher::Create(domain.value(), testing::UniqueRun("loopback"));
+  auto weights = WeightsPublisher::Create(domain.value(), testing::UniqueRun("loopback"), 1);
   ASSERT_TRUE(weights.ok());
   const PolicyParams p = policy::RandomPolicy({{2, 4, 2}, {8}}, 1);
 

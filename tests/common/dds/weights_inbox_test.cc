@@ -36,6 +36,27 @@ TEST(WeightsInboxTest, HandsOverTheNewestValidVersionOnce) {
   EXPECT_EQ(inbox.rejected(), 0u);
 }
 
+TEST(WeightsInboxTest, ANewLearnerIncarnationIsTakenEvenWithALowerVersion) {
+  // A learner resumed from a checkpoint publishes versions from the checkpoint's count,
+  // below those its killed predecessor reached; within one incarnation older ones are not.
+  WeightsInbox inbox("r", kShape);
+  Sample first(policy::RandomPolicy(kShape, 1), "r", 900);
+  first.msg.incarnation = 7;
+  ASSERT_TRUE(inbox.Offer(first.msg).ok());
+  ASSERT_EQ(inbox.Take()->incarnation, 7u);
+  Sample resumed(policy::RandomPolicy(kShape, 2), "r", 600);
+  resumed.msg.incarnation = 8;
+  ASSERT_TRUE(inbox.Offer(resumed.msg).ok());
+  std::shared_ptr<const ReceivedPolicy> got = inbox.Take();
+  ASSERT_NE(got, nullptr);
+  EXPECT_EQ(got->version, 600u);
+  EXPECT_EQ(got->incarnation, 8u);
+  Sample older(policy::RandomPolicy(kShape, 3), "r", 590);
+  older.msg.incarnation = 8;
+  ASSERT_TRUE(inbox.Offer(older.msg).ok());
+  EXPECT_EQ(inbox.Take(), nullptr);
+}
+
 TEST(WeightsInboxTest, RejectsOtherRunsShapesAndNonFiniteWeightsAndKeepsNothingPending) {
   WeightsInbox inbox("r", kShape);
   EXPECT_FALSE(inbox.Offer(Sample(policy::RandomPolicy(kShape, 1), "other", 1).msg).ok());

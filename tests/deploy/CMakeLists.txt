@@ -1,0 +1,20 @@
+# Multi-host tests in network namespaces this test makes (tools/netns_hosts.h: root and
+# `ip`; skipped otherwise), and the cluster files of deploy/.
+
+flotilla_test(cluster_test
+  SOURCES cluster_netns_test.cc
+  LIBS flotilla_netns flotilla_test_support
+  LABELS netns TIMEOUT 400)
+add_dependencies(cluster_test flotilla-learner flotilla-actor)
+
+flotilla_test(manifests_test
+  SOURCES manifests_test.cc
+  LIBS flotilla_netns flotilla_test_support yaml-cpp
+  LABELS netns TIMEOUT 200)
+add_dependencies(manifests_test flotilla-learner flotilla-actor)
+
+flotilla_test(prometheus_test
+  SOURCES prometheus_test.cc
+  LIBS flotilla_netns flotilla_test_support nlohmann_json::nlohmann_json
+  LABELS netns TIMEOUT 200)
+add_dependencies(prometheus_test flotilla-learner flotilla-actor)
