@@ -179,6 +179,22 @@ void Learner::ReadActorStatus() {
   });
 }
 
+void Learner::ReportActorPresence() {
+  for (const dds::ActorRecord& a : ingest_->actors()) {
+    auto [it, first] = actor_alive_.emplace(a.actor_id, a.alive);
+    if (first) {
+      log::Info("actor {}: data arriving", a.actor_id);
+    } else if (it->second != a.alive) {
+      if (a.alive) {
+        log::Info("actor {}: back, data arriving again", a.actor_id);
+      } else {
+        log::Info("actor {}: gone (DDS liveliness lost); training on with the others", a.actor_id);
+      }
+    }
+    it->second = a.alive;
+  }
+}
+
 ProgressRecord Learner::Record(const std::string& event, double wall_s) const {
   const dds::IngestCounters c = ingest_->counters();
   const UpdateStats& s = loop_->last_stats();
@@ -316,6 +332,7 @@ Status Learner::Run(const std::atomic<bool>& stop) {
       last_status = now;
       PublishStatus();
       progress_->Write(Record("status", since_start()));
+      ReportActorPresence();
     }
     if (metrics_due) {
       last_metrics = now;

@@ -72,6 +72,8 @@ class Learner {
   // A record of the run's state now, for every output.
   ProgressRecord Record(const std::string& event, double wall_s) const;
   void ReadActorStatus();
+  // Logs an actor whose data starts to arrive, stops (gone) or comes back.
+  void ReportActorPresence();
   void PublishStatus();
 
   const sim::ScenarioConfig& scenario_;
@@ -99,8 +101,9 @@ class Learner {
   std::unique_ptr<dds::TransitionIngest> ingest_;  // last: it feeds the members above
   std::optional<EvalResult> last_eval_;
   double updates_per_s_ = 0, transitions_per_s_ = 0;
-  bool slow_down_sent_ = false;          // in the last LearnerStatus
-  int64_t last_checkpoint_updates_ = 0;  // of the newest checkpoint written (LearnerStatus)
+  bool slow_down_sent_ = false;           // in the last LearnerStatus
+  int64_t last_checkpoint_updates_ = 0;   // of the newest checkpoint written (LearnerStatus)
+  std::map<uint32_t, bool> actor_alive_;  // as last reported, to log joins and departures
   // What the run did before this process resumed it (zeros for a fresh run).
   RunCounters before_;
 };

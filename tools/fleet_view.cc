@@ -9,6 +9,12 @@ namespace {
 
 double Seconds(FleetView::Clock::duration d) { return std::chrono::duration<double>(d).count(); }
 
+// Updates the actor's policy is behind the learner's newest. The learner's status can be up
+// to a second older than the actor's, so an actor may look ahead: that counts as 0.
+uint64_t Lag(uint64_t learner_version, uint64_t actor_version) {
+  return learner_version > actor_version ? learner_version - actor_version : 0;
+}
+
 std::string Gone(FleetView::Clock::duration d) {
   char buf[32];
   std::snprintf(buf, sizeof(buf), "gone %.0fs", Seconds(d));
@@ -104,10 +110,8 @@ std::string FleetView::Table(Clock::time_point now) const {
   for (const auto& [key, a] : actors_) {
     const bool alive = ActorAlive(a, now);
     const uint64_t lv = LearnerVersion(a.run, now);
-    const std::string lag = lv == 0 || a.s.policy_version == 0
-                                ? "-"
-                                : std::to_string(static_cast<long long>(lv) -
-                                                 static_cast<long long>(a.s.policy_version));
+    const std::string lag =
+        lv == 0 || a.s.policy_version == 0 ? "-" : std::to_string(Lag(lv, a.s.policy_version));
     char notes[160];
     std::snprintf(
         notes, sizeof(notes), "actor %u, timeouts %llu, weights rejected %llu%s%s%s", a.actor_id,
@@ -187,7 +191,7 @@ std::vector<std::string> FleetView::JsonLines(Clock::time_point now) const {
               {"write_timeouts", a.s.write_timeouts},
               {"weights_rejected", a.s.weights_rejected}};
     if (lv > 0 && a.s.policy_version > 0) {
-      j["policy_lag"] = static_cast<long long>(lv) - static_cast<long long>(a.s.policy_version);
+      j["policy_lag"] = Lag(lv, a.s.policy_version);
     }
     lines.push_back(j.dump());
     if (alive) rate += a.s.env_steps_per_s;
