@@ -46,16 +46,20 @@ std::string Sibling(const std::string& name) {
   return std::filesystem::path(SelfExecutable()).parent_path().string() + "/" + name;
 }
 
-// The newest JSON object p printed, reading what is there within `timeout`.
+// The newest JSON object p printed: everything already there, and what comes within
+// `timeout`.
 json Latest(Subprocess& p, std::chrono::milliseconds timeout, json last) {
   const auto deadline = Clock::now() + timeout;
-  do {
-    auto line = p.ReadLine(std::chrono::milliseconds(50));
-    if (!line) continue;
+  while (true) {
+    const bool waiting = Clock::now() < deadline;
+    auto line = p.ReadLine(waiting ? std::chrono::milliseconds(50) : std::chrono::milliseconds(0));
+    if (!line) {
+      if (!waiting || p.at_eof()) return last;
+      continue;
+    }
     json j = json::parse(*line, nullptr, /*allow_exceptions=*/false);
     if (j.is_object()) last = j;
-  } while (Clock::now() < deadline);
-  return last;
+  }
 }
 
 Result<Point> MeasureOne(const BenchScaleFlags& f, int n, const std::string& dir) {
@@ -77,8 +81,12 @@ Result<Point> MeasureOne(const BenchScaleFlags& f, int n, const std::string& dir
     if (!h.ok()) return h.status();
     hosts = std::move(h).value();
   }
+  // The processes' log lines go to a file in `dir`, not over the table.
   auto spawn = [&](int host, const std::vector<std::string>& argv) {
-    return hosts ? hosts->Spawn(host, argv, true) : Subprocess::Spawn(argv, true);
+    std::string cmd = "exec";
+    for (const std::string& a : argv) cmd += " '" + a + "'";
+    const std::vector<std::string> sh = {"/bin/sh", "-c", cmd + " 2>>'" + dir + "/stderr.log'"};
+    return hosts ? hosts->Spawn(host, sh, true) : Subprocess::Spawn(sh, true);
   };
   auto learner = spawn(1, {Sibling("flotilla-learner"), "--config", exp, "--run", run, "--run-dir",
                            dir + "/run", "--domain", domain, "--json"});

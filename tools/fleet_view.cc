@@ -80,7 +80,7 @@ int FleetView::actors_alive(Clock::time_point now) const {
 std::string FleetView::Table(Clock::time_point now) const {
   std::string out;
   char line[512];
-  std::snprintf(line, sizeof(line), "%-8s %-20s %-16s %7s %-9s %9s %9s %7s %9s %9s %7s %-s\n",
+  std::snprintf(line, sizeof(line), "%-8s %-40s %-12s %7s %-9s %9s %9s %7s %9s %9s %7s %-s\n",
                 "ROLE", "RUN", "HOST", "PID", "STATE", "RATE/s", "SENT|IN", "QUEUED", "DROPPED",
                 "VERSION", "LAG", "NOTES");
   out += line;
@@ -100,7 +100,7 @@ std::string FleetView::Table(Clock::time_point now) const {
                   l.s.slow_down ? ", asks actors to slow down" : "");
     const std::string state = alive ? "alive" : Gone(now - l.seen);
     std::snprintf(
-        line, sizeof(line), "%-8s %-20.20s %-16.16s %7d %-9s %9s %9s %7s %9s %9llu %7s %s\n",
+        line, sizeof(line), "%-8s %-40.40s %-12.12s %7d %-9s %9s %9s %7s %9s %9llu %7s %s\n",
         "learner", l.run.c_str(), l.host.c_str(), l.pid, state.c_str(),
         Short(l.s.transitions_per_s).c_str(), Short(double(l.s.transitions_received)).c_str(), "-",
         "-", static_cast<unsigned long long>(l.s.policy_version), "-", notes);
@@ -120,7 +120,7 @@ std::string FleetView::Table(Clock::time_point now) const {
         a.s.waiting_for_weights ? ", waiting for weights" : "", a.s.stopping ? ", stopped" : "");
     const std::string state = alive ? "alive" : a.s.stopping ? "stopped" : Gone(now - a.seen);
     std::snprintf(
-        line, sizeof(line), "%-8s %-20.20s %-16.16s %7d %-9s %9s %9s %7s %9s %9llu %7s %s\n",
+        line, sizeof(line), "%-8s %-40.40s %-12.12s %7d %-9s %9s %9s %7s %9s %9llu %7s %s\n",
         "actor", a.run.c_str(), a.host.c_str(), a.pid, state.c_str(),
         Short(alive ? a.s.env_steps_per_s : 0).c_str(), Short(double(a.s.transitions_sent)).c_str(),
         Short(double(a.s.transitions_queued)).c_str(),
