@@ -34,6 +34,9 @@ ProgressRecord Sample() {
   r.eval_success_rate = 0.5;
   r.eval_usv_collision_rate = 0.25;
   r.eval_mean_return = 10;
+  r.incarnation = 0xfedcba9876543210ULL;
+  r.actors_gone = 1;
+  r.actors = {{1, 5000, 50, 50, 0, true}, {7, 300, 3, 4, 1, false}};
   return r;
 }
 
@@ -54,6 +57,14 @@ TEST(ProgressTest, TheJsonFormReadsBackAsTheSameRecord) {
   EXPECT_EQ(b.value().actor_success_rate, a.actor_success_rate);
   EXPECT_FALSE(b.value().actor_mean_return.has_value()) << "absent stays absent";
   EXPECT_EQ(b.value().eval_usv_collision_rate, a.eval_usv_collision_rate);
+  EXPECT_EQ(b.value().incarnation, a.incarnation);
+  EXPECT_EQ(b.value().actors_gone, 1);
+  ASSERT_EQ(b.value().actors.size(), 2u);
+  EXPECT_EQ(b.value().actors[1].actor_id, 7u);
+  EXPECT_EQ(b.value().actors[1].next_sequence, 4u);
+  EXPECT_EQ(b.value().actors[1].gaps, 1u);
+  EXPECT_FALSE(b.value().actors[1].alive);
+  EXPECT_EQ(b.value().actors[0].transitions, 5000u);
 }
 
 TEST(ProgressTest, NonFiniteLossesAreWrittenAsNullAndGarbageIsRefused) {
