@@ -210,6 +210,7 @@ ProgressRecord Learner::Record(const std::string& event, double wall_s) const {
   r.replay_size = replay_ ? replay_->size() : 0;
   r.actors_alive = c.actors_alive;
   r.actors_gone = c.actors_gone;
+  r.ingest_latency = c.latency;
   for (const dds::ActorRecord& a : ingest_->actors()) {
     r.actors.push_back({a.actor_id, a.transitions, a.batches, a.next_sequence, a.gaps, a.alive});
   }

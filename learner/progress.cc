@@ -93,6 +93,9 @@ std::string ProgressRecord::ToJson() const {
   j["replay_size"] = replay_size;
   j["actors_alive"] = actors_alive;
   j["actors_gone"] = actors_gone;
+  j["ingest_latency"] = {{"le_s", dds::LatencyHistogram::kBounds},
+                         {"counts", ingest_latency.counts},
+                         {"sum_s", ingest_latency.sum_s}};
   j["actors"] = nlohmann::ordered_json::array();
   for (const ActorIngest& a : actors) {
     j["actors"].push_back({{"actor_id", a.actor_id},
@@ -147,6 +150,15 @@ Result<ProgressRecord> ProgressRecord::FromJson(const std::string& line) {
     Get(j, "replay_size", &r.replay_size);
     Get(j, "actors_alive", &r.actors_alive);
     Get(j, "actors_gone", &r.actors_gone);
+    if (j.contains("ingest_latency") && j["ingest_latency"].is_object()) {
+      const json& h = j["ingest_latency"];
+      const json counts = h.value("counts", json::array());
+      for (size_t i = 0; i < counts.size() && i < r.ingest_latency.counts.size(); ++i) {
+        r.ingest_latency.counts[i] = counts[i].get<uint64_t>();
+        r.ingest_latency.total += r.ingest_latency.counts[i];
+      }
+      Get(h, "sum_s", &r.ingest_latency.sum_s);
+    }
     if (j.contains("actors") && j["actors"].is_array()) {
       for (const json& a : j["actors"]) {
         ProgressRecord::ActorIngest ai;

@@ -8,6 +8,7 @@
 #include <string>
 #include <vector>
 
+#include "common/dds/latency_histogram.h"
 #include "common/status.h"
 
 namespace flotilla::learner {
@@ -39,6 +40,9 @@ struct ProgressRecord {
     bool alive = false;
   };
   std::vector<ActorIngest> actors;
+  // Write-to-accept time of every transition batch accepted so far (the --json form and
+  // /metrics; not in metrics.csv).
+  dds::LatencyHistogram ingest_latency;
   bool slow_down = false;
   uint64_t gaps = 0;
   uint64_t rejected = 0;

@@ -29,6 +29,12 @@ void ExportLearnerProgress(const learner::ProgressRecord& r, const std::string& 
            r.transitions_per_s);
   m->Level("flotilla_learner_actors_alive", "actors whose transitions arrive", l,
            double(r.actors_alive));
+  const dds::LatencyHistogram& h = r.ingest_latency;
+  m->Distribution("flotilla_ingest_batch_latency_seconds",
+                  "time from an actor's write of a transition batch to the learner's accept "
+                  "(the two hosts' wall clocks)",
+                  l, std::vector<double>(h.kBounds.begin(), h.kBounds.end()),
+                  std::vector<uint64_t>(h.counts.begin(), h.counts.end()), h.sum_s);
   if (r.eval_success_rate) {
     m->Level("flotilla_learner_eval_success_rate", "success rate of the newest evaluation", l,
              *r.eval_success_rate);

@@ -5,6 +5,7 @@
 #include <poll.h>
 #include <prometheus/counter.h>
 #include <prometheus/gauge.h>
+#include <prometheus/histogram.h>
 #include <prometheus/registry.h>
 #include <prometheus/text_serializer.h>
 #include <sys/socket.h>
@@ -134,6 +135,42 @@ void MetricsExporter::Level(const std::string& name, const std::string& help,
     it = gauges_.emplace(key, &family->Add(labels)).first;
   }
   it->second->Set(value);
+}
+
+void MetricsExporter::Distribution(const std::string& name, const std::string& help,
+                                   const std::map<std::string, std::string>& labels,
+                                   const std::vector<double>& bounds,
+                                   const std::vector<uint64_t>& counts, double sum) {
+  const std::string key = SeriesKey(name, labels);
+  auto it = histograms_.find(key);
+  if (it == histograms_.end()) {
+    auto fam = families_.find(name);
+    if (fam == families_.end()) {
+      fam = families_
+                .emplace(name,
+                         &prometheus::BuildHistogram().Name(name).Help(help).Register(*registry_))
+                .first;
+    }
+    auto* family = static_cast<prometheus::Family<prometheus::Histogram>*>(fam->second);
+    it = histograms_
+             .emplace(key, Seen{&family->Add(labels, bounds),
+                                std::vector<uint64_t>(counts.size(), 0), 0.0})
+             .first;
+  }
+  Seen& seen = it->second;
+  if (counts.size() != seen.counts.size()) return;
+  std::vector<double> increments(counts.size(), 0.0);
+  bool any = false;
+  for (size_t i = 0; i < counts.size(); ++i) {
+    if (counts[i] > seen.counts[i]) {
+      increments[i] = static_cast<double>(counts[i] - seen.counts[i]);
+      any = true;
+    }
+  }
+  if (!any) return;
+  seen.series->ObserveMultiple(increments, sum > seen.sum ? sum - seen.sum : 0.0);
+  seen.counts = counts;
+  seen.sum = sum;
 }
 
 }  // namespace flotilla::tools

@@ -6,12 +6,14 @@
 #include <memory>
 #include <string>
 #include <thread>
+#include <vector>
 
 #include "common/status.h"
 
 namespace prometheus {
 class Counter;
 class Gauge;
+class Histogram;
 class Registry;
 }  // namespace prometheus
 
@@ -38,6 +40,13 @@ class MetricsExporter {
   void Level(const std::string& name, const std::string& help,
              const std::map<std::string, std::string>& labels, double value);
 
+  // Adds to the histogram `name` what the cumulative per-bucket `counts` (one more than
+  // `bounds`) and `sum` gained since the last call.
+  void Distribution(const std::string& name, const std::string& help,
+                    const std::map<std::string, std::string>& labels,
+                    const std::vector<double>& bounds, const std::vector<uint64_t>& counts,
+                    double sum);
+
  private:
   MetricsExporter() = default;
 
@@ -51,6 +60,12 @@ class MetricsExporter {
   std::map<std::string, void*> families_;  // name -> prometheus::Family<Counter|Gauge>*
   std::map<std::string, prometheus::Counter*> counters_;  // name + labels -> series
   std::map<std::string, prometheus::Gauge*> gauges_;
+  struct Seen {
+    prometheus::Histogram* series;
+    std::vector<uint64_t> counts;
+    double sum;
+  };
+  std::map<std::string, Seen> histograms_;
 };
 
 }  // namespace flotilla::tools

@@ -104,7 +104,8 @@ void TransitionIngest::Loop() {
 void TransitionIngest::Handle(const flotilla_msg_TransitionBatch& b,
                               const dds_sample_info_t& info) {
   if (info.valid_data) {
-    Accept(b, info.publication_handle);
+    Accept(b, info.publication_handle,
+           static_cast<double>(dds_time() - info.source_timestamp) / DDS_NSECS_IN_SEC);
   } else if (info.instance_state != DDS_IST_ALIVE) {
     // The actor's writer is gone (no writers left) or it disposed its instance.
     flotilla_msg_TransitionBatch key;
@@ -130,7 +131,7 @@ void TransitionIngest::CheckLiveliness() {
 }
 
 void TransitionIngest::Accept(const flotilla_msg_TransitionBatch& b,
-                              dds_instance_handle_t publication) {
+                              dds_instance_handle_t publication, double latency_s) {
   const std::optional<RejectReason> reject = ValidateBatch(b, run_, spec_);
   if (reject) {
     std::lock_guard<std::mutex> lock(mu_);
@@ -145,6 +146,7 @@ void TransitionIngest::Accept(const flotilla_msg_TransitionBatch& b,
   ++counters_.batches;
   counters_.transitions += b.count;
   counters_.bytes += b.count * transition_bytes_;
+  counters_.latency.Observe(latency_s);
 }
 
 IngestCounters TransitionIngest::counters() const {

@@ -13,6 +13,7 @@
 #include <thread>
 #include <vector>
 
+#include "common/dds/latency_histogram.h"
 #include "common/dds/sequence_tracker.h"
 #include "common/dds/topics.h"
 #include "common/dds/transition_codec.h"
@@ -24,7 +25,8 @@ namespace flotilla::dds {
 struct IngestCounters : SequenceCounts {
   uint64_t batches = 0;
   uint64_t transitions = 0;
-  uint64_t bytes = 0;  // payload bytes of accepted batches
+  uint64_t bytes = 0;        // payload bytes of accepted batches
+  LatencyHistogram latency;  // write -> accept, per accepted batch
   std::array<uint64_t, kNumRejectReasons> rejected{};
 
   uint64_t total_rejected() const {
@@ -69,7 +71,8 @@ class TransitionIngest {
   static void OnDataAvailable(dds_entity_t reader, void* arg);
   void Handle(const flotilla_msg_TransitionBatch& b, const dds_sample_info_t& info);
   void CheckLiveliness();
-  void Accept(const flotilla_msg_TransitionBatch& b, dds_instance_handle_t publication);
+  void Accept(const flotilla_msg_TransitionBatch& b, dds_instance_handle_t publication,
+              double latency_s);
 
   const std::string run_;
   const EnvSpec spec_;

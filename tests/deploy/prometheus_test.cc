@@ -109,6 +109,10 @@ TEST_F(PrometheusTest, TheServerScrapesTheLearnerAndActorAndAgreesWithTheirStatu
       QueryUntil("flotilla_transitions_received_total", [&](double v) { return v == sent; });
   EXPECT_TRUE(received && *received == sent)
       << "server: " << (received ? *received : -1) << ", actor sent " << sent;
+  // The ingest latency histogram counted every accepted batch.
+  const auto batches =
+      QueryUntil("flotilla_ingest_batch_latency_seconds_count", [](double v) { return v > 0; });
+  EXPECT_TRUE(batches && *batches > 0) << "no ingest latency histogram on the server";
   double learner_says = -1;
   for (int i = 0; i < 50 && learner_says != sent; ++i) {
     auto l = learner.value().ReadLine(std::chrono::milliseconds(200));

@@ -37,6 +37,9 @@ ProgressRecord Sample() {
   r.incarnation = 0xfedcba9876543210ULL;
   r.actors_gone = 1;
   r.actors = {{1, 5000, 50, 50, 0, true}, {7, 300, 3, 4, 1, false}};
+  r.ingest_latency.Observe(0.003);
+  r.ingest_latency.Observe(0.003);
+  r.ingest_latency.Observe(2.0);
   return r;
 }
 
@@ -65,6 +68,9 @@ TEST(ProgressTest, TheJsonFormReadsBackAsTheSameRecord) {
   EXPECT_EQ(b.value().actors[1].gaps, 1u);
   EXPECT_FALSE(b.value().actors[1].alive);
   EXPECT_EQ(b.value().actors[0].transitions, 5000u);
+  EXPECT_EQ(b.value().ingest_latency.counts, a.ingest_latency.counts);
+  EXPECT_EQ(b.value().ingest_latency.total, 3u);
+  EXPECT_DOUBLE_EQ(b.value().ingest_latency.sum_s, a.ingest_latency.sum_s);
 }
 
 TEST(ProgressTest, NonFiniteLossesAreWrittenAsNullAndGarbageIsRefused) {
