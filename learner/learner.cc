@@ -179,8 +179,8 @@ void Learner::ReadActorStatus() {
   });
 }
 
-void Learner::ReportActorPresence() {
-  for (const dds::ActorRecord& a : ingest_->actors()) {
+void Learner::ReportActorPresence(const std::vector<ProgressRecord::ActorIngest>& actors) {
+  for (const ProgressRecord::ActorIngest& a : actors) {
     auto [it, first] = actor_alive_.emplace(a.actor_id, a.alive);
     if (first) {
       log::Info("actor {}: data arriving", a.actor_id);
@@ -332,8 +332,9 @@ Status Learner::Run(const std::atomic<bool>& stop) {
       transitions_at_status = transitions;
       last_status = now;
       PublishStatus();
-      progress_->Write(Record("status", since_start()));
-      ReportActorPresence();
+      const ProgressRecord r = Record("status", since_start());
+      progress_->Write(r);
+      ReportActorPresence(r.actors);
     }
     if (metrics_due) {
       last_metrics = now;

@@ -73,7 +73,7 @@ class Learner {
   ProgressRecord Record(const std::string& event, double wall_s) const;
   void ReadActorStatus();
   // Logs an actor whose data starts to arrive, stops (gone) or comes back.
-  void ReportActorPresence();
+  void ReportActorPresence(const std::vector<ProgressRecord::ActorIngest>& actors);
   void PublishStatus();
 
   const sim::ScenarioConfig& scenario_;

@@ -17,6 +17,7 @@
 #include "common/subprocess.h"
 #include "tools/commands.h"
 #include "tools/netns_hosts.h"
+#include "tools/process_setup.h"
 
 namespace flotilla::tools {
 namespace {
@@ -41,10 +42,6 @@ struct Point {
   uint64_t rejected = 0, gaps = 0, dropped = 0;
   int actors_heard = 0;
 };
-
-std::string Sibling(const std::string& name) {
-  return std::filesystem::path(SelfExecutable()).parent_path().string() + "/" + name;
-}
 
 // The newest JSON object p printed: everything already there, and what comes within
 // `timeout`.
@@ -88,13 +85,13 @@ Result<Point> MeasureOne(const BenchScaleFlags& f, int n, const std::string& dir
     const std::vector<std::string> sh = {"/bin/sh", "-c", cmd + " 2>>'" + dir + "/stderr.log'"};
     return hosts ? hosts->Spawn(host, sh, true) : Subprocess::Spawn(sh, true);
   };
-  auto learner = spawn(1, {Sibling("flotilla-learner"), "--config", exp, "--run", run, "--run-dir",
-                           dir + "/run", "--domain", domain, "--json"});
+  auto learner = spawn(1, {SiblingExecutable("flotilla-learner"), "--config", exp, "--run", run,
+                           "--run-dir", dir + "/run", "--domain", domain, "--json"});
   if (!learner.ok()) return learner.status();
   std::vector<Subprocess> actors;
   for (int a = 1; a <= n; ++a) {
     auto p =
-        spawn(2 + (a - 1) % 2, {Sibling("flotilla-actor"), "--config", exp, "--run", run,
+        spawn(2 + (a - 1) % 2, {SiblingExecutable("flotilla-actor"), "--config", exp, "--run", run,
                                 "--actor-id", std::to_string(a), "--domain", domain, "--json"});
     if (!p.ok()) return p.status();
     actors.push_back(std::move(p).value());

@@ -104,15 +104,8 @@ void MetricsExporter::Total(const std::string& name, const std::string& help,
   const std::string key = SeriesKey(name, labels);
   auto it = counters_.find(key);
   if (it == counters_.end()) {
-    auto fam = families_.find(name);
-    if (fam == families_.end()) {
-      fam =
-          families_
-              .emplace(name, &prometheus::BuildCounter().Name(name).Help(help).Register(*registry_))
-              .first;
-    }
-    auto* family = static_cast<prometheus::Family<prometheus::Counter>*>(fam->second);
-    it = counters_.emplace(key, &family->Add(labels)).first;
+    auto& family = FamilyOf(prometheus::BuildCounter(), name, help);
+    it = counters_.emplace(key, &family.Add(labels)).first;
   }
   // The process's totals only grow within one life; a restart begins at 0 again, which
   // Prometheus' rate() reads as a counter reset.
@@ -125,14 +118,8 @@ void MetricsExporter::Level(const std::string& name, const std::string& help,
   const std::string key = SeriesKey(name, labels);
   auto it = gauges_.find(key);
   if (it == gauges_.end()) {
-    auto fam = families_.find(name);
-    if (fam == families_.end()) {
-      fam = families_
-                .emplace(name, &prometheus::BuildGauge().Name(name).Help(help).Register(*registry_))
-                .first;
-    }
-    auto* family = static_cast<prometheus::Family<prometheus::Gauge>*>(fam->second);
-    it = gauges_.emplace(key, &family->Add(labels)).first;
+    auto& family = FamilyOf(prometheus::BuildGauge(), name, help);
+    it = gauges_.emplace(key, &family.Add(labels)).first;
   }
   it->second->Set(value);
 }
@@ -144,16 +131,9 @@ void MetricsExporter::Distribution(const std::string& name, const std::string& h
   const std::string key = SeriesKey(name, labels);
   auto it = histograms_.find(key);
   if (it == histograms_.end()) {
-    auto fam = families_.find(name);
-    if (fam == families_.end()) {
-      fam = families_
-                .emplace(name,
-                         &prometheus::BuildHistogram().Name(name).Help(help).Register(*registry_))
-                .first;
-    }
-    auto* family = static_cast<prometheus::Family<prometheus::Histogram>*>(fam->second);
+    auto& family = FamilyOf(prometheus::BuildHistogram(), name, help);
     it = histograms_
-             .emplace(key, Seen{&family->Add(labels, bounds),
+             .emplace(key, Seen{&family.Add(labels, bounds),
                                 std::vector<uint64_t>(counts.size(), 0), 0.0})
              .first;
   }

@@ -6,6 +6,7 @@
 #include <memory>
 #include <string>
 #include <thread>
+#include <type_traits>
 #include <vector>
 
 #include "common/status.h"
@@ -49,6 +50,16 @@ class MetricsExporter {
 
  private:
   MetricsExporter() = default;
+  // The family `name` of the builder's metric type, registered on first use.
+  template <typename Builder>
+  auto& FamilyOf(Builder builder, const std::string& name, const std::string& help) {
+    using Family = std::remove_reference_t<decltype(builder.Register(*registry_))>;
+    auto it = families_.find(name);
+    if (it == families_.end()) {
+      it = families_.emplace(name, &builder.Name(name).Help(help).Register(*registry_)).first;
+    }
+    return *static_cast<Family*>(it->second);
+  }
 
   void Serve();
   void Answer(int connection);

@@ -3,6 +3,7 @@
 #include <cstdlib>
 
 #include "common/log.h"
+#include "common/subprocess.h"
 
 namespace flotilla::tools {
 
@@ -72,6 +73,11 @@ void AddMetricsFlags(CLI::App& app, MetricsFlags* flags) {
 Result<std::unique_ptr<MetricsExporter>> StartMetrics(const MetricsFlags& flags) {
   if (!flags.port) return std::unique_ptr<MetricsExporter>();
   return MetricsExporter::Start(flags.address, *flags.port);
+}
+
+std::string SiblingExecutable(const std::string& name) {
+  const std::string self = SelfExecutable();
+  return self.substr(0, self.find_last_of('/') + 1) + name;
 }
 
 uint32_t ActorIdFromHost(const std::string& host, const std::string& tag) {

@@ -54,6 +54,10 @@ void AddMetricsFlags(CLI::App& app, MetricsFlags* flags);
 // The Prometheus endpoint the flags ask for, or nullptr without --metrics-port.
 Result<std::unique_ptr<MetricsExporter>> StartMetrics(const MetricsFlags& flags);
 
+// The executable `name` beside the running one (build/bin/flotilla-learner next to
+// build/bin/flotilla): the supervisor and the benchmarks start the processes with it.
+std::string SiblingExecutable(const std::string& name);
+
 // An actor id in [1, 2^31) from the host name and a tag (FNV-1a): stable across restarts of
 // one pod or unit, distinct between hosts with high probability.
 uint32_t ActorIdFromHost(const std::string& host, const std::string& tag);

@@ -20,6 +20,7 @@
 #include "sim/env_spec.h"
 #include "sim/scenario.h"
 #include "tools/commands.h"
+#include "tools/process_setup.h"
 #include "tools/promotion_watch.h"
 #include "tools/train_supervisor.h"
 
@@ -40,11 +41,6 @@ struct TrainFlags {
   std::optional<uint64_t> seed;
   int metrics_port = 0;  // learner's; actor i gets metrics_port + i
 };
-
-std::string Executable(const std::string& name) {
-  const std::string self = SelfExecutable();
-  return self.substr(0, self.find_last_of('/') + 1) + name;
-}
 
 // One learner run of the command: a curriculum stage or the experiment's own scenario.
 struct Stage {
@@ -227,7 +223,7 @@ int RunTrain(TrainFlags f) {
                                        stage.scenario_path, "--run",  stage_run,
                                        "--domain",          domain,   "--json"};
     if (f.seed) shared.insert(shared.end(), {"--seed", std::to_string(*f.seed)});
-    processes.learner_args = {Executable("flotilla-learner"), "--run-dir", stage.run_dir};
+    processes.learner_args = {SiblingExecutable("flotilla-learner"), "--run-dir", stage.run_dir};
     processes.learner_args.insert(processes.learner_args.end(), shared.begin(), shared.end());
     std::vector<std::string>& la = processes.learner_args;
     const int64_t max_updates = stage.final ? f.max_updates : stage.promotion.max_updates;
@@ -244,7 +240,7 @@ int RunTrain(TrainFlags f) {
     } else if (!init_from.empty()) {
       la.insert(la.end(), {"--init-from", init_from});
     }
-    processes.actor_args = {Executable("flotilla-actor")};
+    processes.actor_args = {SiblingExecutable("flotilla-actor")};
     processes.actor_args.insert(processes.actor_args.end(), shared.begin(), shared.end());
     if (f.envs_per_actor > 0) {
       processes.actor_args.insert(processes.actor_args.end(),

@@ -11,7 +11,6 @@
 #include <nlohmann/json.hpp>
 #include <optional>
 #include <string>
-#include <thread>
 
 #include "tests/support/dds_test_support.h"
 #include "tests/support/json_support.h"
@@ -48,14 +47,16 @@ class PrometheusTest : public ::testing::Test {
     if (!j.is_array() || j.size() != 1) return std::nullopt;
     return std::stod(j[0]["value"][1].get<std::string>());
   }
-  std::optional<double> QueryUntil(const std::string& expr,
-                                   const std::function<bool(double)>& pred) {
+  // Queries until pred holds or 40 s pass. Between queries it waits for the learner's next
+  // status line (one a second, like the 1 s scrape), so each query can see a new scrape.
+  std::optional<double> QueryUntil(const std::string& expr, const std::function<bool(double)>& pred,
+                                   Subprocess& learner) {
     const auto deadline = Clock::now() + std::chrono::seconds(40);
     std::optional<double> v;
     while (Clock::now() < deadline) {
       v = Query(expr);
       if (v && pred(*v)) return v;
-      std::this_thread::sleep_for(std::chrono::milliseconds(500));  // the next scrape
+      learner.ReadLine(std::chrono::milliseconds(1000));
     }
     return v;
   }
@@ -92,9 +93,11 @@ TEST_F(PrometheusTest, TheServerScrapesTheLearnerAndActorAndAgreesWithTheirStatu
   ASSERT_TRUE(server.ok());
 
   // While the actor runs: its env-step counter reaches the server.
-  const auto steps = QueryUntil("flotilla_actor_env_steps_total", [](double v) { return v > 0; });
+  const auto steps = QueryUntil(
+      "flotilla_actor_env_steps_total", [](double v) { return v > 0; }, learner.value());
   ASSERT_TRUE(steps && *steps > 0) << "the server never had the actor's env steps";
-  const auto updates = QueryUntil("flotilla_learner_updates_total", [](double v) { return v > 0; });
+  const auto updates = QueryUntil(
+      "flotilla_learner_updates_total", [](double v) { return v > 0; }, learner.value());
   ASSERT_TRUE(updates && *updates > 0) << "the server never had the learner's updates";
 
   // Once the actor has stopped, the learner's total no longer moves: the server's value
@@ -105,13 +108,14 @@ TEST_F(PrometheusTest, TheServerScrapesTheLearnerAndActorAndAgreesWithTheirStatu
   const double sent = testing::JsonField(out.substr(out.rfind('{')), "transitions_sent");
   ASSERT_GT(sent, 0);
   EXPECT_LE(*steps, testing::JsonField(out.substr(out.rfind('{')), "env_steps"));
-  const auto received =
-      QueryUntil("flotilla_transitions_received_total", [&](double v) { return v == sent; });
+  const auto received = QueryUntil(
+      "flotilla_transitions_received_total", [&](double v) { return v == sent; }, learner.value());
   EXPECT_TRUE(received && *received == sent)
       << "server: " << (received ? *received : -1) << ", actor sent " << sent;
   // The ingest latency histogram counted every accepted batch.
-  const auto batches =
-      QueryUntil("flotilla_ingest_batch_latency_seconds_count", [](double v) { return v > 0; });
+  const auto batches = QueryUntil(
+      "flotilla_ingest_batch_latency_seconds_count", [](double v) { return v > 0; },
+      learner.value());
   EXPECT_TRUE(batches && *batches > 0) << "no ingest latency histogram on the server";
   double learner_says = -1;
   for (int i = 0; i < 50 && learner_says != sent; ++i) {

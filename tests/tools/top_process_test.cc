@@ -96,11 +96,15 @@ TEST(TopProcessTest, AnActorJoiningALiveRunIsTrainedOnAndShownAndOneLeavingIsSho
       },
       std::chrono::seconds(10));
   EXPECT_FALSE(gone.is_null()) << "flotilla top never showed actor 2 gone";
+  // The first actor's status can be late on a loaded box, so wait for a snapshot that has
+  // heard it (a condition with a deadline, not the next snapshot).
   const json totals = WaitForLine(
-      top.value(), [](const json& j) { return j.value("role", "") == "totals"; },
-      std::chrono::seconds(5));
-  ASSERT_FALSE(totals.is_null());
-  EXPECT_EQ(totals.value("actors_alive", -1), 1);
+      top.value(),
+      [](const json& j) {
+        return j.value("role", "") == "totals" && j.value("actors_alive", -1) == 1;
+      },
+      std::chrono::seconds(10));
+  EXPECT_FALSE(totals.is_null()) << "flotilla top never showed the first actor alone alive";
   top.value().Signal(SIGTERM);
   EXPECT_EQ(top.value().Wait(), 0);
   first.value().Signal(SIGTERM);
