@@ -83,6 +83,7 @@ void Actor::Run(const std::atomic<bool>& stop) {
   while (!stop) {
     if (const auto now = Clock::now(); now - last_poll >= std::chrono::milliseconds(20)) {
       throttled_ = learner_status_->SlowDown(now);
+      sender_->Hold(learner_status_->WentSilent(now));
       last_poll = now;
     }
     if (options_.max_steps > 0 && rollout_->env_steps() >= options_.max_steps) break;

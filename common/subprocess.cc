@@ -101,6 +101,7 @@ std::optional<std::string> Subprocess::ReadLine(std::chrono::milliseconds timeou
     if (r <= 0) return std::nullopt;
     char buf[4096];
     const ssize_t n = read(out_fd_, buf, sizeof(buf));
+    if (n < 0 && errno == EINTR) continue;
     if (n <= 0) {
       eof_ = true;
       return std::nullopt;

@@ -30,9 +30,14 @@ Result<std::unique_ptr<LearnerStatusReader>> LearnerStatusReader::Open(
 bool LearnerStatusReader::SlowDown(Clock::time_point now) {
   TakeEach<flotilla_msg_LearnerStatus>(reader_, [&](const flotilla_msg_LearnerStatus& st) {
     slow_down_ = st.slow_down;
+    heard_ = true;
     heard_at_ = now;
   });
   return slow_down_ && now - heard_at_ < stale_after_;
+}
+
+bool LearnerStatusReader::WentSilent(Clock::time_point now) const {
+  return heard_ && now - heard_at_ >= stale_after_;
 }
 
 Result<std::unique_ptr<LearnerStatusFeed>> LearnerStatusFeed::Open(const Domain& domain,

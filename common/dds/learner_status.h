@@ -36,12 +36,16 @@ class LearnerStatusReader {
                                                            Clock::duration stale_after);
   // Takes what arrived; true while the newest status asks to slow down and is fresh.
   bool SlowDown(Clock::time_point now);
+  // True once a learner was heard and then not for `stale_after` (as of the last SlowDown):
+  // its host is cut off or it died. False before any learner was heard.
+  bool WentSilent(Clock::time_point now) const;
 
  private:
   LearnerStatusReader() = default;
   Endpoint reader_;
   Clock::duration stale_after_{};
   bool slow_down_ = false;
+  bool heard_ = false;
   Clock::time_point heard_at_{};
 };
 

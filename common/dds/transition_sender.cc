@@ -55,7 +55,7 @@ dds_return_t TransitionSender::Write(const SendQueue::Item& q) {
 }
 
 void TransitionSender::Pump() {
-  if (queue_.empty()) return;
+  if (queue_.empty() || held_) return;
   const auto now = std::chrono::steady_clock::now();
   if (now < retry_at_) return;
   // Without a matched learner a write would go nowhere: keep the data instead. The match
@@ -85,6 +85,8 @@ void TransitionSender::Pump() {
 }
 
 bool TransitionSender::Drain(std::chrono::steady_clock::time_point deadline) {
+  // The last chance to deliver: try even a learner that went silent.
+  held_ = false;
   while (!queue_.empty() && std::chrono::steady_clock::now() < deadline) {
     Pump();
     if (!queue_.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(5));

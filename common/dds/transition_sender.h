@@ -13,9 +13,10 @@
 namespace flotilla::dds {
 
 // Streams one actor's batches to the transitions topic (RELIABLE, KEEP_ALL). Batches get
-// their sequence numbers when queued, wait in a FIFO while no learner is matched or writes
-// time out (retried with exponential back-off), and the oldest are dropped, counted, only
-// beyond the memory cap. Data path: Enqueue -> FIFO -> Pump: dds_write (+ flush) -> network.
+// their sequence numbers when queued, wait in a FIFO while no learner is matched, while the
+// owner holds them (the learner went silent) or writes time out (retried with exponential
+// back-off), and the oldest are dropped, counted, only beyond the memory cap.
+// Data path: Enqueue -> FIFO -> Pump: dds_write (+ flush) -> network.
 class TransitionSender {
  public:
   static Result<std::unique_ptr<TransitionSender>> Create(const Domain& domain,
@@ -26,9 +27,14 @@ class TransitionSender {
   void Enqueue(OwnedBatch batch);
   // Queues a shared, immutable batch (the transport benchmark re-sends one without copying).
   void Enqueue(std::shared_ptr<const OwnedBatch> batch);
-  // Writes what it can now: returns when the queue is empty, no learner is matched, or a
-  // write timed out (then no write is tried again until the back-off has passed).
+  // Writes what it can now: returns when the queue is empty, no learner is matched, the
+  // batches are held, or a write timed out (then no write is tried again until the back-off
+  // has passed).
   void Pump();
+  // While held, Pump writes nothing: a learner that is cut off stays matched until its lease
+  // ends, and writes to it would fill the writer's cache and then block the env loop on every
+  // batch. Held batches wait in the FIFO, within the memory cap.
+  void Hold(bool hold) { held_ = hold; }
   // Pumps until the queue is empty and the learner acknowledged it all, or the deadline
   // passes; true if everything was delivered.
   bool Drain(std::chrono::steady_clock::time_point deadline);
@@ -48,6 +54,7 @@ class TransitionSender {
   std::chrono::milliseconds backoff_{0};
   std::chrono::steady_clock::time_point retry_at_{};
   bool matched_ = false;
+  bool held_ = false;
   std::chrono::steady_clock::time_point match_checked_at_{};
 };
 

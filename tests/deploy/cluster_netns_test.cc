@@ -190,14 +190,17 @@ TEST_F(ClusterTest, ACutLinkLosesNothingAndTheLearnerTrainsOnWithTheOtherHost) {
       },
       seconds(7)))
       << learner->last().dump();
-  // Host 3's actor keeps its batches while the link is down (nothing over its cap).
+  // Host 3's actor stops writing once the learner is silent for 3 s and keeps its batches
+  // in its queue, within its cap, stepping on meanwhile.
   EXPECT_TRUE(
       actors[1]->WaitFor([](const json& s) { return U(s, "transitions_queued") > 0; }, seconds(7)))
       << actors[1]->last().dump();
-  EXPECT_EQ(U(actors[1]->last(), "transitions_dropped"), 0u);
+  const uint64_t queued = U(actors[1]->last(), "transitions_queued");
   // The cut lasts 8 s: a fault's length, not a wait for something to happen.
   while (Clock::now() < cut_at + seconds(8))
     actors[1]->WaitFor([](const json&) { return false; }, seconds(1));
+  EXPECT_GT(U(actors[1]->last(), "transitions_queued"), queued) << actors[1]->last().dump();
+  EXPECT_EQ(U(actors[1]->last(), "transitions_dropped"), 0u);
   ASSERT_TRUE(cluster_->SetLink(3, true).ok());
   // Back: the learner hears from the actor again and its queue empties.
   EXPECT_TRUE(learner->WaitFor(

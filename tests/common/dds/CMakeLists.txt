@@ -3,6 +3,7 @@ flotilla_test(dds_unit_test
           cluster_config_test.cc latency_histogram_test.cc
   LIBS flotilla_dds flotilla_policy flotilla_test_support)
 flotilla_test(dds_test
-  SOURCES transition_ingest_test.cc loopback_only_test.cc
+  SOURCES transition_ingest_test.cc loopback_only_test.cc learner_status_test.cc
+          transition_sender_test.cc
   LIBS flotilla_dds flotilla_policy flotilla_test_support
   LABELS dds)

@@ -1,0 +1,66 @@
+// The actor's sender against a real ingest on the loopback configuration: held batches stay
+// in its queue (nothing written while the learner is silent) and all arrive once released.
+#include "common/dds/transition_sender.h"
+
+#include <gtest/gtest.h>
+
+#include <thread>
+
+#include "common/dds/transition_ingest.h"
+#include "tests/support/dds_test_support.h"
+
+namespace flotilla::dds {
+namespace {
+
+using Clock = std::chrono::steady_clock;
+using std::chrono::seconds;
+
+OwnedBatch MakeBatch(const EnvSpec& s, uint32_t count) {
+  OwnedBatch b;
+  b.count = count;
+  b.num_envs = count;
+  const size_t k = s.num_agents;
+  b.obs.assign(count * k * s.obs_dim, 0.25f);
+  b.next_obs.assign(count * k * s.obs_dim, -0.5f);
+  b.actions.assign(count * k * s.action_dim, 0.1f);
+  b.rewards.assign(count * k, 1.0f);
+  b.terminal.assign(count * k, 0);
+  b.truncated.assign(count * k, 0);
+  b.Seal();
+  return b;
+}
+
+TEST(TransitionSenderTest, HeldBatchesStayQueuedAndAllArriveOnceReleased) {
+  auto d = Domain::Open(testing::TestDomain());
+  ASSERT_TRUE(d.ok()) << d.status().message();
+  const std::string run = testing::UniqueRun("sender");
+  const EnvSpec spec{2, 8, 2};
+  auto in =
+      TransitionIngest::Start(d.value(), run, spec, [](const flotilla_msg_TransitionBatch&) {});
+  ASSERT_TRUE(in.ok()) << in.status().message();
+  auto s = TransitionSender::Create(d.value(), run, 1, spec, 100, 1 << 20);
+  ASSERT_TRUE(s.ok()) << s.status().message();
+  TransitionSender& sender = *s.value();
+  const auto deadline = Clock::now() + seconds(10);
+  while (!sender.learner_matched() && Clock::now() < deadline) std::this_thread::yield();
+  ASSERT_TRUE(sender.learner_matched());
+
+  sender.Hold(true);
+  for (int i = 0; i < 5; ++i) sender.Enqueue(MakeBatch(spec, 16));
+  sender.Pump();
+  EXPECT_EQ(sender.counters().transitions_queued, 80u);
+  EXPECT_EQ(sender.counters().transitions_sent, 0u);
+
+  sender.Hold(false);
+  sender.Pump();
+  EXPECT_EQ(sender.counters().transitions_queued, 0u);
+  EXPECT_EQ(sender.counters().transitions_sent, 80u);
+  EXPECT_TRUE(in.value()->WaitUntil([](const IngestCounters& c) { return c.transitions >= 80; },
+                                    std::chrono::seconds(10)));
+  EXPECT_EQ(in.value()->counters().transitions, 80u);
+  EXPECT_EQ(in.value()->counters().total_rejected(), 0u);
+  EXPECT_EQ(in.value()->counters().gaps, 0u);
+}
+
+}  // namespace
+}  // namespace flotilla::dds
