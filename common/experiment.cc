@@ -24,6 +24,7 @@ ExperimentConfig FromProto(const proto::Experiment& p, const std::string& source
                             static_cast<int64_t>(st.max_updates())});
   }
   c.domain = p.dds().domain();
+  if (p.dds().has_security_dir()) c.security_dir = resolve(p.dds().security_dir());
 
   const proto::ActorConfig& a = p.actor();
   const proto::ExplorationConfig& x = a.exploration();

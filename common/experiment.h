@@ -86,6 +86,7 @@ struct ExperimentConfig {
   std::string name;
   std::string scenario_path;  // resolved against the experiment file's folder
   uint32_t domain = 0;        // dds.domain
+  std::string security_dir;   // dds.security_dir, resolved like scenario_path; "" = plain
   ActorSettings actor;
   LearnerSettings learner;
   std::vector<CurriculumStage> curriculum;  // trained before scenario_path, in order

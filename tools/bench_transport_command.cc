@@ -38,6 +38,7 @@ struct TransportFlags {
   int domain = -1;  // -1: derived from the process id
   bool json = false;
   bool ddsperf = true;
+  std::string security_dir;  // "": plain DDS
 };
 
 // What a spawned publisher prints (one JSON line) and the benchmark reads back.
@@ -58,6 +59,7 @@ struct PublisherFlags {
   uint32_t actor_id = 0;
   uint32_t batch_bytes = 49152;
   double seconds = 5.0;
+  std::string security_dir;
 };
 
 // A batch of plausible, finite random transitions, built once.
@@ -86,7 +88,7 @@ int RunPublisher(const PublisherFlags& f) {
     return log::Fail(cfg.status());
   }
   const EnvSpec shape = sim::MakeEnvSpec(cfg.value());
-  auto domain = OpenDomain(f.domain);
+  auto domain = OpenDomain(f.domain, f.security_dir, "actor");
   if (!domain.ok()) {
     return log::Fail(domain.status());
   }
@@ -160,7 +162,7 @@ int RunTransport(const TransportFlags& f) {
   const EnvSpec shape = sim::MakeEnvSpec(cfg.value());
   const uint32_t domain_id = f.domain >= 0 ? f.domain : 1 + getpid() % 200;
   const std::string run = "bench-transport-" + std::to_string(getpid());
-  auto domain = OpenDomain(domain_id);
+  auto domain = OpenDomain(domain_id, f.security_dir, "learner");
   if (!domain.ok()) {
     return log::Fail(domain.status());
   }
@@ -181,11 +183,26 @@ int RunTransport(const TransportFlags& f) {
   const std::string self = SelfExecutable();
   std::vector<Subprocess> publishers;
   for (int a = 0; a < f.actors; ++a) {
-    auto p = Subprocess::Spawn(
-        {self, "bench", "transport-publisher", "--config", f.config, "--run", run, "--domain",
-         std::to_string(domain_id), "--actor-id", std::to_string(a), "--batch-bytes",
-         std::to_string(f.batch_bytes), "--seconds", std::to_string(f.seconds)},
-        true);
+    std::vector<std::string> argv = {self,
+                                     "bench",
+                                     "transport-publisher",
+                                     "--config",
+                                     f.config,
+                                     "--run",
+                                     run,
+                                     "--domain",
+                                     std::to_string(domain_id),
+                                     "--actor-id",
+                                     std::to_string(a),
+                                     "--batch-bytes",
+                                     std::to_string(f.batch_bytes),
+                                     "--seconds",
+                                     std::to_string(f.seconds)};
+    if (!f.security_dir.empty()) {
+      argv.push_back("--security-dir");
+      argv.push_back(f.security_dir);
+    }
+    auto p = Subprocess::Spawn(argv, true);
     if (!p.ok()) {
       return log::Fail(p.status());
     }
@@ -226,6 +243,7 @@ int RunTransport(const TransportFlags& f) {
     const nlohmann::ordered_json j = {{"bench", "transport"},
                                       {"scenario", cfg.value().name},
                                       {"actors", f.actors},
+                                      {"secured", !f.security_dir.empty()},
                                       {"seconds", window},
                                       {"transitions_per_batch", per_batch},
                                       {"transition_bytes", transition_bytes},
@@ -240,8 +258,9 @@ int RunTransport(const TransportFlags& f) {
                                       {"ddsperf_megabytes_per_s", ddsperf}};
     std::cout << j.dump() << "\n";
   } else {
-    std::printf("%s: %d publishers -> 1 ingest, %u transitions per %.0f-byte sample, %.1f s\n",
-                cfg.value().name.c_str(), f.actors, per_batch, sample_bytes, window);
+    std::printf("%s: %d publishers -> 1 ingest%s, %u transitions per %.0f-byte sample, %.1f s\n",
+                cfg.value().name.c_str(), f.actors, f.security_dir.empty() ? "" : " (DDS Security)",
+                per_batch, sample_bytes, window);
     std::printf("  %.0f transitions/s, %.1f MB/s, lost %lld, gaps %llu, rejected %llu\n", rate,
                 mbps, static_cast<long long>(lost), static_cast<unsigned long long>(c.gaps),
                 static_cast<unsigned long long>(c.total_rejected()));
@@ -273,6 +292,9 @@ void AddBenchTransportCommand(CLI::App& bench, int* exit_code) {
       ->check(CLI::Range(0, 200));
   cmd->add_flag("--json", f->json, "print one JSON object");
   cmd->add_flag("!--no-ddsperf", f->ddsperf, "skip the ddsperf reference run");
+  cmd->add_option("--security-dir", f->security_dir,
+                  "DDS Security on (deploy/security/make-certs.sh DIR): the ingest as the "
+                  "learner, the publishers as actors; ddsperf stays plain");
   cmd->callback([f, exit_code] { *exit_code = RunTransport(*f); });
 
   auto p = std::make_shared<PublisherFlags>();
@@ -284,6 +306,7 @@ void AddBenchTransportCommand(CLI::App& bench, int* exit_code) {
   pub->add_option("--actor-id", p->actor_id)->required();
   pub->add_option("--batch-bytes", p->batch_bytes);
   pub->add_option("--seconds", p->seconds);
+  pub->add_option("--security-dir", p->security_dir);
   pub->callback([p, exit_code] { *exit_code = RunPublisher(*p); });
 }
 

@@ -107,7 +107,7 @@ int Main(int argc, char** argv) {
   auto metrics = flotilla::tools::StartMetrics(metrics_flags);
   if (!metrics.ok()) return Fail(metrics.status());
   flotilla::tools::MetricsExporter* exporter = metrics.value().get();
-  auto domain = flotilla::tools::OpenDomain(run.value().experiment);
+  auto domain = flotilla::tools::OpenDomain(run.value().experiment, "actor");
   if (!domain.ok()) return Fail(domain.status());
   auto actor = flotilla::actor::Actor::Create(domain.value(), run.value().scenario,
                                               run.value().experiment.actor, options,

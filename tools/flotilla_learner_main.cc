@@ -95,7 +95,7 @@ int Main(int argc, char** argv) {
   }
   auto metrics = flotilla::tools::StartMetrics(metrics_flags);
   if (!metrics.ok()) return Fail(metrics.status());
-  auto domain = flotilla::tools::OpenDomain(run.value().experiment);
+  auto domain = flotilla::tools::OpenDomain(run.value().experiment, "learner");
   if (!domain.ok()) return Fail(domain.status());
   std::unique_ptr<flotilla::learner::ProgressLogger> progress;
   if (json) {

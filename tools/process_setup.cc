@@ -20,6 +20,7 @@ Result<LoadedRun> LoadRun(const std::string& experiment_path, const SettingOverr
     run.experiment.learner.trainer.seed = *overrides.learner_seed;
   }
   if (overrides.scenario) run.experiment.scenario_path = *overrides.scenario;
+  if (overrides.security_dir) run.experiment.security_dir = *overrides.security_dir;
   Result<sim::ScenarioConfig> scenario = sim::LoadScenario(run.experiment.scenario_path);
   if (!scenario.ok()) {
     return scenario.status().Prefixed(overrides.scenario ? "--scenario: "
@@ -29,13 +30,20 @@ Result<LoadedRun> LoadRun(const std::string& experiment_path, const SettingOverr
   return run;
 }
 
-Result<dds::Domain> OpenDomain(const ExperimentConfig& experiment) {
-  return OpenDomain(experiment.domain);
+Result<dds::Domain> OpenDomain(const ExperimentConfig& experiment, const std::string& role) {
+  auto d = OpenDomain(experiment.domain, experiment.security_dir, role);
+  return d.ok() || experiment.security_dir.empty() ? std::move(d)
+                                                   : d.status().Prefixed("DDS Security: ");
 }
 
-Result<dds::Domain> OpenDomain(uint32_t domain_id) {
+Result<dds::Domain> OpenDomain(uint32_t domain_id, const std::string& security_dir,
+                               const std::string& role) {
   const char* uri = std::getenv("CYCLONEDDS_URI");
-  return dds::Domain::Open(domain_id, uri == nullptr ? "" : uri);
+  const std::string configuration = uri == nullptr ? "" : uri;
+  if (security_dir.empty()) return dds::Domain::Open(domain_id, configuration);
+  auto id = dds::LoadSecurityIdentity(security_dir, role);
+  if (!id.ok()) return id.status();
+  return dds::Domain::Open(domain_id, configuration, &id.value());
 }
 
 void AddRunFlags(CLI::App& app, const std::string& peer, std::string* config, std::string* run,
@@ -47,6 +55,9 @@ void AddRunFlags(CLI::App& app, const std::string& peer, std::string* config, st
   app.add_option("--scenario", overrides->scenario,
                  "scenario .textproto (overrides scenario_file; flotilla train passes each "
                  "curriculum stage's)");
+  app.add_option("--security-dir", overrides->security_dir,
+                 "DDS Security material from deploy/security/make-certs.sh (overrides "
+                 "dds.security_dir)");
 }
 
 std::optional<int> ParseFlags(CLI::App& app, int argc, char** argv) {

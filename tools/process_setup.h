@@ -29,6 +29,7 @@ struct SettingOverrides {
   std::optional<uint64_t> learner_seed;  // learner.seed
   // scenario_file (as given, not relative to the experiment): a curriculum stage's
   std::optional<std::string> scenario;
+  std::optional<std::string> security_dir;  // dds.security_dir (as given)
 };
 
 // A process's validated experiment with the overrides applied, and its scenario.
@@ -41,9 +42,10 @@ struct LoadedRun {
 Result<LoadedRun> LoadRun(const std::string& experiment_path, const SettingOverrides& overrides);
 
 // Opens the experiment's DDS domain with the configuration CYCLONEDDS_URI names, or the
-// built-in loopback one.
-Result<dds::Domain> OpenDomain(const ExperimentConfig& experiment);
-Result<dds::Domain> OpenDomain(uint32_t domain_id);
+// built-in loopback one; with a security directory, as `role` (learner, actor, monitor).
+Result<dds::Domain> OpenDomain(const ExperimentConfig& experiment, const std::string& role);
+Result<dds::Domain> OpenDomain(uint32_t domain_id, const std::string& security_dir = "",
+                               const std::string& role = "");
 
 // --metrics-port / --metrics-address, the same on both process mains.
 struct MetricsFlags {
@@ -66,7 +68,7 @@ uint32_t ActorIdFromHost(const std::string& host, const std::string& tag);
 Status CheckRunName(const std::string& run);
 
 // Adds the flags both process mains take: --config, --run (shared with `peer`, the other
-// side), --domain and --scenario.
+// side), --domain, --scenario and --security-dir.
 void AddRunFlags(CLI::App& app, const std::string& peer, std::string* config, std::string* run,
                  SettingOverrides* overrides);
 // Parses the command line: nullopt to go on, or the exit code to leave with (help printed,

@@ -25,11 +25,12 @@ struct TopFlags {
   double interval_s = 1.0;
   double listen_s = 2.5;
   double gone_after_s = 3.0;
+  std::string security_dir;
 };
 
 int RunTop(const TopFlags& f) {
   StopSignal stop;
-  auto domain = OpenDomain(f.domain);
+  auto domain = OpenDomain(f.domain, f.security_dir, "monitor");
   if (!domain.ok()) return log::Fail(domain.status());
   auto actors = dds::ActorStatusReader::Open(domain.value(), f.run);
   if (!actors.ok()) return log::Fail(actors.status());
@@ -95,6 +96,9 @@ void AddTopCommand(CLI::App& app, int* exit_code) {
   c->add_option("--domain", f->domain, "DDS domain (flotilla train prints the one it uses)")
       ->capture_default_str()
       ->check(CLI::Range(0, 200));
+  c->add_option("--security-dir", f->security_dir,
+                "DDS Security material (deploy/security/make-certs.sh DIR): listens as the "
+                "monitor identity");
   c->add_flag("--once", f->once, "print one snapshot and exit (after listening --listen s)");
   c->add_flag("--json", f->json, "one JSON object per process and a totals object per snapshot");
   c->add_option("--interval", f->interval_s, "seconds between screens")

@@ -39,7 +39,8 @@ struct TrainFlags {
   bool resume = false;
   std::string init_from;
   std::optional<uint64_t> seed;
-  int metrics_port = 0;  // learner's; actor i gets metrics_port + i
+  int metrics_port = 0;      // learner's; actor i gets metrics_port + i
+  std::string security_dir;  // passed to both executables (overrides dds.security_dir)
 };
 
 // One learner run of the command: a curriculum stage or the experiment's own scenario.
@@ -188,8 +189,10 @@ int RunTrain(TrainFlags f) {
   std::printf("run %s: 1 learner + %d actors on DDS domain %s (%s), run dir %s\n", run.c_str(),
               f.actors, domain.c_str(), uri && *uri ? uri : "loopback", f.run_dir.c_str());
   // Curriculum stages run as RUN-s1, RUN-s2...: the pattern follows them all.
-  std::printf("watch it: %s top --run '%s*' --domain %s\n", SelfExecutable().c_str(), run.c_str(),
-              domain.c_str());
+  const std::string security = f.security_dir.empty() ? exp.value().security_dir : f.security_dir;
+  std::printf("watch it: %s top --run '%s*' --domain %s%s\n", SelfExecutable().c_str(),
+              run.c_str(), domain.c_str(),
+              security.empty() ? "" : (" --security-dir " + security).c_str());
   std::fflush(stdout);
   std::string init_from = f.init_from;
   int restarts = 0;
@@ -223,6 +226,7 @@ int RunTrain(TrainFlags f) {
                                        stage.scenario_path, "--run",  stage_run,
                                        "--domain",          domain,   "--json"};
     if (f.seed) shared.insert(shared.end(), {"--seed", std::to_string(*f.seed)});
+    if (!f.security_dir.empty()) shared.insert(shared.end(), {"--security-dir", f.security_dir});
     processes.learner_args = {SiblingExecutable("flotilla-learner"), "--run-dir", stage.run_dir};
     processes.learner_args.insert(processes.learner_args.end(), shared.begin(), shared.end());
     std::vector<std::string>& la = processes.learner_args;
@@ -322,6 +326,9 @@ void AddTrainCommand(CLI::App& app, int* exit_code) {
                   "Prometheus metrics: the learner on this port, actor i on this port + i "
                   "(127.0.0.1)")
       ->check(CLI::Range(1, 65000));
+  cmd->add_option("--security-dir", f->security_dir,
+                  "DDS Security material from deploy/security/make-certs.sh, for the learner and "
+                  "every actor (overrides dds.security_dir)");
   cmd->callback([f, exit_code] { *exit_code = RunTrain(*f); });
 }
 

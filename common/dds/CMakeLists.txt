@@ -16,8 +16,8 @@ flotilla_embed(CLUSTER_XML_HEADER k8s/cluster.xml kClusterXml cluster_xml.h)
 
 add_library(flotilla_dds STATIC
   ${LOOPBACK_XML_HEADER} ${CLUSTER_XML_HEADER} actor_status.cc cluster_config.cc domain.cc learner_status.cc send_queue.cc
-  sequence_tracker.cc topics.cc transition_codec.cc transition_ingest.cc transition_sender.cc
+  security.cc sequence_tracker.cc topics.cc transition_codec.cc transition_ingest.cc transition_sender.cc
   weights_client.cc weights_codec.cc weights_publisher.cc)
 target_include_directories(flotilla_dds PRIVATE ${CMAKE_CURRENT_BINARY_DIR}/generated)
-target_link_libraries(flotilla_dds PUBLIC flotilla_common flotilla_msgs)
+target_link_libraries(flotilla_dds PUBLIC flotilla_common flotilla_msgs PRIVATE OpenSSL::Crypto)
 target_compile_options(flotilla_dds PRIVATE ${FLOTILLA_WARNINGS})

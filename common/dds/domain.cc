@@ -16,7 +16,8 @@ Result<Entity> Make(dds_entity_t rc, const char* call) {
 
 const char* LoopbackConfig() { return kLoopbackXml; }
 
-Result<Domain> Domain::Open(uint32_t domain_id, const std::string& configuration) {
+Result<Domain> Domain::Open(uint32_t domain_id, const std::string& configuration,
+                            const SecurityIdentity* security) {
   if (domain_id > 200) {
     return Status::BadInput("DDS domain " + std::to_string(domain_id) +
                             " is out of range: use 0..200 (ports are 7400 + 250 * domain)");
@@ -32,8 +33,21 @@ Result<Domain> Domain::Open(uint32_t domain_id, const std::string& configuration
   if (dom < 0 && dom != DDS_RETCODE_PRECONDITION_NOT_MET) return Check(dom, "dds_create_domain");
   if (dom > 0) d.domain_ = Entity(dom);
   d.configuration_ = builtin ? "loopback (built-in deploy/dds/loopback.xml)" : configuration;
-  Result<Entity> p =
-      Make(dds_create_participant(domain_id, nullptr, nullptr), "dds_create_participant");
+  dds_qos_t* qos = nullptr;
+  if (security != nullptr) {
+    qos = dds_create_qos();
+    AddSecurityProperties(*security, qos);
+    d.security_role_ = security->role;
+  }
+  const dds_entity_t participant = dds_create_participant(domain_id, qos, nullptr);
+  if (qos != nullptr) dds_delete_qos(qos);
+  if (participant < 0 && security != nullptr) {
+    return Check(participant, "dds_create_participant")
+        .Prefixed("DDS Security refused the " + security->role + " identity in " + security->dir +
+                  " (Cyclone's log above says why; remake it with "
+                  "deploy/security/make-certs.sh): ");
+  }
+  Result<Entity> p = Make(participant, "dds_create_participant");
   if (!p.ok()) return p.status();
   d.participant_ = std::move(p).value();
   return d;

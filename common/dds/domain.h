@@ -6,6 +6,7 @@
 #include <string>
 #include <utility>
 
+#include "common/dds/security.h"
 #include "common/status.h"
 
 namespace flotilla::dds {
@@ -51,19 +52,24 @@ class Domain {
   // `configuration`: Cyclone configuration (file:// URIs and/or XML, as CYCLONEDDS_URI
   // holds it); empty = the built-in loopback-only one. Only the mains read the environment
   // and pass it here, so tests and libraries always get loopback unless they ask otherwise.
-  // Errors name the failing call, e.g. a configuration Cyclone refused.
-  static Result<Domain> Open(uint32_t domain_id, const std::string& configuration = "");
+  // Errors name the failing call, e.g. a configuration Cyclone refused. With `security`,
+  // the participant authenticates with that identity and encrypts as its governance says.
+  static Result<Domain> Open(uint32_t domain_id, const std::string& configuration = "",
+                             const SecurityIdentity* security = nullptr);
 
   dds_entity_t participant() const { return participant_.get(); }
   uint32_t id() const { return id_; }
   // "loopback (built-in ...)" or the configuration given.
   const std::string& configuration() const { return configuration_; }
+  // The security role ("learner", "actor", "monitor"), or "" for a plain participant.
+  const std::string& security_role() const { return security_role_; }
 
  private:
   Entity domain_;  // only when we configured it; destroyed after the participant
   Entity participant_;
   uint32_t id_ = 0;
   std::string configuration_;
+  std::string security_role_;
 };
 
 // The built-in loopback-only configuration (deploy/dds/loopback.xml, embedded at build).

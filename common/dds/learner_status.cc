@@ -19,25 +19,51 @@ Status LearnerStatusWriter::Publish(const flotilla_msg_LearnerStatus& status) {
 Result<std::unique_ptr<LearnerStatusReader>> LearnerStatusReader::Open(
     const Domain& domain, const std::string& run, Clock::duration stale_after) {
   std::unique_ptr<LearnerStatusReader> r(new LearnerStatusReader());
-  auto reader =
-      OpenReader(domain, run, &flotilla_msg_LearnerStatus_desc, kLearnerStatusTopic, StatusQos());
+  r->stale_after_ = stale_after;
+  dds_listener_t* listener = dds_create_listener(r.get());
+  dds_lset_data_available(listener, &LearnerStatusReader::OnDataAvailable);
+  auto reader = OpenReader(domain, run, &flotilla_msg_LearnerStatus_desc, kLearnerStatusTopic,
+                           StatusQos(), listener);
+  dds_delete_listener(listener);
   if (!reader.ok()) return reader.status();
   r->reader_ = std::move(reader).value();
-  r->stale_after_ = stale_after;
   return r;
 }
 
-bool LearnerStatusReader::SlowDown(Clock::time_point now) {
-  TakeEach<flotilla_msg_LearnerStatus>(reader_, [&](const flotilla_msg_LearnerStatus& st) {
-    slow_down_ = st.slow_down;
-    heard_ = true;
-    heard_at_ = now;
-  });
-  return slow_down_ && now - heard_at_ < stale_after_;
+LearnerStatusReader::~LearnerStatusReader() {
+  // No listener call may run while the object goes away: detach it first.
+  if (reader_.endpoint.get() > 0) dds_set_listener(reader_.endpoint.get(), nullptr);
+}
+
+void LearnerStatusReader::OnDataAvailable(dds_entity_t reader, void* self) {
+  auto* r = static_cast<LearnerStatusReader*>(self);
+  // The listener can fire while Open is still moving the reader into place: take through
+  // the handle it is given.
+  void* buf[1] = {nullptr};
+  dds_sample_info_t info;
+  while (dds_take(reader, buf, &info, 1, 1) > 0) {
+    if (info.valid_data) {
+      r->slow_down_ = static_cast<const flotilla_msg_LearnerStatus*>(buf[0])->slow_down;
+      r->heard_ns_ =
+          std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch())
+              .count();
+    }
+    dds_return_loan(reader, buf, 1);
+    buf[0] = nullptr;
+  }
+}
+
+LearnerStatusReader::Clock::time_point LearnerStatusReader::heard_at() const {
+  return Clock::time_point(
+      std::chrono::duration_cast<Clock::duration>(std::chrono::nanoseconds(heard_ns_.load())));
+}
+
+bool LearnerStatusReader::SlowDown(Clock::time_point now) const {
+  return slow_down_ && heard_ns_ != 0 && now - heard_at() < stale_after_;
 }
 
 bool LearnerStatusReader::WentSilent(Clock::time_point now) const {
-  return heard_ && now - heard_at_ >= stale_after_;
+  return heard_ns_ != 0 && now - heard_at() >= stale_after_;
 }
 
 Result<std::unique_ptr<LearnerStatusFeed>> LearnerStatusFeed::Open(const Domain& domain,

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <atomic>
 #include <chrono>
 #include <functional>
 #include <memory>
@@ -27,6 +28,8 @@ class LearnerStatusWriter {
 // limiter: actors pause while the trainer is far behind them. Polled from the env loop
 // without blocking. A learner not heard from for `stale_after` does not count as asking,
 // so an actor never stalls on a learner that went away (it keeps its data and its pace).
+// Samples are taken by a listener on Cyclone's receive thread, so "heard" is when a sample
+// arrived, however long the env loop was held up.
 class LearnerStatusReader {
  public:
   using Clock = std::chrono::steady_clock;
@@ -34,19 +37,26 @@ class LearnerStatusReader {
   static Result<std::unique_ptr<LearnerStatusReader>> Open(const Domain& domain,
                                                            const std::string& run,
                                                            Clock::duration stale_after);
-  // Takes what arrived; true while the newest status asks to slow down and is fresh.
-  bool SlowDown(Clock::time_point now);
-  // True once a learner was heard and then not for `stale_after` (as of the last SlowDown):
-  // its host is cut off or it died. False before any learner was heard.
+  ~LearnerStatusReader();
+  LearnerStatusReader(const LearnerStatusReader&) = delete;
+  LearnerStatusReader& operator=(const LearnerStatusReader&) = delete;
+
+  // True while the newest status asks to slow down and is fresh at `now`.
+  bool SlowDown(Clock::time_point now) const;
+  // True once a learner was heard and then not for `stale_after`: its host is cut off or it
+  // died. False before any learner was heard.
   bool WentSilent(Clock::time_point now) const;
+  // When the newest sample arrived (the clock's epoch: none yet).
+  Clock::time_point heard_at() const;
 
  private:
   LearnerStatusReader() = default;
-  Endpoint reader_;
+  static void OnDataAvailable(dds_entity_t reader, void* self);
+
   Clock::duration stale_after_{};
-  bool slow_down_ = false;
-  bool heard_ = false;
-  Clock::time_point heard_at_{};
+  std::atomic<bool> slow_down_{false};
+  std::atomic<int64_t> heard_ns_{0};  // heard_at() since the epoch; 0: none
+  Endpoint reader_;                   // last member: the listener goes first
 };
 
 // Every LearnerStatus sample as it comes, for watchers (`flotilla top`). `run` may be a

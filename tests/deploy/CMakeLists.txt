@@ -18,3 +18,9 @@ flotilla_test(prometheus_test
   LIBS flotilla_netns flotilla_test_support nlohmann_json::nlohmann_json
   LABELS netns TIMEOUT 200)
 add_dependencies(prometheus_test flotilla-learner flotilla-actor)
+
+flotilla_test(security_test
+  SOURCES security_test.cc
+  LIBS flotilla_dds flotilla_sim flotilla_test_support OpenSSL::Crypto
+  LABELS dds TIMEOUT 300)
+add_dependencies(security_test flotilla-learner flotilla-actor)

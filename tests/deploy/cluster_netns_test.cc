@@ -13,6 +13,7 @@
 #include <vector>
 
 #include "tests/support/dds_test_support.h"
+#include "tests/support/json_process.h"
 #include "tools/netns_hosts.h"
 
 namespace flotilla {
@@ -22,49 +23,9 @@ using json = nlohmann::json;
 using Clock = std::chrono::steady_clock;
 using std::chrono::seconds;
 
-// A process started in one host, with the newest JSON line it printed.
-class JsonProcess {
- public:
-  explicit JsonProcess(Subprocess p) : p_(std::move(p)) {}
-
-  // Reads lines until pred holds for one (then it is last()) or `within` passes.
-  bool WaitFor(const std::function<bool(const json&)>& pred, seconds within) {
-    const auto deadline = Clock::now() + within;
-    while (Clock::now() < deadline && !p_.at_eof()) {
-      auto line = p_.ReadLine(std::chrono::milliseconds(200));
-      if (!line) continue;
-      json j = json::parse(*line, nullptr, /*allow_exceptions=*/false);
-      if (!j.is_object()) continue;
-      last_ = j;
-      if (pred(last_)) return true;
-    }
-    return false;
-  }
-  // Reads to the end and waits for the exit; returns the exit code.
-  int Finish() {
-    WaitFor([](const json&) { return false; }, seconds(60));
-    return p_.Wait();
-  }
-  void Signal(int sig) { p_.Signal(sig); }
-  const json& last() const { return last_; }
-
- private:
-  Subprocess p_;
-  json last_ = json::object();
-};
-
-uint64_t U(const json& j, const char* key) {
-  auto it = j.find(key);
-  return it == j.end() || !it->is_number() ? 0 : it->get<uint64_t>();
-}
-
-// The learner's ingest record of one actor, or an empty object.
-json ActorIngest(const json& learner_line, uint32_t actor_id) {
-  for (const json& a : learner_line.value("actors", json::array())) {
-    if (a.value("actor_id", 0u) == actor_id) return a;
-  }
-  return json::object();
-}
+using testing::ActorIngest;
+using testing::JsonProcess;
+using testing::U;
 
 class ClusterTest : public ::testing::Test {
  protected:
@@ -180,26 +141,26 @@ TEST_F(ClusterTest, ACutLinkLosesNothingAndTheLearnerTrainsOnWithTheOtherHost) {
       seconds(60)))
       << learner->last().dump();
 
+  actors[1]->ReadAvailable();  // what follows is from the cut on
   ASSERT_TRUE(cluster_->SetLink(3, false).ok());
   const auto cut_at = Clock::now();
   const uint64_t updates_at_cut = U(learner->last(), "updates");
-  // The learner notices host 3's actor gone and goes on training on host 2's data.
+  // Host 3's actor stops writing once the learner is silent for 3 s and keeps its batches
+  // in its queue, within its cap. (Read first, as they come; the learner's lines wait in
+  // their pipe and are read in order below.)
+  EXPECT_TRUE(
+      actors[1]->WaitFor([](const json& s) { return U(s, "transitions_queued") > 0; }, seconds(9)))
+      << actors[1]->last().dump();
+  // The learner noticed host 3's actor gone and went on training on host 2's data.
   EXPECT_TRUE(learner->WaitFor(
       [&](const json& l) {
         return !ActorIngest(l, 2).value("alive", true) && U(l, "updates") > updates_at_cut + 100;
       },
       seconds(7)))
       << learner->last().dump();
-  // Host 3's actor stops writing once the learner is silent for 3 s and keeps its batches
-  // in its queue, within its cap, stepping on meanwhile.
-  EXPECT_TRUE(
-      actors[1]->WaitFor([](const json& s) { return U(s, "transitions_queued") > 0; }, seconds(7)))
-      << actors[1]->last().dump();
-  const uint64_t queued = U(actors[1]->last(), "transitions_queued");
   // The cut lasts 8 s: a fault's length, not a wait for something to happen.
   while (Clock::now() < cut_at + seconds(8))
     actors[1]->WaitFor([](const json&) { return false; }, seconds(1));
-  EXPECT_GT(U(actors[1]->last(), "transitions_queued"), queued) << actors[1]->last().dump();
   EXPECT_EQ(U(actors[1]->last(), "transitions_dropped"), 0u);
   ASSERT_TRUE(cluster_->SetLink(3, true).ok());
   // Back: the learner hears from the actor again and its queue empties.

@@ -29,8 +29,8 @@ class LearnerStatusTest : public ::testing::Test {
     ASSERT_TRUE(w.ok()) << w.status().message();
     writer_ = std::move(w).value();
   }
-  // Publishes slow_down = true until the reader has taken a sample; returns when it did.
-  Clock::time_point PublishUntilHeard() {
+  // Publishes slow_down = true until the reader has taken a sample.
+  void PublishUntilHeard() {
     flotilla_msg_LearnerStatus st;
     std::memset(&st, 0, sizeof(st));
     st.run = const_cast<char*>(run_.c_str());
@@ -39,12 +39,10 @@ class LearnerStatusTest : public ::testing::Test {
     const auto deadline = Clock::now() + seconds(10);
     while (Clock::now() < deadline) {
       EXPECT_TRUE(writer_->Publish(st).ok());
-      const auto now = Clock::now();
-      if (reader_->SlowDown(now)) return now;
+      if (reader_->SlowDown(Clock::now())) return;
       std::this_thread::yield();
     }
     ADD_FAILURE() << "no LearnerStatus sample arrived within 10 s";
-    return Clock::now();
   }
 
   static constexpr Clock::duration kStale = seconds(3);
@@ -61,10 +59,14 @@ TEST_F(LearnerStatusTest, NoLearnerHeardIsNotSilenceAndAsksNothing) {
 }
 
 TEST_F(LearnerStatusTest, AHeardLearnerGoesSilentAfterStaleAfterAndItsRequestLapses) {
-  const auto heard = PublishUntilHeard();
+  PublishUntilHeard();
+  // Samples still in flight can only make the newest arrival later, never earlier.
+  const auto heard = reader_->heard_at();
   EXPECT_FALSE(reader_->WentSilent(heard));
   EXPECT_FALSE(reader_->WentSilent(heard + kStale - std::chrono::milliseconds(1)));
-  EXPECT_TRUE(reader_->WentSilent(heard + kStale));
+  EXPECT_TRUE(reader_->SlowDown(heard));
+  EXPECT_TRUE(reader_->WentSilent(heard + kStale + seconds(1)));
+  EXPECT_FALSE(reader_->SlowDown(heard + kStale + seconds(1)));
 }
 
 }  // namespace
