@@ -8,6 +8,7 @@
 #include <sstream>
 
 #include "idl/policy.pb.h"
+#include "policy/policy_runtime.h"
 
 namespace flotilla::policy {
 
@@ -53,6 +54,12 @@ Result<PolicyParams> LoadPolicy(const std::string& path, PolicyMeta* meta) {
   if (p.agents_size() == 0 || params.obs_dim == 0 || params.action_dim == 0) {
     return Status::BadInput(path + ": policy file has no agents or no sizes");
   }
+  for (const std::string* a : {&params.hidden_activation, &params.output_activation}) {
+    if (!PolicyRuntime::KnownActivation(*a)) {
+      return Status::BadInput(path + ": activation '" + *a +
+                              "' is none of relu, tanh, linear (corrupt file?)");
+    }
+  }
   for (const proto::AgentPolicyProto& a : p.agents()) {
     std::vector<DenseLayer> layers;
     uint32_t in_dim = params.obs_dim;
@@ -67,8 +74,10 @@ Result<PolicyParams> LoadPolicy(const std::string& path, PolicyMeta* meta) {
       d.cols = l.cols();
       d.weight.assign(l.weight().begin(), l.weight().end());
       d.bias.assign(l.bias().begin(), l.bias().end());
-      for (float v : d.weight) {
-        if (!std::isfinite(v)) return Status::BadInput(path + ": non-finite weight");
+      for (const std::vector<float>* values : {&d.weight, &d.bias}) {
+        for (float v : *values) {
+          if (!std::isfinite(v)) return Status::BadInput(path + ": non-finite weight or bias");
+        }
       }
       in_dim = d.rows;
       layers.push_back(std::move(d));

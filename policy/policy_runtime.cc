@@ -12,6 +12,10 @@ PolicyRuntime::Activation PolicyRuntime::Parse(const std::string& name) {
   throw std::invalid_argument("PolicyRuntime: unknown activation '" + name + "'");
 }
 
+bool PolicyRuntime::KnownActivation(const std::string& name) {
+  return name == "relu" || name == "tanh" || name == "linear";
+}
+
 PolicyRuntime::PolicyRuntime(const PolicyParams& params, uint64_t version, int max_envs)
     : version_(version),
       obs_dim_(static_cast<int>(params.obs_dim)),

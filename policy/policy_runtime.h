@@ -22,6 +22,8 @@ class PolicyRuntime {
   int num_agents() const { return static_cast<int>(agents_.size()); }
   // obs: num_envs * K * obs_dim floats; actions: num_envs * K * action_dim. num_envs <= max.
   void Act(const float* obs, int num_envs, float* actions);
+  // Whether `name` is an activation the runtime implements (relu, tanh, linear).
+  static bool KnownActivation(const std::string& name);
 
  private:
   struct Layer {

@@ -43,5 +43,16 @@ TEST(PolicyFileTest, RefusesTruncatedCorruptAndMissingFiles) {
   EXPECT_NE(missing.status().message().find("cannot open"), std::string::npos);
 }
 
+// Found by tests/fuzz/policy_file_fuzz: a file whose activation name was damaged loaded,
+// and the runtime then threw on it (an abort in flotilla eval).
+TEST(PolicyFileTest, RefusesTheFuzzersFileWithAnUnknownActivationNamingIt) {
+  const std::string path = std::string(FLOTILLA_SOURCE_DIR) +
+                           "/tests/fuzz/regressions/policy_file_unknown_activation.pb";
+  Result<PolicyParams> p = LoadPolicy(path, nullptr);
+  ASSERT_FALSE(p.ok());
+  EXPECT_NE(p.status().message().find(path + ": activation '"), std::string::npos)
+      << p.status().message();
+}
+
 }  // namespace
 }  // namespace flotilla::policy

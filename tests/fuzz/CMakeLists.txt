@@ -1,0 +1,30 @@
+# libFuzzer targets (FLOTILLA_FUZZ=ON with clang; `deploy/run.sh fuzz` builds them in
+# build-fuzz/ with every library instrumented). Seed corpora: corpus/<target>/.
+if(NOT CMAKE_CXX_COMPILER_ID MATCHES "Clang")
+  message(FATAL_ERROR "FLOTILLA_FUZZ needs clang (CC=clang-14 CXX=clang++-14)")
+endif()
+
+add_custom_target(fuzz_all)
+function(flotilla_fuzz name)
+  cmake_parse_arguments(F "" "" "SOURCES;LIBS" ${ARGN})
+  add_executable(${name} ${F_SOURCES})
+  target_link_libraries(${name} PRIVATE ${F_LIBS})
+  target_link_options(${name} PRIVATE -fsanitize=fuzzer)
+  target_compile_options(${name} PRIVATE ${FLOTILLA_WARNINGS})
+  add_dependencies(fuzz_all ${name})
+endfunction()
+
+flotilla_fuzz(scenario_text_fuzz SOURCES scenario_text_fuzz.cc LIBS flotilla_sim)
+flotilla_fuzz(experiment_text_fuzz SOURCES experiment_text_fuzz.cc LIBS flotilla_common)
+flotilla_fuzz(transition_batch_fuzz SOURCES transition_batch_fuzz.cc LIBS flotilla_dds)
+flotilla_fuzz(policy_weights_fuzz SOURCES policy_weights_fuzz.cc LIBS flotilla_dds flotilla_policy)
+flotilla_fuzz(policy_file_fuzz SOURCES policy_file_fuzz.cc LIBS flotilla_policy)
+# The replay table's file format without the rest of the learner (which links LibTorch).
+flotilla_fuzz(replay_file_fuzz
+  SOURCES replay_file_fuzz.cc ${PROJECT_SOURCE_DIR}/learner/replay_table.cc
+  LIBS flotilla_common flotilla_idl)
+
+add_executable(make_fuzz_seeds make_fuzz_seeds.cc ${PROJECT_SOURCE_DIR}/learner/replay_table.cc)
+target_link_libraries(make_fuzz_seeds PRIVATE flotilla_policy flotilla_common flotilla_idl)
+target_link_options(make_fuzz_seeds PRIVATE -fsanitize=address,undefined)
+add_dependencies(fuzz_all make_fuzz_seeds)

@@ -1,0 +1,44 @@
+// Writes the binary seeds of the fuzz corpora into DIR: a small valid replay-table file
+// (shape 2 x 6 x 2, as replay_file_fuzz expects) and a small valid policy.pb. The text
+// targets are seeded from deploy/configs/ instead. Usage: make_fuzz_seeds DIR
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "learner/replay_table.h"
+#include "policy/policy_file.h"
+
+int main(int argc, char** argv) {
+  using namespace flotilla;
+  if (argc != 2) {
+    std::fprintf(stderr, "usage: make_fuzz_seeds DIR\n");
+    return 2;
+  }
+  const std::string dir = argv[1];
+  learner::ReplayTable table(EnvSpec{2, 6, 2}, 64, 1);
+  std::vector<float> obs(3 * 2 * 6, 0.5f), actions(3 * 2 * 2, -0.25f), rewards(3 * 2, 1.0f);
+  std::vector<uint8_t> terminal(3 * 2, 0);
+  terminal[5] = 1;
+  table.Insert({obs.data(), actions.data(), rewards.data(), obs.data(), terminal.data(), 3, 7, 1});
+  if (Status s = table.Save(dir + "/replay_file_fuzz/seed.bin", nullptr); !s.ok()) {
+    std::fprintf(stderr, "make_fuzz_seeds: %s\n", s.message().c_str());
+    return 1;
+  }
+  PolicyParams p;
+  p.obs_dim = 3;
+  p.action_dim = 2;
+  for (int a = 0; a < 2; ++a) {
+    DenseLayer hidden{4, 3, std::vector<float>(12, 0.1f), std::vector<float>(4, 0.0f)};
+    DenseLayer out{2, 4, std::vector<float>(8, -0.2f), std::vector<float>(2, 0.05f)};
+    p.agents.push_back({hidden, out});
+  }
+  policy::PolicyMeta meta;
+  meta.version = 3;
+  meta.scenario_name = "seed";
+  meta.num_usvs = 2;
+  if (Status s = policy::SavePolicy(dir + "/policy_file_fuzz/seed.pb", p, meta); !s.ok()) {
+    std::fprintf(stderr, "make_fuzz_seeds: %s\n", s.message().c_str());
+    return 1;
+  }
+  return 0;
+}
