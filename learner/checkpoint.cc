@@ -14,6 +14,7 @@
 #include <sstream>
 
 #include "common/atomic_file.h"
+#include "common/textproto.h"
 #include "idl/checkpoint.pb.h"
 #include "idl/experiment.pb.h"
 #include "idl/options.pb.h"
@@ -171,11 +172,11 @@ Status Checkpointer::CheckConfiguration(const std::string& experiment,
                                         const std::string& scenario) const {
   proto::Experiment was_e, now_e;
   proto::Scenario was_s, now_s;
-  using google::protobuf::TextFormat;
-  if (!TextFormat::ParseFromString(experiment, &was_e) ||
-      !TextFormat::ParseFromString(scenario, &was_s) ||
-      !TextFormat::ParseFromString(experiment_text_, &now_e) ||
-      !TextFormat::ParseFromString(scenario_text_, &now_s)) {
+  const std::string& m = manifest_path();
+  if (!TextProtoFile().ParseText(experiment, m, &was_e).ok() ||
+      !TextProtoFile().ParseText(scenario, m, &was_s).ok() ||
+      !TextProtoFile().ParseText(experiment_text_, m, &now_e).ok() ||
+      !TextProtoFile().ParseText(scenario_text_, m, &now_s).ok()) {
     return Status::BadInput(manifest_path() + ": its experiment or scenario does not parse");
   }
   if (std::string d = FirstDifference(was_e, now_e); !d.empty()) {
@@ -203,8 +204,9 @@ Result<proto::CheckpointManifest> ReadManifest(const std::string& manifest) {
   std::stringstream text;
   text << in.rdbuf();
   proto::CheckpointManifest m;
-  if (!google::protobuf::TextFormat::ParseFromString(text.str(), &m)) {
-    return Status::BadInput(manifest + ": not a checkpoint manifest (corrupt or truncated)");
+  // A parser that reports, not logs: the one error line names the file and the place.
+  if (Status s = TextProtoFile().ParseText(text.str(), manifest, &m); !s.ok()) {
+    return Status::BadInput(s.message() + " (not a checkpoint manifest: corrupt or truncated?)");
   }
   if (m.format() != kFormat || !m.has_trainer() || !m.has_updates()) {
     return Status::BadInput(manifest + ": format " + std::to_string(m.format()) +

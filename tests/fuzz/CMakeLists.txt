@@ -24,7 +24,18 @@ flotilla_fuzz(replay_file_fuzz
   SOURCES replay_file_fuzz.cc ${PROJECT_SOURCE_DIR}/learner/replay_table.cc
   LIBS flotilla_common flotilla_idl)
 
-add_executable(make_fuzz_seeds make_fuzz_seeds.cc ${PROJECT_SOURCE_DIR}/learner/replay_table.cc)
-target_link_libraries(make_fuzz_seeds PRIVATE flotilla_policy flotilla_common flotilla_idl)
+add_executable(make_fuzz_seeds make_fuzz_seeds.cc ${PROJECT_SOURCE_DIR}/learner/replay_table.cc
+  ${PROJECT_SOURCE_DIR}/learner/checkpoint.cc ${PROJECT_SOURCE_DIR}/learner/rate_limiter.cc)
+target_link_libraries(make_fuzz_seeds PRIVATE flotilla_policy flotilla_sim flotilla_common
+  flotilla_idl)
+target_compile_definitions(make_fuzz_seeds PRIVATE FLOTILLA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_options(make_fuzz_seeds PRIVATE -fsanitize=address,undefined)
 add_dependencies(fuzz_all make_fuzz_seeds)
+
+# The checkpoint manifest with the parts that do not need LibTorch.
+flotilla_fuzz(checkpoint_manifest_fuzz
+  SOURCES checkpoint_manifest_fuzz.cc ${PROJECT_SOURCE_DIR}/learner/checkpoint.cc
+          ${PROJECT_SOURCE_DIR}/learner/replay_table.cc ${PROJECT_SOURCE_DIR}/learner/rate_limiter.cc
+  LIBS flotilla_sim flotilla_common flotilla_idl)
+target_compile_definitions(checkpoint_manifest_fuzz PRIVATE
+  FLOTILLA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")

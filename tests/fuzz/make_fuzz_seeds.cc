@@ -1,12 +1,19 @@
-// Writes the binary seeds of the fuzz corpora into DIR: a small valid replay-table file
-// (shape 2 x 6 x 2, as replay_file_fuzz expects) and a small valid policy.pb. The text
-// targets are seeded from deploy/configs/ instead. Usage: make_fuzz_seeds DIR
+// Writes the seeds of the fuzz corpora into DIR/<target>/: a small valid replay-table file
+// (shape 2 x 6 x 2, as replay_file_fuzz expects), a small valid policy.pb, and a checkpoint
+// of experiment_paper_2usv (its part files in DIR/checkpoint_files, its manifest as the
+// seed). The text targets are seeded from deploy/configs/ instead. Usage: make_fuzz_seeds DIR
 #include <cstdio>
+#include <filesystem>
 #include <string>
 #include <vector>
 
+#include "common/experiment.h"
+#include "learner/checkpoint.h"
+#include "learner/rate_limiter.h"
 #include "learner/replay_table.h"
 #include "policy/policy_file.h"
+#include "sim/env_spec.h"
+#include "sim/scenario.h"
 
 int main(int argc, char** argv) {
   using namespace flotilla;
@@ -40,5 +47,33 @@ int main(int argc, char** argv) {
     std::fprintf(stderr, "make_fuzz_seeds: %s\n", s.message().c_str());
     return 1;
   }
+  // A checkpoint as the learner writes it, with a stand-in trainer archive.
+  class SmallFile : public learner::Saveable {
+   public:
+    Status Save(const std::string& path, FileDigest* digest) const override {
+      AtomicFile f(path);
+      f.WriteValue(uint64_t{42});
+      if (Status s = f.Commit(); !s.ok()) return s;
+      *digest = f.digest();
+      return Status::Ok();
+    }
+    Status Restore(const std::string&) override { return Status::Ok(); }
+  } trainer;
+  auto exp = LoadExperiment(std::string(FLOTILLA_SOURCE_DIR) +
+                            "/deploy/configs/experiment_paper_2usv.textproto");
+  if (!exp.ok()) return 1;
+  auto scenario = sim::LoadScenario(exp.value().scenario_path);
+  if (!scenario.ok()) return 1;
+  const std::string files = dir + "/checkpoint_files";
+  learner::Checkpointer cp(files, exp.value(), scenario.value());
+  learner::ReplayTable replay(sim::MakeEnvSpec(scenario.value()), 1024, 1);
+  learner::RateLimiter limiter(exp.value().learner.limiter, 64);
+  learner::RunCounters run;
+  run.updates = 100;
+  if (Status s = cp.Write({&trainer, &replay, &limiter, &run}); !s.ok()) {
+    std::fprintf(stderr, "make_fuzz_seeds: %s\n", s.message().c_str());
+    return 1;
+  }
+  std::filesystem::rename(cp.manifest_path(), dir + "/checkpoint_manifest_fuzz/seed.textproto");
   return 0;
 }

@@ -206,10 +206,12 @@ TEST(CheckpointTest, ACorruptOrTruncatedFileIsRefusedNamingIt) {
   EXPECT_NE(truncated.status().message().find("truncated"), std::string::npos)
       << truncated.status().message();
 
-  ASSERT_TRUE(WriteFileAtomically(ck.manifest_path(), "updates: \"many\"").ok());
+  ASSERT_TRUE(WriteFileAtomically(ck.manifest_path(), "format: 1\nupdates: \"many\"").ok());
   auto bad_manifest = ck.Restore(Fresh().parts());
   ASSERT_FALSE(bad_manifest.ok());
-  EXPECT_NE(bad_manifest.status().message().find("manifest.textproto"), std::string::npos);
+  // One line with the place of the fault (the parser reports it, instead of logging it).
+  EXPECT_NE(bad_manifest.status().message().find(ck.manifest_path() + ":2:"), std::string::npos)
+      << bad_manifest.status().message();
 
   Checkpointer empty(dir.path() + "/none", Experiment(""), Scenario());
   auto missing = empty.Restore(Fresh().parts());
