@@ -3,11 +3,13 @@
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
 
+#include <chrono>
 #include <cstdio>
 #include <iostream>
 
 #include "actor/actor.h"
 #include "common/exit_code.h"
+#include "common/exit_deadline.h"
 #include "common/guarded_main.h"
 #include "common/log.h"
 #include "common/stop_signal.h"
@@ -118,6 +120,9 @@ int Main(int argc, char** argv) {
                                               });
   if (!actor.ok()) return Fail(actor.status());
   actor.value()->Run(stop.flag());
+  // Run drained what it could (2 s at most) and published the final status; only the DDS
+  // teardown is left, and SIGTERM must end the actor within 5 s whatever the network does.
+  flotilla::ExitIfStillRunningAfter(std::chrono::milliseconds(2000), flotilla::kExitOk);
   return flotilla::kExitOk;
 }
 

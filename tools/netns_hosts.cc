@@ -133,4 +133,8 @@ Status NetnsHosts::SetLink(int host, bool up) {
       {"ip", "-n", prefix_ + "-bridge", "link", "set", BridgePort(host), up ? "up" : "down"});
 }
 
+Status NetnsHosts::DeleteLink(int host) {
+  return Run({"ip", "-n", prefix_ + "-bridge", "link", "del", BridgePort(host)});
+}
+
 }  // namespace flotilla::tools

@@ -38,6 +38,8 @@ class NetnsHosts {
   // Takes host's link down or up at the bridge: its traffic stops both ways, as when a
   // cable is pulled.
   Status SetLink(int host, bool up);
+  // Deletes host's veth pair: the interface vanishes under the processes using it.
+  Status DeleteLink(int host);
 
  private:
   NetnsHosts() = default;

@@ -231,5 +231,28 @@ TEST_F(ClusterTest, AKilledLearnerResumesAndTheActorsReconnectByThemselves) {
   EXPECT_EQ(resumed->Finish(), 0);
 }
 
+TEST_F(ClusterTest, SigtermEndsAnActorWithinFiveSecondsAfterItsInterfaceVanished) {
+  auto learner = StartLearner();
+  ASSERT_TRUE(learner);
+  auto actor = StartActor(3);
+  ASSERT_TRUE(actor);
+  ASSERT_TRUE(learner->WaitFor(
+      [](const json& l) { return U(ActorIngest(l, 2), "transitions") > 0; }, seconds(60)))
+      << learner->last().dump();
+  ASSERT_TRUE(cluster_->DeleteLink(3).ok());
+  actor->ReadAvailable();
+  const auto t0 = Clock::now();
+  actor->Signal(SIGTERM);
+  // Its stdout closes when it exits: read until then, for 8 s at most.
+  actor->WaitFor([](const json&) { return false; }, seconds(8));
+  const double took = std::chrono::duration<double>(Clock::now() - t0).count();
+  if (took >= 8) actor->Signal(SIGKILL);
+  EXPECT_EQ(actor->Finish(), 0) << "after " << took << " s";
+  EXPECT_LT(took, 5.0) << "last: " << actor->last().dump();
+  EXPECT_TRUE(actor->last().value("stopping", false)) << actor->last().dump();
+  learner->Signal(SIGTERM);
+  EXPECT_EQ(learner->Finish(), 0);
+}
+
 }  // namespace
 }  // namespace flotilla
