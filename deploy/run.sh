@@ -7,6 +7,8 @@
 #                         default 2usv) on this box, then evaluate it next to APF
 #   deploy/run.sh paper   setup + build + the paper's Figures 3-7 and result tables (>= 3
 #                         training seeds per curve) in PAPER_DIR
+#   deploy/run.sh fuzz [SECONDS]   every libFuzzer target of tests/fuzz for SECONDS each
+#                         (default 600), in FUZZ_DIR (default build-fuzz/); fails on a finding
 # Environment: BUILD_DIR (default <repo>/build), JOBS (default: number of cores),
 #   CTEST_ARGS (extra ctest arguments, e.g. "-LE long" to skip long tests),
 #   TRAIN_MINUTES (default 5 for 2usv, 15 for 3usv and 4usv), RUN_DIR (default
@@ -31,6 +33,7 @@ PACKAGES=(
   libprotobuf-dev protobuf-compiler
   libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libssl-dev openssl
   libcairo2-dev
   nlohmann-json3-dev libspdlog-dev
   gnuplot-nox jq
@@ -243,14 +246,63 @@ paper() {
   log "done in $(((SECONDS - started) / 60)) min: $out (figures fig3-fig7 *.png, $table)"
 }
 
+# libFuzzer on every parser of outside input (tests/fuzz/), each target for SECONDS, in
+# build-fuzz/ (clang-14, ASan + UBSan, every library instrumented). Corpora grow in
+# build-fuzz/corpus/TARGET, seeded from deploy/configs/ (text), make_fuzz_seeds (binary
+# formats) and tests/fuzz/regressions/ (inputs of crashes found and fixed); a crash, leak or
+# timeout leaves its input in build-fuzz/findings/TARGET/ and fails the verb.
+fuzz() {
+  local seconds="${1:-600}" dir="${FUZZ_DIR:-$ROOT/build-fuzz}"
+  [[ "$seconds" =~ ^[1-9][0-9]*$ ]] || { log "fuzz: SECONDS must be a positive number, got '$seconds'"; exit 2; }
+  local missing=()
+  for p in clang-14 libfuzzer-14-dev; do
+    dpkg-query -W -f='${Status}' "$p" 2>/dev/null | grep -q "install ok installed" || missing+=("$p")
+  done
+  if [ "${#missing[@]}" -gt 0 ]; then
+    [ "$(id -u)" -eq 0 ] || { log "fuzz: missing ${missing[*]}; run as root"; exit 1; }
+    apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq "${missing[@]}"
+  fi
+  local flags="-fsanitize=fuzzer-no-link,address,undefined -fno-sanitize-recover=undefined"
+  CC=clang-14 CXX=clang++-14 cmake -S "$ROOT" -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    -DFLOTILLA_FUZZ=ON "-DCMAKE_C_FLAGS=$flags" "-DCMAKE_CXX_FLAGS=$flags" >/dev/null
+  cmake --build "$dir" -j "$JOBS" --target fuzz_all
+  local targets=(scenario_text_fuzz experiment_text_fuzz transition_batch_fuzz policy_weights_fuzz
+    policy_file_fuzz replay_file_fuzz checkpoint_manifest_fuzz)
+  for t in "${targets[@]}"; do mkdir -p "$dir/corpus/$t" "$dir/findings/$t"; done
+  cp "$ROOT"/deploy/configs/paper_*.textproto "$ROOT"/deploy/configs/mpe_*.textproto \
+    "$dir/corpus/scenario_text_fuzz/" 2>/dev/null || true
+  cp "$ROOT"/deploy/configs/experiment_*.textproto "$dir/corpus/experiment_text_fuzz/"
+  "$dir/bin/make_fuzz_seeds" "$dir/corpus"
+  cp "$ROOT"/tests/fuzz/regressions/policy_file_* "$dir/corpus/policy_file_fuzz/"
+  local failed=0 summary=()
+  for t in "${targets[@]}"; do
+    log "fuzz: $t for $seconds s"
+    local out="$dir/findings/$t/log.txt" rc=0
+    FUZZ_CHECKPOINT_FILES="$dir/corpus/checkpoint_files" ASAN_OPTIONS=detect_leaks=1 "$dir/bin/$t" -max_total_time="$seconds" -timeout=10 \
+      -rss_limit_mb=2048 -print_final_stats=1 -artifact_prefix="$dir/findings/$t/" \
+      "$dir/corpus/$t" >"$out" 2>&1 || rc=$?
+    local execs
+    execs="$(sed -n 's/^stat::number_of_executed_units: *//p' "$out" | tail -1)"
+    summary+=("$t: ${execs:-?} executions in $seconds s, exit $rc, corpus $(find "$dir/corpus/$t" -type f | wc -l) inputs")
+    if [ "$rc" -ne 0 ]; then
+      failed=1
+      log "fuzz: $t FOUND something (exit $rc): $(grep -m1 -E 'ERROR|SUMMARY|deadly|timeout' "$out")"
+      log "  input: $(ls "$dir/findings/$t" | grep -v log.txt | head -1); log: $out"
+    fi
+  done
+  printf '%s\n' "${summary[@]}"
+  [ "$failed" -eq 0 ] || exit 1
+}
+
 case "${1:-}" in
   setup) setup ;;
   build) build ;;
   test) setup; build; run_tests ;;
   train) setup; build; train "${2:-2usv}" ;;
   paper) setup; build; paper ;;
+  fuzz) setup; fuzz "${2:-600}" ;;
   *)
-    sed -n '2,16p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+    sed -n '2,18p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
     [ -n "${1:-}" ] && { log "unknown verb '$1'"; exit 2; }
     exit 2
     ;;
