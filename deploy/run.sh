@@ -9,6 +9,7 @@
 #                         training seeds per curve) in PAPER_DIR
 #   deploy/run.sh fuzz [SECONDS]   every libFuzzer target of tests/fuzz for SECONDS each
 #                         (default 600), in FUZZ_DIR (default build-fuzz/); fails on a finding
+#   deploy/run.sh test-asan   setup + the suite built with ASan + UBSan, in build-asan/
 # Environment: BUILD_DIR (default <repo>/build), JOBS (default: number of cores),
 #   CTEST_ARGS (extra ctest arguments, e.g. "-LE long" to skip long tests),
 #   TRAIN_MINUTES (default 5 for 2usv, 15 for 3usv and 4usv), RUN_DIR (default
@@ -294,6 +295,23 @@ fuzz() {
   [ "$failed" -eq 0 ] || exit 1
 }
 
+# The suite built with ASan + UBSan in build-asan/. A report from our code fails its test;
+# deploy/sanitizers/*.supp hold the only suppressions, each for third-party code with its
+# reason. CTEST_ARGS adds ctest arguments.
+test_asan() {
+  local dir="$ROOT/build-asan" flags="-fsanitize=address,undefined -fno-sanitize-recover=undefined"
+  cmake -S "$ROOT" -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    "-DCMAKE_C_FLAGS=$flags -fno-omit-frame-pointer" "-DCMAKE_CXX_FLAGS=$flags -fno-omit-frame-pointer" \
+    "-DCMAKE_EXE_LINKER_FLAGS=$flags" >/dev/null
+  cmake --build "$dir" -j "$JOBS"
+  local supp="$ROOT/deploy/sanitizers"
+  # shellcheck disable=SC2086
+  (cd "$dir" &&
+    ASAN_OPTIONS="detect_leaks=1" LSAN_OPTIONS="suppressions=$supp/lsan.supp" \
+      UBSAN_OPTIONS="print_stacktrace=1:halt_on_error=1:suppressions=$supp/ubsan.supp" \
+      ctest --output-on-failure -j "$JOBS" ${CTEST_ARGS:-})
+}
+
 case "${1:-}" in
   setup) setup ;;
   build) build ;;
@@ -301,8 +319,9 @@ case "${1:-}" in
   train) setup; build; train "${2:-2usv}" ;;
   paper) setup; build; paper ;;
   fuzz) setup; fuzz "${2:-600}" ;;
+  test-asan) setup; test_asan ;;
   *)
-    sed -n '2,18p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+    sed -n '2,19p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
     [ -n "${1:-}" ] && { log "unknown verb '$1'"; exit 2; }
     exit 2
     ;;
