@@ -303,8 +303,17 @@ Status Learner::Run(const std::atomic<bool>& stop) {
         evaluator_->Request(std::move(policy), loop_->version());
       }
       if (s.checkpoint_every > 0 && u % s.checkpoint_every == 0) {
-        if (Status c = Checkpoint(wall); !c.ok()) return c;
-        checkpointed_at = u;
+        // A full or read-only disk costs this checkpoint, not the run: the previous one
+        // stays complete (Checkpointer::Write replaces it only once the new one is).
+        if (Status c = Checkpoint(wall); c.ok()) {
+          checkpointed_at = u;
+        } else {
+          ProgressRecord r = Record("checkpoint_failed", wall);
+          r.checkpoint_error = c.message();
+          r.checkpoint_kept_updates = last_checkpoint_updates_;
+          progress_->Write(r);
+          log::Error("checkpoint failed, training goes on: {}", c.message());
+        }
       }
     }
     if (std::optional<EvalResult> e = evaluator_->TakeResult()) {

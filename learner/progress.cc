@@ -128,6 +128,10 @@ std::string ProgressRecord::ToJson() const {
     j["manifest"] = checkpoint_manifest;
     j["replay_saved"] = checkpoint_replay;
   }
+  if (event == "checkpoint_failed") {
+    j["error"] = checkpoint_error;
+    j["kept_updates"] = checkpoint_kept_updates;
+  }
   // Non-finite losses become null (JSON has no NaN) rather than an exception.
   return j.dump(-1, ' ', false, nlohmann::ordered_json::error_handler_t::replace);
 }
@@ -192,6 +196,8 @@ Result<ProgressRecord> ProgressRecord::FromJson(const std::string& line) {
     Get(j, "seconds", &r.checkpoint_seconds);
     Get(j, "manifest", &r.checkpoint_manifest);
     Get(j, "replay_saved", &r.checkpoint_replay);
+    Get(j, "error", &r.checkpoint_error);
+    Get(j, "kept_updates", &r.checkpoint_kept_updates);
   } catch (const json::exception& e) {
     return Status::BadInput(std::string("learner progress record: ") + e.what());
   }
@@ -202,7 +208,13 @@ void JsonLinesLogger::Write(const ProgressRecord& r) { out_ << r.ToJson() << std
 
 void ConsoleLogger::Write(const ProgressRecord& r) {
   char line[512];
-  if (r.event == "checkpoint") {
+  if (r.event == "checkpoint_failed") {
+    std::snprintf(line, sizeof(line),
+                  "[checkpoint FAILED] at %lld updates: %s; training goes on, the checkpoint of "
+                  "update %lld stays the one to resume from",
+                  static_cast<long long>(r.updates), r.checkpoint_error.c_str(),
+                  static_cast<long long>(r.checkpoint_kept_updates));
+  } else if (r.event == "checkpoint") {
     std::snprintf(line, sizeof(line), "[checkpoint] %lld updates, replay %s, in %.2fs: %s",
                   static_cast<long long>(r.updates),
                   r.checkpoint_replay ? std::to_string(r.replay_size).c_str() : "not saved",

@@ -17,7 +17,7 @@ namespace flotilla::learner {
 // metrics.csv row are all written from. The --json form is the schema `flotilla train`
 // reads back (ToJson/FromJson), so writer and reader share one definition.
 struct ProgressRecord {
-  // start | resumed | status | eval | checkpoint | final
+  // start | resumed | status | eval | checkpoint | checkpoint_failed | final
   std::string event;
   uint64_t incarnation = 0;  // the learner life's id (PolicyWeights.incarnation)
   double wall_s = 0;         // training seconds over the whole run
@@ -67,6 +67,10 @@ struct ProgressRecord {
   double checkpoint_seconds = 0;
   std::string checkpoint_manifest;
   bool checkpoint_replay = false;
+  // checkpoint_failed events only: why, and the update count of the checkpoint that stays
+  // the one to resume from (0: none yet)
+  std::string checkpoint_error;
+  int64_t checkpoint_kept_updates = 0;
 
   // One JSON object on one line.
   std::string ToJson() const;

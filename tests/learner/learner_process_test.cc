@@ -1,6 +1,7 @@
 // flotilla-learner and flotilla-actor processes on the loopback DDS configuration.
 #include <gtest/gtest.h>
 #include <signal.h>
+#include <unistd.h>
 
 #include <chrono>
 #include <cstdlib>
@@ -13,6 +14,7 @@
 #include "policy/policy_file.h"
 #include "policy/random_policy.h"
 #include "tests/support/dds_test_support.h"
+#include "tests/support/json_process.h"
 #include "tests/support/json_support.h"
 
 namespace flotilla {
@@ -199,6 +201,81 @@ TEST(LearnerProcessTest, AStoppedRunResumesFromItsCheckpointWithTheSameUpdateCou
   EXPECT_EQ(nowhere_code, 2);
   EXPECT_NE(nowhere_out.find("nowhere/checkpoint/manifest.textproto"), std::string::npos)
       << nowhere_out;
+}
+
+// A small tmpfs mounted over a folder for the test's life (root only): a disk that fills up.
+class SmallDisk {
+ public:
+  SmallDisk(const std::string& dir, const std::string& size) : dir_(dir) {
+    std::filesystem::create_directories(dir);
+    auto p =
+        Subprocess::Spawn({"/bin/mount", "-t", "tmpfs", "-o", "size=" + size, "tmpfs", dir}, false);
+    mounted_ = p.ok() && p.value().Wait() == 0;
+  }
+  ~SmallDisk() {
+    if (!mounted_) return;
+    auto p = Subprocess::Spawn({"/bin/umount", dir_}, false);
+    if (p.ok()) p.value().Wait();
+  }
+  bool mounted() const { return mounted_; }
+
+ private:
+  std::string dir_;
+  bool mounted_ = false;
+};
+
+TEST(LearnerProcessTest, ACheckpointThatCannotBeWrittenIsReportedAndTheRunGoesOn) {
+  if (geteuid() != 0) GTEST_SKIP() << "needs root to mount a small tmpfs";
+  testing::TempDir dir;
+  const std::string exp = WriteLearnerExperiment(dir, "checkpoint_every: 100");
+  const std::string run = testing::UniqueRun("full-disk");
+  const std::string run_dir = dir.path() + "/run";
+  const std::string domain = std::to_string(testing::TestDomain());
+  SmallDisk disk(run_dir + "/checkpoint", "1m");
+  ASSERT_TRUE(disk.mounted()) << "mount -t tmpfs failed";
+  auto actor = Subprocess::Spawn({testing::ActorBinary(), "--config", exp, "--run", run,
+                                  "--actor-id", "1", "--domain", domain, "--json"},
+                                 true);
+  ASSERT_TRUE(actor.ok()) << actor.status().message();
+  auto spawned = Subprocess::Spawn({LearnerBinary(), "--config", exp, "--run", run, "--run-dir",
+                                    run_dir, "--domain", domain, "--json"},
+                                   true);
+  ASSERT_TRUE(spawned.ok()) << spawned.status().message();
+  testing::JsonProcess learner(std::move(spawned).value());
+  // The replay table grows with every checkpoint until two no longer fit in 1 MB.
+  ASSERT_TRUE(learner.WaitFor(
+      [](const nlohmann::json& l) { return l.value("event", "") == "checkpoint_failed"; },
+      std::chrono::seconds(120)))
+      << learner.last().dump();
+  const nlohmann::json failed = learner.last();
+  const int64_t kept = failed.value("kept_updates", int64_t{0});
+  EXPECT_GE(kept, 100) << failed.dump();
+  EXPECT_NE(failed.value("error", "").find(run_dir + "/checkpoint/"), std::string::npos)
+      << failed.dump();
+  // Training goes on past the failed checkpoint.
+  const int64_t failed_at = failed.value("updates", int64_t{0});
+  EXPECT_TRUE(learner.WaitFor(
+      [&](const nlohmann::json& l) { return l.value("updates", int64_t{0}) >= failed_at + 150; },
+      std::chrono::seconds(60)))
+      << learner.last().dump();
+  learner.Signal(SIGTERM);
+  learner.Finish();  // its final checkpoint may fail too: reported, exit code not 0
+  actor.value().Signal(SIGTERM);
+  actor.value().Wait();
+
+  // The checkpoint that was kept is complete: a run resumed from a copy of it starts there.
+  const std::string copy = dir.path() + "/copy";
+  std::filesystem::create_directories(copy);
+  std::filesystem::copy(run_dir + "/checkpoint", copy + "/checkpoint");
+  // (Without an actor it trains on its restored table for a few seconds, then stops.)
+  auto [code, out] = RunLearner({"--config", exp, "--run", run + "-b", "--run-dir", copy,
+                                 "--domain", domain, "--json", "--resume", "--minutes", "0.05"});
+  EXPECT_EQ(code, 0) << out;
+  const size_t at = out.find("{\"event\":\"resumed\"");
+  ASSERT_NE(at, std::string::npos) << out;
+  const std::string resumed = out.substr(at, out.find('\n', at) - at);
+  // The kept checkpoint, or a later one if the final checkpoint at SIGTERM still fitted.
+  EXPECT_GE(testing::JsonField(resumed, "updates"), kept) << resumed;
 }
 
 TEST(LearnerProcessTest, ABadExperimentIsRefusedWithTheField) {
