@@ -227,11 +227,14 @@ class SmallDisk {
 TEST(LearnerProcessTest, ACheckpointThatCannotBeWrittenIsReportedAndTheRunGoesOn) {
   if (geteuid() != 0) GTEST_SKIP() << "needs root to mount a small tmpfs";
   testing::TempDir dir;
-  const std::string exp = WriteLearnerExperiment(dir, "checkpoint_every: 100");
+  // Without the replay table a checkpoint is the trainer's file alone (311 KB for these
+  // networks): the first fits in 512 KB, the second does not while the first is kept.
+  const std::string exp =
+      WriteLearnerExperiment(dir, "checkpoint_every: 100 checkpoint_replay: false");
   const std::string run = testing::UniqueRun("full-disk");
   const std::string run_dir = dir.path() + "/run";
   const std::string domain = std::to_string(testing::TestDomain());
-  SmallDisk disk(run_dir + "/checkpoint", "1m");
+  SmallDisk disk(run_dir + "/checkpoint", "512k");
   ASSERT_TRUE(disk.mounted()) << "mount -t tmpfs failed";
   auto actor = Subprocess::Spawn({testing::ActorBinary(), "--config", exp, "--run", run,
                                   "--actor-id", "1", "--domain", domain, "--json"},
@@ -242,14 +245,13 @@ TEST(LearnerProcessTest, ACheckpointThatCannotBeWrittenIsReportedAndTheRunGoesOn
                                    true);
   ASSERT_TRUE(spawned.ok()) << spawned.status().message();
   testing::JsonProcess learner(std::move(spawned).value());
-  // The replay table grows with every checkpoint until two no longer fit in 1 MB.
   ASSERT_TRUE(learner.WaitFor(
       [](const nlohmann::json& l) { return l.value("event", "") == "checkpoint_failed"; },
       std::chrono::seconds(120)))
       << learner.last().dump();
   const nlohmann::json failed = learner.last();
   const int64_t kept = failed.value("kept_updates", int64_t{0});
-  EXPECT_GE(kept, 100) << failed.dump();
+  EXPECT_EQ(kept, 100) << failed.dump();
   EXPECT_NE(failed.value("error", "").find(run_dir + "/checkpoint/"), std::string::npos)
       << failed.dump();
   // Training goes on past the failed checkpoint.
