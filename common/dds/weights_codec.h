@@ -15,8 +15,8 @@ namespace flotilla::dds {
 // Checksum over version, shapes, activations and parameters.
 uint64_t PolicyChecksum(const flotilla_msg_PolicyWeights& w);
 
-// Points `msg` at `params` (no copy: params must outlive msg; msg owns nothing) and stamps
-// run, version and checksum. `layers` is scratch storage that must outlive msg too.
+// Points `msg` at `params` and `run` (no copy: both must outlive msg; msg owns nothing) and
+// stamps version and checksum. `layers` is scratch storage that must outlive msg too.
 void FillPolicyMessage(const PolicyParams& params, const std::string& run, uint64_t version,
                        std::vector<flotilla_msg_AgentPolicy>* agents,
                        std::vector<std::vector<flotilla_msg_Layer>>* layers,

@@ -12,9 +12,11 @@ namespace {
 const PolicyShape kShape{{2, 5, 2}, {8, 8}};
 
 struct Message {
-  explicit Message(const PolicyParams& p, const std::string& run = "r", uint64_t version = 3) {
+  explicit Message(const PolicyParams& p, const std::string& r = "r", uint64_t version = 3)
+      : run(r) {
     FillPolicyMessage(p, run, version, &agents, &layers, &msg);
   }
+  std::string run;  // msg.run points into it (found by ASan: it pointed at a temporary)
   std::vector<flotilla_msg_AgentPolicy> agents;
   std::vector<std::vector<flotilla_msg_Layer>> layers;
   flotilla_msg_PolicyWeights msg;

@@ -13,10 +13,11 @@ const PolicyShape kShape{{2, 5, 2}, {8}};
 
 // A PolicyWeights sample pointing at `params` (which must outlive it).
 struct Sample {
-  Sample(const PolicyParams& p, const std::string& run, uint64_t version) : params(p) {
+  Sample(const PolicyParams& p, const std::string& r, uint64_t version) : params(p), run(r) {
     FillPolicyMessage(params, run, version, &agents, &layers, &msg);
   }
   PolicyParams params;
+  std::string run;  // msg.run points into it
   std::vector<flotilla_msg_AgentPolicy> agents;
   std::vector<std::vector<flotilla_msg_Layer>> layers;
   flotilla_msg_PolicyWeights msg;
