@@ -67,7 +67,9 @@ void Actor::PublishStatus(bool stopping, double steps_per_s) {
   st.waiting_for_weights = rollout_->needs_policy();
   st.stopping = stopping;
   st.throttled = throttled_;
-  status_->Publish(st);
+  // Toward a learner that went silent (its host cut off) a DDS write can block the env loop
+  // in sendmsg for seconds: the status then goes to stdout and the metrics only.
+  if (!learner_silent_) status_->Publish(st);
   if (on_status_) on_status_(st);
 }
 
@@ -83,7 +85,8 @@ void Actor::Run(const std::atomic<bool>& stop) {
   while (!stop) {
     if (const auto now = Clock::now(); now - last_poll >= std::chrono::milliseconds(20)) {
       throttled_ = learner_status_->SlowDown(now);
-      sender_->Hold(learner_status_->WentSilent(now));
+      learner_silent_ = learner_status_->WentSilent(now);
+      sender_->Hold(learner_silent_);
       last_poll = now;
     }
     if (options_.max_steps > 0 && rollout_->env_steps() >= options_.max_steps) break;

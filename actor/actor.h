@@ -53,6 +53,7 @@ class Actor {
   std::unique_ptr<dds::ActorStatusWriter> status_;
   std::unique_ptr<dds::LearnerStatusReader> learner_status_;
   bool throttled_ = false;
+  bool learner_silent_ = false;  // no learner status for 3 s: hold batches and status
   OnStatus on_status_;
   bool waiting_said_ = false;
   uint64_t learner_incarnation_ = 0;  // of the policy in use

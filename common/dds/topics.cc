@@ -35,9 +35,6 @@ dds_qos_t* StatusQos() {
   dds_qos_t* q = dds_create_qos();
   dds_qset_reliability(q, DDS_RELIABILITY_BEST_EFFORT, 0);
   dds_qset_history(q, DDS_HISTORY_KEEP_LAST, 1);
-  // A latency budget makes Cyclone send from its own thread: towards a host whose link is
-  // down, sendmsg blocks for seconds, and the env loop that publishes must not.
-  dds_qset_latency_budget(q, DDS_MSECS(5));
   return q;
 }
 

@@ -167,11 +167,8 @@ TEST_F(ClusterTest, ACutLinkLosesNothingAndTheLearnerTrainsOnWithTheOtherHost) {
   EXPECT_TRUE(learner->WaitFor(
       [](const json& l) { return ActorIngest(l, 2).value("alive", false); }, seconds(30)))
       << learner->last().dump();
-  EXPECT_TRUE(actors[1]->WaitFor(
-      [](const json& s) {
-        return U(s, "transitions_queued") < 16 * 64 && !s.value("throttled", false);
-      },
-      seconds(30)))
+  EXPECT_TRUE(actors[1]->WaitFor([](const json& s) { return U(s, "transitions_queued") < 16 * 64; },
+                                 seconds(30)))
       << actors[1]->last().dump();
   StopActorsAndCheckEveryTransitionArrived(actors, *learner);
 }

@@ -13,10 +13,12 @@ const PolicyShape kShape{{2, 5, 2}, {8, 8}};
 
 struct Message {
   explicit Message(const PolicyParams& p, const std::string& r = "r", uint64_t version = 3)
-      : run(r) {
-    FillPolicyMessage(p, run, version, &agents, &layers, &msg);
+      : params(p), run(r) {
+    FillPolicyMessage(params, run, version, &agents, &layers, &msg);
   }
-  std::string run;  // msg.run points into it (found by ASan: it pointed at a temporary)
+  // msg points into both (found by ASan: it pointed into temporaries).
+  PolicyParams params;
+  std::string run;
   std::vector<flotilla_msg_AgentPolicy> agents;
   std::vector<std::vector<flotilla_msg_Layer>> layers;
   flotilla_msg_PolicyWeights msg;
