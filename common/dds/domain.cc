@@ -37,7 +37,6 @@ Result<Domain> Domain::Open(uint32_t domain_id, const std::string& configuration
   if (security != nullptr) {
     qos = dds_create_qos();
     AddSecurityProperties(*security, qos);
-    d.security_role_ = security->role;
   }
   const dds_entity_t participant = dds_create_participant(domain_id, qos, nullptr);
   if (qos != nullptr) dds_delete_qos(qos);

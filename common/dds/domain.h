@@ -61,15 +61,12 @@ class Domain {
   uint32_t id() const { return id_; }
   // "loopback (built-in ...)" or the configuration given.
   const std::string& configuration() const { return configuration_; }
-  // The security role ("learner", "actor", "monitor"), or "" for a plain participant.
-  const std::string& security_role() const { return security_role_; }
 
  private:
   Entity domain_;  // only when we configured it; destroyed after the participant
   Entity participant_;
   uint32_t id_ = 0;
   std::string configuration_;
-  std::string security_role_;
 };
 
 // The built-in loopback-only configuration (deploy/dds/loopback.xml, embedded at build).

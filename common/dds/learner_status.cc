@@ -39,18 +39,12 @@ void LearnerStatusReader::OnDataAvailable(dds_entity_t reader, void* self) {
   auto* r = static_cast<LearnerStatusReader*>(self);
   // The listener can fire while Open is still moving the reader into place: take through
   // the handle it is given.
-  void* buf[1] = {nullptr};
-  dds_sample_info_t info;
-  while (dds_take(reader, buf, &info, 1, 1) > 0) {
-    if (info.valid_data) {
-      r->slow_down_ = static_cast<const flotilla_msg_LearnerStatus*>(buf[0])->slow_down;
-      r->heard_ns_ =
-          std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch())
-              .count();
-    }
-    dds_return_loan(reader, buf, 1);
-    buf[0] = nullptr;
-  }
+  TakeEach<flotilla_msg_LearnerStatus>(reader, [r](const flotilla_msg_LearnerStatus& st) {
+    r->slow_down_ = st.slow_down;
+    r->heard_ns_ =
+        std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch())
+            .count();
+  });
 }
 
 LearnerStatusReader::Clock::time_point LearnerStatusReader::heard_at() const {

@@ -31,20 +31,24 @@ std::string Absolute(const std::string& path) {
   return out;
 }
 
-Result<X509Ptr> ReadCertificate(const std::string& path) {
+// One PEM object from `path` with `read` (PEM_read_bio_X509, PEM_read_bio_PrivateKey), or
+// an error naming the file and `what` it should have held.
+template <typename Ptr, typename Read>
+Result<Ptr> ReadPem(const std::string& path, Read read, const std::string& what) {
   BioPtr bio(BIO_new_file(path.c_str(), "r"));
   if (!bio) return Status::Io(path + ": cannot be read");
-  X509Ptr cert(PEM_read_bio_X509(bio.get(), nullptr, nullptr, nullptr));
-  if (!cert) return Status::BadInput(path + ": not a PEM certificate");
-  return cert;
+  Ptr p(read(bio.get(), nullptr, nullptr, nullptr));
+  if (!p) return Status::BadInput(path + ": not " + what);
+  return p;
+}
+
+Result<X509Ptr> ReadCertificate(const std::string& path) {
+  return ReadPem<X509Ptr>(path, PEM_read_bio_X509, "a PEM certificate");
 }
 
 Result<KeyPtr> ReadKey(const std::string& path) {
-  BioPtr bio(BIO_new_file(path.c_str(), "r"));
-  if (!bio) return Status::Io(path + ": cannot be read");
-  KeyPtr key(PEM_read_bio_PrivateKey(bio.get(), nullptr, nullptr, nullptr));
-  if (!key) return Status::BadInput(path + ": not a PEM private key (or one with a password)");
-  return key;
+  return ReadPem<KeyPtr>(path, PEM_read_bio_PrivateKey,
+                         "a PEM private key (or one with a password)");
 }
 
 // ok when `cert` chains to `ca` and is valid now; otherwise the verifier's reason.

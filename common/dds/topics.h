@@ -1,6 +1,7 @@
 #pragma once
 
 #include <string>
+#include <utility>
 
 #include "common/dds/domain.h"
 #include "idl/messages.h"
@@ -44,19 +45,23 @@ struct Endpoint {
 // Takes every sample waiting on `reader` (on loan, one at a time: occasional topics are
 // small and rare) and calls fn(const T&) for each one that carries data. Returns how many.
 template <typename T, typename Fn>
-int TakeEach(const Endpoint& reader, Fn&& fn) {
+int TakeEach(dds_entity_t reader, Fn&& fn) {
   void* buf[1] = {nullptr};
   dds_sample_info_t info;
   int taken = 0;
-  while (dds_take(reader.endpoint.get(), buf, &info, 1, 1) > 0) {
+  while (dds_take(reader, buf, &info, 1, 1) > 0) {
     if (info.valid_data) {
       fn(*static_cast<const T*>(buf[0]));
       ++taken;
     }
-    dds_return_loan(reader.endpoint.get(), buf, 1);
+    dds_return_loan(reader, buf, 1);
     buf[0] = nullptr;
   }
   return taken;
+}
+template <typename T, typename Fn>
+int TakeEach(const Endpoint& reader, Fn&& fn) {
+  return TakeEach<T>(reader.endpoint.get(), std::forward<Fn>(fn));
 }
 
 // Writes one sample of an occasional topic (weights, status) and sends it at once: the
