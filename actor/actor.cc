@@ -23,9 +23,9 @@ Result<std::unique_ptr<Actor>> Actor::Create(const dds::Domain& domain,
       scenario, settings, options.actor_id,
       [self](dds::OwnedBatch b) { self->sender_->Enqueue(std::move(b)); });
   const EnvSpec& spec = a->rollout_->spec();
-  auto sender = dds::TransitionSender::Create(domain, options.run, options.actor_id, spec,
-                                              static_cast<int>(settings.write_timeout_ms),
-                                              static_cast<size_t>(settings.memory_cap_mb) << 20);
+  auto sender = dds::TransitionSender::Create(
+      domain, options.run, options.actor_id, spec, static_cast<int>(settings.write_timeout_ms),
+      static_cast<size_t>(settings.memory_cap_mb) << 20, options.incarnation, /*retain=*/true);
   if (!sender.ok()) return sender.status();
   a->sender_ = std::move(sender).value();
   auto weights = dds::WeightsClient::Start(domain, options.run, {spec, settings.policy_hidden});
@@ -35,7 +35,8 @@ Result<std::unique_ptr<Actor>> Actor::Create(const dds::Domain& domain,
   if (!status.ok()) return status.status();
   a->status_ = std::move(status).value();
   // The learner publishes its status every second: three missed ones mean it is gone.
-  auto learner = dds::LearnerStatusReader::Open(domain, options.run, std::chrono::seconds(3));
+  auto learner = dds::LearnerStatusReader::Open(domain, options.run, std::chrono::seconds(3),
+                                                options.actor_id, options.incarnation);
   if (!learner.ok()) return learner.status();
   a->learner_status_ = std::move(learner).value();
   return a;
@@ -62,6 +63,9 @@ void Actor::PublishStatus(bool stopping, double steps_per_s) {
   const dds::SenderCounters& c = sender_->counters();
   st.write_timeouts = c.write_timeouts;
   st.transitions_sent = c.transitions_sent;
+  st.transitions_acked = c.transitions_acked;
+  st.transitions_resent = c.transitions_resent;
+  st.actor_incarnation = options_.incarnation;
   st.transitions_queued = c.transitions_queued;
   st.transitions_dropped = c.transitions_dropped;
   st.waiting_for_weights = rollout_->needs_policy();
@@ -71,6 +75,21 @@ void Actor::PublishStatus(bool stopping, double steps_per_s) {
   // in sendmsg for seconds: the status then goes to stdout and the metrics only.
   if (!learner_silent_) status_->Publish(st);
   if (on_status_) on_status_(st);
+}
+
+void Actor::FollowAcks() {
+  const dds::LearnerAck ack = learner_status_->ack();
+  if (ack.learner_incarnation == 0) return;  // no learner heard yet
+  if (ack.learner_incarnation != acked_by_) {
+    if (acked_by_ != 0) {
+      log::Info("actor {}: a new learner incarnation holds batches below {}; writing the rest again",
+                options_.actor_id, ack.next_sequence);
+    }
+    sender_->Rewind(ack.next_sequence);
+    acked_by_ = ack.learner_incarnation;
+  } else {
+    sender_->Acknowledge(ack.next_sequence);
+  }
 }
 
 void Actor::Run(const std::atomic<bool>& stop) {
@@ -87,6 +106,7 @@ void Actor::Run(const std::atomic<bool>& stop) {
       throttled_ = learner_status_->SlowDown(now);
       learner_silent_ = learner_status_->WentSilent(now);
       sender_->Hold(learner_silent_);
+      FollowAcks();
       last_poll = now;
     }
     if (options_.max_steps > 0 && rollout_->env_steps() >= options_.max_steps) break;

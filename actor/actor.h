@@ -22,13 +22,17 @@ struct ActorOptions {
   uint32_t actor_id = 0;
   int64_t max_steps = 0;  // env steps, 0 = until stopped
   std::string host;       // reported in ActorStatus
+  // This life's id, stamped on every TransitionBatch (the main draws it at start; nonzero).
+  uint64_t incarnation = 0;
 };
 
 // One flotilla-actor process: Rollout (envs + policy + exploration + batching) feeding a
 // TransitionSender, a WeightsClient swapping in new policies between steps, and an
 // ActorStatus about once per status period. It waits for the learner only when warm-up is
 // over and no policy has arrived yet, and while the learner's status asks actors to slow
-// down (the trainer is far behind the data).
+// down (the trainer is far behind the data). Written batches stay in the sender until the
+// learner acknowledges them (LearnerStatus.acks), so a learner that is killed and resumed
+// gets again what it had not journaled.
 class Actor {
  public:
   using OnStatus = std::function<void(const flotilla_msg_ActorStatus&)>;
@@ -44,6 +48,9 @@ class Actor {
  private:
   Actor() = default;
   void PublishStatus(bool stopping, double steps_per_s);
+  // Applies the learner's newest acknowledgement; a new learner incarnation gets the
+  // unacknowledged batches again.
+  void FollowAcks();
 
   ActorOptions options_;
   ActorSettings settings_;
@@ -57,6 +64,7 @@ class Actor {
   OnStatus on_status_;
   bool waiting_said_ = false;
   uint64_t learner_incarnation_ = 0;  // of the policy in use
+  uint64_t acked_by_ = 0;  // the learner incarnation whose acknowledgements the sender follows
 };
 
 }  // namespace flotilla::actor

@@ -106,6 +106,38 @@ void RunCounters::RestoreFrom(const proto::CheckpointManifest& manifest) {
   training_s = manifest.training_s();
 }
 
+void IngestState::SaveTo(proto::CheckpointManifest* manifest) const {
+  for (const dds::ActorRecord& r : ledger) {
+    proto::IngestLife* l = manifest->add_ingest();
+    l->set_actor_id(r.actor_id);
+    l->set_incarnation(r.incarnation);
+    l->set_batches(r.batches);
+    l->set_transitions(r.transitions);
+    l->set_next_sequence(r.next_sequence);
+    l->set_gaps(r.gaps);
+    l->set_policy_version(r.policy_version);
+    for (uint64_t m : r.missing) l->add_missing(m);
+  }
+  if (!journal.empty()) manifest->set_journal(journal);
+}
+
+void IngestState::RestoreFrom(const proto::CheckpointManifest& manifest) {
+  ledger.clear();
+  for (const proto::IngestLife& l : manifest.ingest()) {
+    dds::ActorRecord r;
+    r.actor_id = l.actor_id();
+    r.incarnation = l.incarnation();
+    r.batches = l.batches();
+    r.transitions = l.transitions();
+    r.next_sequence = l.next_sequence();
+    r.gaps = l.gaps();
+    r.policy_version = l.policy_version();
+    r.missing.insert(l.missing().begin(), l.missing().end());
+    ledger.push_back(std::move(r));
+  }
+  journal = manifest.journal();
+}
+
 Checkpointer::Checkpointer(std::string dir, const ExperimentConfig& experiment,
                            const sim::ScenarioConfig& scenario)
     : dir_(std::move(dir)), experiment_text_(experiment.text), scenario_text_(scenario.text) {}
@@ -128,6 +160,7 @@ Status Checkpointer::Write(const CheckpointParts& parts) {
   m.set_format(kFormat);
   parts.run->SaveTo(&m);
   if (parts.replay != nullptr) parts.limiter->SaveTo(&m);
+  if (parts.replay != nullptr && parts.ingest != nullptr) parts.ingest->SaveTo(&m);
   char when[32];
   const std::time_t now = std::time(nullptr);
   std::strftime(when, sizeof(when), "%Y-%m-%d %H:%M:%S", std::localtime(&now));
@@ -160,8 +193,10 @@ Status Checkpointer::Write(const CheckpointParts& parts) {
   std::error_code ec;
   for (const auto& entry : std::filesystem::directory_iterator(dir_, ec)) {
     const std::string name = entry.path().filename().string();
-    const bool ours = name.rfind("trainer-", 0) == 0 || name.rfind("replay-", 0) == 0;
-    if (ours && name != m.trainer().name() && name != m.replay().name()) {
+    const bool ours = name.rfind("trainer-", 0) == 0 || name.rfind("replay-", 0) == 0 ||
+                      name.rfind("journal-", 0) == 0;
+    if (ours && name != m.trainer().name() && name != m.replay().name() &&
+        name != m.journal()) {
       std::filesystem::remove(entry.path(), ec);
     }
   }
@@ -244,6 +279,7 @@ Result<bool> Checkpointer::Restore(const CheckpointParts& parts) const {
   if (replay_path.empty()) return false;
   if (Status s = parts.replay->Restore(replay_path); !s.ok()) return s;
   parts.limiter->RestoreFrom(m);
+  if (parts.ingest != nullptr) parts.ingest->RestoreFrom(m);
   return true;
 }
 

@@ -3,7 +3,9 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <vector>
 
+#include "common/dds/sequence_tracker.h"
 #include "common/experiment.h"
 #include "common/status.h"
 #include "learner/saveable.h"
@@ -24,6 +26,16 @@ struct RunCounters : ManifestPart {
   void RestoreFrom(const proto::CheckpointManifest& manifest) override;
 };
 
+// The ingest's ledger (every actor life's sequence numbers in the replay table) and the
+// journal of what arrives after the checkpoint; saved and restored with the replay table.
+struct IngestState : ManifestPart {
+  std::vector<dds::ActorRecord> ledger;
+  std::string journal;  // file name in the checkpoint folder; empty: none
+
+  void SaveTo(proto::CheckpointManifest* manifest) const override;
+  void RestoreFrom(const proto::CheckpointManifest& manifest) override;
+};
+
 // The parts a checkpoint gathers; each saves and restores its own state.
 struct CheckpointParts {
   Saveable* trainer = nullptr;
@@ -32,12 +44,13 @@ struct CheckpointParts {
   // resumed run refills min_size_to_sample before training).
   ManifestPart* limiter = nullptr;
   RunCounters* run = nullptr;
+  IngestState* ingest = nullptr;  // with the replay table; null: not kept
 };
 
 // The learner's checkpoints in one folder (RUN_DIR/checkpoint). Write(): each part saves
 // itself to a new file, then manifest.textproto (idl/checkpoint.proto: the files' sizes and
 // checksums and the counters) is replaced atomically, then the previous checkpoint's files
-// are removed; a crash at any point leaves one complete checkpoint. Restore(): manifest ->
+// (and journals it does not name) are removed; a crash at any point leaves one complete checkpoint. Restore(): manifest ->
 // configuration compared with this run's (fields marked resume_may_change in the schema
 // may differ) -> every file's size and checksum -> each part restores itself. Any failure
 // names the file; every check runs before the first part changes, and each part restores

@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <cerrno>
+#include <cstdio>
 #include <cstring>
 
 #include "common/log.h"
@@ -60,6 +61,23 @@ Result<std::unique_ptr<Learner>> Learner::Create(const dds::Domain& domain,
   l->checkpoints_ =
       std::make_unique<Checkpointer>(options.run_dir + "/checkpoint", experiment, scenario);
   if (Status st = l->StartFrom(); !st.ok()) return st;
+  dds::SequenceTracker ledger(l->ingest_state_.ledger);
+  if (l->journaling()) {
+    const std::string dir = options.run_dir + "/checkpoint";
+    if (mkdir(dir.c_str(), 0755) != 0 && errno != EEXIST) {
+      return Status::Io(dir + ": cannot create checkpoint folder: " + std::strerror(errno));
+    }
+    if (options.resume) {
+      if (Status st = l->ReplayJournal(&ledger); !st.ok()) return st;
+    } else {
+      // Until the first checkpoint (at the start of Run) names a journal of its own.
+      l->ingest_state_.journal = "journal-start.bin";
+      std::remove((dir + "/" + l->ingest_state_.journal).c_str());
+    }
+    auto journal = IngestJournal::Open(dir + "/" + l->ingest_state_.journal, spec);
+    if (!journal.ok()) return journal.status();
+    l->journal_ = std::move(journal).value();
+  }
 
   auto weights = dds::WeightsPublisher::Create(domain, options.run, options.incarnation);
   if (!weights.ok()) return weights.status();
@@ -90,20 +108,30 @@ Result<std::unique_ptr<Learner>> Learner::Create(const dds::Domain& domain,
   ReplayTable* replay = l->replay_.get();
   RateLimiter* limiter = l->limiter_.get();
   EpisodeAssembler* episodes = l->episodes_.get();
+  Learner* self = l.get();
   auto ingest = dds::TransitionIngest::Start(
       domain, options.run, spec,
-      [replay, limiter, episodes](const flotilla_msg_TransitionBatch& b) {
+      [self, replay, limiter, episodes](const flotilla_msg_TransitionBatch& b) {
         if (episodes != nullptr) {
           episodes->Insert({b.obs._buffer, b.actions._buffer, b.rewards._buffer, b.terminal._buffer,
                             b.truncated._buffer, static_cast<int>(b.count), b.policy_version,
                             b.actor_id, b.sequence_number, b.num_envs, b.first_env});
           return;
         }
+        // Journaled before the ledger entry: an acknowledged batch is always in the journal.
+        // The checkpoint swaps journal_ only while the ingest is paused.
+        if (self->journal_ && !self->journal_failed_) {
+          if (Status s = self->journal_->Append(b); !s.ok()) {
+            self->journal_failed_ = true;
+            log::Error("{}; acknowledgements stop, the actors keep their batches", s.message());
+          }
+        }
         replay->Insert({b.obs._buffer, b.actions._buffer, b.rewards._buffer, b.next_obs._buffer,
                         b.terminal._buffer, static_cast<int>(b.count), b.policy_version,
                         b.actor_id});
         limiter->Inserted(b.count);
-      });
+      },
+      std::move(ledger));
   if (!ingest.ok()) return ingest.status();
   l->ingest_ = std::move(ingest).value();
   return l;
@@ -125,14 +153,47 @@ Status Learner::StartFrom() {
     }
     return Status::Ok();
   }
-  Result<bool> restored =
-      checkpoints_->Restore({trainer_.get(), replay_.get(), limiter_.get(), &before_});
+  Result<bool> restored = checkpoints_->Restore(
+      {trainer_.get(), replay_.get(), limiter_.get(), &before_, &ingest_state_});
   if (!restored.ok()) return restored.status();
   if (trainer_->updates() != before_.updates) {
     return Status::BadInput(checkpoints_->manifest_path() + ": the trainer file holds " +
                             std::to_string(trainer_->updates()) + " updates, the manifest says " +
                             std::to_string(before_.updates));
   }
+  return Status::Ok();
+}
+
+Status Learner::ReplayJournal(dds::SequenceTracker* ledger) {
+  const std::string& name = ingest_state_.journal;
+  if (name.empty()) {
+    // A checkpoint of a build before journals: journal from here on.
+    ingest_state_.journal = "journal-resumed.bin";
+    return Status::Ok();
+  }
+  if (name.find('/') != std::string::npos) {
+    return Status::BadInput(checkpoints_->manifest_path() + ": journal '" + name +
+                            "' is not a file name in the checkpoint folder (corrupt manifest?)");
+  }
+  const auto now = Clock::now();
+  Result<JournalReplay> r = IngestJournal::Replay(
+      options_.run_dir + "/checkpoint/" + name, options_.run, sim::MakeEnvSpec(scenario_),
+      [&](const flotilla_msg_TransitionBatch& b) {
+        if (!ledger->Wanted(b.actor_id, b.actor_incarnation, b.sequence_number)) return;
+        replay_->Insert({b.obs._buffer, b.actions._buffer, b.rewards._buffer, b.next_obs._buffer,
+                         b.terminal._buffer, static_cast<int>(b.count), b.policy_version,
+                         b.actor_id});
+        limiter_->Inserted(b.count);
+        ledger->Observe(b.actor_id, b.actor_incarnation, b.sequence_number, b.unacked_from,
+                        b.count, b.policy_version, now);
+        before_.transitions_received += b.count;
+      });
+  if (!r.ok()) return r.status();
+  log::Info("journal {}: {} batches ({} transitions) since the checkpoint replayed{}", name,
+            r.value().batches, r.value().transitions,
+            r.value().torn_bytes > 0
+                ? " (a torn tail of " + std::to_string(r.value().torn_bytes) + " bytes cut off)"
+                : std::string());
   return Status::Ok();
 }
 
@@ -152,7 +213,27 @@ Status Learner::ExportPolicy(const PolicyParams& params) {
 }
 
 Status Learner::Checkpoint(double wall_s) {
+  if (!journaling()) return WriteCheckpoint(wall_s);
+  // The ledger, the replay table and the journal switch must describe the same batches.
+  return ingest_->WhilePaused([&] { return WriteCheckpoint(wall_s); });
+}
+
+Status Learner::WriteCheckpoint(double wall_s) {
   const auto start = Clock::now();
+  std::unique_ptr<IngestJournal> next;
+  IngestState state;
+  if (journaling()) {
+    const auto ms = std::chrono::duration_cast<std::chrono::milliseconds>(
+                        std::chrono::system_clock::now().time_since_epoch())
+                        .count();
+    state.journal =
+        "journal-" + std::to_string(trainer_->updates()) + "-" + std::to_string(ms) + ".bin";
+    state.ledger = ingest_->ledger();
+    auto j = IngestJournal::Open(options_.run_dir + "/checkpoint/" + state.journal,
+                                 sim::MakeEnvSpec(scenario_));
+    if (!j.ok()) return j.status();
+    next = std::move(j).value();
+  }
   RunCounters now;
   now.updates = trainer_->updates();
   now.policy_version = loop_->version();
@@ -160,8 +241,16 @@ Status Learner::Checkpoint(double wall_s) {
   now.training_s = before_.training_s + wall_s;
   const bool with_replay = experiment_.learner.checkpoint_replay;
   const CheckpointParts parts{trainer_.get(), with_replay ? replay_.get() : nullptr, limiter_.get(),
-                              &now};
-  if (Status s = checkpoints_->Write(parts); !s.ok()) return s;
+                              &now, next ? &state : nullptr};
+  if (Status s = checkpoints_->Write(parts); !s.ok()) {
+    if (next) std::remove(next->path().c_str());  // the old journal goes on
+    return s;
+  }
+  if (next) {
+    journal_ = std::move(next);
+    ingest_state_ = std::move(state);
+    journal_failed_ = false;  // the new checkpoint holds everything the failed journal missed
+  }
   last_checkpoint_updates_ = now.updates;
   if (Status s = ExportPolicy(trainer_->Policy()); !s.ok()) return s;
   ProgressRecord r = Record("checkpoint", wall_s);
@@ -221,6 +310,7 @@ ProgressRecord Learner::Record(const std::string& event, double wall_s) const {
   }
   r.gaps = c.gaps;
   r.rejected = c.total_rejected();
+  r.duplicates = c.duplicates;
   r.lag_mean = s.lag_mean;
   r.lag_max = s.lag_max;
   r.critic_loss = s.critic_loss;
@@ -275,6 +365,15 @@ void Learner::PublishStatus() {
   st.actors_gone = static_cast<uint32_t>(c.actors_gone);
   st.eval_success_rate = last_eval_ ? last_eval_->summary.success_rate : -1;
   st.last_checkpoint_updates = static_cast<uint64_t>(last_checkpoint_updates_);
+  // What the learner holds of each actor life: journaled (or, without a journal, received).
+  std::vector<flotilla_msg_IngestAck> acks;
+  if (!journal_failed_) {
+    for (const dds::ActorRecord& a : ingest_->actors()) {
+      if (a.alive) acks.push_back({a.actor_id, a.incarnation, a.contiguous()});
+    }
+  }
+  st.acks._buffer = acks.data();
+  st.acks._length = st.acks._maximum = static_cast<uint32_t>(acks.size());
   // Best effort: a lost status sample is harmless, the next one follows in a second.
   status_writer_->Publish(st);
 }
@@ -286,6 +385,11 @@ Status Learner::Run(const std::atomic<bool>& stop) {
   auto since_start = [&] { return std::chrono::duration<double>(Clock::now() - start).count(); };
   progress_->Write(Record(options_.resume ? "resumed" : "start", 0));
   int64_t checkpointed_at = options_.resume ? trainer_->updates() : -1;
+  if (journaling() && !options_.resume) {
+    // From the first acknowledgement on, the run must be resumable: a checkpoint at once.
+    if (Status c = Checkpoint(0); !c.ok()) return c;
+    checkpointed_at = trainer_->updates();
+  }
   auto last_status = start, last_metrics = start, last_flip = start;
   int64_t updates_at_status = trainer_->updates();
   uint64_t transitions_at_status = 0;

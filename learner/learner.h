@@ -17,6 +17,7 @@
 #include "learner/checkpoint.h"
 #include "learner/episode_assembler.h"
 #include "learner/evaluator.h"
+#include "learner/ingest_journal.h"
 #include "learner/maddpg_trainer.h"
 #include "learner/progress.h"
 #include "learner/rate_limiter.h"
@@ -49,7 +50,11 @@ struct LearnerOptions {
 // progress record (console or --json), every metrics period a metrics.csv row, every
 // eval_every updates a policy.pb and a request to the Evaluator (its own thread, held-out
 // seeds), every checkpoint_every updates, on SIGTERM and at the end a checkpoint of the
-// trainer and replay table (Checkpointer) and policy.pb.
+// trainer and replay table (Checkpointer) and policy.pb. With the replay table checkpointed,
+// every accepted batch is also appended to the ingest journal (IngestJournal) before its
+// ledger entry, and LearnerStatus acknowledges only what the journal holds: a learner killed
+// and resumed has every batch it acknowledged (checkpoint + journal), and the actors write
+// the rest again.
 class Learner {
  public:
   // `progress` receives the console/--json records and must outlive the Learner.
@@ -65,9 +70,14 @@ class Learner {
   Learner(const sim::ScenarioConfig& scenario, const ExperimentConfig& experiment,
           const LearnerOptions& options, ProgressLogger* progress);
   Status StartFrom();
+  // Resumed: the batches the journal holds after the checkpoint, into the replay table and
+  // `ledger`.
+  Status ReplayJournal(dds::SequenceTracker* ledger);
+  bool journaling() const { return replay_ != nullptr && experiment_.learner.checkpoint_replay; }
   Status ExportPolicy(const PolicyParams& params);
   // Checkpoint + policy.pb; `wall_s` is this process's training time so far.
   Status Checkpoint(double wall_s);
+  Status WriteCheckpoint(double wall_s);
   uint64_t TransitionsReceived() const;
   // A record of the run's state now, for every output.
   ProgressRecord Record(const std::string& event, double wall_s) const;
@@ -98,6 +108,12 @@ class Learner {
     uint64_t episodes = 0, critical_area_episodes = 0;
   };
   std::map<uint32_t, ActorFigures> actor_figures_;
+  // The journal of batches since the newest checkpoint (journaling() only), the ledger and
+  // journal name the checkpoint holds, and whether an append failed (acknowledgements stop:
+  // the actors then keep their batches).
+  std::unique_ptr<IngestJournal> journal_;
+  IngestState ingest_state_;
+  std::atomic<bool> journal_failed_{false};
   std::unique_ptr<dds::TransitionIngest> ingest_;  // last: it feeds the members above
   std::optional<EvalResult> last_eval_;
   double updates_per_s_ = 0, transitions_per_s_ = 0;

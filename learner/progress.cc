@@ -74,6 +74,11 @@ const std::vector<Column>& Columns() {
                                                 static_cast<double>(r.actor_episodes),
                                             "%.6g");
        }},
+      // This learner life's ingest (a resumed learner counts afresh; `incarnation` tells).
+      {"incarnation", [](const ProgressRecord& r) { return std::to_string(r.incarnation); }},
+      {"rejected", [](const ProgressRecord& r) { return std::to_string(r.rejected); }},
+      {"duplicates", [](const ProgressRecord& r) { return std::to_string(r.duplicates); }},
+      {"gaps", [](const ProgressRecord& r) { return std::to_string(r.gaps); }},
   };
   return columns;
 }
@@ -108,6 +113,7 @@ std::string ProgressRecord::ToJson() const {
   j["slow_down"] = slow_down;
   j["gaps"] = gaps;
   j["rejected"] = rejected;
+  j["duplicates"] = duplicates;
   j["discarded"] = discarded;
   j["lag_mean"] = lag_mean;
   j["lag_max"] = lag_max;
@@ -178,6 +184,7 @@ Result<ProgressRecord> ProgressRecord::FromJson(const std::string& line) {
     Get(j, "slow_down", &r.slow_down);
     Get(j, "gaps", &r.gaps);
     Get(j, "rejected", &r.rejected);
+    Get(j, "duplicates", &r.duplicates);
     Get(j, "discarded", &r.discarded);
     Get(j, "lag_mean", &r.lag_mean);
     Get(j, "lag_max", &r.lag_max);

@@ -46,6 +46,7 @@ struct ProgressRecord {
   bool slow_down = false;
   uint64_t gaps = 0;
   uint64_t rejected = 0;
+  uint64_t duplicates = 0;  // batches written again after a restart and held already
   // On-policy learners: transitions not used because a newer policy replaced the one that
   // acted, or their episode's start was not received.
   uint64_t discarded = 0;

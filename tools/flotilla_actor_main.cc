@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cstdio>
 #include <iostream>
+#include <random>
 
 #include "actor/actor.h"
 #include "common/exit_code.h"
@@ -35,7 +36,10 @@ void PrintStatus(const flotilla_msg_ActorStatus& s, bool json) {
         {"pid", s.pid},
         {"weights_rejected", s.weights_rejected},
         {"write_timeouts", s.write_timeouts},
+        {"actor_incarnation", s.actor_incarnation},
         {"transitions_sent", s.transitions_sent},
+        {"transitions_acked", s.transitions_acked},
+        {"transitions_resent", s.transitions_resent},
         {"transitions_queued", s.transitions_queued},
         {"transitions_dropped", s.transitions_dropped},
         {"waiting_for_weights", static_cast<bool>(s.waiting_for_weights)},
@@ -95,6 +99,9 @@ int Main(int argc, char** argv) {
   if (std::optional<int> done = flotilla::tools::ParseFlags(app, argc, argv)) return *done;
   if (flotilla::Status s = flotilla::tools::CheckRunName(options.run); !s.ok()) return Fail(s);
   options.host = flotilla::HostName();
+  // Not a seed: tells this life's sequence numbers from a predecessor's (never 0).
+  std::random_device entropy;
+  options.incarnation = ((static_cast<uint64_t>(entropy()) << 32) | entropy()) | 1;
   if (id_from_host) options.actor_id = flotilla::tools::ActorIdFromHost(options.host, tag);
   auto run = flotilla::tools::LoadRun(config, overrides);
   if (!run.ok()) return Fail(run.status());

@@ -114,6 +114,15 @@ Result<Subprocess> NetnsHosts::Spawn(int host, const std::vector<std::string>& a
   return Subprocess::Spawn(cmd, capture_stdout, {"CYCLONEDDS_URI=" + uri});
 }
 
+std::vector<std::string> NetnsHosts::Wrapper(int host) const {
+  return {kIp,
+          "netns",
+          "exec",
+          HostNamespace(host),
+          "/usr/bin/env",
+          "CYCLONEDDS_URI=file://" + dir_ + "/host" + std::to_string(host) + ".xml"};
+}
+
 Status NetnsHosts::AddHostName(const std::string& name, int host) {
   hosts_lines_.push_back(Address(host) + " " + name);
   for (int h = 1; h <= hosts_; ++h) {

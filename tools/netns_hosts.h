@@ -32,6 +32,9 @@ class NetnsHosts {
   // `config_uri` when given).
   Result<Subprocess> Spawn(int host, const std::vector<std::string>& argv, bool capture_stdout,
                            const std::string& config_uri = "");
+  // The command words that run a program inside host's namespace with its configuration,
+  // for another launcher (`flotilla train --actor-wrap`).
+  std::vector<std::string> Wrapper(int host) const;
   // Makes `name` resolve to host's address inside every host (ip netns exec mounts
   // /etc/netns/NS/hosts over /etc/hosts), as cluster DNS would.
   Status AddHostName(const std::string& name, int host);

@@ -6,8 +6,10 @@
 #include <cstdlib>
 #include <ctime>
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <optional>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -41,7 +43,34 @@ struct TrainFlags {
   std::optional<uint64_t> seed;
   int metrics_port = 0;      // learner's; actor i gets metrics_port + i
   std::string security_dir;  // passed to both executables (overrides dds.security_dir)
+  int learner_restarts = 3;  // a learner killed by a signal is resumed this many times
+  std::vector<std::string> actor_wrap;  // "ID:COMMAND WORDS"
 };
+
+// --actor-wrap "ID:COMMAND": actor ID is started through COMMAND's words.
+Result<std::map<int, std::vector<std::string>>> ParseActorWraps(const TrainFlags& f) {
+  std::map<int, std::vector<std::string>> out;
+  for (const std::string& w : f.actor_wrap) {
+    const size_t colon = w.find(':');
+    int id = 0;
+    if (colon != std::string::npos) {
+      try {
+        id = std::stoi(w.substr(0, colon));
+      } catch (const std::exception&) {
+        id = 0;
+      }
+    }
+    std::vector<std::string> words;
+    std::istringstream in(colon == std::string::npos ? "" : w.substr(colon + 1));
+    for (std::string word; in >> word;) words.push_back(word);
+    if (id < 1 || id > f.actors || words.empty()) {
+      return Status::BadInput("--actor-wrap '" + w + "': want ID:COMMAND with ID in 1.." +
+                              std::to_string(f.actors) + ", e.g. 3:'ip netns exec host3'");
+    }
+    out[id] = std::move(words);
+  }
+  return out;
+}
 
 // One learner run of the command: a curriculum stage or the experiment's own scenario.
 struct Stage {
@@ -93,7 +122,7 @@ class TrainView {
   double Elapsed() const { return std::chrono::duration<double>(Clock::now() - started_).count(); }
   const learner::ProgressRecord& last_eval() const { return last_eval_; }
 
-  void Summary(const ExperimentConfig& e, int restarts) const {
+  void Summary(const ExperimentConfig& e, int restarts, int learner_restarts) const {
     std::printf("\n");
     std::printf(
         "final evaluation: success %.3f, USV collision rate %.3f, mean return %.2f "
@@ -104,9 +133,9 @@ class TrainView {
                 stage_->run_dir.c_str());
     std::printf(
         "checkpoint: %s/checkpoint (update %lld; continue with flotilla train --resume "
-        "--run-dir %s --config %s --minutes M)\nactor restarts: %d\n",
+        "--run-dir %s --config %s --minutes M)\nactor restarts: %d, learner restarts: %d\n",
         stage_->run_dir.c_str(), static_cast<long long>(last_checkpoint_.updates),
-        f_.run_dir.c_str(), f_.config.c_str(), restarts);
+        f_.run_dir.c_str(), f_.config.c_str(), restarts, learner_restarts);
     std::printf("compare: flotilla eval --policy %s/policy.pb --config %s --episodes 500\n",
                 stage_->run_dir.c_str(), stage_->scenario_path.c_str());
   }
@@ -184,6 +213,8 @@ int RunTrain(TrainFlags f) {
   const std::vector<Stage>& stages = planned.value();
   const std::string domain = std::to_string(1 + getpid() % 200);
 
+  Result<std::map<int, std::vector<std::string>>> wraps = ParseActorWraps(f);
+  if (!wraps.ok()) return log::Fail(wraps.status());
   TrainView view(f);
   const char* uri = std::getenv("CYCLONEDDS_URI");
   std::printf("run %s: 1 learner + %d actors on DDS domain %s (%s), run dir %s\n", run.c_str(),
@@ -195,7 +226,7 @@ int RunTrain(TrainFlags f) {
               security.empty() ? "" : (" --security-dir " + security).c_str());
   std::fflush(stdout);
   std::string init_from = f.init_from;
-  int restarts = 0;
+  int restarts = 0, learner_restarts = 0;
   // --minutes ran out before the last stage: the run continues with --resume.
   auto out_of_time = [&f](const std::string& what) {
     std::printf("\n");
@@ -239,11 +270,36 @@ int RunTrain(TrainFlags f) {
       }
       la.insert(la.end(), {"--minutes", std::to_string(left)});
     }
+    const std::vector<std::string> base_learner_args = la;
     if (resume) {
       la.push_back("--resume");
     } else if (!init_from.empty()) {
       la.insert(la.end(), {"--init-from", init_from});
     }
+    // A killed learner resumes with the time that is left (its --minutes counts its own life).
+    processes.learner_restart_args = [&, base_learner_args, stage]() {
+      std::vector<std::string> args;
+      for (size_t a = 0; a < base_learner_args.size(); ++a) {
+        if (base_learner_args[a] == "--minutes") {
+          ++a;
+          continue;
+        }
+        args.push_back(base_learner_args[a]);
+      }
+      if (f.minutes > 0) {
+        const double left = std::max(0.05, f.minutes - view.Elapsed() / 60);
+        args.insert(args.end(), {"--minutes", std::to_string(left)});
+      }
+      if (Exists(stage.run_dir + "/checkpoint/manifest.textproto")) {
+        args.push_back("--resume");
+      } else if (!init_from.empty()) {
+        args.insert(args.end(), {"--init-from", init_from});
+      }
+      return args;
+    };
+    processes.max_learner_restarts = f.learner_restarts;
+    processes.log_dir = stage.run_dir;
+    processes.actor_wrap = wraps.value();
     processes.actor_args = {SiblingExecutable("flotilla-actor")};
     processes.actor_args.insert(processes.actor_args.end(), shared.begin(), shared.end());
     if (f.envs_per_actor > 0) {
@@ -268,6 +324,7 @@ int RunTrain(TrainFlags f) {
     Result<SupervisorResult> result = supervisor.Run(stop);
     if (!result.ok()) return log::Fail(result.status());
     restarts += result.value().actor_restarts;
+    learner_restarts += result.value().learner_restarts;
     if (result.value().learner_exit != 0) {
       std::printf("\n");
       log::Error("the learner failed (exit {}); its last output: {}", result.value().learner_exit,
@@ -293,7 +350,7 @@ int RunTrain(TrainFlags f) {
                 view.last_eval().eval_success_rate.value_or(-1));
     init_from = stage.run_dir;
   }
-  view.Summary(exp.value(), restarts);
+  view.Summary(exp.value(), restarts, learner_restarts);
   return kExitOk;
 }
 
@@ -329,6 +386,14 @@ void AddTrainCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--security-dir", f->security_dir,
                   "DDS Security material from deploy/security/make-certs.sh, for the learner and "
                   "every actor (overrides dds.security_dir)");
+  cmd->add_option("--learner-restarts", f->learner_restarts,
+                  "a learner killed by a signal (crash, OOM killer, kill -9) is resumed from its "
+                  "checkpoint at most this many times")
+      ->capture_default_str()
+      ->check(CLI::Range(0, 1000));
+  cmd->add_option("--actor-wrap", f->actor_wrap,
+                  "ID:COMMAND starts actor ID through COMMAND's words, e.g. "
+                  "3:'ip netns exec host3' or 2:'ssh node2' (repeatable)");
   cmd->callback([f, exit_code] { *exit_code = RunTrain(*f); });
 }
 

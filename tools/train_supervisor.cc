@@ -9,7 +9,9 @@
 namespace flotilla::tools {
 
 Result<std::unique_ptr<Subprocess>> TrainSupervisor::StartActor(int id) const {
-  std::vector<std::string> args = run_.actor_args;
+  std::vector<std::string> args;
+  if (auto wrap = run_.actor_wrap.find(id); wrap != run_.actor_wrap.end()) args = wrap->second;
+  args.insert(args.end(), run_.actor_args.begin(), run_.actor_args.end());
   args.insert(args.end(), {"--actor-id", std::to_string(id)});
   if (run_.actor_metrics_base > 0) {
     args.insert(args.end(), {"--metrics-port", std::to_string(run_.actor_metrics_base + id)});
@@ -19,6 +21,24 @@ Result<std::unique_ptr<Subprocess>> TrainSupervisor::StartActor(int id) const {
   return std::make_unique<Subprocess>(std::move(p).value());
 }
 
+void TrainSupervisor::LogActorLine(int id, const std::string& line) {
+  if (run_.log_dir.empty()) return;
+  auto it = actor_logs_.find(id);
+  if (it == actor_logs_.end()) {
+    const std::string path = run_.log_dir + "/actor-" + std::to_string(id) + ".log";
+    std::FILE* f = std::fopen(path.c_str(), "a");
+    if (f == nullptr) {
+      log::Warn("{}: cannot append the actor's output; it is dropped", path);
+    }
+    it = actor_logs_.emplace(id, std::unique_ptr<std::FILE, int (*)(std::FILE*)>(f, &std::fclose))
+             .first;
+  }
+  if (it->second == nullptr) return;
+  std::fputs(line.c_str(), it->second.get());
+  std::fputc('\n', it->second.get());
+  std::fflush(it->second.get());  // a reader (the soak) sees every line at once
+}
+
 void TrainSupervisor::Handle(const std::string& line, SupervisorResult* result) {
   result->last_learner_line = line;
   Result<learner::ProgressRecord> r = learner::ProgressRecord::FromJson(line);
@@ -26,8 +46,9 @@ void TrainSupervisor::Handle(const std::string& line, SupervisorResult* result) 
 }
 
 Result<SupervisorResult> TrainSupervisor::Run(const StopSignal& stop) {
-  auto learner = Subprocess::Spawn(run_.learner_args, /*capture_stdout=*/true);
-  if (!learner.ok()) return learner.status();
+  auto first = Subprocess::Spawn(run_.learner_args, /*capture_stdout=*/true);
+  if (!first.ok()) return first.status();
+  auto learner = std::make_unique<Subprocess>(std::move(first).value());
   std::vector<std::unique_ptr<Subprocess>> actors;
   for (int a = 0; a < run_.actors; ++a) {
     auto p = StartActor(a + 1);
@@ -38,33 +59,54 @@ Result<SupervisorResult> TrainSupervisor::Run(const StopSignal& stop) {
   for (;;) {
     if (stop.stopped() || finish_) {
       result.finished_on_request = finish_ && !stop.stopped();
-      learner.value().Signal(SIGTERM);
+      learner->Signal(SIGTERM);
       break;
     }
     for (size_t a = 0; a < actors.size(); ++a) {
-      while (actors[a]->ReadLine(std::chrono::milliseconds(0))) {
+      while (std::optional<std::string> line = actors[a]->ReadLine(std::chrono::milliseconds(0))) {
+        LogActorLine(static_cast<int>(a) + 1, *line);
       }
       if (actors[a]->Exited()) {
+        while (std::optional<std::string> line = actors[a]->ReadLine(std::chrono::seconds(1))) {
+          LogActorLine(static_cast<int>(a) + 1, *line);
+        }
         log::Warn("actor {} died (exit {}); restarting it", a + 1, actors[a]->Wait());
         auto p = StartActor(static_cast<int>(a) + 1);
         if (p.ok()) actors[a] = std::move(p).value();
         ++result.actor_restarts;
       }
     }
-    std::optional<std::string> line = learner.value().ReadLine(std::chrono::milliseconds(200));
+    std::optional<std::string> line = learner->ReadLine(std::chrono::milliseconds(200));
     if (line) {
       Handle(*line, &result);
-    } else if (learner.value().at_eof()) {
-      break;  // the learner closes its stdout when it exits
+    } else if (learner->at_eof()) {
+      // The learner closes its stdout when it exits: a kill is survived by a resume.
+      const int code = learner->Wait();
+      if (code <= 128 || !run_.learner_restart_args ||
+          result.learner_restarts >= run_.max_learner_restarts || stop.stopped()) {
+        break;
+      }
+      log::Warn("the learner was killed (signal {}); resuming it from its checkpoint ({} of {})",
+                code - 128, result.learner_restarts + 1, run_.max_learner_restarts);
+      auto again = Subprocess::Spawn(run_.learner_restart_args(), /*capture_stdout=*/true);
+      if (!again.ok()) return again.status();
+      learner = std::make_unique<Subprocess>(std::move(again).value());
+      ++result.learner_restarts;
     }
   }
   // After a stop the learner still evaluates and checkpoints: read what it says about it.
-  while (std::optional<std::string> line = learner.value().ReadLine(std::chrono::seconds(600))) {
+  while (std::optional<std::string> line = learner->ReadLine(std::chrono::seconds(600))) {
     Handle(*line, &result);
   }
-  result.learner_exit = learner.value().Wait();
+  result.learner_exit = learner->Wait();
   for (auto& a : actors) a->Signal(SIGTERM);
-  for (auto& a : actors) a->Wait();
+  for (size_t a = 0; a < actors.size(); ++a) {
+    // Their final status lines, then the exit.
+    while (std::optional<std::string> line = actors[a]->ReadLine(std::chrono::seconds(10))) {
+      LogActorLine(static_cast<int>(a) + 1, *line);
+    }
+    actors[a]->Wait();
+  }
   return result;
 }
 

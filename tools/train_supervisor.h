@@ -1,6 +1,8 @@
 #pragma once
 
+#include <cstdio>
 #include <functional>
+#include <map>
 #include <memory>
 #include <string>
 #include <vector>
@@ -17,6 +19,14 @@ namespace flotilla::tools {
 struct SupervisedRun {
   std::vector<std::string> learner_args;
   std::vector<std::string> actor_args;
+  // Actor id -> command words put before its argument list (`ip netns exec host2`, `ssh n2`).
+  std::map<int, std::vector<std::string>> actor_wrap;
+  // A learner killed by a signal (a crash, the OOM killer, kill -9) is started again with
+  // these arguments (they resume it from its checkpoint), at most max_learner_restarts times.
+  std::function<std::vector<std::string>()> learner_restart_args;
+  int max_learner_restarts = 0;
+  // Each actor's stdout is appended to log_dir/actor-<id>.log ("": dropped).
+  std::string log_dir;
   // Actor i (from 1) serves Prometheus metrics on actor_metrics_base + i (0: none).
   int actor_metrics_base = 0;
   int actors = 0;
@@ -26,6 +36,7 @@ struct SupervisedRun {
 struct SupervisorResult {
   int learner_exit = 0;
   int actor_restarts = 0;
+  int learner_restarts = 0;
   std::string last_learner_line;
   bool finished_on_request = false;  // on_record asked for the end
 };
@@ -33,8 +44,9 @@ struct SupervisorResult {
 // `flotilla train`'s process supervisor, without any display: starts one learner and N
 // actors, reads the learner's --json progress records and hands each to `on_record` (which
 // returns true to have the learner finish now, as on SIGTERM: a curriculum promotion),
-// drains the actors' output so their pipes never fill, restarts an actor that dies, and
-// on SIGINT/SIGTERM stops the learner (which checkpoints and evaluates), then the actors.
+// drains the actors' output into their logs so their pipes never fill, restarts an actor
+// that dies and a learner killed by a signal (resumed), and on SIGINT/SIGTERM stops the
+// learner (which checkpoints and evaluates), then the actors.
 class TrainSupervisor {
  public:
   using OnRecord = std::function<bool(const learner::ProgressRecord&)>;
@@ -47,11 +59,13 @@ class TrainSupervisor {
 
  private:
   Result<std::unique_ptr<Subprocess>> StartActor(int id) const;
+  void LogActorLine(int id, const std::string& line);
   void Handle(const std::string& line, SupervisorResult* result);
   bool finish_ = false;  // on_record asked the learner to finish
 
   SupervisedRun run_;
   OnRecord on_record_;
+  std::map<int, std::unique_ptr<std::FILE, int (*)(std::FILE*)>> actor_logs_;
 };
 
 }  // namespace flotilla::tools

@@ -17,9 +17,12 @@ Status LearnerStatusWriter::Publish(const flotilla_msg_LearnerStatus& status) {
 }
 
 Result<std::unique_ptr<LearnerStatusReader>> LearnerStatusReader::Open(
-    const Domain& domain, const std::string& run, Clock::duration stale_after) {
+    const Domain& domain, const std::string& run, Clock::duration stale_after, uint32_t actor_id,
+    uint64_t actor_incarnation) {
   std::unique_ptr<LearnerStatusReader> r(new LearnerStatusReader());
   r->stale_after_ = stale_after;
+  r->actor_id_ = actor_id;
+  r->actor_incarnation_ = actor_incarnation;
   dds_listener_t* listener = dds_create_listener(r.get());
   dds_lset_data_available(listener, &LearnerStatusReader::OnDataAvailable);
   auto reader = OpenReader(domain, run, &flotilla_msg_LearnerStatus_desc, kLearnerStatusTopic,
@@ -41,6 +44,17 @@ void LearnerStatusReader::OnDataAvailable(dds_entity_t reader, void* self) {
   // the handle it is given.
   TakeEach<flotilla_msg_LearnerStatus>(reader, [r](const flotilla_msg_LearnerStatus& st) {
     r->slow_down_ = st.slow_down;
+    LearnerAck ack{st.incarnation, 0};
+    for (uint32_t i = 0; i < st.acks._length; ++i) {
+      const flotilla_msg_IngestAck& a = st.acks._buffer[i];
+      if (a.actor_id == r->actor_id_ && a.actor_incarnation == r->actor_incarnation_) {
+        ack.next_sequence = a.next_sequence;
+      }
+    }
+    {
+      std::lock_guard<std::mutex> lock(r->ack_mu_);
+      r->ack_ = ack;
+    }
     r->heard_ns_ =
         std::chrono::duration_cast<std::chrono::nanoseconds>(Clock::now().time_since_epoch())
             .count();
@@ -50,6 +64,11 @@ void LearnerStatusReader::OnDataAvailable(dds_entity_t reader, void* self) {
 LearnerStatusReader::Clock::time_point LearnerStatusReader::heard_at() const {
   return Clock::time_point(
       std::chrono::duration_cast<Clock::duration>(std::chrono::nanoseconds(heard_ns_.load())));
+}
+
+LearnerAck LearnerStatusReader::ack() const {
+  std::lock_guard<std::mutex> lock(ack_mu_);
+  return ack_;
 }
 
 bool LearnerStatusReader::SlowDown(Clock::time_point now) const {

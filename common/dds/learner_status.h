@@ -4,6 +4,7 @@
 #include <chrono>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <string>
 
 #include "common/dds/topics.h"
@@ -24,7 +25,14 @@ class LearnerStatusWriter {
   Endpoint writer_;
 };
 
-// Follows the run's LearnerStatus for its slow_down request, the learner's side of the rate
+// What the newest LearnerStatus acknowledges of one actor life.
+struct LearnerAck {
+  uint64_t learner_incarnation = 0;  // 0: no status heard yet
+  uint64_t next_sequence = 0;        // it holds every batch numbered below (0: none of them)
+};
+
+// Follows the run's LearnerStatus for its slow_down request and its acknowledgement of this
+// actor life's batches, the learner's side of the rate
 // limiter: actors pause while the trainer is far behind them. Polled from the env loop
 // without blocking. A learner not heard from for `stale_after` does not count as asking,
 // so an actor never stalls on a learner that went away (it keeps its data and its pace).
@@ -36,7 +44,9 @@ class LearnerStatusReader {
 
   static Result<std::unique_ptr<LearnerStatusReader>> Open(const Domain& domain,
                                                            const std::string& run,
-                                                           Clock::duration stale_after);
+                                                           Clock::duration stale_after,
+                                                           uint32_t actor_id = 0,
+                                                           uint64_t actor_incarnation = 0);
   ~LearnerStatusReader();
   LearnerStatusReader(const LearnerStatusReader&) = delete;
   LearnerStatusReader& operator=(const LearnerStatusReader&) = delete;
@@ -48,12 +58,18 @@ class LearnerStatusReader {
   bool WentSilent(Clock::time_point now) const;
   // When the newest sample arrived (the clock's epoch: none yet).
   Clock::time_point heard_at() const;
+  // The newest sample's acknowledgement of this actor life.
+  LearnerAck ack() const;
 
  private:
   LearnerStatusReader() = default;
   static void OnDataAvailable(dds_entity_t reader, void* self);
 
   Clock::duration stale_after_{};
+  uint32_t actor_id_ = 0;
+  uint64_t actor_incarnation_ = 0;
+  mutable std::mutex ack_mu_;
+  LearnerAck ack_;  // guarded by ack_mu_
   std::atomic<bool> slow_down_{false};
   std::atomic<int64_t> heard_ns_{0};  // heard_at() since the epoch; 0: none
   Endpoint reader_;                   // last member: the listener goes first

@@ -12,16 +12,20 @@ IngestCounters WithSequences(IngestCounters c, const SequenceCounts& s) {
 
 }  // namespace
 
-TransitionIngest::TransitionIngest(std::string run, EnvSpec spec, Sink sink)
+TransitionIngest::TransitionIngest(std::string run, EnvSpec spec, Sink sink,
+                                   SequenceTracker ledger)
     : run_(std::move(run)),
       spec_(spec),
       transition_bytes_(TransitionBytes(spec)),
-      sink_(std::move(sink)) {}
+      sink_(std::move(sink)),
+      sequences_(std::move(ledger)) {}
 
 Result<std::unique_ptr<TransitionIngest>> TransitionIngest::Start(const Domain& domain,
                                                                   const std::string& run,
-                                                                  const EnvSpec& spec, Sink sink) {
-  std::unique_ptr<TransitionIngest> in(new TransitionIngest(run, spec, std::move(sink)));
+                                                                  const EnvSpec& spec, Sink sink,
+                                                                  SequenceTracker ledger) {
+  std::unique_ptr<TransitionIngest> in(
+      new TransitionIngest(run, spec, std::move(sink), std::move(ledger)));
   dds_listener_t* listener = dds_create_listener(in.get());
   dds_lset_data_available(listener, &TransitionIngest::OnDataAvailable);
   auto reader = OpenReader(domain, run, &flotilla_msg_TransitionBatch_desc, kTransitionsTopic,
@@ -138,11 +142,19 @@ void TransitionIngest::Accept(const flotilla_msg_TransitionBatch& b,
     ++counters_.rejected[static_cast<int>(*reject)];
     return;
   }
+  std::lock_guard<std::mutex> accept(accept_mu_);
+  bool wanted;
+  {
+    std::lock_guard<std::mutex> lock(mu_);
+    publication_actor_[publication] = b.actor_id;
+    wanted = sequences_.Wanted(b.actor_id, b.actor_incarnation, b.sequence_number);
+    if (!wanted) ++counters_.duplicates;
+  }
+  if (!wanted) return;  // written again after a restart, and held already
   sink_(b);
   std::lock_guard<std::mutex> lock(mu_);
-  publication_actor_[publication] = b.actor_id;
-  sequences_.Observe(b.actor_id, b.sequence_number, b.count, b.policy_version,
-                     std::chrono::steady_clock::now());
+  sequences_.Observe(b.actor_id, b.actor_incarnation, b.sequence_number, b.unacked_from, b.count,
+                     b.policy_version, std::chrono::steady_clock::now());
   ++counters_.batches;
   counters_.transitions += b.count;
   counters_.bytes += b.count * transition_bytes_;
@@ -157,6 +169,11 @@ IngestCounters TransitionIngest::counters() const {
 std::vector<ActorRecord> TransitionIngest::actors() const {
   std::lock_guard<std::mutex> lock(mu_);
   return sequences_.actors();
+}
+
+std::vector<ActorRecord> TransitionIngest::ledger() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return sequences_.ledger();
 }
 
 bool TransitionIngest::WaitUntil(const std::function<bool(const IngestCounters&)>& pred,

@@ -26,6 +26,7 @@ struct IngestCounters : SequenceCounts {
   uint64_t batches = 0;
   uint64_t transitions = 0;
   uint64_t bytes = 0;        // payload bytes of accepted batches
+  uint64_t duplicates = 0;   // batches held already (written again after a restart), dropped
   LatencyHistogram latency;  // write -> accept, per accepted batch
   std::array<uint64_t, kNumRejectReasons> rejected{};
 
@@ -38,8 +39,9 @@ struct IngestCounters : SequenceCounts {
 
 // The learner's side of the transitions topic. Data path: DDS reader (RELIABLE, KEEP_ALL)
 // -> data-available listener takes into a ring of reused samples (on Cyclone's receive
-// thread: a take and nothing else) -> ingest thread: ValidateBatch -> sink, with counters,
-// per-actor sequence tracking (SequenceTracker) and liveliness. The ring, not a waitset
+// thread: a take and nothing else) -> ingest thread: ValidateBatch -> duplicate check ->
+// sink -> ledger (SequenceTracker, whose contiguous numbers the learner acknowledges), with
+// counters and liveliness. The ring, not a waitset
 // wake-up per sample, keeps Cyclone's receive thread from waiting on the ingest (README,
 // "Measured"). A bad batch is counted by reason and dropped; nothing stops the thread but
 // destruction.
@@ -48,22 +50,33 @@ class TransitionIngest {
   // Called on the ingest thread for every accepted batch; must not keep the reference.
   using Sink = std::function<void(const flotilla_msg_TransitionBatch&)>;
 
-  // Starts receiving run `run`'s transitions of shape `shape` on `domain`.
+  // Starts receiving run `run`'s transitions of shape `shape` on `domain`, its ledger
+  // continuing `ledger` (a resumed learner's).
   static Result<std::unique_ptr<TransitionIngest>> Start(const Domain& domain,
                                                          const std::string& run,
-                                                         const EnvSpec& spec, Sink sink);
+                                                         const EnvSpec& spec, Sink sink,
+                                                         SequenceTracker ledger = {});
   ~TransitionIngest();
   TransitionIngest(const TransitionIngest&) = delete;
   TransitionIngest& operator=(const TransitionIngest&) = delete;
 
   IngestCounters counters() const;
   std::vector<ActorRecord> actors() const;
+  // Every actor life's record, for the checkpoint (SequenceTracker::ledger()).
+  std::vector<ActorRecord> ledger() const;
+  // Runs fn while no batch is between its duplicate check and its ledger entry (the sink
+  // included), so fn sees the sink's state and the ledger agree: a checkpoint.
+  template <typename Fn>
+  auto WhilePaused(Fn fn) {
+    std::lock_guard<std::mutex> lock(accept_mu_);
+    return fn();
+  }
   // Waits until pred(counters) holds or the timeout passes; returns whether it held.
   bool WaitUntil(const std::function<bool(const IngestCounters&)>& pred,
                  std::chrono::milliseconds timeout) const;
 
  private:
-  TransitionIngest(std::string run, EnvSpec spec, Sink sink);
+  TransitionIngest(std::string run, EnvSpec spec, Sink sink, SequenceTracker ledger);
   void Loop();
   // Takes into free ring slots, in arrival order (the listener and the ingest thread both
   // call it; take_mu_ keeps their takes in order).
@@ -92,6 +105,7 @@ class TransitionIngest {
   size_t ring_count_ = 0;          // guarded by ring_mu_: filled slots
   bool consumer_waiting_ = false;  // guarded by ring_mu_
 
+  std::mutex accept_mu_;  // held from the duplicate check to the ledger entry
   mutable std::mutex mu_;
   mutable std::condition_variable changed_;
   IngestCounters counters_;    // guarded by mu_; counters() fills its SequenceCounts part

@@ -13,13 +13,19 @@ constexpr std::chrono::milliseconds kMatchRecheck{20};
 
 }  // namespace
 
-TransitionSender::TransitionSender(std::string run, uint32_t actor_id, EnvSpec spec, size_t cap)
-    : run_(std::move(run)), actor_id_(actor_id), spec_(spec), queue_(cap) {}
+TransitionSender::TransitionSender(std::string run, uint32_t actor_id, uint64_t incarnation,
+                                   EnvSpec spec, size_t cap, bool retain)
+    : run_(std::move(run)),
+      actor_id_(actor_id),
+      incarnation_(incarnation),
+      spec_(spec),
+      queue_(cap, retain) {}
 
 Result<std::unique_ptr<TransitionSender>> TransitionSender::Create(
     const Domain& domain, const std::string& run, uint32_t actor_id, const EnvSpec& spec,
-    int write_timeout_ms, size_t memory_cap_bytes) {
-  std::unique_ptr<TransitionSender> s(new TransitionSender(run, actor_id, spec, memory_cap_bytes));
+    int write_timeout_ms, size_t memory_cap_bytes, uint64_t incarnation, bool retain) {
+  std::unique_ptr<TransitionSender> s(
+      new TransitionSender(run, actor_id, incarnation, spec, memory_cap_bytes, retain));
   auto writer = OpenWriter(domain, run, &flotilla_msg_TransitionBatch_desc, kTransitionsTopic,
                            TransitionQos(write_timeout_ms));
   if (!writer.ok()) return writer.status();
@@ -46,7 +52,9 @@ dds_return_t TransitionSender::Write(const SendQueue::Item& q) {
   std::memset(&m, 0, sizeof(m));
   m.run = const_cast<char*>(run_.c_str());
   m.actor_id = actor_id_;
+  m.actor_incarnation = incarnation_;
   m.sequence_number = q.sequence;
+  m.unacked_from = queue_.unacked_from();
   m.num_agents = static_cast<uint32_t>(spec_.num_agents);
   m.obs_dim = static_cast<uint32_t>(spec_.obs_dim);
   m.action_dim = static_cast<uint32_t>(spec_.action_dim);
@@ -68,7 +76,7 @@ void TransitionSender::Pump() {
   if (!matched_) return;
   bool wrote = false;
   while (!queue_.empty()) {
-    const dds_return_t rc = Write(queue_.front());
+    const dds_return_t rc = Write(queue_.Front());
     if (rc == DDS_RETCODE_OK) {
       queue_.PopSent();
       backoff_ = std::chrono::milliseconds(0);

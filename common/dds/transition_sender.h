@@ -12,17 +12,21 @@
 
 namespace flotilla::dds {
 
-// Streams one actor's batches to the transitions topic (RELIABLE, KEEP_ALL). Batches get
-// their sequence numbers when queued, wait in a FIFO while no learner is matched, while the
-// owner holds them (the learner went silent) or writes time out (retried with exponential
-// back-off), and the oldest are dropped, counted, only beyond the memory cap.
-// Data path: Enqueue -> FIFO -> Pump: dds_write (+ flush) -> network.
+// Streams one actor's batches to the transitions topic (RELIABLE, KEEP_ALL). Batches wait in
+// a FIFO while no learner is matched, while the owner holds them (the learner went silent)
+// or writes time out (retried with exponential back-off), get their sequence numbers when
+// first written, and the oldest unwritten are dropped, counted, only beyond the memory cap.
+// With `retain`, written batches stay in a window until the learner acknowledges them, and
+// go out again when a restarted learner holds fewer (SendQueue).
+// Data path: Enqueue -> FIFO -> Pump: dds_write (+ flush) -> network -> window.
 class TransitionSender {
  public:
   static Result<std::unique_ptr<TransitionSender>> Create(const Domain& domain,
                                                           const std::string& run, uint32_t actor_id,
                                                           const EnvSpec& spec, int write_timeout_ms,
-                                                          size_t memory_cap_bytes);
+                                                          size_t memory_cap_bytes,
+                                                          uint64_t incarnation = 0,
+                                                          bool retain = false);
   // Takes the batch and queues it (drops the oldest beyond the cap).
   void Enqueue(OwnedBatch batch);
   // Queues a shared, immutable batch (the transport benchmark re-sends one without copying).
@@ -35,6 +39,10 @@ class TransitionSender {
   // ends, and writes to it would fill the writer's cache and then block the env loop on every
   // batch. Held batches wait in the FIFO, within the memory cap.
   void Hold(bool hold) { held_ = hold; }
+  // The learner (LearnerStatus.acks) holds every batch numbered below next_sequence.
+  void Acknowledge(uint64_t next_sequence) { queue_.Acknowledge(next_sequence); }
+  // A learner of a new incarnation holds those below `from`: the rest is written again.
+  void Rewind(uint64_t from) { queue_.Rewind(from); }
   // Pumps until the queue is empty and the learner acknowledged it all, or the deadline
   // passes; true if everything was delivered.
   bool Drain(std::chrono::steady_clock::time_point deadline);
@@ -42,12 +50,14 @@ class TransitionSender {
   const SenderCounters& counters() const { return queue_.counters(); }
 
  private:
-  TransitionSender(std::string run, uint32_t actor_id, EnvSpec spec, size_t cap);
+  TransitionSender(std::string run, uint32_t actor_id, uint64_t incarnation, EnvSpec spec,
+                   size_t cap, bool retain);
   // One write; DDS_RETCODE_OK, DDS_RETCODE_TIMEOUT or another error.
   dds_return_t Write(const SendQueue::Item& q);
 
   const std::string run_;
   const uint32_t actor_id_;
+  const uint64_t incarnation_;
   const EnvSpec spec_;
   Endpoint writer_;
   SendQueue queue_;

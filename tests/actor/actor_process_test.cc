@@ -188,8 +188,14 @@ TEST_F(ActorProcessTest, AnActorSurvivesTheLearnerGoingAwayAndStreamsToTheNextOn
   StartIngest();    // and a new one comes up
   ASSERT_TRUE(ingest_->WaitUntil([](const dds::IngestCounters& c) { return c.transitions >= 2000; },
                                  seconds(15)));
-  EXPECT_EQ(ingest_->counters().gaps, 0u);
   EXPECT_EQ(ingest_->counters().total_rejected(), 0u);
+  // The only gaps are the batches the actor still holds from before the switch (nothing
+  // here acknowledges them; a learner's status would have them written again): all numbered
+  // below the first batch the new ingest got, none after it.
+  ASSERT_EQ(ingest_->actors().size(), 1u);
+  const dds::ActorRecord r = ingest_->actors()[0];
+  EXPECT_EQ(r.gaps, r.missing.size());
+  for (uint64_t m : r.missing) EXPECT_LT(m, r.next_sequence - r.batches);
   a.Signal(SIGTERM);
   EXPECT_EQ(a.Wait(), 0);
 }

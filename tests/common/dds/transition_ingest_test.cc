@@ -11,48 +11,14 @@
 #include "common/dds/sequence.h"
 #include "common/dds/topics.h"
 #include "tests/support/dds_test_support.h"
+#include "tests/support/raw_batch.h"
 
 namespace flotilla::dds {
 namespace {
 
 using std::chrono::seconds;
 
-// Owns the arrays of one raw TransitionBatch sample.
-struct RawBatch {
-  std::string run;
-  std::vector<float> obs, actions, rewards, next_obs;
-  std::vector<uint8_t> terminal, truncated;
-  flotilla_msg_TransitionBatch msg;
-
-  RawBatch(const std::string& r, const EnvSpec& s, uint32_t count, uint64_t seq) : run(r) {
-    const size_t k = s.num_agents;
-    obs.assign(count * k * s.obs_dim, 0.25f);
-    next_obs.assign(count * k * s.obs_dim, -0.5f);
-    actions.assign(count * k * s.action_dim, 0.1f);
-    rewards.assign(count * k, 1.0f);
-    terminal.assign(count * k, 0);
-    truncated.assign(count * k, 0);
-    std::memset(&msg, 0, sizeof(msg));
-    msg.actor_id = 9;
-    msg.sequence_number = seq;
-    msg.num_agents = s.num_agents;
-    msg.obs_dim = s.obs_dim;
-    msg.action_dim = s.action_dim;
-    msg.count = count;
-    Point();
-    msg.checksum = PayloadChecksum(msg);
-  }
-  // Re-points the message at the arrays (after a test edits them).
-  void Point() {
-    msg.run = const_cast<char*>(run.c_str());
-    dds::BorrowSequence(obs, &msg.obs);
-    dds::BorrowSequence(actions, &msg.actions);
-    dds::BorrowSequence(rewards, &msg.rewards);
-    dds::BorrowSequence(next_obs, &msg.next_obs);
-    dds::BorrowSequence(terminal, &msg.terminal);
-    dds::BorrowSequence(truncated, &msg.truncated);
-  }
-};
+using testing::RawBatch;
 
 class TransitionIngestTest : public ::testing::Test {
  protected:
@@ -146,6 +112,28 @@ TEST_F(TransitionIngestTest, CountsSequenceGaps) {
   ASSERT_TRUE(
       ingest_->WaitUntil([](const IngestCounters& c) { return c.batches == 3; }, seconds(10)));
   EXPECT_EQ(ingest_->counters().gaps, 2u);
+}
+
+TEST_F(TransitionIngestTest, DropsABatchWrittenAgainAndTakesOneThatFillsAGap) {
+  auto batch = [this](uint64_t seq) {
+    RawBatch b(run_, shape_, 3, seq);
+    b.msg.actor_incarnation = 77;
+    return b;
+  };
+  Write(batch(0));
+  Write(batch(2));  // 1 comes late: written again to this learner after a restart
+  Write(batch(2));  // a duplicate
+  Write(batch(1));
+  ASSERT_TRUE(ingest_->WaitUntil(
+      [](const IngestCounters& c) { return c.batches + c.duplicates == 4; }, seconds(10)));
+  const IngestCounters c = ingest_->counters();
+  EXPECT_EQ(c.batches, 3u);
+  EXPECT_EQ(c.duplicates, 1u);
+  EXPECT_EQ(sunk_.load(), 9u);  // the duplicate never reached the sink
+  EXPECT_EQ(c.gaps, 0u);
+  EXPECT_EQ(c.refilled, 1u);
+  ASSERT_EQ(ingest_->actors().size(), 1u);
+  EXPECT_EQ(ingest_->actors()[0].contiguous(), 3u);
 }
 
 }  // namespace
