@@ -80,13 +80,15 @@ void Actor::PublishStatus(bool stopping, double steps_per_s) {
 void Actor::FollowAcks() {
   const dds::LearnerAck ack = learner_status_->ack();
   if (ack.learner_incarnation == 0) return;  // no learner heard yet
-  if (ack.learner_incarnation != acked_by_) {
+  if (ack.learner_incarnation != acked_by_ || rewind_pending_) {
     if (acked_by_ != 0) {
-      log::Info("actor {}: a new learner incarnation holds batches below {}; writing the rest again",
-                options_.actor_id, ack.next_sequence);
+      log::Info("actor {}: {} holds batches below {}; writing the rest again", options_.actor_id,
+                rewind_pending_ ? "the learner, heard again," : "a new learner incarnation",
+                ack.next_sequence);
     }
     sender_->Rewind(ack.next_sequence);
     acked_by_ = ack.learner_incarnation;
+    rewind_pending_ = false;
   } else {
     sender_->Acknowledge(ack.next_sequence);
   }
@@ -104,7 +106,9 @@ void Actor::Run(const std::atomic<bool>& stop) {
   while (!stop) {
     if (const auto now = Clock::now(); now - last_poll >= std::chrono::milliseconds(20)) {
       throttled_ = learner_status_->SlowDown(now);
-      learner_silent_ = learner_status_->WentSilent(now);
+      const bool silent = learner_status_->WentSilent(now);
+      if (learner_silent_ && !silent) rewind_pending_ = true;
+      learner_silent_ = silent;
       sender_->Hold(learner_silent_);
       FollowAcks();
       last_poll = now;

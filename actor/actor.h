@@ -48,8 +48,8 @@ class Actor {
  private:
   Actor() = default;
   void PublishStatus(bool stopping, double steps_per_s);
-  // Applies the learner's newest acknowledgement; a new learner incarnation gets the
-  // unacknowledged batches again.
+  // Applies the learner's newest acknowledgement; a new learner incarnation, or the learner
+  // heard again after a silence, gets the unacknowledged batches again.
   void FollowAcks();
 
   ActorOptions options_;
@@ -65,6 +65,9 @@ class Actor {
   bool waiting_said_ = false;
   uint64_t learner_incarnation_ = 0;  // of the policy in use
   uint64_t acked_by_ = 0;  // the learner incarnation whose acknowledgements the sender follows
+  // The learner was heard again after a silence: what it missed meanwhile (its lease may have
+  // ended and DDS then drops the undelivered writes) is written again.
+  bool rewind_pending_ = false;
 };
 
 }  // namespace flotilla::actor

@@ -10,6 +10,11 @@
 #   deploy/run.sh fuzz [SECONDS]   every libFuzzer target of tests/fuzz for SECONDS each
 #                         (default 600), in FUZZ_DIR (default build-fuzz/); fails on a finding
 #   deploy/run.sh test-asan   setup + the suite built with ASan + UBSan, in build-asan/
+#   deploy/run.sh test-tsan   setup + the suite built with ThreadSanitizer, in build-tsan/
+#   deploy/run.sh soak [MINUTES]   setup + build + the chaos soak (root): flotilla train of
+#                         paper_2usv with 3 actors for MINUTES (default 15) while actors and the
+#                         learner are SIGKILLed and an actor host's link is cut, then the books
+#                         and the policy against the target, in SOAK_DIR
 # Environment: BUILD_DIR (default <repo>/build), JOBS (default: number of cores),
 #   CTEST_ARGS (extra ctest arguments, e.g. "-LE long" to skip long tests),
 #   TRAIN_MINUTES (default 5 for 2usv, 15 for 3usv and 4usv), RUN_DIR (default
@@ -18,7 +23,8 @@
 #   PAPER_MINUTES_4USV (default 13.5: three curriculum stages),
 #   PAPER_KEEP_CHECKPOINTS (set: keep each run's checkpoint; default: removed when it ends),
 #   PAPER_OBSTACLE_BASELINES (set: also DDPG and REINFORCE on the obstacle scenarios;
-#   PAPER_BASELINE_FLEETS, default "3 4", says on which of paper_3usv and paper_4usv).
+#   PAPER_BASELINE_FLEETS, default "3 4", says on which of paper_3usv and paper_4usv);
+#   SOAK_DIR (default runs/soak-<time>), SOAK_SEED (the kill timetable's, default 1).
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -312,6 +318,28 @@ test_asan() {
       ctest --output-on-failure -j "$JOBS" ${CTEST_ARGS:-})
 }
 
+# The suite built with ThreadSanitizer in build-tsan/. deploy/sanitizers/tsan.supp holds the
+# only suppressions (third-party code, each with its reason); TSAN_CTEST_ARGS (default: the
+# tests the README names as left out) and CTEST_ARGS add ctest arguments.
+test_tsan() {
+  local dir="$ROOT/build-tsan" flags="-fsanitize=thread"
+  cmake -S "$ROOT" -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    "-DCMAKE_C_FLAGS=$flags" "-DCMAKE_CXX_FLAGS=$flags" "-DCMAKE_EXE_LINKER_FLAGS=$flags" >/dev/null
+  cmake --build "$dir" -j "$JOBS"
+  # shellcheck disable=SC2086
+  (cd "$dir" &&
+    TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$ROOT/deploy/sanitizers/tsan.supp" \
+      ctest --output-on-failure -j "$JOBS" ${TSAN_CTEST_ARGS-} ${CTEST_ARGS:-})
+}
+
+# The chaos soak: `flotilla soak` (tools/soak_command.cc) on paper_2usv with 3 actors.
+soak() {
+  local minutes="${1:-15}" out="${SOAK_DIR:-$ROOT/runs/soak-$(date +%Y%m%d-%H%M%S)}"
+  [ "$(id -u)" -eq 0 ] || { log "soak: needs root (network namespaces for the cut link)"; exit 1; }
+  "$BUILD_DIR/bin/flotilla" soak --config "$ROOT/deploy/configs/experiment_paper_2usv.textproto" \
+    --actors 3 --minutes "$minutes" --run-dir "$out" --chaos-seed "${SOAK_SEED:-1}" --json
+}
+
 case "${1:-}" in
   setup) setup ;;
   build) build ;;
@@ -320,8 +348,10 @@ case "${1:-}" in
   paper) setup; build; paper ;;
   fuzz) setup; fuzz "${2:-600}" ;;
   test-asan) setup; test_asan ;;
+  test-tsan) setup; test_tsan ;;
+  soak) setup; build; soak "${2:-15}" ;;
   *)
-    sed -n '2,19p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+    sed -n '2,27p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
     [ -n "${1:-}" ] && { log "unknown verb '$1'"; exit 2; }
     exit 2
     ;;

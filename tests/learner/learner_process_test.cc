@@ -360,5 +360,60 @@ TEST(LearnerProcessTest, ACurriculumStageOfAnotherShapeIsRefusedBeforeAnythingSt
   EXPECT_FALSE(std::filesystem::exists(dir.path() + "/run/policy.pb"));
 }
 
+// kill -9 between checkpoints: the resumed learner has, from its checkpoint and journal, every
+// transition it had acknowledged, and the actor writes the rest again; the final ledger has
+// the actor's stream without a gap.
+TEST(LearnerProcessTest, ALearnerKilledBetweenCheckpointsResumesWithEverythingItAcknowledged) {
+  testing::TempDir dir;
+  const std::string exp = WriteLearnerExperiment(dir, "checkpoint_every: 1000000");
+  const std::string run = testing::UniqueRun("journal");
+  const std::string domain = std::to_string(testing::TestDomain());
+  const std::vector<std::string> learner_args = {
+      LearnerBinary(), "--config", exp,      "--run", run, "--run-dir", dir.path() + "/run",
+      "--domain",      domain,     "--json"};
+  auto first = Subprocess::Spawn(learner_args, true);
+  ASSERT_TRUE(first.ok()) << first.status().message();
+  auto a = Subprocess::Spawn({testing::ActorBinary(), "--config", exp, "--run", run, "--actor-id",
+                              "1", "--domain", domain, "--json"},
+                             true);
+  ASSERT_TRUE(a.ok()) << a.status().message();
+  testing::JsonProcess actor(std::move(a).value());
+  ASSERT_TRUE(actor.WaitFor([](const nlohmann::json& s) { return testing::U(s, "transitions_acked") >= 4000; },
+                            std::chrono::seconds(60)));
+  const uint64_t acked_before_kill = testing::U(actor.last(), "transitions_acked");
+  first.value().Signal(SIGKILL);
+  EXPECT_EQ(first.value().Wait(), 128 + SIGKILL);
+  std::vector<std::string> resume = learner_args;
+  resume.push_back("--resume");
+  auto second = Subprocess::Spawn(resume, true);
+  ASSERT_TRUE(second.ok()) << second.status().message();
+  // The actor follows the new incarnation, writes what it had not had acknowledged again,
+  // and goes on.
+  ASSERT_TRUE(actor.WaitFor(
+      [&](const nlohmann::json& s) {
+        return testing::U(s, "transitions_resent") > 0 &&
+               testing::U(s, "transitions_acked") >= acked_before_kill + 4000;
+      },
+      std::chrono::seconds(60)))
+      << actor.last().dump();
+  second.value().Signal(SIGTERM);
+  second.value().ReadAll();
+  EXPECT_EQ(second.value().Wait(), 0);
+  const uint64_t acked = testing::U(actor.last(), "transitions_acked");
+  actor.Signal(SIGTERM);
+  EXPECT_EQ(actor.Finish(), 0);
+  const std::string manifest = ReadFile(dir.path() + "/run/checkpoint/manifest.textproto");
+  const size_t life = manifest.find("ingest {");
+  ASSERT_NE(life, std::string::npos) << manifest;
+  const std::string entry = manifest.substr(life, manifest.find('}', life) - life);
+  auto field = [&entry](const std::string& name) -> uint64_t {
+    const size_t at = entry.find(name + ": ");
+    return at == std::string::npos ? 0 : std::stoull(entry.substr(at + name.size() + 2));
+  };
+  EXPECT_EQ(field("gaps"), 0u) << entry;
+  EXPECT_EQ(entry.find("missing:"), std::string::npos) << entry;
+  EXPECT_GE(field("transitions"), acked) << entry;
+}
+
 }  // namespace
 }  // namespace flotilla

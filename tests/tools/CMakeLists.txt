@@ -10,3 +10,7 @@ flotilla_test(fleet_view_test
 flotilla_test(top_process_test SOURCES top_process_test.cc LIBS flotilla_common flotilla_test_support
   nlohmann_json::nlohmann_json LABELS dds)
 add_dependencies(top_process_test flotilla flotilla-learner flotilla-actor)
+flotilla_test(soak_books_test
+  SOURCES chaos_schedule_test.cc soak_account_test.cc ${PROJECT_SOURCE_DIR}/tools/chaos_schedule.cc
+          ${PROJECT_SOURCE_DIR}/tools/soak_account.cc
+  LIBS flotilla_common flotilla_test_support nlohmann_json::nlohmann_json)
