@@ -65,6 +65,7 @@ void Actor::PublishStatus(bool stopping, double steps_per_s) {
   st.transitions_sent = c.transitions_sent;
   st.transitions_acked = c.transitions_acked;
   st.transitions_resent = c.transitions_resent;
+  st.transitions_released = c.transitions_released;
   st.actor_incarnation = options_.incarnation;
   st.transitions_queued = c.transitions_queued;
   st.transitions_dropped = c.transitions_dropped;

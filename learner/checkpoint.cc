@@ -195,8 +195,7 @@ Status Checkpointer::Write(const CheckpointParts& parts) {
     const std::string name = entry.path().filename().string();
     const bool ours = name.rfind("trainer-", 0) == 0 || name.rfind("replay-", 0) == 0 ||
                       name.rfind("journal-", 0) == 0;
-    if (ours && name != m.trainer().name() && name != m.replay().name() &&
-        name != m.journal()) {
+    if (ours && name != m.trainer().name() && name != m.replay().name() && name != m.journal()) {
       std::filesystem::remove(entry.path(), ec);
     }
   }

@@ -50,10 +50,10 @@ struct CheckpointParts {
 // The learner's checkpoints in one folder (RUN_DIR/checkpoint). Write(): each part saves
 // itself to a new file, then manifest.textproto (idl/checkpoint.proto: the files' sizes and
 // checksums and the counters) is replaced atomically, then the previous checkpoint's files
-// (and journals it does not name) are removed; a crash at any point leaves one complete checkpoint. Restore(): manifest ->
-// configuration compared with this run's (fields marked resume_may_change in the schema
-// may differ) -> every file's size and checksum -> each part restores itself. Any failure
-// names the file; every check runs before the first part changes, and each part restores
+// (and journals it does not name) are removed; a crash at any point leaves one complete checkpoint.
+// Restore(): manifest -> configuration compared with this run's (fields marked resume_may_change in
+// the schema may differ) -> every file's size and checksum -> each part restores itself. Any
+// failure names the file; every check runs before the first part changes, and each part restores
 // all or nothing.
 class Checkpointer {
  public:

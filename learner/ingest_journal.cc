@@ -38,9 +38,7 @@ struct BatchFields {
 
 struct ArraySizes {
   size_t obs, actions, rewards, flags;  // elements per array (obs and next_obs alike)
-  size_t bytes() const {
-    return sizeof(float) * (2 * obs + actions + rewards) + 2 * flags;
-  }
+  size_t bytes() const { return sizeof(float) * (2 * obs + actions + rewards) + 2 * flags; }
 };
 
 ArraySizes SizesFor(const EnvSpec& spec, uint32_t count) {
@@ -76,8 +74,9 @@ Status IngestJournal::Append(const flotilla_msg_TransitionBatch& b) {
   const size_t body = sizeof(BatchFields) + a.bytes();
   buffer_.resize(sizeof(RecordHeader) + body);
   char* p = buffer_.data() + sizeof(RecordHeader);
-  const BatchFields f{b.actor_id,       b.num_envs,       b.actor_incarnation, b.sequence_number,
-                      b.unacked_from,   b.policy_version, b.checksum,          b.first_env, 0};
+  const BatchFields f{b.actor_id,        b.num_envs,     b.actor_incarnation,
+                      b.sequence_number, b.unacked_from, b.policy_version,
+                      b.checksum,        b.first_env,    0};
   std::memcpy(p, &f, sizeof(f));
   p += sizeof(f);
   auto put = [&p](const void* src, size_t n) {
@@ -123,8 +122,8 @@ Result<JournalReplay> IngestJournal::Replay(
   auto read_at = [fd](void* dst, size_t n, uint64_t at) {
     size_t done = 0;
     while (done < n) {
-      const ssize_t r = ::pread(fd, static_cast<char*>(dst) + done, n - done,
-                                static_cast<off_t>(at + done));
+      const ssize_t r =
+          ::pread(fd, static_cast<char*>(dst) + done, n - done, static_cast<off_t>(at + done));
       if (r < 0 && errno == EINTR) continue;
       if (r <= 0) return false;
       done += static_cast<size_t>(r);
@@ -136,8 +135,7 @@ Result<JournalReplay> IngestJournal::Replay(
   while (offset + sizeof(RecordHeader) <= size) {
     RecordHeader h;
     if (!read_at(&h, sizeof(h), offset)) break;
-    if (h.magic != kMagic || h.body_bytes > max_body ||
-        offset + sizeof(h) + h.body_bytes > size ||
+    if (h.magic != kMagic || h.body_bytes > max_body || offset + sizeof(h) + h.body_bytes > size ||
         h.body_bytes != sizeof(BatchFields) + SizesFor(spec, h.count).bytes()) {
       break;
     }

@@ -45,7 +45,8 @@ class IngestJournal {
       const std::function<void(const flotilla_msg_TransitionBatch&)>& fn);
 
  private:
-  IngestJournal(std::string path, EnvSpec spec, int fd) : path_(std::move(path)), spec_(spec), fd_(fd) {}
+  IngestJournal(std::string path, EnvSpec spec, int fd)
+      : path_(std::move(path)), spec_(spec), fd_(fd) {}
 
   std::string path_;
   EnvSpec spec_;

@@ -184,8 +184,8 @@ Status Learner::ReplayJournal(dds::SequenceTracker* ledger) {
                          b.terminal._buffer, static_cast<int>(b.count), b.policy_version,
                          b.actor_id});
         limiter_->Inserted(b.count);
-        ledger->Observe(b.actor_id, b.actor_incarnation, b.sequence_number, b.unacked_from,
-                        b.count, b.policy_version, now);
+        ledger->Observe(b.actor_id, b.actor_incarnation, b.sequence_number, b.unacked_from, b.count,
+                        b.policy_version, now);
         before_.transitions_received += b.count;
       });
   if (!r.ok()) return r.status();

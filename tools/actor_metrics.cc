@@ -9,6 +9,11 @@ void ExportActorStatus(const flotilla_msg_ActorStatus& s, MetricsExporter* m) {
   m->Total("flotilla_actor_episodes_total", "episodes this actor finished", l, double(s.episodes));
   m->Total("flotilla_actor_transitions_sent_total", "transitions written to the learner", l,
            double(s.transitions_sent));
+  m->Total("flotilla_actor_transitions_acked_total",
+           "transitions the learner acknowledged (journaled)", l, double(s.transitions_acked));
+  m->Total("flotilla_actor_transitions_resent_total",
+           "transitions written again to a restarted or reconnected learner", l,
+           double(s.transitions_resent));
   m->Total("flotilla_actor_transitions_dropped_total", "transitions dropped over the memory cap", l,
            double(s.transitions_dropped));
   m->Total("flotilla_actor_write_timeouts_total", "writes that blocked past write_timeout_ms", l,

@@ -40,6 +40,7 @@ void PrintStatus(const flotilla_msg_ActorStatus& s, bool json) {
         {"transitions_sent", s.transitions_sent},
         {"transitions_acked", s.transitions_acked},
         {"transitions_resent", s.transitions_resent},
+        {"transitions_released", s.transitions_released},
         {"transitions_queued", s.transitions_queued},
         {"transitions_dropped", s.transitions_dropped},
         {"waiting_for_weights", static_cast<bool>(s.waiting_for_weights)},

@@ -1,6 +1,7 @@
 // flotilla-learner: receives transitions over DDS, trains MADDPG, publishes policy weights.
 #include <CLI/CLI.hpp>
 
+#include <chrono>
 #include <cstdio>
 #include <filesystem>
 #include <iostream>
@@ -8,6 +9,7 @@
 #include <random>
 
 #include "common/exit_code.h"
+#include "common/exit_deadline.h"
 #include "common/guarded_main.h"
 #include "common/log.h"
 #include "common/stop_signal.h"
@@ -112,6 +114,9 @@ int Main(int argc, char** argv) {
                                                     run.value().experiment, o, out);
   if (!learner.ok()) return Fail(learner.status());
   if (flotilla::Status s = learner.value()->Run(stop.flag()); !s.ok()) return Fail(s);
+  // The checkpoint and policy are written; only the DDS teardown is left, which can hang
+  // when the interface vanished (as in the actor).
+  flotilla::ExitIfStillRunningAfter(std::chrono::milliseconds(2000), flotilla::kExitOk);
   return flotilla::kExitOk;
 }
 

@@ -15,7 +15,7 @@ struct LifeAccount {
   uint64_t incarnation = 0;
   bool clean_exit = false;  // its last status was the final one (SIGTERM), not a kill
   // From its last status line (the final one, or at most a status period before a kill).
-  uint64_t sent = 0, acked = 0, queued = 0, resent = 0, dropped = 0;
+  uint64_t sent = 0, acked = 0, queued = 0, resent = 0, dropped = 0, released = 0;
   // The learner's final ledger: transitions it holds of this life, and batches missing
   // inside the numbers it received (written but never arrived, or not written again).
   uint64_t in_learner = 0;
@@ -34,12 +34,16 @@ struct SoakAccount {
   std::vector<LifeAccount> lives;
   uint64_t acked = 0, in_learner = 0, unacked_at_kills = 0, unacked_at_end = 0;
   int killed_lives = 0;
+  int learner_lives = 0;
+  // Summed over the learner's lives (RUN_DIR/metrics.csv): batches rejected by validation
+  // (none may enter the replay table) and batches written again that it held already.
+  uint64_t rejected = 0, duplicates = 0;
   std::vector<std::string> problems;  // empty: the books balance
 };
 
-// Reads RUN_DIR/actor-*.log (the actors' --json status lines, as `flotilla train` keeps them)
-// and RUN_DIR/checkpoint/manifest.textproto (the final ledger). Errors: missing or
-// unreadable files, named.
+// Reads RUN_DIR/actor-*.log (the actors' --json status lines, as `flotilla train` keeps them),
+// RUN_DIR/checkpoint/manifest.textproto (the final ledger) and RUN_DIR/metrics.csv. Errors: missing
+// or unreadable files, named.
 Result<SoakAccount> AccountSoak(const std::string& run_dir);
 
 }  // namespace flotilla::tools

@@ -90,8 +90,9 @@ Children FindChildren(pid_t train) {
 // One `flotilla eval --json` line for `what` (--policy FILE or --controller apf).
 Result<nlohmann::json> Evaluate(const std::vector<std::string>& what, const std::string& scenario,
                                 int episodes) {
-  std::vector<std::string> argv = {SelfExecutable(), "eval", "--config", scenario, "--episodes",
-                                   std::to_string(episodes), "--seed", "1", "--json"};
+  std::vector<std::string> argv = {SelfExecutable(), "eval",       "--config",
+                                   scenario,         "--episodes", std::to_string(episodes),
+                                   "--seed",         "1",          "--json"};
   argv.insert(argv.end(), what.begin(), what.end());
   auto p = Subprocess::Spawn(argv, /*capture_stdout=*/true);
   if (!p.ok()) return p.status();
@@ -133,9 +134,8 @@ bool Soak::Apply(const ChaosEvent& e, pid_t train) {
     return true;
   }
   const Children c = FindChildren(train);
-  const pid_t pid = e.kind == K::kKillLearner
-                        ? c.learner
-                        : (c.actors.count(e.actor) ? c.actors.at(e.actor) : 0);
+  const pid_t pid =
+      e.kind == K::kKillLearner ? c.learner : (c.actors.count(e.actor) ? c.actors.at(e.actor) : 0);
   if (pid == 0) return false;  // (re)starting just now: try again shortly
   ::kill(pid, SIGKILL);
   done_.push_back(e.Describe() + " (pid " + std::to_string(pid) + ")");
@@ -161,9 +161,9 @@ int Soak::Run(const StopSignal& stop) {
   char minutes[32];
   std::snprintf(minutes, sizeof(minutes), "%.3f", f_.minutes);
   const std::vector<std::string> train = {
-      SelfExecutable(), "train",           "--config", f_.config,  "--actors",
-      std::to_string(f_.actors), "--minutes", minutes,   "--run-dir", f_.run_dir,
-      "--seed",         std::to_string(f_.seed), "--actor-wrap", wrap};
+      SelfExecutable(), "train", "--config",  f_.config,  "--actors", std::to_string(f_.actors),
+      "--minutes",      minutes, "--run-dir", f_.run_dir, "--seed",   std::to_string(f_.seed),
+      "--actor-wrap",   wrap};
   ChaosPlan plan;
   plan.duration_s = f_.minutes * 60;
   plan.actors = f_.actors;
@@ -210,8 +210,8 @@ int Soak::Run(const StopSignal& stop) {
   Result<SoakAccount> account = AccountSoak(f_.run_dir);
   if (!account.ok()) return log::Fail(account.status());
   const SoakAccount& a = account.value();
-  std::printf("\n%-8s %-18s %-6s %10s %10s %10s %10s %6s\n", "actor", "life", "end", "sent", "acked",
-              "learner", "unacked", "gaps");
+  std::printf("\n%-8s %-18s %-6s %10s %10s %10s %10s %6s\n", "actor", "life", "end", "sent",
+              "acked", "learner", "unacked", "gaps");
   for (const LifeAccount& l : a.lives) {
     std::printf("%-8u %-18llx %-6s %10llu %10llu %10llu %10llu %6llu\n", l.actor_id,
                 static_cast<unsigned long long>(l.incarnation), l.clean_exit ? "exit" : "killed",
@@ -226,6 +226,9 @@ int Soak::Run(const StopSignal& stop) {
       static_cast<unsigned long long>(a.acked), static_cast<unsigned long long>(a.in_learner),
       a.killed_lives, static_cast<unsigned long long>(a.unacked_at_kills),
       static_cast<unsigned long long>(a.unacked_at_end));
+  std::printf("learner lives %d: batches rejected %llu, written again and held already %llu\n",
+              a.learner_lives, static_cast<unsigned long long>(a.rejected),
+              static_cast<unsigned long long>(a.duplicates));
   std::vector<std::string> problems = a.problems;
   const std::string scenario = loaded.value().experiment.scenario_path;
   auto learned = Evaluate({"--policy", f_.run_dir + "/policy.pb"}, scenario, f_.eval_episodes);
@@ -240,9 +243,9 @@ int Soak::Run(const StopSignal& stop) {
               apf.value().value("usv_collision_rate", 1.0));
   const bool target = success >= f_.target_success && usv <= f_.target_usv_collisions;
   if (!target && f_.require_target) {
-    problems.push_back("the policy misses the target (success >= " +
-                       std::to_string(f_.target_success) + ", USV collisions <= " +
-                       std::to_string(f_.target_usv_collisions) + ")");
+    problems.push_back(
+        "the policy misses the target (success >= " + std::to_string(f_.target_success) +
+        ", USV collisions <= " + std::to_string(f_.target_usv_collisions) + ")");
   }
   std::printf("chaos done: %zu events\n", done_.size());
   for (const std::string& d : done_) std::printf("  %s\n", d.c_str());
@@ -257,6 +260,9 @@ int Soak::Run(const StopSignal& stop) {
                                 {"in_learner", a.in_learner},
                                 {"unacked_at_kills", a.unacked_at_kills},
                                 {"unacked_at_end", a.unacked_at_end},
+                                {"learner_lives", a.learner_lives},
+                                {"rejected", a.rejected},
+                                {"duplicates", a.duplicates},
                                 {"success_rate", success},
                                 {"usv_collision_rate", usv},
                                 {"target_met", target},
@@ -303,7 +309,8 @@ void AddSoakCommand(CLI::App& app, int* exit_code) {
   cmd->callback([f, exit_code] {
     StopSignal stop;
     if (std::filesystem::exists(f->run_dir + "/checkpoint")) {
-      *exit_code = log::Fail(Status::BadInput(f->run_dir + " holds a run already: choose another --run-dir"));
+      *exit_code = log::Fail(
+          Status::BadInput(f->run_dir + " holds a run already: choose another --run-dir"));
       return;
     }
     *exit_code = Soak(*f).Run(stop);

@@ -41,9 +41,9 @@ struct TrainFlags {
   bool resume = false;
   std::string init_from;
   std::optional<uint64_t> seed;
-  int metrics_port = 0;      // learner's; actor i gets metrics_port + i
-  std::string security_dir;  // passed to both executables (overrides dds.security_dir)
-  int learner_restarts = 3;  // a learner killed by a signal is resumed this many times
+  int metrics_port = 0;                 // learner's; actor i gets metrics_port + i
+  std::string security_dir;             // passed to both executables (overrides dds.security_dir)
+  int learner_restarts = 3;             // a learner killed by a signal is resumed this many times
   std::vector<std::string> actor_wrap;  // "ID:COMMAND WORDS"
 };
 
@@ -221,9 +221,8 @@ int RunTrain(TrainFlags f) {
               f.actors, domain.c_str(), uri && *uri ? uri : "loopback", f.run_dir.c_str());
   // Curriculum stages run as RUN-s1, RUN-s2...: the pattern follows them all.
   const std::string security = f.security_dir.empty() ? exp.value().security_dir : f.security_dir;
-  std::printf("watch it: %s top --run '%s*' --domain %s%s\n", SelfExecutable().c_str(),
-              run.c_str(), domain.c_str(),
-              security.empty() ? "" : (" --security-dir " + security).c_str());
+  std::printf("watch it: %s top --run '%s*' --domain %s%s\n", SelfExecutable().c_str(), run.c_str(),
+              domain.c_str(), security.empty() ? "" : (" --security-dir " + security).c_str());
   std::fflush(stdout);
   std::string init_from = f.init_from;
   int restarts = 0, learner_restarts = 0;

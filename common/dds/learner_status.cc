@@ -16,9 +16,11 @@ Status LearnerStatusWriter::Publish(const flotilla_msg_LearnerStatus& status) {
   return WriteNow(writer_, &status, "dds_write(LearnerStatus)");
 }
 
-Result<std::unique_ptr<LearnerStatusReader>> LearnerStatusReader::Open(
-    const Domain& domain, const std::string& run, Clock::duration stale_after, uint32_t actor_id,
-    uint64_t actor_incarnation) {
+Result<std::unique_ptr<LearnerStatusReader>> LearnerStatusReader::Open(const Domain& domain,
+                                                                       const std::string& run,
+                                                                       Clock::duration stale_after,
+                                                                       uint32_t actor_id,
+                                                                       uint64_t actor_incarnation) {
   std::unique_ptr<LearnerStatusReader> r(new LearnerStatusReader());
   r->stale_after_ = stale_after;
   r->actor_id_ = actor_id;

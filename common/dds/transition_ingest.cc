@@ -12,8 +12,7 @@ IngestCounters WithSequences(IngestCounters c, const SequenceCounts& s) {
 
 }  // namespace
 
-TransitionIngest::TransitionIngest(std::string run, EnvSpec spec, Sink sink,
-                                   SequenceTracker ledger)
+TransitionIngest::TransitionIngest(std::string run, EnvSpec spec, Sink sink, SequenceTracker ledger)
     : run_(std::move(run)),
       spec_(spec),
       transition_bytes_(TransitionBytes(spec)),

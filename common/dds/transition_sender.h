@@ -21,12 +21,9 @@ namespace flotilla::dds {
 // Data path: Enqueue -> FIFO -> Pump: dds_write (+ flush) -> network -> window.
 class TransitionSender {
  public:
-  static Result<std::unique_ptr<TransitionSender>> Create(const Domain& domain,
-                                                          const std::string& run, uint32_t actor_id,
-                                                          const EnvSpec& spec, int write_timeout_ms,
-                                                          size_t memory_cap_bytes,
-                                                          uint64_t incarnation = 0,
-                                                          bool retain = false);
+  static Result<std::unique_ptr<TransitionSender>> Create(
+      const Domain& domain, const std::string& run, uint32_t actor_id, const EnvSpec& spec,
+      int write_timeout_ms, size_t memory_cap_bytes, uint64_t incarnation = 0, bool retain = false);
   // Takes the batch and queues it (drops the oldest beyond the cap).
   void Enqueue(OwnedBatch batch);
   // Queues a shared, immutable batch (the transport benchmark re-sends one without copying).

@@ -369,8 +369,8 @@ TEST(LearnerProcessTest, ALearnerKilledBetweenCheckpointsResumesWithEverythingIt
   const std::string run = testing::UniqueRun("journal");
   const std::string domain = std::to_string(testing::TestDomain());
   const std::vector<std::string> learner_args = {
-      LearnerBinary(), "--config", exp,      "--run", run, "--run-dir", dir.path() + "/run",
-      "--domain",      domain,     "--json"};
+      LearnerBinary(), "--config",          exp,        "--run", run,
+      "--run-dir",     dir.path() + "/run", "--domain", domain,  "--json"};
   auto first = Subprocess::Spawn(learner_args, true);
   ASSERT_TRUE(first.ok()) << first.status().message();
   auto a = Subprocess::Spawn({testing::ActorBinary(), "--config", exp, "--run", run, "--actor-id",
@@ -378,8 +378,9 @@ TEST(LearnerProcessTest, ALearnerKilledBetweenCheckpointsResumesWithEverythingIt
                              true);
   ASSERT_TRUE(a.ok()) << a.status().message();
   testing::JsonProcess actor(std::move(a).value());
-  ASSERT_TRUE(actor.WaitFor([](const nlohmann::json& s) { return testing::U(s, "transitions_acked") >= 4000; },
-                            std::chrono::seconds(60)));
+  ASSERT_TRUE(actor.WaitFor(
+      [](const nlohmann::json& s) { return testing::U(s, "transitions_acked") >= 4000; },
+      std::chrono::seconds(60)));
   const uint64_t acked_before_kill = testing::U(actor.last(), "transitions_acked");
   first.value().Signal(SIGKILL);
   EXPECT_EQ(first.value().Wait(), 128 + SIGKILL);
