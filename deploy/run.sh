@@ -274,7 +274,7 @@ fuzz() {
     -DFLOTILLA_FUZZ=ON "-DCMAKE_C_FLAGS=$flags" "-DCMAKE_CXX_FLAGS=$flags" >/dev/null
   cmake --build "$dir" -j "$JOBS" --target fuzz_all
   local targets=(scenario_text_fuzz experiment_text_fuzz transition_batch_fuzz policy_weights_fuzz
-    policy_file_fuzz replay_file_fuzz checkpoint_manifest_fuzz)
+    policy_file_fuzz replay_file_fuzz checkpoint_manifest_fuzz ingest_journal_fuzz)
   for t in "${targets[@]}"; do mkdir -p "$dir/corpus/$t" "$dir/findings/$t"; done
   cp "$ROOT"/deploy/configs/paper_*.textproto "$ROOT"/deploy/configs/mpe_*.textproto \
     "$dir/corpus/scenario_text_fuzz/" 2>/dev/null || true

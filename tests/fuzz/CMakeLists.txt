@@ -24,10 +24,16 @@ flotilla_fuzz(replay_file_fuzz
   SOURCES replay_file_fuzz.cc ${PROJECT_SOURCE_DIR}/learner/replay_table.cc
   LIBS flotilla_common flotilla_idl)
 
+# The ingest journal (learner/ingest_journal.cc) with the batch validation it calls.
+flotilla_fuzz(ingest_journal_fuzz
+  SOURCES ingest_journal_fuzz.cc ${PROJECT_SOURCE_DIR}/learner/ingest_journal.cc
+  LIBS flotilla_dds)
+
 add_executable(make_fuzz_seeds make_fuzz_seeds.cc ${PROJECT_SOURCE_DIR}/learner/replay_table.cc
-  ${PROJECT_SOURCE_DIR}/learner/checkpoint.cc ${PROJECT_SOURCE_DIR}/learner/rate_limiter.cc)
-target_link_libraries(make_fuzz_seeds PRIVATE flotilla_policy flotilla_sim flotilla_common
-  flotilla_idl)
+  ${PROJECT_SOURCE_DIR}/learner/checkpoint.cc ${PROJECT_SOURCE_DIR}/learner/rate_limiter.cc
+  ${PROJECT_SOURCE_DIR}/learner/ingest_journal.cc)
+target_link_libraries(make_fuzz_seeds PRIVATE flotilla_policy flotilla_sim flotilla_dds
+  flotilla_common flotilla_idl)
 target_compile_definitions(make_fuzz_seeds PRIVATE FLOTILLA_SOURCE_DIR="${PROJECT_SOURCE_DIR}")
 target_link_options(make_fuzz_seeds PRIVATE -fsanitize=address,undefined)
 add_dependencies(fuzz_all make_fuzz_seeds)

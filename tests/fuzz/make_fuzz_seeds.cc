@@ -1,14 +1,19 @@
 // Writes the seeds of the fuzz corpora into DIR/<target>/: a small valid replay-table file
-// (shape 2 x 6 x 2, as replay_file_fuzz expects), a small valid policy.pb, and a checkpoint
+// (shape 2 x 6 x 2, as replay_file_fuzz expects), an ingest journal of two batches of that
+// shape (ingest_journal_fuzz), a small valid policy.pb, and a checkpoint
 // of experiment_paper_2usv (its part files in DIR/checkpoint_files, its manifest as the
 // seed). The text targets are seeded from deploy/configs/ instead. Usage: make_fuzz_seeds DIR
 #include <cstdio>
+#include <cstring>
 #include <filesystem>
 #include <string>
 #include <vector>
 
+#include "common/dds/sequence.h"
+#include "common/dds/transition_codec.h"
 #include "common/experiment.h"
 #include "learner/checkpoint.h"
+#include "learner/ingest_journal.h"
 #include "learner/rate_limiter.h"
 #include "learner/replay_table.h"
 #include "policy/policy_file.h"
@@ -30,6 +35,39 @@ int main(int argc, char** argv) {
   if (Status s = table.Save(dir + "/replay_file_fuzz/seed.bin", nullptr); !s.ok()) {
     std::fprintf(stderr, "make_fuzz_seeds: %s\n", s.message().c_str());
     return 1;
+  }
+  {
+    // Two batches of actor 1 of the same shape, as the learner journals them.
+    auto journal =
+        learner::IngestJournal::Open(dir + "/ingest_journal_fuzz/seed.bin", EnvSpec{2, 6, 2});
+    if (!journal.ok()) {
+      std::fprintf(stderr, "make_fuzz_seeds: %s\n", journal.status().message().c_str());
+      return 1;
+    }
+    std::vector<uint8_t> truncated(3 * 2, 0);
+    for (uint64_t seq = 0; seq < 2; ++seq) {
+      flotilla_msg_TransitionBatch b;
+      std::memset(&b, 0, sizeof(b));
+      b.run = const_cast<char*>("fuzz");
+      b.actor_id = 1;
+      b.actor_incarnation = 99;
+      b.sequence_number = seq;
+      b.num_agents = 2;
+      b.obs_dim = 6;
+      b.action_dim = 2;
+      b.count = 3;
+      dds::BorrowSequence(obs, &b.obs);
+      dds::BorrowSequence(actions, &b.actions);
+      dds::BorrowSequence(rewards, &b.rewards);
+      dds::BorrowSequence(obs, &b.next_obs);
+      dds::BorrowSequence(terminal, &b.terminal);
+      dds::BorrowSequence(truncated, &b.truncated);
+      b.checksum = dds::PayloadChecksum(b);
+      if (Status s = journal.value()->Append(b); !s.ok()) {
+        std::fprintf(stderr, "make_fuzz_seeds: %s\n", s.message().c_str());
+        return 1;
+      }
+    }
   }
   PolicyParams p;
   p.obs_dim = 3;

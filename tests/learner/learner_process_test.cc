@@ -280,6 +280,50 @@ TEST(LearnerProcessTest, ACheckpointThatCannotBeWrittenIsReportedAndTheRunGoesOn
   EXPECT_GE(testing::JsonField(resumed, "updates"), kept) << resumed;
 }
 
+// The journal on a full disk: appends fail, the learner says so once and stops
+// acknowledging (the actor keeps its batches), and training goes on.
+TEST(LearnerProcessTest, AJournalThatCannotBeWrittenStopsTheAcknowledgementsNotTheRun) {
+  if (geteuid() != 0) GTEST_SKIP() << "needs root to mount a small tmpfs";
+  testing::TempDir dir;
+  const std::string exp = WriteLearnerExperiment(dir, "checkpoint_every: 1000000");
+  const std::string run = testing::UniqueRun("full-journal");
+  const std::string run_dir = dir.path() + "/run";
+  const std::string domain = std::to_string(testing::TestDomain());
+  // The first checkpoint (trainer 311 KB, an empty table) fits; the journal fills the rest.
+  SmallDisk disk(run_dir + "/checkpoint", "512k");
+  ASSERT_TRUE(disk.mounted()) << "mount -t tmpfs failed";
+  auto spawned = Subprocess::Spawn(
+      {"/bin/sh", "-c",
+       "exec " + LearnerBinary() + " --config '" + exp + "' --run " + run + " --run-dir '" +
+           run_dir + "' --domain " + domain + " --json 2>'" + dir.path() + "/learner.err'"},
+      true);
+  ASSERT_TRUE(spawned.ok()) << spawned.status().message();
+  testing::JsonProcess learner(std::move(spawned).value());
+  auto a = Subprocess::Spawn({testing::ActorBinary(), "--config", exp, "--run", run, "--actor-id",
+                              "1", "--domain", domain, "--json"},
+                             true);
+  ASSERT_TRUE(a.ok()) << a.status().message();
+  testing::JsonProcess actor(std::move(a).value());
+  ASSERT_TRUE(actor.WaitFor(
+      [](const nlohmann::json& s) {
+        return testing::U(s, "transitions_sent") >= testing::U(s, "transitions_acked") + 8000;
+      },
+      std::chrono::seconds(90)))
+      << actor.last().dump();
+  EXPECT_LT(testing::U(actor.last(), "transitions_acked"), 4000u) << actor.last().dump();
+  EXPECT_TRUE(
+      learner.WaitFor([](const nlohmann::json& l) { return l.value("updates", int64_t{0}) >= 300; },
+                      std::chrono::seconds(60)))
+      << learner.last().dump();
+  learner.Signal(SIGTERM);
+  learner.Finish();  // its final checkpoint does not fit either: reported, exit code not 0
+  actor.Signal(SIGTERM);
+  actor.Finish();
+  const std::string err = ReadFile(dir.path() + "/learner.err");
+  EXPECT_NE(err.find("cannot append to the ingest journal"), std::string::npos) << err;
+  EXPECT_NE(err.find("acknowledgements stop"), std::string::npos) << err;
+}
+
 TEST(LearnerProcessTest, ABadExperimentIsRefusedWithTheField) {
   testing::TempDir dir;
   const std::string path = dir.path() + "/bad.textproto";
