@@ -9,8 +9,6 @@
 #include <string>
 #include <vector>
 
-#include "common/dds/sequence.h"
-#include "common/dds/transition_codec.h"
 #include "common/experiment.h"
 #include "learner/checkpoint.h"
 #include "learner/ingest_journal.h"
@@ -19,6 +17,7 @@
 #include "policy/policy_file.h"
 #include "sim/env_spec.h"
 #include "sim/scenario.h"
+#include "tests/support/raw_batch.h"
 
 int main(int argc, char** argv) {
   using namespace flotilla;
@@ -44,26 +43,12 @@ int main(int argc, char** argv) {
       std::fprintf(stderr, "make_fuzz_seeds: %s\n", journal.status().message().c_str());
       return 1;
     }
-    std::vector<uint8_t> truncated(3 * 2, 0);
     for (uint64_t seq = 0; seq < 2; ++seq) {
-      flotilla_msg_TransitionBatch b;
-      std::memset(&b, 0, sizeof(b));
-      b.run = const_cast<char*>("fuzz");
-      b.actor_id = 1;
-      b.actor_incarnation = 99;
-      b.sequence_number = seq;
-      b.num_agents = 2;
-      b.obs_dim = 6;
-      b.action_dim = 2;
-      b.count = 3;
-      dds::BorrowSequence(obs, &b.obs);
-      dds::BorrowSequence(actions, &b.actions);
-      dds::BorrowSequence(rewards, &b.rewards);
-      dds::BorrowSequence(obs, &b.next_obs);
-      dds::BorrowSequence(terminal, &b.terminal);
-      dds::BorrowSequence(truncated, &b.truncated);
-      b.checksum = dds::PayloadChecksum(b);
-      if (Status s = journal.value()->Append(b); !s.ok()) {
+      testing::RawBatch b("fuzz", EnvSpec{2, 6, 2}, 3, seq);
+      b.msg.actor_id = 1;
+      b.msg.actor_incarnation = 99;
+      b.Seal();
+      if (Status s = journal.value()->Append(b.msg); !s.ok()) {
         std::fprintf(stderr, "make_fuzz_seeds: %s\n", s.message().c_str());
         return 1;
       }

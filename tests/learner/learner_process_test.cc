@@ -280,6 +280,15 @@ TEST(LearnerProcessTest, ACheckpointThatCannotBeWrittenIsReportedAndTheRunGoesOn
   EXPECT_GE(testing::JsonField(resumed, "updates"), kept) << resumed;
 }
 
+// Actor 1 of `run`, its --json status read as it comes.
+Subprocess StartActor1(const std::string& exp, const std::string& run, const std::string& domain) {
+  auto a = Subprocess::Spawn({testing::ActorBinary(), "--config", exp, "--run", run, "--actor-id",
+                              "1", "--domain", domain, "--json"},
+                             true);
+  if (!a.ok()) ADD_FAILURE() << a.status().message();
+  return std::move(a).value();
+}
+
 // The journal on a full disk: appends fail, the learner says so once and stops
 // acknowledging (the actor keeps its batches), and training goes on.
 TEST(LearnerProcessTest, AJournalThatCannotBeWrittenStopsTheAcknowledgementsNotTheRun) {
@@ -299,11 +308,7 @@ TEST(LearnerProcessTest, AJournalThatCannotBeWrittenStopsTheAcknowledgementsNotT
       true);
   ASSERT_TRUE(spawned.ok()) << spawned.status().message();
   testing::JsonProcess learner(std::move(spawned).value());
-  auto a = Subprocess::Spawn({testing::ActorBinary(), "--config", exp, "--run", run, "--actor-id",
-                              "1", "--domain", domain, "--json"},
-                             true);
-  ASSERT_TRUE(a.ok()) << a.status().message();
-  testing::JsonProcess actor(std::move(a).value());
+  testing::JsonProcess actor(StartActor1(exp, run, domain));
   ASSERT_TRUE(actor.WaitFor(
       [](const nlohmann::json& s) {
         return testing::U(s, "transitions_sent") >= testing::U(s, "transitions_acked") + 8000;
@@ -417,11 +422,7 @@ TEST(LearnerProcessTest, ALearnerKilledBetweenCheckpointsResumesWithEverythingIt
       "--run-dir",     dir.path() + "/run", "--domain", domain,  "--json"};
   auto first = Subprocess::Spawn(learner_args, true);
   ASSERT_TRUE(first.ok()) << first.status().message();
-  auto a = Subprocess::Spawn({testing::ActorBinary(), "--config", exp, "--run", run, "--actor-id",
-                              "1", "--domain", domain, "--json"},
-                             true);
-  ASSERT_TRUE(a.ok()) << a.status().message();
-  testing::JsonProcess actor(std::move(a).value());
+  testing::JsonProcess actor(StartActor1(exp, run, domain));
   ASSERT_TRUE(actor.WaitFor(
       [](const nlohmann::json& s) { return testing::U(s, "transitions_acked") >= 4000; },
       std::chrono::seconds(60)));
