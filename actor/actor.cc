@@ -84,7 +84,8 @@ void Actor::FollowAcks() {
   if (ack.learner_incarnation != acked_by_ || rewind_pending_) {
     if (acked_by_ != 0) {
       log::Info("actor {}: {} holds batches below {}; writing the rest again", options_.actor_id,
-                rewind_pending_ ? "the learner, heard again," : "a new learner incarnation",
+                ack.learner_incarnation != acked_by_ ? "a new learner incarnation"
+                                                     : "the learner, heard again,",
                 ack.next_sequence);
     }
     sender_->Rewind(ack.next_sequence);
