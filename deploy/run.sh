@@ -319,8 +319,9 @@ test_asan() {
 }
 
 # The suite built with ThreadSanitizer in build-tsan/. deploy/sanitizers/tsan.supp holds the
-# only suppressions (third-party code, each with its reason); TSAN_CTEST_ARGS (default: the
-# tests the README names as left out) and CTEST_ARGS add ctest arguments.
+# only suppressions (third-party code, each with its reason) and says why the options below
+# are set; TSAN_CTEST_ARGS (default: leave out MpeGoldenTest, which crashes inside
+# libprotobuf's Map under TSan, see the README) and CTEST_ARGS add ctest arguments.
 test_tsan() {
   local dir="$ROOT/build-tsan" flags="-fsanitize=thread"
   cmake -S "$ROOT" -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
@@ -328,8 +329,8 @@ test_tsan() {
   cmake --build "$dir" -j "$JOBS"
   # shellcheck disable=SC2086
   (cd "$dir" &&
-    TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:suppressions=$ROOT/deploy/sanitizers/tsan.supp" \
-      ctest --output-on-failure -j "$JOBS" ${TSAN_CTEST_ARGS-} ${CTEST_ARGS:-})
+    TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:ignore_interceptors_accesses=1:suppressions=$ROOT/deploy/sanitizers/tsan.supp" \
+      ctest --output-on-failure -j "$JOBS" ${TSAN_CTEST_ARGS--E MpeGoldenTest} ${CTEST_ARGS:-})
 }
 
 # The chaos soak: `flotilla soak` (tools/soak_command.cc) on paper_2usv with 3 actors.

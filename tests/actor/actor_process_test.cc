@@ -90,9 +90,10 @@ class ActorProcessTest : public ::testing::Test {
       testing::UniqueRun(::testing::UnitTest::GetInstance()->current_test_info()->name());
   testing::TempDir dir_;
   std::unique_ptr<dds::Domain> domain_;
-  std::unique_ptr<dds::TransitionIngest> ingest_;
   std::mutex mu_;
   std::map<uint64_t, uint64_t> versions_;  // policy version -> transitions received
+  // Last, so it goes first: its thread writes versions_ until it is destroyed.
+  std::unique_ptr<dds::TransitionIngest> ingest_;
 };
 
 TEST_F(ActorProcessTest, TwoActorsDeliverEveryBatchIntactAndInOrder) {
