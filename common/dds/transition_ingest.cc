@@ -47,11 +47,13 @@ TransitionIngest::~TransitionIngest() {
   }
 }
 
-void TransitionIngest::OnDataAvailable(dds_entity_t /*reader*/, void* arg) {
-  static_cast<TransitionIngest*>(arg)->Fill();
+void TransitionIngest::OnDataAvailable(dds_entity_t reader, void* arg) {
+  // The listener can fire while Start is still moving the reader into reader_: take through
+  // the handle it is given.
+  static_cast<TransitionIngest*>(arg)->Fill(reader);
 }
 
-void TransitionIngest::Fill() {
+void TransitionIngest::Fill(dds_entity_t reader) {
   std::lock_guard<std::mutex> take_lock(take_mu_);
   for (;;) {
     size_t slot;
@@ -61,7 +63,7 @@ void TransitionIngest::Fill() {
       slot = (ring_head_ + ring_count_) % kRing;
     }
     void* ptr = &ring_[slot];
-    if (dds_take(reader_.endpoint.get(), &ptr, &ring_info_[slot], 1, 1) <= 0) return;
+    if (dds_take(reader, &ptr, &ring_info_[slot], 1, 1) <= 0) return;
     std::lock_guard<std::mutex> lock(ring_mu_);
     ++ring_count_;
     if (consumer_waiting_) ring_cv_.notify_one();
@@ -83,7 +85,7 @@ void TransitionIngest::Loop() {
       if (ring_count_ == 0) {
         lock.unlock();
         CheckLiveliness();
-        Fill();  // data the listener left behind while the ring was full
+        Fill(reader_.endpoint.get());  // data the listener left behind while the ring was full
         continue;
       }
       slot = ring_head_;
@@ -99,7 +101,7 @@ void TransitionIngest::Loop() {
     }
     if (drained) {
       CheckLiveliness();
-      Fill();
+      Fill(reader_.endpoint.get());
     }
   }
 }

@@ -78,9 +78,9 @@ class TransitionIngest {
  private:
   TransitionIngest(std::string run, EnvSpec spec, Sink sink, SequenceTracker ledger);
   void Loop();
-  // Takes into free ring slots, in arrival order (the listener and the ingest thread both
-  // call it; take_mu_ keeps their takes in order).
-  void Fill();
+  // Takes from `reader` into free ring slots, in arrival order (the listener and the ingest
+  // thread both call it; take_mu_ keeps their takes in order).
+  void Fill(dds_entity_t reader);
   static void OnDataAvailable(dds_entity_t reader, void* arg);
   void Handle(const flotilla_msg_TransitionBatch& b, const dds_sample_info_t& info);
   void CheckLiveliness();
