@@ -321,8 +321,10 @@ test_asan() {
 # The suite built with ThreadSanitizer in build-tsan/. deploy/sanitizers/tsan.supp holds the
 # only suppressions (third-party code, each with its reason) and says why the options below
 # are set; TSAN_CTEST_ARGS (default: leave out MpeGoldenTest, which crashes inside
-# libprotobuf's Map under TSan, and the `long` tests, minutes of training that cannot reach
-# their learning targets at TSan's speed; see the README) and CTEST_ARGS add ctest arguments.
+# libprotobuf's Map under TSan; the `long` tests, minutes of training that cannot reach their
+# learning targets at TSan's speed; and the 5-second shutdown bound of a vanished interface,
+# whose deliberate _exit TSan reports as a thread leak; see the README) and CTEST_ARGS add
+# ctest arguments.
 test_tsan() {
   local dir="$ROOT/build-tsan" flags="-fsanitize=thread"
   cmake -S "$ROOT" -B "$dir" -DCMAKE_BUILD_TYPE=RelWithDebInfo \
@@ -331,7 +333,7 @@ test_tsan() {
   # shellcheck disable=SC2086
   (cd "$dir" &&
     TSAN_OPTIONS="halt_on_error=1:second_deadlock_stack=1:ignore_interceptors_accesses=1:suppressions=$ROOT/deploy/sanitizers/tsan.supp" \
-      ctest --output-on-failure -j "$JOBS" ${TSAN_CTEST_ARGS--E MpeGoldenTest -LE long} ${CTEST_ARGS:-})
+      ctest --output-on-failure -j "$JOBS" ${TSAN_CTEST_ARGS--E MpeGoldenTest|SigtermEndsAnActorWithin -LE long} ${CTEST_ARGS:-})
 }
 
 # The chaos soak: `flotilla soak` (tools/soak_command.cc) on paper_2usv with 3 actors.

@@ -25,9 +25,10 @@ flotilla_test(security_test
   LABELS dds TIMEOUT 300)
 add_dependencies(security_test flotilla-learner flotilla-actor)
 
-# The short chaos soak (2.5 minutes of training): labelled long (skip with ctest -LE long).
+# The short chaos soak (2.5 minutes of training; namespaces, so root): labelled long, not
+# netns (a test takes one label), so ctest -LE long skips it.
 flotilla_test(soak_test
   SOURCES soak_test.cc
   LIBS flotilla_netns flotilla_test_support nlohmann_json::nlohmann_json
-  LABELS "netns;long" TIMEOUT 480)
+  LABELS long TIMEOUT 480)
 add_dependencies(soak_test flotilla flotilla-learner flotilla-actor)
