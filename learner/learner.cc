@@ -165,12 +165,10 @@ Status Learner::StartFrom() {
 }
 
 Status Learner::ReplayJournal(dds::SequenceTracker* ledger) {
+  // A checkpoint of a build before journals names none: journal from here on, under a name
+  // that a resume from the same checkpoint reads again.
+  if (ingest_state_.journal.empty()) ingest_state_.journal = "journal-resumed.bin";
   const std::string& name = ingest_state_.journal;
-  if (name.empty()) {
-    // A checkpoint of a build before journals: journal from here on.
-    ingest_state_.journal = "journal-resumed.bin";
-    return Status::Ok();
-  }
   if (name.find('/') != std::string::npos) {
     return Status::BadInput(checkpoints_->manifest_path() + ": journal '" + name +
                             "' is not a file name in the checkpoint folder (corrupt manifest?)");
