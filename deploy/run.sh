@@ -11,6 +11,8 @@
 #                         (default 600), in FUZZ_DIR (default build-fuzz/); fails on a finding
 #   deploy/run.sh test-asan   setup + the suite built with ASan + UBSan, in build-asan/
 #   deploy/run.sh test-tsan   setup + the suite built with ThreadSanitizer, in build-tsan/
+#   deploy/run.sh bench   setup + build + every benchmark in one sitting, one table
+#                         (BENCH_JSON=1: also their --json lines)
 #   deploy/run.sh soak [MINUTES]   setup + build + the chaos soak (root): flotilla train of
 #                         paper_2usv with 3 actors for MINUTES (default 15) while actors and the
 #                         learner are SIGKILLed and an actor host's link is cut, then the books
@@ -336,6 +338,41 @@ test_tsan() {
       ctest --output-on-failure -j "$JOBS" ${TSAN_CTEST_ARGS--E MpeGoldenTest|SigtermEndsAnActorWithin -LE long} ${CTEST_ARGS:-})
 }
 
+# Every benchmark of issue 12 in one sitting, one table (and, with BENCH_JSON set, the
+# benchmarks' own --json lines): learner updates/s and GFLOP/s next to the two-core compute
+# limit, transport beside ddsperf at the same sample size, simulator and actor env-steps/s.
+bench() {
+  local bin="$BUILD_DIR/bin/flotilla" cfg="$ROOT/deploy/configs" out
+  out="$(mktemp -d)"
+  log "bench: learner (K 3, obs 18, batch 1024, 2 workers)"
+  "$bin" bench learner --agents 3 --obs 18 --batch 1024 --threads 2 --seconds 5 --json >"$out/learner.json"
+  log "bench: transport (2 actors, mpe_simple_spread) and ddsperf"
+  "$bin" bench transport --actors 2 --config "$cfg/mpe_simple_spread.textproto" --seconds 4 --json >"$out/transport.json"
+  for s in mpe_simple_spread paper_4usv; do
+    log "bench: sim $s"
+    "$bin" bench sim --config "$cfg/$s.textproto" --envs 256 --seconds 3 --json >"$out/sim_$s.json"
+    log "bench: actor $s"
+    "$bin" bench actor --config "$cfg/$s.textproto" --envs 256 --seconds 3 --json >"$out/actor_$s.json"
+  done
+  [ -n "${BENCH_JSON:-}" ] && cat "$out"/*.json
+  # One MADDPG update of this setting is about 0.5 GFLOP, and OpenBLAS sgemm reaches about
+  # 100 GFLOP/s per core here (issue 12): the two-core limit is near 390 updates/s.
+  jq -rs '
+    def m: . / 1e6 | . * 100 | round / 100 | tostring + " M";
+    (.[0]) as $l | (.[1]) as $t | (.[2]) as $am | (.[3]) as $a4 | (.[4]) as $sm | (.[5]) as $s4 |
+    "| benchmark | measured | reference |",
+    "| --- | --- | --- |",
+    "| learner K=3 obs 18 batch 1024, 2 workers | \($l.updates_per_s | round) updates/s, \($l.gflops | round) GFLOP/s | two-core limit ~390 updates/s (~200 GFLOP/s) |",
+    "| transport 2 actors -> 1 ingest | \($t.transitions_per_s | m) transitions/s, \($t.megabytes_per_s | round) MB/s | ddsperf \($t.ddsperf_megabytes_per_s | round) MB/s at \($t.sample_bytes) bytes: \($t.megabytes_per_s / $t.ddsperf_megabytes_per_s * 100 | round) % |",
+    "| sim mpe_simple_spread, one core | \($sm.env_steps_per_s | m) env-steps/s | |",
+    "| sim paper_4usv, one core | \($s4.env_steps_per_s | m) env-steps/s | |",
+    "| actor mpe_simple_spread, one core | \($am.env_steps_per_s | m) env-steps/s | |",
+    "| actor paper_4usv, one core | \($a4.env_steps_per_s | m) env-steps/s | |"
+  ' "$out/learner.json" "$out/transport.json" "$out/actor_mpe_simple_spread.json" \
+    "$out/actor_paper_4usv.json" "$out/sim_mpe_simple_spread.json" "$out/sim_paper_4usv.json"
+  rm -rf "$out"
+}
+
 # The chaos soak: `flotilla soak` (tools/soak_command.cc) on paper_2usv with 3 actors.
 soak() {
   local minutes="${1:-15}" out="${SOAK_DIR:-$ROOT/runs/soak-$(date +%Y%m%d-%H%M%S)}"
@@ -354,8 +391,9 @@ case "${1:-}" in
   test-asan) setup; test_asan ;;
   test-tsan) setup; test_tsan ;;
   soak) setup; build; soak "${2:-15}" ;;
+  bench) setup; build; bench ;;
   *)
-    sed -n '2,27p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+    sed -n '2,29p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
     [ -n "${1:-}" ] && { log "unknown verb '$1'"; exit 2; }
     exit 2
     ;;
