@@ -6,6 +6,7 @@
 
 #include <cerrno>
 #include <cstring>
+#include <type_traits>
 #include <vector>
 
 #include "common/checksum.h"
@@ -161,22 +162,19 @@ Result<JournalReplay> IngestJournal::Replay(
     b.first_env = f.first_env;
     b.checksum = f.checksum;
     char* p = body.data() + sizeof(f);
-    auto take_floats = [&p](dds_sequence_float* s, size_t n) {
-      s->_buffer = reinterpret_cast<float*>(p);
-      s->_length = s->_maximum = static_cast<uint32_t>(n);
-      p += sizeof(float) * n;
+    // Points each array of the batch into the body, in the order Append wrote them.
+    auto take = [&p](auto* seq, size_t n) {
+      using T = std::remove_pointer_t<decltype(seq->_buffer)>;
+      seq->_buffer = reinterpret_cast<T*>(p);
+      seq->_length = seq->_maximum = static_cast<uint32_t>(n);
+      p += sizeof(T) * n;
     };
-    auto take_bytes = [&p](dds_sequence_octet* s, size_t n) {
-      s->_buffer = reinterpret_cast<uint8_t*>(p);
-      s->_length = s->_maximum = static_cast<uint32_t>(n);
-      p += n;
-    };
-    take_floats(&b.obs, a.obs);
-    take_floats(&b.actions, a.actions);
-    take_floats(&b.rewards, a.rewards);
-    take_floats(&b.next_obs, a.obs);
-    take_bytes(&b.terminal, a.flags);
-    take_bytes(&b.truncated, a.flags);
+    take(&b.obs, a.obs);
+    take(&b.actions, a.actions);
+    take(&b.rewards, a.rewards);
+    take(&b.next_obs, a.obs);
+    take(&b.terminal, a.flags);
+    take(&b.truncated, a.flags);
     if (dds::ValidateBatch(b, run, spec)) break;
     fn(b);
     ++out.batches;

@@ -105,13 +105,11 @@ Result<std::unique_ptr<Learner>> Learner::Create(const dds::Domain& domain,
   auto actor_status = dds::ActorStatusReader::Open(domain, options.run);
   if (!actor_status.ok()) return actor_status.status();
   l->actor_status_ = std::move(actor_status).value();
-  ReplayTable* replay = l->replay_.get();
-  RateLimiter* limiter = l->limiter_.get();
   EpisodeAssembler* episodes = l->episodes_.get();
   Learner* self = l.get();
   auto ingest = dds::TransitionIngest::Start(
       domain, options.run, spec,
-      [self, replay, limiter, episodes](const flotilla_msg_TransitionBatch& b) {
+      [self, episodes](const flotilla_msg_TransitionBatch& b) {
         if (episodes != nullptr) {
           episodes->Insert({b.obs._buffer, b.actions._buffer, b.rewards._buffer, b.terminal._buffer,
                             b.truncated._buffer, static_cast<int>(b.count), b.policy_version,
@@ -126,10 +124,7 @@ Result<std::unique_ptr<Learner>> Learner::Create(const dds::Domain& domain,
             log::Error("{}; acknowledgements stop, the actors keep their batches", s.message());
           }
         }
-        replay->Insert({b.obs._buffer, b.actions._buffer, b.rewards._buffer, b.next_obs._buffer,
-                        b.terminal._buffer, static_cast<int>(b.count), b.policy_version,
-                        b.actor_id});
-        limiter->Inserted(b.count);
+        self->InsertIntoReplay(b);
       },
       std::move(ledger));
   if (!ingest.ok()) return ingest.status();
@@ -164,6 +159,12 @@ Status Learner::StartFrom() {
   return Status::Ok();
 }
 
+void Learner::InsertIntoReplay(const flotilla_msg_TransitionBatch& b) {
+  replay_->Insert({b.obs._buffer, b.actions._buffer, b.rewards._buffer, b.next_obs._buffer,
+                   b.terminal._buffer, static_cast<int>(b.count), b.policy_version, b.actor_id});
+  limiter_->Inserted(b.count);
+}
+
 Status Learner::ReplayJournal(dds::SequenceTracker* ledger) {
   // A checkpoint of a build before journals names none: journal from here on, under a name
   // that a resume from the same checkpoint reads again.
@@ -178,10 +179,7 @@ Status Learner::ReplayJournal(dds::SequenceTracker* ledger) {
       options_.run_dir + "/checkpoint/" + name, options_.run, sim::MakeEnvSpec(scenario_),
       [&](const flotilla_msg_TransitionBatch& b) {
         if (!ledger->Wanted(b.actor_id, b.actor_incarnation, b.sequence_number)) return;
-        replay_->Insert({b.obs._buffer, b.actions._buffer, b.rewards._buffer, b.next_obs._buffer,
-                         b.terminal._buffer, static_cast<int>(b.count), b.policy_version,
-                         b.actor_id});
-        limiter_->Inserted(b.count);
+        InsertIntoReplay(b);
         ledger->Observe(b.actor_id, b.actor_incarnation, b.sequence_number, b.unacked_from, b.count,
                         b.policy_version, now);
         before_.transitions_received += b.count;

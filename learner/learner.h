@@ -73,6 +73,8 @@ class Learner {
   // Resumed: the batches the journal holds after the checkpoint, into the replay table and
   // `ledger`.
   Status ReplayJournal(dds::SequenceTracker* ledger);
+  // A validated batch into the replay table and the rate limiter's count (MADDPG/DDPG).
+  void InsertIntoReplay(const flotilla_msg_TransitionBatch& b);
   bool journaling() const { return replay_ != nullptr && experiment_.learner.checkpoint_replay; }
   Status ExportPolicy(const PolicyParams& params);
   // Checkpoint + policy.pb; `wall_s` is this process's training time so far.

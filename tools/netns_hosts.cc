@@ -109,8 +109,7 @@ Result<Subprocess> NetnsHosts::Spawn(int host, const std::vector<std::string>& a
                                      bool capture_stdout, const std::string& config_uri) {
   std::vector<std::string> cmd = {kIp, "netns", "exec", HostNamespace(host)};
   cmd.insert(cmd.end(), argv.begin(), argv.end());
-  const std::string uri =
-      config_uri.empty() ? "file://" + dir_ + "/host" + std::to_string(host) + ".xml" : config_uri;
+  const std::string uri = config_uri.empty() ? ConfigUri(host) : config_uri;
   return Subprocess::Spawn(cmd, capture_stdout, {"CYCLONEDDS_URI=" + uri});
 }
 
@@ -120,7 +119,11 @@ std::vector<std::string> NetnsHosts::Wrapper(int host) const {
           "exec",
           HostNamespace(host),
           "/usr/bin/env",
-          "CYCLONEDDS_URI=file://" + dir_ + "/host" + std::to_string(host) + ".xml"};
+          "CYCLONEDDS_URI=" + ConfigUri(host)};
+}
+
+std::string NetnsHosts::ConfigUri(int host) const {
+  return "file://" + dir_ + "/host" + std::to_string(host) + ".xml";
 }
 
 Status NetnsHosts::AddHostName(const std::string& name, int host) {

@@ -47,6 +47,7 @@ class NetnsHosts {
  private:
   NetnsHosts() = default;
   std::string HostNamespace(int host) const;
+  std::string ConfigUri(int host) const;  // the host's generated Cyclone configuration
 
   std::string prefix_;  // unique to this cluster: names of its namespaces
   std::string dir_;

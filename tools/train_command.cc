@@ -257,44 +257,31 @@ int RunTrain(TrainFlags f) {
                                        "--domain",          domain,   "--json"};
     if (f.seed) shared.insert(shared.end(), {"--seed", std::to_string(*f.seed)});
     if (!f.security_dir.empty()) shared.insert(shared.end(), {"--security-dir", f.security_dir});
-    processes.learner_args = {SiblingExecutable("flotilla-learner"), "--run-dir", stage.run_dir};
-    processes.learner_args.insert(processes.learner_args.end(), shared.begin(), shared.end());
-    std::vector<std::string>& la = processes.learner_args;
+    // The learner's arguments but its time and how it starts: a first start and a restart
+    // (resumed, with the time that is left: its --minutes counts its own life) add those.
+    std::vector<std::string> base = {SiblingExecutable("flotilla-learner"), "--run-dir",
+                                     stage.run_dir};
+    base.insert(base.end(), shared.begin(), shared.end());
     const int64_t max_updates = stage.final ? f.max_updates : stage.promotion.max_updates;
-    if (max_updates > 0) la.insert(la.end(), {"--max-updates", std::to_string(max_updates)});
-    if (f.minutes > 0) {
-      const double left = f.minutes - view.Elapsed() / 60;
-      if (left <= 0) {
-        return out_of_time("no time left for " + stage.label);
-      }
-      la.insert(la.end(), {"--minutes", std::to_string(left)});
-    }
-    const std::vector<std::string> base_learner_args = la;
-    if (resume) {
-      la.push_back("--resume");
-    } else if (!init_from.empty()) {
-      la.insert(la.end(), {"--init-from", init_from});
-    }
-    // A killed learner resumes with the time that is left (its --minutes counts its own life).
-    processes.learner_restart_args = [&, base_learner_args, stage]() {
-      std::vector<std::string> args;
-      for (size_t a = 0; a < base_learner_args.size(); ++a) {
-        if (base_learner_args[a] == "--minutes") {
-          ++a;
-          continue;
-        }
-        args.push_back(base_learner_args[a]);
-      }
-      if (f.minutes > 0) {
-        const double left = std::max(0.05, f.minutes - view.Elapsed() / 60);
-        args.insert(args.end(), {"--minutes", std::to_string(left)});
-      }
-      if (Exists(stage.run_dir + "/checkpoint/manifest.textproto")) {
+    if (max_updates > 0) base.insert(base.end(), {"--max-updates", std::to_string(max_updates)});
+    if (f.metrics_port > 0)
+      base.insert(base.end(), {"--metrics-port", std::to_string(f.metrics_port)});
+    auto learner_args = [&f, &init_from, base](bool resume_now, double minutes_left) {
+      std::vector<std::string> args = base;
+      if (f.minutes > 0) args.insert(args.end(), {"--minutes", std::to_string(minutes_left)});
+      if (resume_now) {
         args.push_back("--resume");
       } else if (!init_from.empty()) {
         args.insert(args.end(), {"--init-from", init_from});
       }
       return args;
+    };
+    const double left = f.minutes - view.Elapsed() / 60;
+    if (f.minutes > 0 && left <= 0) return out_of_time("no time left for " + stage.label);
+    processes.learner_args = learner_args(resume, left);
+    processes.learner_restart_args = [&f, &view, learner_args,
+                                      manifest = stage.run_dir + "/checkpoint/manifest.textproto"] {
+      return learner_args(Exists(manifest), std::max(0.05, f.minutes - view.Elapsed() / 60));
     };
     processes.max_learner_restarts = f.learner_restarts;
     processes.log_dir = stage.run_dir;
@@ -305,10 +292,7 @@ int RunTrain(TrainFlags f) {
       processes.actor_args.insert(processes.actor_args.end(),
                                   {"--envs", std::to_string(f.envs_per_actor)});
     }
-    if (f.metrics_port > 0) {
-      la.insert(la.end(), {"--metrics-port", std::to_string(f.metrics_port)});
-      processes.actor_metrics_base = f.metrics_port;
-    }
+    if (f.metrics_port > 0) processes.actor_metrics_base = f.metrics_port;
     if (!stage.label.empty()) {
       std::printf("%s%s: %s\n", i > 0 ? "\n" : "", stage.label.c_str(), stage.run_dir.c_str());
     }

@@ -39,6 +39,10 @@ void TrainSupervisor::LogActorLine(int id, const std::string& line) {
   std::fflush(it->second.get());  // a reader (the soak) sees every line at once
 }
 
+void TrainSupervisor::LogActorOutput(int id, Subprocess* actor, std::chrono::milliseconds wait) {
+  while (std::optional<std::string> line = actor->ReadLine(wait)) LogActorLine(id, *line);
+}
+
 void TrainSupervisor::Handle(const std::string& line, SupervisorResult* result) {
   result->last_learner_line = line;
   Result<learner::ProgressRecord> r = learner::ProgressRecord::FromJson(line);
@@ -63,13 +67,9 @@ Result<SupervisorResult> TrainSupervisor::Run(const StopSignal& stop) {
       break;
     }
     for (size_t a = 0; a < actors.size(); ++a) {
-      while (std::optional<std::string> line = actors[a]->ReadLine(std::chrono::milliseconds(0))) {
-        LogActorLine(static_cast<int>(a) + 1, *line);
-      }
+      LogActorOutput(static_cast<int>(a) + 1, actors[a].get(), std::chrono::milliseconds(0));
       if (actors[a]->Exited()) {
-        while (std::optional<std::string> line = actors[a]->ReadLine(std::chrono::seconds(1))) {
-          LogActorLine(static_cast<int>(a) + 1, *line);
-        }
+        LogActorOutput(static_cast<int>(a) + 1, actors[a].get(), std::chrono::seconds(1));
         log::Warn("actor {} died (exit {}); restarting it", a + 1, actors[a]->Wait());
         auto p = StartActor(static_cast<int>(a) + 1);
         if (p.ok()) actors[a] = std::move(p).value();
@@ -102,9 +102,7 @@ Result<SupervisorResult> TrainSupervisor::Run(const StopSignal& stop) {
   for (auto& a : actors) a->Signal(SIGTERM);
   for (size_t a = 0; a < actors.size(); ++a) {
     // Their final status lines, then the exit.
-    while (std::optional<std::string> line = actors[a]->ReadLine(std::chrono::seconds(10))) {
-      LogActorLine(static_cast<int>(a) + 1, *line);
-    }
+    LogActorOutput(static_cast<int>(a) + 1, actors[a].get(), std::chrono::seconds(10));
     actors[a]->Wait();
   }
   return result;

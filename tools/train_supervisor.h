@@ -1,5 +1,6 @@
 #pragma once
 
+#include <chrono>
 #include <cstdio>
 #include <functional>
 #include <map>
@@ -60,6 +61,8 @@ class TrainSupervisor {
  private:
   Result<std::unique_ptr<Subprocess>> StartActor(int id) const;
   void LogActorLine(int id, const std::string& line);
+  // Logs the lines the actor printed, each waited for at most `wait` (0: only those there).
+  void LogActorOutput(int id, Subprocess* actor, std::chrono::milliseconds wait);
   void Handle(const std::string& line, SupervisorResult* result);
   bool finish_ = false;  // on_record asked the learner to finish
 

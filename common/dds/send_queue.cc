@@ -42,40 +42,36 @@ void SendQueue::PopSent() {
   items_.pop_front();
   while (counters_.bytes_unacked > cap_bytes_ && window_.size() > 1) {
     counters_.transitions_released += window_.front().batch->count;
-    Forget(&window_, true);
+    PopWindowFront();
   }
 }
 
-void SendQueue::Forget(std::deque<Item>* from, bool front) {
-  const Item& it = front ? from->front() : from->back();
-  counters_.bytes_unacked -= it.batch->bytes();
-  if (front) {
-    from->pop_front();
-  } else {
-    from->pop_back();
-  }
+void SendQueue::PopWindowFront() {
+  counters_.bytes_unacked -= window_.front().batch->bytes();
+  window_.pop_front();
 }
 
 void SendQueue::Acknowledge(uint64_t next_sequence) {
   while (!window_.empty() && window_.front().sequence < next_sequence) {
     counters_.transitions_acked += window_.front().batch->count;
-    Forget(&window_, true);
+    PopWindowFront();
   }
 }
 
 void SendQueue::Rewind(uint64_t from) {
   Acknowledge(from);
-  // Back to the front in sequence order: push the window's newest first.
-  while (!window_.empty()) {
-    Item it = window_.back();
-    Forget(&window_, false);
-    counters_.transitions_resent += it.batch->count;
-    counters_.transitions_sent -= it.batch->count;
+  // The whole window goes back to the front, in sequence order, ahead of the waiting ones.
+  for (const Item& it : window_) {
+    const OwnedBatch& b = *it.batch;
+    counters_.transitions_resent += b.count;
+    counters_.transitions_sent -= b.count;
     --counters_.batches_sent;
-    counters_.transitions_queued += it.batch->count;
-    counters_.bytes_queued += it.batch->bytes();
-    items_.push_front(std::move(it));
+    counters_.transitions_queued += b.count;
+    counters_.bytes_queued += b.bytes();
   }
+  items_.insert(items_.begin(), window_.begin(), window_.end());
+  window_.clear();
+  counters_.bytes_unacked = 0;
 }
 
 uint64_t SendQueue::unacked_from() const {

@@ -65,7 +65,7 @@ class SendQueue {
   const SenderCounters& counters() const { return counters_; }
 
  private:
-  void Forget(std::deque<Item>* from, bool front);
+  void PopWindowFront();
 
   const size_t cap_bytes_;
   const bool retain_;
