@@ -24,6 +24,8 @@ find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(Protobuf REQUIRED)
 find_package(CycloneDDS REQUIRED)
 find_package(Torch REQUIRED)
+# cblas_sgemm for the learner's MLP passes; Debian's alternatives make it OpenBLAS at run time.
+find_package(BLAS REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(GTest REQUIRED)
 find_package(benchmark REQUIRED)

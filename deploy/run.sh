@@ -38,7 +38,7 @@ PACKAGES=(
   build-essential cmake pkg-config ccache git
   cyclonedds-dev cyclonedds-tools
   libeigen3-dev
-  libtorch-dev libopenblas0-pthread
+  libtorch-dev libopenblas0-pthread libblas-dev
   libprotobuf-dev protobuf-compiler
   libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev

@@ -1,8 +1,9 @@
 # The learner process; the only folder that includes <torch/torch.h> (in few files).
 add_library(flotilla_learner STATIC
   checkpoint.cc compute_threads.cc episode_assembler.cc evaluator.cc ingest_journal.cc learner.cc
-  maddpg_trainer.cc networks.cc on_policy_loop.cc progress.cc rate_limiter.cc
+  maddpg_trainer.cc mlp_pass.cc networks.cc on_policy_loop.cc progress.cc rate_limiter.cc
   reinforce_trainer.cc replay_table.cc training_loop.cc)
 target_link_libraries(flotilla_learner PUBLIC flotilla_policy flotilla_sim flotilla_dds
-                      nlohmann_json::nlohmann_json "${TORCH_LIBRARIES}" ${CMAKE_DL_LIBS})
+                      nlohmann_json::nlohmann_json "${TORCH_LIBRARIES}" BLAS::BLAS
+                      ${CMAKE_DL_LIBS})
 target_compile_options(flotilla_learner PRIVATE ${FLOTILLA_WARNINGS})

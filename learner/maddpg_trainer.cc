@@ -9,6 +9,38 @@
 
 namespace flotilla::learner {
 
+namespace {
+
+// One worker's share of the batch, rows [begin, begin + n), and everything its passes keep.
+struct WorkerState {
+  WorkerState(const StackedMlpImpl& actor, const StackedMlpImpl& critic, int64_t begin_row,
+              int64_t rows, int64_t critic_in_rows)
+      : begin(begin_row),
+        n(rows),
+        actor_pass(actor.layout, actor.options.agents, rows, true),
+        target_actor_pass(actor.layout, actor.options.agents, rows, true),
+        critic_pass(critic.layout, critic.options.agents, rows, false),
+        target_critic_pass(critic.layout, critic.options.agents, rows, false),
+        critic_in(static_cast<size_t>(critic_in_rows * critic.options.in)),
+        next_critic_in(critic_in.size()),
+        q_grad(static_cast<size_t>(critic.options.agents * rows)),
+        y(q_grad.size()),
+        delta(static_cast<size_t>(actor.options.agents * rows * actor.options.out)),
+        mu_grad(delta.size()),
+        critic_grad(torch::zeros_like(critic.flat)),
+        actor_grad(torch::zeros_like(actor.flat)) {}
+
+  int64_t begin, n;
+  MlpPass actor_pass, target_actor_pass, critic_pass, target_critic_pass;
+  std::vector<float> critic_in, next_critic_in;  // the critics' inputs for (o, a), (o', a')
+  std::vector<float> q_grad, y;                  // [K][n]
+  std::vector<float> delta, mu_grad;             // [K][n][act]: mu - a, dL/dmu
+  torch::Tensor critic_grad, actor_grad;         // [K][per_agent]
+  double loss = 0;
+};
+
+}  // namespace
+
 struct MaddpgTrainer::Impl {
   Impl(const TrainerSettings& c, const EnvSpec& s)
       : config(c),
@@ -21,101 +53,158 @@ struct MaddpgTrainer::Impl {
         target_actors(actor_opts, c.seed),
         critics(critic_opts, ~c.seed),
         target_critics(critic_opts, ~c.seed),
-        actor_opt(actors->parameters(), torch::optim::AdamOptions(c.actor_lr)),
-        critic_opt(critics->parameters(), torch::optim::AdamOptions(c.critic_lr)),
+        actor_opt({actors->flat}, torch::optim::AdamOptions(c.actor_lr)),
+        critic_opt({critics->flat}, torch::optim::AdamOptions(c.critic_lr)),
         workers(std::max(1, std::min(c.threads, c.batch_size))),
         pool(workers) {
     HardUpdate(*target_actors, *actors);
     HardUpdate(*target_critics, *critics);
     const int64_t b = c.batch_size;
-    obs = torch::empty({b, k, s.obs_dim});
-    actions = torch::empty({b, k, s.action_dim});
-    rewards = torch::empty({b, k});
-    next_obs = torch::empty({b, k, s.obs_dim});
-    terminal = torch::empty({b, k});
+    obs.resize(static_cast<size_t>(b * k * s.obs_dim));
+    actions.resize(static_cast<size_t>(b * k * s.action_dim));
+    rewards.resize(static_cast<size_t>(b * k));
+    next_obs.resize(obs.size());
+    terminal.resize(rewards.size());
     versions.resize(static_cast<size_t>(b));
-  }
-
-  // The critics' input for observations o [b, K, obs] and actions a [K, b, act]: all of
-  // them (MADDPG; [b, D], shared by the K critics) or each agent's own ([K, b, obs+act]).
-  torch::Tensor CriticInput(const torch::Tensor& o, const torch::Tensor& a) const {
-    if (config.centralised) return torch::cat({o.flatten(1), a.transpose(0, 1).flatten(1)}, 1);
-    return torch::cat({o.transpose(0, 1), a}, 2);
-  }
-
-  // Critic i's input for its actor's step: the sampled joint action with agent i's entry
-  // replaced by mu_i(o_i), for every i at once ([K, b, D]); or, for DDPG, its own.
-  torch::Tensor ActorStepInput(const torch::Tensor& o, const torch::Tensor& a,
-                               const torch::Tensor& mu) const {
-    if (!config.centralised) return torch::cat({o.transpose(0, 1), mu}, 2);
-    const torch::Tensor joint = OwnActionReplaced(a, mu);
-    const int64_t b = o.size(0);
-    return torch::cat(
-        {o.flatten(1).unsqueeze(0).expand({k, b, o.size(1) * o.size(2)}), joint.flatten(2)}, 2);
-  }
-
-  // Rows [begin, end) of the batch (one worker's share).
-  struct Rows {
-    torch::Tensor o, a, r, term, next;
-  };
-  Rows Slice(int w) const {
-    const int64_t b = config.batch_size;
-    const int64_t begin = b * w / workers, end = b * (w + 1) / workers;
-    return {obs.slice(0, begin, end), actions.slice(0, begin, end),
-            rewards.slice(0, begin, end).t(), terminal.slice(0, begin, end).t(),
-            next_obs.slice(0, begin, end)};
-  }
-
-  // Each worker's loss is its rows' share of the batch mean, so the gradients sum to the
-  // whole batch's.
-  std::vector<torch::Tensor> CriticGrads(int w, double* loss_out) {
-    const Rows r = Slice(w);
-    torch::Tensor y;
-    {
-      torch::NoGradGuard no_grad;
-      const torch::Tensor next_a = target_actors->forward(r.next.transpose(0, 1));
-      const torch::Tensor next_q =
-          target_critics->forward(CriticInput(r.next, next_a)).squeeze(2);  // [K, b]
-      y = TdTarget(r.r, r.term, next_q, config.gamma);
+    for (int w = 0; w < workers; ++w) {
+      const int64_t begin = b * w / workers, end = b * (w + 1) / workers;
+      const int64_t in_rows = c.centralised ? end - begin : k * (end - begin);
+      state.emplace_back(
+          std::make_unique<WorkerState>(*actors, *critics, begin, end - begin, in_rows));
     }
-    const torch::Tensor q = critics->forward(CriticInput(r.o, r.a.transpose(0, 1))).squeeze(2);
-    const torch::Tensor loss = (q - y).pow(2).sum() / static_cast<double>(config.batch_size);
-    *loss_out = loss.item<double>();
-    return torch::autograd::grad({loss}, critics->parameters());
+    for (int64_t i = 0; i < k; ++i) {
+      own_action_offset.push_back(c.centralised ? k * s.obs_dim + i * s.action_dim : s.obs_dim);
+    }
   }
 
-  std::vector<torch::Tensor> ActorGrads(int w, double* loss_out) {
-    const Rows r = Slice(w);
-    const torch::Tensor mu = actors->forward(r.o.transpose(0, 1));  // [K, b, act]
-    const torch::Tensor q = critics->forward(ActorStepInput(r.o, r.a, mu)).squeeze(2);
-    const double n = static_cast<double>(config.batch_size);
-    const torch::Tensor loss =
-        -q.sum() / n + config.action_l2 * mu.pow(2).sum() / (n * shape.action_dim);
-    *loss_out = loss.item<double>();
-    return torch::autograd::grad({loss}, actors->parameters());
+  int64_t ObsRow() const { return k * shape.obs_dim; }
+  int64_t ActRow() const { return k * shape.action_dim; }
+
+  // Agent k's observations of rows from `begin` of a batch [B][K][obs].
+  AgentRows Observations(const std::vector<float>& o, int64_t begin) const {
+    return {o.data() + begin * ObsRow(), shape.obs_dim, ObsRow()};
+  }
+
+  // Writes the critics' input for observations rows [n][K][obs] and the agents' actions:
+  // every observation and action ([n][D], shared by the K critics, MADDPG) or each agent's
+  // own ([K][n][obs + act], DDPG). Returns where agent k's rows are.
+  AgentRows CriticInput(const float* o, const AgentRows& a, int64_t n, float* out) const {
+    const int64_t obs = shape.obs_dim, act = shape.action_dim;
+    if (config.centralised) {
+      const int64_t d = ObsRow() + ActRow();
+      for (int64_t i = 0; i < n; ++i) {
+        float* row = out + i * d;
+        std::copy(o + i * ObsRow(), o + (i + 1) * ObsRow(), row);
+        for (int64_t j = 0; j < k; ++j) std::copy_n(a.Row(j, i), act, row + ObsRow() + j * act);
+      }
+      return {out, 0, d};
+    }
+    const int64_t d = obs + act;
+    for (int64_t j = 0; j < k; ++j) {
+      for (int64_t i = 0; i < n; ++i) {
+        float* row = out + (j * n + i) * d;
+        std::copy_n(o + i * ObsRow() + j * obs, obs, row);
+        std::copy_n(a.Row(j, i), act, row + obs);
+      }
+    }
+    return {out, n * d, d};
+  }
+
+  // Critic step on one worker's rows: regress Q_i(s, a) on r_i + gamma (1 - terminal_i)
+  // Q'_i(s', mu'(s')); each worker's loss is its rows' share of the batch mean, so the
+  // gradients sum to the whole batch's.
+  void CriticGrads(WorkerState& w) {
+    const int64_t n = w.n, act = shape.action_dim;
+    const float* next_a = w.target_actor_pass.Forward(target_actors->flat.data_ptr<float>(),
+                                                      Observations(next_obs, w.begin));
+    const AgentRows next_in = CriticInput(next_obs.data() + w.begin * ObsRow(),
+                                          {next_a, n * act, act}, n, w.next_critic_in.data());
+    const float* next_q =
+        w.target_critic_pass.Forward(target_critics->flat.data_ptr<float>(), next_in);
+    const AgentRows in = SampledCriticInput(w);
+    const float* q = w.critic_pass.Forward(critics->flat.data_ptr<float>(), in);
+    const double b = static_cast<double>(config.batch_size);
+    w.loss = 0;
+    for (int64_t j = 0; j < k; ++j) {
+      for (int64_t i = 0; i < n; ++i) {
+        const size_t row = static_cast<size_t>((w.begin + i) * k + j),
+                     at = static_cast<size_t>(j * n + i);
+        const float y =
+            rewards[row] + static_cast<float>(config.gamma) * (1.0f - terminal[row]) * next_q[at];
+        const float e = q[at] - y;
+        w.loss += static_cast<double>(e) * e / b;
+        w.q_grad[at] = static_cast<float>(2.0 * e / b);
+      }
+    }
+    w.critic_grad.zero_();
+    w.critic_pass.Backward(critics->flat.data_ptr<float>(), in, w.q_grad.data(),
+                           w.critic_grad.data_ptr<float>());
+  }
+
+  // Actor step on one worker's rows, through the updated critics: ascend Q_i with agent i's
+  // action from mu_i(o_i) and the others' as sampled, with a small penalty on |mu|^2.
+  void ActorGrads(WorkerState& w) {
+    const int64_t n = w.n, act = shape.action_dim;
+    const AgentRows o = Observations(obs, w.begin);
+    const float* mu = w.actor_pass.Forward(actors->flat.data_ptr<float>(), o);
+    for (int64_t j = 0; j < k; ++j) {
+      for (int64_t i = 0; i < n; ++i) {
+        const float* sampled = actions.data() + (w.begin + i) * ActRow() + j * act;
+        for (int64_t c = 0; c < act; ++c) {
+          const size_t at = static_cast<size_t>((j * n + i) * act + c);
+          w.delta[at] = mu[at] - sampled[c];
+        }
+      }
+    }
+    const MlpPass::FirstLayerExtra own{{w.delta.data(), n * act, act}, act, own_action_offset};
+    const AgentRows in{w.critic_in.data(), config.centralised ? 0 : n * (shape.obs_dim + act),
+                       critics->options.in};
+    const float* q = w.critic_pass.Forward(critics->flat.data_ptr<float>(), in, &own);
+    const double b = static_cast<double>(config.batch_size);
+    const double l2 = config.action_l2 / (b * static_cast<double>(act));
+    w.loss = 0;
+    for (int64_t at = 0; at < k * n; ++at) {
+      w.loss -= q[at] / b;
+      w.q_grad[static_cast<size_t>(at)] = static_cast<float>(-1.0 / b);
+    }
+    w.critic_pass.Backward(critics->flat.data_ptr<float>(), in, w.q_grad.data(), nullptr, &own,
+                           w.mu_grad.data());
+    for (size_t at = 0; at < w.mu_grad.size(); ++at) {
+      w.loss += l2 * mu[at] * mu[at];
+      w.mu_grad[at] += static_cast<float>(2.0 * l2 * mu[at]);
+    }
+    w.actor_grad.zero_();
+    w.actor_pass.Backward(actors->flat.data_ptr<float>(), o, w.mu_grad.data(),
+                          w.actor_grad.data_ptr<float>());
+  }
+
+  AgentRows SampledCriticInput(WorkerState& w) const {
+    const int64_t act = shape.action_dim;
+    return CriticInput(obs.data() + w.begin * ObsRow(),
+                       {actions.data() + w.begin * ActRow(), act, ActRow()}, w.n,
+                       w.critic_in.data());
   }
 
   // Runs one gradient phase on all workers, sums their gradients, clips them per agent and
   // steps the optimiser. Returns the summed loss.
-  template <typename Grads>
-  double Step(Grads grads, torch::nn::Module& net, torch::optim::Adam& opt) {
-    std::vector<std::vector<torch::Tensor>> g(static_cast<size_t>(workers));
-    std::vector<double> loss(static_cast<size_t>(workers));
+  double Step(void (Impl::*grads)(WorkerState&), torch::Tensor WorkerState::*grad,
+              torch::Tensor& params, torch::optim::Adam& opt) {
     auto run = [&](size_t begin, size_t end) {
-      torch::set_num_threads(1);
-      for (size_t w = begin; w < end; ++w) g[w] = (this->*grads)(static_cast<int>(w), &loss[w]);
+      for (size_t w = begin; w < end; ++w) (this->*grads)(*state[w]);
     };
-    pool.Run(static_cast<size_t>(workers), run);
-    for (size_t w = 1; w < g.size(); ++w) {
-      for (size_t p = 0; p < g[0].size(); ++p) g[0][p] += g[w][p];
+    pool.Run(state.size(), run);
+    torch::NoGradGuard no_grad;
+    torch::Tensor& sum = (*state[0]).*grad;
+    double loss = state[0]->loss;
+    for (size_t w = 1; w < state.size(); ++w) {
+      sum.add_((*state[w]).*grad);
+      loss += state[w]->loss;
     }
-    ClipGradNormPerAgent(g[0], config.grad_clip);
-    std::vector<torch::Tensor> params = net.parameters();
-    for (size_t p = 0; p < params.size(); ++p) params[p].mutable_grad() = g[0][p];
+    std::vector<torch::Tensor> g = {sum};
+    ClipGradNormPerAgent(g, config.grad_clip);
+    params.mutable_grad() = sum;
     opt.step();
-    double total = 0;
-    for (double l : loss) total += l;
-    return total;
+    return loss;
   }
 
   TrainerSettings config;
@@ -126,7 +215,9 @@ struct MaddpgTrainer::Impl {
   torch::optim::Adam actor_opt, critic_opt;
   int workers;
   ParallelFor pool;
-  torch::Tensor obs, actions, rewards, next_obs, terminal;  // preallocated batch
+  std::vector<std::unique_ptr<WorkerState>> state;
+  std::vector<int64_t> own_action_offset;  // where agent i's action sits in critic i's input
+  std::vector<float> obs, actions, rewards, next_obs, terminal;  // the sampled batch
   std::vector<uint64_t> versions;
   int64_t updates = 0;
 };
@@ -196,9 +287,9 @@ int64_t MaddpgTrainer::updates() const { return impl_->updates; }
 
 UpdateStats MaddpgTrainer::Update(ReplayTable& table, uint64_t version) {
   Impl& m = *impl_;
-  table.Sample(m.config.batch_size, {m.obs.data_ptr<float>(), m.actions.data_ptr<float>(),
-                                     m.rewards.data_ptr<float>(), m.next_obs.data_ptr<float>(),
-                                     m.terminal.data_ptr<float>(), m.versions.data(), nullptr});
+  table.Sample(m.config.batch_size,
+               {m.obs.data(), m.actions.data(), m.rewards.data(), m.next_obs.data(),
+                m.terminal.data(), m.versions.data(), nullptr});
   UpdateStats stats;
   for (uint64_t v : m.versions) {
     const uint64_t lag = version >= v ? version - v : 0;
@@ -209,8 +300,10 @@ UpdateStats MaddpgTrainer::Update(ReplayTable& table, uint64_t version) {
   // Critics first (regress Q_i(s, a) on r_i + gamma (1 - terminal_i) Q'_i(s', mu'(s'))),
   // then actors through the updated critics (ascend Q_i with a_i = mu_i(o_i)).
   const double k = static_cast<double>(m.k);
-  stats.critic_loss = m.Step(&Impl::CriticGrads, *m.critics, m.critic_opt) / k;
-  stats.actor_loss = m.Step(&Impl::ActorGrads, *m.actors, m.actor_opt) / k;
+  stats.critic_loss =
+      m.Step(&Impl::CriticGrads, &WorkerState::critic_grad, m.critics->flat, m.critic_opt) / k;
+  stats.actor_loss =
+      m.Step(&Impl::ActorGrads, &WorkerState::actor_grad, m.actors->flat, m.actor_opt) / k;
   SoftUpdate(*m.target_actors, *m.actors, m.config.tau);
   SoftUpdate(*m.target_critics, *m.critics, m.config.tau);
   ++m.updates;

@@ -8,15 +8,25 @@
 
 namespace flotilla::learner {
 
-StackedMlpImpl::StackedMlpImpl(const MlpOptions& o, uint64_t seed) : options(o) {
-  std::vector<int64_t> widths = o.hidden;
+namespace {
+
+std::vector<int64_t> Widths(const MlpOptions& o) {
+  std::vector<int64_t> widths = {o.in};
+  widths.insert(widths.end(), o.hidden.begin(), o.hidden.end());
   widths.push_back(o.out);
+  return widths;
+}
+
+}  // namespace
+
+StackedMlpImpl::StackedMlpImpl(const MlpOptions& o, uint64_t seed)
+    : options(o), layout(Widths(o)), flat(torch::empty({o.agents, layout.per_agent})) {
   std::vector<torch::Tensor> w, b;
-  int64_t in = o.in;
-  for (int64_t out : widths) {
-    w.push_back(torch::empty({o.agents, in, out}));
-    b.push_back(torch::empty({o.agents, 1, out}));
-    in = out;
+  for (int64_t l = 0; l < layout.layers(); ++l) {
+    const size_t li = static_cast<size_t>(l);
+    const int64_t in = layout.in(l), out = layout.out(l);
+    w.push_back(flat.narrow(1, layout.weight_offset[li], in * out).view({o.agents, in, out}));
+    b.push_back(flat.narrow(1, layout.bias_offset[li], out).view({o.agents, 1, out}));
   }
   // Linear's default: weights and biases uniform in +-1/sqrt(fan_in), agent by agent.
   for (int64_t k = 0; k < o.agents; ++k) {
@@ -67,12 +77,6 @@ std::vector<DenseLayer> ToDense(const StackedMlp& mlp, int64_t agent) {
   return out;
 }
 
-torch::Tensor OwnActionReplaced(const torch::Tensor& actions, const torch::Tensor& mu) {
-  const int64_t k = mu.size(0);
-  const torch::Tensor eye = torch::eye(k).view({k, 1, k, 1});
-  return actions.unsqueeze(0) * (1 - eye) + mu.unsqueeze(2) * eye;
-}
-
 void ClipGradNormPerAgent(std::vector<torch::Tensor>& grads, double max_norm) {
   torch::NoGradGuard no_grad;
   torch::Tensor sq;
@@ -88,18 +92,14 @@ void ClipGradNormPerAgent(std::vector<torch::Tensor>& grads, double max_norm) {
   }
 }
 
-void SoftUpdate(torch::nn::Module& target, const torch::nn::Module& source, double tau) {
+void SoftUpdate(StackedMlpImpl& target, const StackedMlpImpl& source, double tau) {
   torch::NoGradGuard no_grad;
-  const std::vector<torch::Tensor> src = source.parameters();
-  std::vector<torch::Tensor> dst = target.parameters();
-  for (size_t i = 0; i < dst.size(); ++i) dst[i].mul_(1.0 - tau).add_(src[i], tau);
+  target.flat.mul_(1.0 - tau).add_(source.flat, tau);
 }
 
-void HardUpdate(torch::nn::Module& target, const torch::nn::Module& source) {
+void HardUpdate(StackedMlpImpl& target, const StackedMlpImpl& source) {
   torch::NoGradGuard no_grad;
-  const std::vector<torch::Tensor> src = source.parameters();
-  std::vector<torch::Tensor> dst = target.parameters();
-  for (size_t i = 0; i < dst.size(); ++i) dst[i].copy_(src[i]);
+  target.flat.copy_(source.flat);
 }
 
 torch::Tensor TdTarget(const torch::Tensor& reward, const torch::Tensor& terminal,
@@ -135,19 +135,21 @@ Status SaveArchive(torch::serialize::OutputArchive& archive, const std::string& 
 
 Status LoadShapeChecked(torch::serialize::InputArchive& archive, const std::string& name,
                         StackedMlp& net, const std::string& path) {
-  std::vector<std::vector<int64_t>> want;
-  for (const torch::Tensor& p : net->parameters()) want.push_back(p.sizes().vec());
   torch::serialize::InputArchive a;
   archive.read(name, a);
-  net->load(a);
-  const std::vector<torch::Tensor> got = net->parameters();
-  for (size_t p = 0; p < got.size(); ++p) {
-    if (p >= want.size() || got[p].sizes().vec() != want[p]) {
+  std::vector<std::pair<torch::Tensor, torch::Tensor>> loaded;  // (parameter, its value)
+  for (const auto& p : net->named_parameters(/*recurse=*/false)) {
+    torch::Tensor value;
+    a.read(p.key(), value);
+    if (value.sizes() != p.value().sizes()) {
       return Status::BadInput(path + ": " + name +
                               " has other layer sizes or agent count than this run's "
                               "configuration");
     }
+    loaded.emplace_back(p.value(), value);
   }
+  torch::NoGradGuard no_grad;
+  for (auto& [param, value] : loaded) param.copy_(value);
   return Status::Ok();
 }
 

@@ -10,6 +10,7 @@
 #include "common/dds/weights_codec.h"
 #include "common/env_spec.h"
 #include "common/status.h"
+#include "learner/mlp_pass.h"
 
 namespace flotilla::learner {
 
@@ -28,11 +29,16 @@ struct MlpOptions {
 // the same arithmetic. Parameters weight<l> [K, in, out] and bias<l> [K, 1, out]; agent k
 // starts from PyTorch's Linear initialisation drawn from Rng(seed, rng_stream::NetworkInit(k)), so
 // it does not depend on K. forward: [K, B, in] (or [B, in], shared by all agents) -> [K, B, out].
+// All parameters live in one array `flat` [K, layout.per_agent] (the MlpPass layout); the
+// parameters are views into it, so an optimiser or a target update can treat a whole network
+// as one tensor.
 struct StackedMlpImpl : torch::nn::Module {
   StackedMlpImpl(const MlpOptions& options, uint64_t seed);
   torch::Tensor forward(torch::Tensor x);
 
   MlpOptions options;
+  MlpLayout layout;
+  torch::Tensor flat;
   std::vector<torch::Tensor> weights, biases;
 };
 TORCH_MODULE(StackedMlp);
@@ -47,16 +53,11 @@ PolicyParams ActorsAsPolicy(const StackedMlp& actors, const EnvSpec& spec);
 // A trainer file: `archive` written to `path` atomically; errors name the file.
 Status SaveArchive(torch::serialize::OutputArchive& archive, const std::string& path,
                    FileDigest* digest);
-// Reads network `name` of a trainer file into `net`, refusing other layer shapes or agent
-// counts (Module::load would adopt whatever the file has). Torch's own errors propagate.
+// Reads network `name` of a trainer file into `net`'s parameters, refusing other layer shapes
+// or agent counts (Module::load would adopt whatever the file has, and would detach the
+// parameters from `flat`). Torch's own errors propagate.
 Status LoadShapeChecked(torch::serialize::InputArchive& archive, const std::string& name,
                         StackedMlp& net, const std::string& path);
-
-// For the actor steps of K centralised critics at once: [K, b, K, act] where entry
-// [i, :, j] is mu[i] if j == i and the sampled actions[:, j] otherwise (critic i sees agent
-// i acting by its current policy, the others as sampled). actions [b, K, act], mu
-// [K, b, act]; gradients reach mu only.
-torch::Tensor OwnActionReplaced(const torch::Tensor& actions, const torch::Tensor& mu);
 
 // Scales each agent's gradients so that their norm over all of its network's parameters
 // is at most max_norm (torch's clip_grad_norm_, per agent). grads[i] is [K, ...].
@@ -64,9 +65,9 @@ void ClipGradNormPerAgent(std::vector<torch::Tensor>& grads, double max_norm);
 
 // theta' <- tau * theta + (1 - tau) * theta' for every parameter (the paper's text; its
 // Algorithm 1 prints it the wrong way round).
-void SoftUpdate(torch::nn::Module& target, const torch::nn::Module& source, double tau);
+void SoftUpdate(StackedMlpImpl& target, const StackedMlpImpl& source, double tau);
 // Copies every parameter of source into target (target networks start as copies).
-void HardUpdate(torch::nn::Module& target, const torch::nn::Module& source);
+void HardUpdate(StackedMlpImpl& target, const StackedMlpImpl& source);
 
 // The critic's target y = r + gamma * (1 - terminal) * Q'(s', a'): it bootstraps through a
 // truncation (time limit) but not through a terminal state.

@@ -22,16 +22,17 @@ void CommGraph::Build(const Vec2* pos, int n, float rho_c) {
     const int seed = __builtin_ctz(unvisited);
     uint32_t component = 1u << seed;
     uint32_t frontier = component;
+    int size = 0;  // each member leaves the frontier once (no popcount: not in baseline x86-64)
     while (frontier != 0) {
       const int k = __builtin_ctz(frontier);
       frontier &= frontier - 1;
+      ++size;
       const uint32_t fresh = adjacency[k] & ~component;
       component |= fresh;
       frontier |= fresh;
     }
     unvisited &= ~component;
     ++num_components;
-    const int size = __builtin_popcount(component);
     if (size > largest_size) {
       largest_size = size;
       largest = component;

@@ -276,7 +276,8 @@ StepResult Env::Step(const float* actions, float* obs, float* rewards) {
     }
     inside += in_any ? 1 : 0;
   }
-  bool success = inside == k && __builtin_popcount(covered) == k;
+  const uint32_t all_targets = k >= 32 ? 0xFFFFFFFFu : (1u << k) - 1u;
+  bool success = inside == k && covered == all_targets;
   if (success && cfg_.targets_may_overlap()) {
     for (int i = 0; i < k; ++i) {
       for (int t = 0; t < k; ++t) {

@@ -68,24 +68,6 @@ TEST(NetworksTest, ActorGradientThroughALinearCriticMatchesTheHandComputedOne) {
   EXPECT_EQ(critic->weights[0].grad().defined(), true);
 }
 
-TEST(NetworksTest, EachCentralisedCriticSeesItsOwnAgentActingByPolicyAndTheOthersAsSampled) {
-  const torch::Tensor a = torch::rand({4, 3, 2});                        // [b, K, act]
-  const torch::Tensor mu = torch::rand({3, 4, 2}).requires_grad_(true);  // [K, b, act]
-  const torch::Tensor joint = OwnActionReplaced(a, mu);
-  ASSERT_EQ(joint.sizes().vec(), (std::vector<int64_t>{3, 4, 3, 2}));
-  for (int i = 0; i < 3; ++i) {
-    for (int j = 0; j < 3; ++j) {
-      const torch::Tensor want = i == j ? mu[i] : a.select(1, j);
-      EXPECT_TRUE(torch::equal(joint[i].select(1, j), want)) << i << "," << j;
-    }
-  }
-  // Critic i's output depends on mu_i only: the gradient of its entries reaches mu[i].
-  joint[1].sum().backward();
-  EXPECT_EQ(mu.grad()[0].abs().sum().item<float>(), 0.0f);
-  EXPECT_GT(mu.grad()[1].abs().sum().item<float>(), 0.0f);
-  EXPECT_EQ(mu.grad()[2].abs().sum().item<float>(), 0.0f);
-}
-
 TEST(NetworksTest, GradientsAreClippedPerAgent) {
   std::vector<torch::Tensor> g = {torch::full({2, 3}, 1.0f), torch::full({2, 1}, 1.0f)};
   g[0][1].fill_(0.1f);
@@ -256,6 +238,102 @@ TEST(MaddpgTrainerTest, StackedDdpgAgentsLearnExactlyAsTheyWouldAlone) {
   for (size_t l = 0; l < a.size(); ++l) {
     for (size_t i = 0; i < a[l].weight.size(); ++i) {
       ASSERT_NEAR(a[l].weight[i], b[l].weight[i], 1e-6) << "layer " << l << " weight " << i;
+    }
+  }
+}
+
+// MADDPG's update written with torch autograd, as the paper states it, for the trainer's
+// hand-written passes to match: critics regress on r + gamma (1 - terminal) Q'(s', mu'(s')),
+// then actor i ascends Q_i with its own action from mu_i and the others' as sampled.
+struct ReferenceMaddpg {
+  ReferenceMaddpg(const TrainerSettings& c, const EnvSpec& s)
+      : config(c),
+        shape(s),
+        actor_opts{s.num_agents, s.obs_dim, s.action_dim, c.actor_hidden, true},
+        critic_opts{s.num_agents, s.num_agents * (s.obs_dim + s.action_dim), 1, c.critic_hidden,
+                    false},
+        actors(actor_opts, c.seed),
+        target_actors(actor_opts, c.seed),
+        critics(critic_opts, ~c.seed),
+        target_critics(critic_opts, ~c.seed),
+        actor_opt(actors->parameters(), torch::optim::AdamOptions(c.actor_lr)),
+        critic_opt(critics->parameters(), torch::optim::AdamOptions(c.critic_lr)) {}
+
+  void Step(const torch::Tensor& loss, StackedMlp& net, torch::optim::Adam& opt) {
+    std::vector<torch::Tensor> params = net->parameters();
+    std::vector<torch::Tensor> g = torch::autograd::grad({loss}, params);
+    ClipGradNormPerAgent(g, config.grad_clip);
+    for (size_t p = 0; p < params.size(); ++p) params[p].mutable_grad() = g[p];
+    opt.step();
+  }
+
+  void Update(ReplayTable& table) {
+    const int64_t b = config.batch_size, k = shape.num_agents;
+    const torch::Tensor o = torch::empty({b, k, shape.obs_dim}), next = torch::empty_like(o);
+    const torch::Tensor a = torch::empty({b, k, shape.action_dim});
+    const torch::Tensor r = torch::empty({b, k}), term = torch::empty({b, k});
+    std::vector<uint64_t> versions(static_cast<size_t>(b));
+    table.Sample(static_cast<int>(b),
+                 {o.data_ptr<float>(), a.data_ptr<float>(), r.data_ptr<float>(),
+                  next.data_ptr<float>(), term.data_ptr<float>(), versions.data(), nullptr});
+    torch::Tensor y;
+    {
+      torch::NoGradGuard no_grad;
+      const torch::Tensor next_a = target_actors->forward(next.transpose(0, 1));  // [K, b, act]
+      const torch::Tensor next_q =
+          target_critics
+              ->forward(torch::cat({next.flatten(1), next_a.transpose(0, 1).flatten(1)}, 1))
+              .squeeze(2);
+      y = TdTarget(r.t(), term.t(), next_q, config.gamma);
+    }
+    const torch::Tensor q =
+        critics->forward(torch::cat({o.flatten(1), a.flatten(1)}, 1)).squeeze(2);
+    Step((q - y).pow(2).sum() / static_cast<double>(b), critics, critic_opt);
+
+    const torch::Tensor mu = actors->forward(o.transpose(0, 1));  // [K, b, act]
+    const torch::Tensor eye = torch::eye(k).view({k, 1, k, 1});
+    const torch::Tensor joint = a.unsqueeze(0) * (1 - eye) + mu.unsqueeze(2) * eye;
+    const torch::Tensor in = torch::cat(
+        {o.flatten(1).unsqueeze(0).expand({k, b, k * shape.obs_dim}), joint.flatten(2)}, 2);
+    const torch::Tensor q_pi = critics->forward(in).squeeze(2);
+    const double n = static_cast<double>(b);
+    Step(-q_pi.sum() / n + config.action_l2 * mu.pow(2).sum() / (n * shape.action_dim), actors,
+         actor_opt);
+    SoftUpdate(*target_actors, *actors, config.tau);
+    SoftUpdate(*target_critics, *critics, config.tau);
+  }
+
+  TrainerSettings config;
+  EnvSpec shape;
+  MlpOptions actor_opts, critic_opts;
+  StackedMlp actors, target_actors, critics, target_critics;
+  torch::optim::Adam actor_opt, critic_opt;
+};
+
+TEST(MaddpgTrainerTest, TheUpdateIsMaddpgsAsWrittenWithAutograd) {
+  ConfigureComputeThreads(1);
+  TrainerSettings c = DefaultExperiment().learner.trainer;
+  c.batch_size = 48;
+  c.actor_hidden = {16, 16};
+  c.critic_hidden = {24, 12};
+  c.threads = 2;
+  const EnvSpec shape{3, 4, 2};
+  ReplayTable t1(shape, 300, 5), t2(shape, 300, 5);
+  FillAgents(t1, 3, 300, 6);
+  FillAgents(t2, 3, 300, 6);
+  MaddpgTrainer trainer(WithSeed(c, 8), shape);
+  ReferenceMaddpg reference(WithSeed(c, 8), shape);
+  for (int u = 0; u < 4; ++u) {
+    trainer.Update(t1, 0);
+    reference.Update(t2);
+  }
+  const PolicyParams got = trainer.Policy(), want = ActorsAsPolicy(reference.actors, shape);
+  for (size_t k = 0; k < 3; ++k) {
+    for (size_t l = 0; l < got.agents[k].size(); ++l) {
+      for (size_t i = 0; i < got.agents[k][l].weight.size(); ++i) {
+        ASSERT_NEAR(got.agents[k][l].weight[i], want.agents[k][l].weight[i], 1e-5)
+            << "agent " << k << " layer " << l << " weight " << i;
+      }
     }
   }
 }

@@ -1,0 +1,139 @@
+#include "learner/mlp_pass.h"
+
+#include <cblas.h>
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+namespace flotilla::learner {
+namespace {
+
+// C [m][n] = A [m][k] . B [k][n] (either given transposed) + beta C, all row-major.
+void Gemm(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k, const float* a, int64_t lda,
+          const float* b, int64_t ldb, float beta, float* c, int64_t ldc) {
+  cblas_sgemm(CblasRowMajor, trans_a ? CblasTrans : CblasNoTrans,
+              trans_b ? CblasTrans : CblasNoTrans, static_cast<int>(m), static_cast<int>(n),
+              static_cast<int>(k), 1.0f, a, static_cast<int>(lda), b, static_cast<int>(ldb), beta,
+              c, static_cast<int>(ldc));
+}
+
+// The element-wise loops, compiled for the widest vector unit the machine has (they are a
+// tenth of an update; the default build targets SSE2 only).
+__attribute__((target_clones("avx512f", "avx2", "default"))) void Relu(float* y, int64_t n) {
+  for (int64_t i = 0; i < n; ++i) y[i] = std::max(y[i], 0.0f);
+}
+
+// g <- g where the ReLU's output a was positive, else 0.
+__attribute__((target_clones("avx512f", "avx2", "default"))) void ReluBackward(const float* a,
+                                                                               float* g,
+                                                                               int64_t n) {
+  for (int64_t i = 0; i < n; ++i) g[i] = a[i] > 0.0f ? g[i] : 0.0f;
+}
+
+// sums[j] += sum over rows of g [rows][cols].
+__attribute__((target_clones("avx512f", "avx2", "default"))) void ColumnSums(const float* g,
+                                                                             int64_t rows,
+                                                                             int64_t cols,
+                                                                             float* sums) {
+  for (int64_t i = 0; i < rows; ++i) {
+    for (int64_t j = 0; j < cols; ++j) sums[j] += g[i * cols + j];
+  }
+}
+
+}  // namespace
+
+MlpLayout::MlpLayout(std::vector<int64_t> w) : widths(std::move(w)) {
+  for (int64_t l = 0; l < layers(); ++l) {
+    weight_offset.push_back(per_agent);
+    per_agent += in(l)*out(l);
+    bias_offset.push_back(per_agent);
+    per_agent += out(l);
+  }
+}
+
+MlpPass::MlpPass(const MlpLayout& layout, int64_t agents, int64_t rows, bool tanh_output)
+    : layout_(layout), k_(agents), n_(rows), tanh_output_(tanh_output) {
+  for (int64_t l = 0; l < layout_.layers(); ++l) {
+    act_.emplace_back(static_cast<size_t>(k_ * n_ * layout_.out(l)));
+    grad_.emplace_back(static_cast<size_t>(k_ * n_ * layout_.out(l)));
+  }
+}
+
+const float* MlpPass::Forward(const float* params, const AgentRows& x,
+                              const FirstLayerExtra* extra) {
+  const int64_t layers = layout_.layers();
+  // Agent by agent, so one agent's activations stay in cache from layer to layer.
+  for (int64_t k = 0; k < k_; ++k) {
+    const float* p = params + k * layout_.per_agent;
+    for (int64_t l = 0; l < layers; ++l) {
+      const size_t li = static_cast<size_t>(l);
+      const int64_t in = layout_.in(l), out = layout_.out(l);
+      const float* w = p + layout_.weight_offset[li];
+      const float* bias = p + layout_.bias_offset[li];
+      float* y = Act(li, k);
+      // The bias first, so the GEMM adds onto it (beta 1) instead of zeroing y.
+      for (int64_t i = 0; i < n_; ++i) std::copy_n(bias, out, y + i * out);
+      const float* input = l == 0 ? x.Row(k, 0) : Act(li - 1, k);
+      Gemm(false, false, n_, out, in, input, l == 0 ? x.ld : in, w, out, 1.0f, y, out);
+      if (l == 0 && extra != nullptr) {
+        const int64_t off = extra->offset[static_cast<size_t>(k)];
+        Gemm(false, false, n_, out, extra->cols, extra->rows.Row(k, 0), extra->rows.ld,
+             w + off * out, out, 1.0f, y, out);
+      }
+      if (l + 1 < layers) {
+        Relu(y, n_ * out);
+      } else if (tanh_output_) {
+        for (int64_t i = 0; i < n_ * out; ++i) y[i] = std::tanh(y[i]);
+      }
+    }
+  }
+  return output();
+}
+
+void MlpPass::Backward(const float* params, const AgentRows& x, float* grad_out, float* param_grads,
+                       const FirstLayerExtra* extra, float* extra_grad) {
+  const int64_t layers = layout_.layers();
+  const int64_t last_out = layout_.out(layers - 1);
+  for (int64_t k = 0; k < k_; ++k) {
+    const float* p = params + k * layout_.per_agent;
+    float* gp = param_grads != nullptr ? param_grads + k * layout_.per_agent : nullptr;
+    float* g = grad_out + k * n_ * last_out;  // dL/d(pre-activation) of layer l
+    if (tanh_output_) {
+      const float* y = Act(static_cast<size_t>(layers - 1), k);
+      for (int64_t i = 0; i < n_ * last_out; ++i) g[i] *= 1.0f - y[i] * y[i];
+    }
+    for (int64_t l = layers - 1; l >= 0; --l) {
+      const size_t li = static_cast<size_t>(l);
+      const int64_t in = layout_.in(l), out = layout_.out(l);
+      const float* w = p + layout_.weight_offset[li];
+      if (gp != nullptr) {
+        const float* input = l == 0 ? x.Row(k, 0) : Act(li - 1, k);
+        const int64_t ld = l == 0 ? x.ld : in;
+        Gemm(true, false, in, out, n_, input, ld, g, out, 1.0f, gp + layout_.weight_offset[li],
+             out);
+        ColumnSums(g, n_, out, gp + layout_.bias_offset[li]);
+        if (extra != nullptr && l == 0) {
+          const int64_t off = extra->offset[static_cast<size_t>(k)];
+          Gemm(true, false, extra->cols, out, n_, extra->rows.Row(k, 0), extra->rows.ld, g, out,
+               1.0f, gp + layout_.weight_offset[li] + off * out, out);
+        }
+      }
+      if (l == 0) {
+        if (extra != nullptr && extra_grad != nullptr) {
+          const int64_t off = extra->offset[static_cast<size_t>(k)];
+          Gemm(false, true, n_, extra->cols, out, g, out, w + off * out, out, 0.0f,
+               extra_grad + k * n_ * extra->cols, extra->cols);
+        }
+        break;
+      }
+      // dL/d(input) = g . W^T, through the ReLU of the layer below.
+      float* below = Grad(li - 1, k);
+      Gemm(false, true, n_, in, out, g, out, w, out, 0.0f, below, in);
+      ReluBackward(Act(li - 1, k), below, n_ * in);
+      g = below;
+    }
+  }
+}
+
+}  // namespace flotilla::learner
