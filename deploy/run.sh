@@ -338,38 +338,60 @@ test_tsan() {
       ctest --output-on-failure -j "$JOBS" ${TSAN_CTEST_ARGS--E MpeGoldenTest|SigtermEndsAnActorWithin -LE long} ${CTEST_ARGS:-})
 }
 
-# Every benchmark of issue 12 in one sitting, one table (and, with BENCH_JSON set, the
-# benchmarks' own --json lines): learner updates/s and GFLOP/s next to the two-core compute
-# limit, transport beside ddsperf at the same sample size, simulator and actor env-steps/s.
+# Every benchmark of issue 12 in one sitting, two tables (and, with BENCH_JSON set, the
+# benchmarks' own --json lines): learner updates/s next to the GEMM limit measured in the
+# same run, transport beside ddsperf at the same sample size (both medians of BENCH_RUNS,
+# default 5), simulator and actor env-steps/s (medians of 3); then the cost against fleet
+# size K = 2, 4, 8, 16 (deploy/configs/fleet/).
 bench() {
-  local bin="$BUILD_DIR/bin/flotilla" cfg="$ROOT/deploy/configs" out
+  local bin="$BUILD_DIR/bin/flotilla" cfg="$ROOT/deploy/configs" out runs="${BENCH_RUNS:-5}" i k s
   out="$(mktemp -d)"
-  log "bench: learner (K 3, obs 18, batch 1024, 2 workers)"
-  "$bin" bench learner --agents 3 --obs 18 --batch 1024 --threads 2 --seconds 5 --json >"$out/learner.json"
-  log "bench: transport (2 actors, mpe_simple_spread) and ddsperf"
-  "$bin" bench transport --actors 2 --config "$cfg/mpe_simple_spread.textproto" --seconds 4 --json >"$out/transport.json"
-  for s in mpe_simple_spread paper_4usv; do
-    log "bench: sim $s"
-    "$bin" bench sim --config "$cfg/$s.textproto" --envs 256 --seconds 3 --json >"$out/sim_$s.json"
-    log "bench: actor $s"
-    "$bin" bench actor --config "$cfg/$s.textproto" --envs 256 --seconds 3 --json >"$out/actor_$s.json"
+  for i in $(seq "$runs"); do
+    log "bench $i/$runs: learner (K 3, obs 18, batch 1024, 2 workers)"
+    "$bin" bench learner --agents 3 --obs 18 --batch 1024 --threads 2 --seconds 5 --json >>"$out/learner.json"
+    log "bench $i/$runs: transport (2 actors, mpe_simple_spread) and ddsperf"
+    "$bin" bench transport --actors 2 --config "$cfg/mpe_simple_spread.textproto" --seconds 4 --json >>"$out/transport.json"
   done
-  [ -n "${BENCH_JSON:-}" ] && cat "$out"/*.json
-  # One MADDPG update of this setting is about 0.5 GFLOP, and OpenBLAS sgemm reaches about
-  # 100 GFLOP/s per core here (issue 12): the two-core limit is near 390 updates/s.
+  for s in mpe_simple_spread paper_4usv; do
+    for i in 1 2 3; do
+      log "bench $i/3: sim and actor, $s"
+      "$bin" bench sim --config "$cfg/$s.textproto" --envs 256 --seconds 3 --json >>"$out/sim_$s.json"
+      "$bin" bench actor --config "$cfg/$s.textproto" --envs 256 --seconds 3 --json >>"$out/actor_$s.json"
+    done
+  done
+  for k in 2 4 8 16; do
+    log "bench: fleet of $k (sim, actor, learner at batch 1024)"
+    "$bin" bench sim --config "$cfg/fleet/fleet_${k}usv.textproto" --envs 256 --seconds 3 --json >>"$out/fleet.json"
+    "$bin" bench actor --config "$cfg/fleet/fleet_${k}usv.textproto" --envs 256 --seconds 3 --json >"$out/fleet_actor.json"
+    cat "$out/fleet_actor.json" >>"$out/fleet.json"
+    "$bin" bench learner --agents "$k" --obs "$(jq .obs_dim "$out/fleet_actor.json")" --batch 1024 --threads 2 --seconds 5 --json >>"$out/fleet.json"
+  done
+  [ -n "${BENCH_JSON:-}" ] && cat "$out"/learner.json "$out"/transport.json "$out"/sim_*.json "$out"/actor_*.json "$out"/fleet.json
+  jq -rs '
+    def median: sort | .[length / 2 | floor];
+    def m: . / 1e6 | . * 100 | round / 100 | tostring + " M";
+    def all(f): map(f | round | tostring) | join(", ");
+    (.[0]) as $l | (.[1]) as $t | (.[2]) as $sm | (.[3]) as $s4 | (.[4]) as $am | (.[5]) as $a4 |
+    ($t | map(.megabytes_per_s / .ddsperf_megabytes_per_s * 100)) as $pct |
+    "| benchmark | measured (median) | reference, same run |",
+    "| --- | --- | --- |",
+    "| learner K=3 obs 18 batch 1024, 2 workers | \($l | map(.updates_per_s) | median | round) updates/s (runs: \($l | all(.updates_per_s))), \($l | map(.gflops) | median | round) GFLOP/s | GEMM limit \($l | map(.gemm_limit_gflops) | median | round) GFLOP/s = \($l | map(.limit_updates_per_s) | median | round) updates/s |",
+    "| transport 2 actors -> 1 ingest | \($t | map(.transitions_per_s) | median | m) transitions/s, \($t | map(.megabytes_per_s) | median | round) MB/s | ddsperf \($t | map(.ddsperf_megabytes_per_s) | median | round) MB/s at \($t[0].sample_bytes) bytes: \($pct | median | round) % (runs: \($pct | all(.)) %) |",
+    "| sim mpe_simple_spread, one core | \($sm | map(.env_steps_per_s) | median | m) env-steps/s | |",
+    "| sim paper_4usv, one core | \($s4 | map(.env_steps_per_s) | median | m) env-steps/s | |",
+    "| actor mpe_simple_spread, one core | \($am | map(.env_steps_per_s) | median | m) env-steps/s | |",
+    "| actor paper_4usv, one core | \($a4 | map(.env_steps_per_s) | median | m) env-steps/s | |"
+  ' <(jq -s . "$out/learner.json") <(jq -s . "$out/transport.json") \
+    <(jq -s . "$out/sim_mpe_simple_spread.json") <(jq -s . "$out/sim_paper_4usv.json") \
+    <(jq -s . "$out/actor_mpe_simple_spread.json") <(jq -s . "$out/actor_paper_4usv.json")
+  echo
   jq -rs '
     def m: . / 1e6 | . * 100 | round / 100 | tostring + " M";
-    (.[0]) as $l | (.[1]) as $t | (.[2]) as $am | (.[3]) as $a4 | (.[4]) as $sm | (.[5]) as $s4 |
-    "| benchmark | measured | reference |",
-    "| --- | --- | --- |",
-    "| learner K=3 obs 18 batch 1024, 2 workers | \($l.updates_per_s | round) updates/s, \($l.gflops | round) GFLOP/s | two-core limit ~390 updates/s (~200 GFLOP/s) |",
-    "| transport 2 actors -> 1 ingest | \($t.transitions_per_s | m) transitions/s, \($t.megabytes_per_s | round) MB/s | ddsperf \($t.ddsperf_megabytes_per_s | round) MB/s at \($t.sample_bytes) bytes: \($t.megabytes_per_s / $t.ddsperf_megabytes_per_s * 100 | round) % |",
-    "| sim mpe_simple_spread, one core | \($sm.env_steps_per_s | m) env-steps/s | |",
-    "| sim paper_4usv, one core | \($s4.env_steps_per_s | m) env-steps/s | |",
-    "| actor mpe_simple_spread, one core | \($am.env_steps_per_s | m) env-steps/s | |",
-    "| actor paper_4usv, one core | \($a4.env_steps_per_s | m) env-steps/s | |"
-  ' "$out/learner.json" "$out/transport.json" "$out/actor_mpe_simple_spread.json" \
-    "$out/actor_paper_4usv.json" "$out/sim_mpe_simple_spread.json" "$out/sim_paper_4usv.json"
+    "| K | obs per USV | sim env-steps/s | actor env-steps/s | bytes per transition | learner updates/s (batch 1024, 2 workers) |",
+    "| --- | --- | --- | --- | --- | --- |",
+    (range(0; length; 3) as $i | .[$i] as $s | .[$i + 1] as $a | .[$i + 2] as $l |
+      "| \($s.usvs) | \($a.obs_dim) | \($s.env_steps_per_s | m) | \($a.env_steps_per_s | m) | \($a.bytes_per_transition | round) | \($l.updates_per_s | round) |")
+  ' "$out/fleet.json"
   rm -rf "$out"
 }
 

@@ -1,9 +1,23 @@
 #include "policy/policy_runtime.h"
 
+#include <cblas.h>
+#include <dlfcn.h>
+
 #include <algorithm>
 #include <stdexcept>
 
 namespace flotilla::policy {
+namespace {
+
+// The products run on the caller's thread: an actor or an evaluator is one worker, and
+// OpenBLAS's own threads would oversubscribe the cores. Debian selects the BLAS through
+// alternatives, so OpenBLAS's setter is looked up at run time (absent: nothing to do).
+void OneBlasThread() {
+  auto set = reinterpret_cast<void (*)(int)>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
+  if (set != nullptr) set(1);
+}
+
+}  // namespace
 
 PolicyRuntime::Activation PolicyRuntime::Parse(const std::string& name) {
   if (name == "relu") return Activation::kRelu;
@@ -38,6 +52,7 @@ PolicyRuntime::PolicyRuntime(const PolicyParams& params, uint64_t version, int m
   }
   a_.resize(widest, max_envs);
   b_.resize(widest, max_envs);
+  OneBlasThread();
 }
 
 void PolicyRuntime::Act(const float* obs, int num_envs, float* actions) {
@@ -55,13 +70,17 @@ void PolicyRuntime::Act(const float* obs, int num_envs, float* actions) {
     for (size_t l = 0; l < layers.size(); ++l) {
       const Layer& layer = layers[l];
       const int rows = static_cast<int>(layer.weight.rows());
+      const int cols = static_cast<int>(layer.weight.cols());
       auto block = out->topLeftCorner(rows, num_envs);
-      if (l == 0) {
-        block.noalias() = layer.weight * x;
-      } else {
-        block.noalias() = layer.weight * in->topLeftCorner(layer.weight.cols(), num_envs);
-      }
-      block.colwise() += layer.bias;
+      // The bias first, then W x added onto it by OpenBLAS: its kernels are chosen for this
+      // CPU at run time, where Eigen's are fixed at build time to Debian's baseline (SSE2),
+      // which made the product 2/3 of an actor's step.
+      block.colwise() = layer.bias;
+      const float* input = l == 0 ? x.data() : in->data();
+      const int ld_in = l == 0 ? static_cast<int>(x.outerStride()) : static_cast<int>(in->rows());
+      cblas_sgemm(CblasColMajor, CblasNoTrans, CblasNoTrans, rows, num_envs, cols, 1.0f,
+                  layer.weight.data(), rows, input, ld_in, 1.0f, out->data(),
+                  static_cast<int>(out->rows()));
       const Activation act = l + 1 == layers.size() ? output_ : hidden_;
       if (act == Activation::kRelu) {
         block = block.cwiseMax(0.0f);

@@ -27,11 +27,12 @@ ObservationWriter::ObservationWriter(const ScenarioConfig& cfg) : cfg_(cfg), dim
 
 void ObservationWriter::RankOrder(const float* key, int n, int* rank_order) {
   for (int a = 0; a < n; ++a) {
-    int rank = 0;
-    for (int b = 0; b < n; ++b) {
-      rank += (key[b] < key[a]) | ((key[b] == key[a]) & (b < a));
+    int at = a;
+    while (at > 0 && key[rank_order[at - 1]] > key[a]) {
+      rank_order[at] = rank_order[at - 1];
+      --at;
     }
-    rank_order[rank] = a;
+    rank_order[at] = a;
   }
 }
 

@@ -33,7 +33,7 @@ int RunBenchActor(const BenchActorFlags& f) {
     return log::Fail(loaded.status());
   }
   const sim::ScenarioConfig& cfg = loaded.value();
-  uint64_t batches = 0, checksum_xor = 0;
+  uint64_t batches = 0, checksum_xor = 0, payload_bytes = 0, transitions = 0;
   // A real actor's settings (the schema's defaults), past warm-up with constant noise.
   ActorSettings settings = DefaultExperiment().actor;
   settings.envs = f.envs;
@@ -46,6 +46,8 @@ int RunBenchActor(const BenchActorFlags& f) {
     dds::ViewAsSample(b, &m);
     checksum_xor ^= m.checksum;
     ++batches;
+    payload_bytes += b.bytes();
+    transitions += b.count;
   });
   const PolicyShape shape{rollout.spec(), settings.policy_hidden};
   rollout.SetPolicy(
@@ -65,14 +67,20 @@ int RunBenchActor(const BenchActorFlags& f) {
   const auto [steps, elapsed] = run_for(f.seconds);
   const double rate = steps / elapsed;
   if (f.json) {
-    const nlohmann::ordered_json j = {{"bench", "actor"},
-                                      {"scenario", cfg.name},
-                                      {"envs", f.envs},
-                                      {"hidden", settings.policy_hidden},
-                                      {"transitions_per_batch", rollout.per_batch()},
-                                      {"batches", batches},
-                                      {"seconds", elapsed},
-                                      {"env_steps_per_s", rate}};
+    const nlohmann::ordered_json j = {
+        {"bench", "actor"},
+        {"scenario", cfg.name},
+        {"envs", f.envs},
+        {"hidden", settings.policy_hidden},
+        {"usvs", cfg.num_usvs},
+        {"obs_dim", rollout.spec().obs_dim},
+        {"transitions_per_batch", rollout.per_batch()},
+        {"bytes_per_transition",
+         transitions > 0 ? static_cast<double>(payload_bytes) / static_cast<double>(transitions)
+                         : 0.0},
+        {"batches", batches},
+        {"seconds", elapsed},
+        {"env_steps_per_s", rate}};
     std::cout << j.dump() << "\n";
   } else {
     std::printf(

@@ -1,9 +1,13 @@
+#include <cblas.h>
+
+#include <atomic>
 #include <chrono>
 #include <cstdio>
 #include <iostream>
 #include <memory>
 #include <optional>
 #include <string>
+#include <thread>
 #include <vector>
 
 #include <nlohmann/json.hpp>
@@ -30,24 +34,60 @@ struct BenchLearnerFlags {
   bool json = false;
 };
 
-// Multiply-adds of one MADDPG update, counted as 2 FLOP each: target actions (K actor
-// forwards), then per agent a target-critic forward, a critic forward and backward (3x), and
-// the actor step through the critic (critic 3x, actor 3x).
+// Multiply-adds of one MADDPG update as the trainer's passes do them (learner/mlp_pass.h),
+// 2 FLOP each. Per agent and sample, with A and C an actor's and a critic's forward and A1,
+// C1 their first layers: target actor A, target critic C, critic forward and backward
+// C + C + (C - C1) (no gradient for the data), actor forward A, the critic through it
+// C + (C - C1) (input gradients only), actor backward A + (A - A1), and the own-action
+// term of the critic's first layer twice.
 double UpdateFlops(const BenchLearnerFlags& f, const TrainerSettings& c) {
-  auto mlp = [&](int64_t in, const std::vector<int64_t>& hidden, int64_t out) {
-    double macs = 0;
+  auto macs = [](int64_t in, const std::vector<int64_t>& hidden, int64_t out) {
+    double sum = 0;
     int64_t prev = in;
     for (int64_t h : hidden) {
-      macs += static_cast<double>(prev) * h;
+      sum += static_cast<double>(prev) * h;
       prev = h;
     }
-    macs += static_cast<double>(prev) * out;
-    return 2.0 * c.batch_size * macs;
+    return sum + static_cast<double>(prev) * out;
   };
-  const double actor = mlp(f.obs, c.actor_hidden, f.actions);
-  const double critic =
-      mlp(static_cast<int64_t>(f.agents) * (f.obs + f.actions), c.critic_hidden, 1);
-  return f.agents * actor + f.agents * (7 * critic + 3 * actor);
+  auto first = [](int64_t in, const std::vector<int64_t>& hidden, int64_t out) {
+    return static_cast<double>(in) * (hidden.empty() ? out : hidden[0]);
+  };
+  const int64_t critic_in = static_cast<int64_t>(f.agents) * (f.obs + f.actions);
+  const double a = macs(f.obs, c.actor_hidden, f.actions);
+  const double a1 = first(f.obs, c.actor_hidden, f.actions);
+  const double q = macs(critic_in, c.critic_hidden, 1);
+  const double q1 = first(critic_in, c.critic_hidden, 1);
+  const double own = 2.0 * f.actions * (c.critic_hidden.empty() ? 1 : c.critic_hidden[0]);
+  return 2.0 * c.batch_size * f.agents * (4 * a - a1 + 6 * q - 2 * q1 + own);
+}
+
+// GFLOP/s of `threads` threads each multiplying [rows x 64] by [64 x 64] (the update's
+// typical layer at its rows per worker) at once: what the GEMMs of an update can reach here.
+double GemmLimitGflops(int threads, int64_t rows, double seconds) {
+  const int64_t n = 64;
+  std::atomic<int64_t> products{0};
+  auto work = [&] {
+    std::vector<float> a(static_cast<size_t>(rows * n), 0.5f), b(n * n, 0.25f),
+        out(static_cast<size_t>(rows * n));
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    int64_t done = 0;
+    while (std::chrono::steady_clock::now() < end) {
+      for (int i = 0; i < 16; ++i) {
+        cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, static_cast<int>(rows),
+                    static_cast<int>(n), static_cast<int>(n), 1.0f, a.data(), static_cast<int>(n),
+                    b.data(), static_cast<int>(n), 0.0f, out.data(), static_cast<int>(n));
+      }
+      done += 16;
+    }
+    products += done;
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+  return static_cast<double>(products.load()) * 2.0 * static_cast<double>(rows * n * n) / seconds /
+         1e9;
 }
 
 int RunBenchLearner(const BenchLearnerFlags& f) {
@@ -91,20 +131,30 @@ int RunBenchLearner(const BenchLearnerFlags& f) {
   } while (elapsed < f.seconds);
   const double rate = updates / elapsed;
   const double gflops = rate * UpdateFlops(f, c) / 1e9;
+  const int64_t rows_per_worker = c.batch_size / std::max(1, c.threads);
+  const double limit_gflops = GemmLimitGflops(c.threads, rows_per_worker, 1.0);
+  const double limit_rate = limit_gflops * 1e9 / UpdateFlops(f, c);
   if (f.json) {
-    const nlohmann::ordered_json j = {
-        {"bench", "learner"},    {"agents", f.agents},
-        {"obs", f.obs},          {"batch", c.batch_size},
-        {"threads", c.threads},  {"blas_threads", blas},
-        {"seconds", elapsed},    {"updates", updates},
-        {"updates_per_s", rate}, {"gflop_per_update", UpdateFlops(f, c) / 1e9},
-        {"gflops", gflops}};
+    const nlohmann::ordered_json j = {{"bench", "learner"},
+                                      {"agents", f.agents},
+                                      {"obs", f.obs},
+                                      {"batch", c.batch_size},
+                                      {"threads", c.threads},
+                                      {"blas_threads", blas},
+                                      {"seconds", elapsed},
+                                      {"updates", updates},
+                                      {"updates_per_s", rate},
+                                      {"gflop_per_update", UpdateFlops(f, c) / 1e9},
+                                      {"gflops", gflops},
+                                      {"gemm_limit_gflops", limit_gflops},
+                                      {"limit_updates_per_s", limit_rate}};
     std::cout << j.dump() << "\n";
   } else {
     std::printf(
         "MADDPG K=%d obs %d batch %d, %d thread(s) (OpenBLAS %d): %.1f updates/s, "
-        "%.3f GFLOP/update, %.1f GFLOP/s\n",
-        f.agents, f.obs, c.batch_size, c.threads, blas, rate, UpdateFlops(f, c) / 1e9, gflops);
+        "%.3f GFLOP/update, %.1f GFLOP/s; GEMM limit %.1f GFLOP/s = %.0f updates/s (%.0f %%)\n",
+        f.agents, f.obs, c.batch_size, c.threads, blas, rate, UpdateFlops(f, c) / 1e9, gflops,
+        limit_gflops, limit_rate, 100.0 * rate / limit_rate);
   }
   return 0;
 }
