@@ -18,7 +18,9 @@ Rollout::Rollout(const sim::ScenarioConfig& cfg, const ActorSettings& settings, 
       env_(cfg, settings.envs, settings.seed ^ (static_cast<uint64_t>(actor_id) << 40), 1),
       exploration_(settings.exploration, settings.seed * 1000003u + actor_id),
       spec_(sim::MakeEnvSpec(cfg)),
-      batcher_(spec_, dds::TransitionsPerBatch(spec_, settings.batch_bytes),
+      batcher_(spec_,
+               dds::TransitionsPerBatch(spec_, settings.batch_bytes,
+                                        static_cast<uint32_t>(settings.envs)),
                static_cast<uint32_t>(settings.envs)),
       emit_(std::move(emit)) {
   env_.Reset();

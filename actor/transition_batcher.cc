@@ -42,6 +42,7 @@ bool TransitionBatcher::Add(const float* obs, const float* actions, const float*
 
 dds::OwnedBatch TransitionBatcher::Take() {
   dds::OwnedBatch out = std::move(open_);
+  out.ElideNextObs();
   out.Seal();
   Open();
   return out;

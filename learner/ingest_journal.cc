@@ -15,7 +15,8 @@
 namespace flotilla::learner {
 namespace {
 
-constexpr uint32_t kMagic = 0x314A4C46;  // "FLJ1"
+constexpr uint32_t kMagic = 0x324A4C46;    // "FLJ2": records with next_obs_rows
+constexpr uint32_t kMagicV1 = 0x314A4C46;  // "FLJ1": before next_obs elision
 
 struct RecordHeader {
   uint32_t magic;
@@ -34,17 +35,27 @@ struct BatchFields {
   uint64_t policy_version;
   uint64_t checksum;
   uint32_t first_env;
-  uint32_t pad;
+  uint32_t next_obs_rows;  // rows whose next_obs the record holds (the rest were elided)
 };
 
 struct ArraySizes {
-  size_t obs, actions, rewards, flags;  // elements per array (obs and next_obs alike)
-  size_t bytes() const { return sizeof(float) * (2 * obs + actions + rewards) + 2 * flags; }
+  size_t obs, actions, rewards, next_obs, flags, next_obs_rows;  // elements per array
+  size_t bytes() const {
+    return sizeof(float) * (obs + actions + rewards + next_obs) + 2 * flags + next_obs_rows;
+  }
 };
 
-ArraySizes SizesFor(const EnvSpec& spec, uint32_t count) {
+// next_rows: rows whose next_obs is present; fewer than count means next_obs_rows is a
+// bitmap of ceil(count / 8) bytes (TransitionBatch.next_obs_rows).
+ArraySizes SizesFor(const EnvSpec& spec, uint32_t count, uint32_t next_rows) {
   const size_t n = size_t{count} * spec.num_agents;
-  return {n * spec.obs_dim, n * spec.action_dim, n, n};
+  const size_t row = static_cast<size_t>(spec.num_agents) * static_cast<size_t>(spec.obs_dim);
+  return {n * spec.obs_dim,
+          n * spec.action_dim,
+          n,
+          next_rows * row,
+          n,
+          next_rows < count ? (size_t{count} + 7) / 8 : 0};
 }
 
 uint64_t BodyChecksum(const char* body, size_t n) {
@@ -71,13 +82,15 @@ IngestJournal::~IngestJournal() {
 }
 
 Status IngestJournal::Append(const flotilla_msg_TransitionBatch& b) {
-  const ArraySizes a = SizesFor(spec_, b.count);
+  const uint32_t next_rows =
+      b.obs_dim > 0 && b.num_agents > 0 ? b.next_obs._length / (b.num_agents * b.obs_dim) : 0;
+  const ArraySizes a = SizesFor(spec_, b.count, next_rows);
   const size_t body = sizeof(BatchFields) + a.bytes();
   buffer_.resize(sizeof(RecordHeader) + body);
   char* p = buffer_.data() + sizeof(RecordHeader);
   const BatchFields f{b.actor_id,        b.num_envs,     b.actor_incarnation,
                       b.sequence_number, b.unacked_from, b.policy_version,
-                      b.checksum,        b.first_env,    0};
+                      b.checksum,        b.first_env,    next_rows};
   std::memcpy(p, &f, sizeof(f));
   p += sizeof(f);
   auto put = [&p](const void* src, size_t n) {
@@ -87,9 +100,10 @@ Status IngestJournal::Append(const flotilla_msg_TransitionBatch& b) {
   put(b.obs._buffer, sizeof(float) * a.obs);
   put(b.actions._buffer, sizeof(float) * a.actions);
   put(b.rewards._buffer, sizeof(float) * a.rewards);
-  put(b.next_obs._buffer, sizeof(float) * a.obs);
+  put(b.next_obs._buffer, sizeof(float) * a.next_obs);
   put(b.terminal._buffer, a.flags);
   put(b.truncated._buffer, a.flags);
+  put(b.next_obs_rows._buffer, a.next_obs_rows);
   const RecordHeader h{kMagic, b.count, body,
                        BodyChecksum(buffer_.data() + sizeof(RecordHeader), body)};
   std::memcpy(buffer_.data(), &h, sizeof(h));
@@ -132,12 +146,18 @@ Result<JournalReplay> IngestJournal::Replay(
     return true;
   };
   // A limit on one record's size, so a damaged length cannot ask for gigabytes.
-  const uint64_t max_body = sizeof(BatchFields) + SizesFor(spec, 1u << 20).bytes();
+  const uint64_t max_body = sizeof(BatchFields) + SizesFor(spec, 1u << 20, 1u << 20).bytes();
   while (offset + sizeof(RecordHeader) <= size) {
     RecordHeader h;
     if (!read_at(&h, sizeof(h), offset)) break;
+    if (offset == 0 && h.magic == kMagicV1) {
+      ::close(fd);
+      return Status::BadInput(path +
+                              ": an ingest journal of an older build (before next_obs elision); "
+                              "resume with that build, or start a new run");
+    }
     if (h.magic != kMagic || h.body_bytes > max_body || offset + sizeof(h) + h.body_bytes > size ||
-        h.body_bytes != sizeof(BatchFields) + SizesFor(spec, h.count).bytes()) {
+        h.body_bytes < sizeof(BatchFields)) {
       break;
     }
     body.resize(h.body_bytes);
@@ -145,7 +165,9 @@ Result<JournalReplay> IngestJournal::Replay(
     if (BodyChecksum(body.data(), body.size()) != h.body_checksum) break;
     BatchFields f;
     std::memcpy(&f, body.data(), sizeof(f));
-    const ArraySizes a = SizesFor(spec, h.count);
+    if (f.next_obs_rows > h.count) break;
+    const ArraySizes a = SizesFor(spec, h.count, f.next_obs_rows);
+    if (h.body_bytes != sizeof(BatchFields) + a.bytes()) break;
     flotilla_msg_TransitionBatch b;
     std::memset(&b, 0, sizeof(b));
     b.run = const_cast<char*>(run.c_str());
@@ -172,9 +194,10 @@ Result<JournalReplay> IngestJournal::Replay(
     take(&b.obs, a.obs);
     take(&b.actions, a.actions);
     take(&b.rewards, a.rewards);
-    take(&b.next_obs, a.obs);
+    take(&b.next_obs, a.next_obs);
     take(&b.terminal, a.flags);
     take(&b.truncated, a.flags);
+    take(&b.next_obs_rows, a.next_obs_rows);
     if (dds::ValidateBatch(b, run, spec)) break;
     fn(b);
     ++out.batches;

@@ -160,8 +160,9 @@ Status Learner::StartFrom() {
 }
 
 void Learner::InsertIntoReplay(const flotilla_msg_TransitionBatch& b) {
-  replay_->Insert({b.obs._buffer, b.actions._buffer, b.rewards._buffer, b.next_obs._buffer,
-                   b.terminal._buffer, static_cast<int>(b.count), b.policy_version, b.actor_id});
+  replay_->Insert({b.obs._buffer, b.actions._buffer, b.rewards._buffer,
+                   dds::NextObservations(b, &next_obs_scratch_), b.terminal._buffer,
+                   static_cast<int>(b.count), b.policy_version, b.actor_id});
   limiter_->Inserted(b.count);
 }
 

@@ -75,6 +75,8 @@ class Learner {
   Status ReplayJournal(dds::SequenceTracker* ledger);
   // A validated batch into the replay table and the rate limiter's count (MADDPG/DDPG).
   void InsertIntoReplay(const flotilla_msg_TransitionBatch& b);
+  std::vector<float>
+      next_obs_scratch_;  // InsertIntoReplay's rebuilt next_obs (one caller at a time)
   bool journaling() const { return replay_ != nullptr && experiment_.learner.checkpoint_replay; }
   Status ExportPolicy(const PolicyParams& params);
   // Checkpoint + policy.pb; `wall_s` is this process's training time so far.

@@ -62,21 +62,29 @@ struct PublisherFlags {
   std::string security_dir;
 };
 
-// A batch of plausible, finite random transitions, built once.
+// A batch of plausible, finite random transitions, built once, shaped as an actor's: envs
+// added in turn, each row's next_obs the obs of the same env's next row, so it is elided
+// as it is on the wire from a real actor (all but the last kBenchEnvs rows).
+constexpr uint32_t kBenchEnvs = 16;  // actor.envs' default
 dds::OwnedBatch PrebuiltBatch(const EnvSpec& shape, uint32_t count, uint32_t seed) {
   Rng rng(seed, rng_stream::kBenchData);
   dds::OwnedBatch b;
   b.count = count;
   b.policy_version = 1;
-  const size_t k = shape.num_agents;
-  for (auto* v : {&b.obs, &b.next_obs}) v->resize(count * k * shape.obs_dim);
+  b.num_envs = kBenchEnvs;
+  const size_t k = shape.num_agents, row = k * shape.obs_dim;
+  std::vector<float> stream((count + kBenchEnvs) * row);
+  for (float& x : stream) x = rng.Uniform(-1, 1);
+  b.obs.assign(stream.begin(), stream.begin() + count * row);
+  b.next_obs.assign(stream.begin() + kBenchEnvs * row, stream.end());
   b.actions.resize(count * k * shape.action_dim);
   b.rewards.resize(count * k);
-  for (auto* v : {&b.obs, &b.next_obs, &b.actions, &b.rewards}) {
+  for (auto* v : {&b.actions, &b.rewards}) {
     for (float& x : *v) x = rng.Uniform(-1, 1);
   }
   b.terminal.assign(count * k, 0);
   b.truncated.assign(count * k, 0);
+  b.ElideNextObs();
   b.Seal();
   return b;
 }
@@ -99,7 +107,7 @@ int RunPublisher(const PublisherFlags& f) {
   }
   dds::TransitionSender& s = *sender.value();
   const auto batch = std::make_shared<const dds::OwnedBatch>(
-      PrebuiltBatch(shape, dds::TransitionsPerBatch(shape, f.batch_bytes), f.actor_id));
+      PrebuiltBatch(shape, dds::TransitionsPerBatch(shape, f.batch_bytes, kBenchEnvs), f.actor_id));
   const auto match_deadline = Clock::now() + std::chrono::seconds(20);
   while (!s.learner_matched() && Clock::now() < match_deadline) {
     std::this_thread::sleep_for(std::chrono::milliseconds(5));
@@ -232,9 +240,9 @@ int RunTransport(const TransportFlags& f) {
     received = in_window;
   }
   const double rate = window > 0 ? received / window : 0;
-  const uint32_t per_batch = dds::TransitionsPerBatch(shape, f.batch_bytes);
-  const double transition_bytes = static_cast<double>(dds::TransitionBytes(shape));
-  const double sample_bytes = per_batch * transition_bytes;
+  const uint32_t per_batch = dds::TransitionsPerBatch(shape, f.batch_bytes, kBenchEnvs);
+  const double sample_bytes = static_cast<double>(PrebuiltBatch(shape, per_batch, 0).bytes());
+  const double transition_bytes = sample_bytes / per_batch;
   const double mbps = rate * transition_bytes / 1e6;
   const int64_t lost = static_cast<int64_t>(sent) - static_cast<int64_t>(c.transitions) +
                        static_cast<int64_t>(c.total_rejected());

@@ -13,11 +13,7 @@ IngestCounters WithSequences(IngestCounters c, const SequenceCounts& s) {
 }  // namespace
 
 TransitionIngest::TransitionIngest(std::string run, EnvSpec spec, Sink sink, SequenceTracker ledger)
-    : run_(std::move(run)),
-      spec_(spec),
-      transition_bytes_(TransitionBytes(spec)),
-      sink_(std::move(sink)),
-      sequences_(std::move(ledger)) {}
+    : run_(std::move(run)), spec_(spec), sink_(std::move(sink)), sequences_(std::move(ledger)) {}
 
 Result<std::unique_ptr<TransitionIngest>> TransitionIngest::Start(const Domain& domain,
                                                                   const std::string& run,
@@ -158,7 +154,7 @@ void TransitionIngest::Accept(const flotilla_msg_TransitionBatch& b,
                      b.policy_version, std::chrono::steady_clock::now());
   ++counters_.batches;
   counters_.transitions += b.count;
-  counters_.bytes += b.count * transition_bytes_;
+  counters_.bytes += PayloadBytes(b);
   counters_.latency.Observe(latency_s);
 }
 

@@ -89,7 +89,6 @@ class TransitionIngest {
 
   const std::string run_;
   const EnvSpec spec_;
-  const uint64_t transition_bytes_;  // TransitionBytes(spec_)
   Sink sink_;
   Endpoint reader_;
   std::thread thread_;

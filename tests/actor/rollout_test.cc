@@ -42,7 +42,7 @@ TEST(RolloutTest, EmitsEveryEnvStepOnceInBatchesOfOneVersion) {
     if (b.policy_version == 0) warmup += b.count;
     EXPECT_TRUE(b.policy_version == 0 || b.policy_version == 7);
     EXPECT_EQ(b.obs.size(), b.count * k * r.spec().obs_dim);
-    EXPECT_EQ(b.next_obs.size(), b.obs.size());
+    EXPECT_LE(b.next_obs.size(), b.obs.size());  // elided rows are not sent
     EXPECT_EQ(b.rewards.size(), b.count * k);
     EXPECT_LE(b.count, r.per_batch());
     for (float x : b.actions) {
@@ -64,11 +64,18 @@ TEST(RolloutTest, NextObservationIsTheFollowingObservationWithinAnEpisode) {
   for (int i = 0; i < 5; ++i) r.Step();
   r.Flush();
   std::vector<float> obs, next;
+  const size_t row = static_cast<size_t>(cfg.num_usvs) * r.spec().obs_dim;
   for (const dds::OwnedBatch& b : out) {
     obs.insert(obs.end(), b.obs.begin(), b.obs.end());
-    next.insert(next.end(), b.next_obs.begin(), b.next_obs.end());
+    // As the learner rebuilds it from the sample (elided rows from the next row's obs).
+    flotilla_msg_TransitionBatch m{};
+    dds::ViewAsSample(b, &m);
+    m.num_agents = static_cast<uint32_t>(cfg.num_usvs);
+    m.obs_dim = static_cast<uint32_t>(r.spec().obs_dim);
+    std::vector<float> scratch;
+    const float* n = dds::NextObservations(m, &scratch);
+    next.insert(next.end(), n, n + b.count * row);
   }
-  const size_t row = static_cast<size_t>(cfg.num_usvs) * r.spec().obs_dim;
   ASSERT_EQ(obs.size(), 5 * row);
   for (size_t t = 0; t + 1 < 5; ++t) {
     EXPECT_TRUE(std::equal(next.begin() + t * row, next.begin() + (t + 1) * row,

@@ -44,21 +44,29 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   m.first_env = in.ConsumeIntegral<uint32_t>();
   auto obs = Array<float>(in), actions = Array<float>(in), rewards = Array<float>(in),
        next_obs = Array<float>(in);
-  auto terminal = Array<uint8_t>(in), truncated = Array<uint8_t>(in);
+  auto terminal = Array<uint8_t>(in), truncated = Array<uint8_t>(in),
+       next_obs_rows = Array<uint8_t>(in);
   dds::BorrowSequence(obs, &m.obs);
   dds::BorrowSequence(actions, &m.actions);
   dds::BorrowSequence(rewards, &m.rewards);
   dds::BorrowSequence(next_obs, &m.next_obs);
   dds::BorrowSequence(terminal, &m.terminal);
   dds::BorrowSequence(truncated, &m.truncated);
+  dds::BorrowSequence(next_obs_rows, &m.next_obs_rows);
   // Half the inputs carry the right checksum, so the checks behind it are reached too.
   m.checksum = in.ConsumeBool() ? dds::PayloadChecksum(m) : in.ConsumeIntegral<uint64_t>();
   if (!dds::ValidateBatch(m, "fuzz", spec)) {
     const size_t rows = static_cast<size_t>(m.count) * 2;
-    if (obs.size() != rows * 6 || next_obs.size() != rows * 6 || actions.size() != rows * 2 ||
-        rewards.size() != rows || terminal.size() != rows || truncated.size() != rows) {
+    if (obs.size() != rows * 6 || actions.size() != rows * 2 || rewards.size() != rows ||
+        terminal.size() != rows || truncated.size() != rows) {
       __builtin_trap();  // accepted a batch whose arrays do not match its header
     }
+    // Every row's next_obs must be rebuildable from what came.
+    std::vector<float> scratch;
+    const float* next = dds::NextObservations(m, &scratch);
+    volatile float sum = 0;
+    for (size_t i = 0; i < rows * 6; ++i) sum = sum + next[i];
+    (void)sum;
   }
   return 0;
 }
