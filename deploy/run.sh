@@ -364,6 +364,8 @@ bench() {
     "$bin" bench sim --config "$cfg/fleet/fleet_${k}usv.textproto" --envs 256 --seconds 3 --json >>"$out/fleet.json"
     "$bin" bench actor --config "$cfg/fleet/fleet_${k}usv.textproto" --envs 256 --seconds 3 --json >"$out/fleet_actor.json"
     cat "$out/fleet_actor.json" >>"$out/fleet.json"
+    # The wire bytes at actor.envs' default (16 envs in turn: most next_obs are elided).
+    "$bin" bench actor --config "$cfg/fleet/fleet_${k}usv.textproto" --envs 16 --seconds 0.5 --json >>"$out/fleet.json"
     "$bin" bench learner --agents "$k" --obs "$(jq .obs_dim "$out/fleet_actor.json")" --batch 1024 --threads 2 --seconds 5 --json >>"$out/fleet.json"
   done
   [ -n "${BENCH_JSON:-}" ] && cat "$out"/learner.json "$out"/transport.json "$out"/sim_*.json "$out"/actor_*.json "$out"/fleet.json
@@ -387,10 +389,10 @@ bench() {
   echo
   jq -rs '
     def m: . / 1e6 | . * 100 | round / 100 | tostring + " M";
-    "| K | obs per USV | sim env-steps/s | actor env-steps/s | bytes per transition | learner updates/s (batch 1024, 2 workers) |",
+    "| K | obs per USV | sim env-steps/s | actor env-steps/s (256 envs) | bytes per transition (16 envs) | learner updates/s (batch 1024, 2 workers) |",
     "| --- | --- | --- | --- | --- | --- |",
-    (range(0; length; 3) as $i | .[$i] as $s | .[$i + 1] as $a | .[$i + 2] as $l |
-      "| \($s.usvs) | \($a.obs_dim) | \($s.env_steps_per_s | m) | \($a.env_steps_per_s | m) | \($a.bytes_per_transition | round) | \($l.updates_per_s | round) |")
+    (range(0; length; 4) as $i | .[$i] as $s | .[$i + 1] as $a | .[$i + 2] as $w | .[$i + 3] as $l |
+      "| \($s.usvs) | \($a.obs_dim) | \($s.env_steps_per_s | m) | \($a.env_steps_per_s | m) | \($w.bytes_per_transition | round) (full \($a.usvs * (2 * $a.obs_dim + 3) * 4 + 2 * $a.usvs)) | \($l.updates_per_s | round) |")
   ' "$out/fleet.json"
   rm -rf "$out"
 }

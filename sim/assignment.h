@@ -2,8 +2,9 @@
 
 namespace flotilla::sim {
 
-// Minimum-cost perfect matching of n rows (USVs) to n columns (targets): the Hungarian
-// method with potentials, O(n^3). Its workspace lives on the stack, so Solve() never
+// Minimum-cost perfect matching of n rows (USVs) to n columns (targets): every matching
+// tried for n <= 4 (the paper's fleets; it was a fifth of a paper_4usv step), else the
+// Hungarian method with potentials, O(n^3). Its workspace lives on the stack, so Solve() never
 // allocates.
 class Assignment {
  public:

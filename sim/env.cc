@@ -179,6 +179,10 @@ void Env::ApplyForces(const float* actions) {
   // MPE's soft contact: f = c * (pa - pb)/|pa - pb| * logaddexp(0, -(d - dmin)/k) * k.
   const float margin = cfg_.contact_margin;
   auto contact = [&](Vec2 delta, float dmin, Vec2* on_a, Vec2* on_b) {
+    // Most pairs are far apart: rule them out on the squared distance, with a margin so
+    // that only pairs the exact test below would skip too are skipped here.
+    const float far = (dmin - kNegligibleContact * margin) * 1.001f;
+    if (Norm2(delta) > far * far) return;
     const float d = Norm(delta);
     const float x = -(d - dmin) / margin;
     if (x < kNegligibleContact || d <= 0.0f) return;

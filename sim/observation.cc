@@ -25,17 +25,6 @@ ObservationWriter::ObservationWriter(const ScenarioConfig& cfg) : cfg_(cfg), dim
   }
 }
 
-void ObservationWriter::RankOrder(const float* key, int n, int* rank_order) {
-  for (int a = 0; a < n; ++a) {
-    int at = a;
-    while (at > 0 && key[rank_order[at - 1]] > key[a]) {
-      rank_order[at] = rank_order[at - 1];
-      --at;
-    }
-    rank_order[at] = a;
-  }
-}
-
 void ObservationWriter::Write(const WorldState& world, float* out) {
   const int k = world.num_usvs();
   for (int i = 0; i < k; ++i) {
@@ -54,11 +43,33 @@ void ObservationWriter::Write(const WorldState& world, float* out) {
   }
 }
 
+namespace {
+
+// Sorts (key, index) pairs by key, ties by index (insertion sort: the entries come in
+// index order and equal keys never pass each other). For the 3-8 entities here it beats
+// counting ranks without branches, which the compiler vectorised for up to kMaxObstacles
+// and spent in remainder code.
+void SortByKey(float* key, int* index, int n) {
+  for (int a = 1; a < n; ++a) {
+    const float k = key[a];
+    const int i = index[a];
+    int at = a;
+    while (at > 0 && key[at - 1] > k) {
+      key[at] = key[at - 1];
+      index[at] = index[at - 1];
+      --at;
+    }
+    key[at] = k;
+    index[at] = i;
+  }
+}
+
+}  // namespace
+
 void ObservationWriter::WriteLocal(const WorldState& w, int i, float* row) const {
   // Stack workspace: the compiler can keep it apart from the output row (no aliasing).
   float key[kMaxObstacles];
   int index[kMaxObstacles];
-  int order[kMaxObstacles];
   const int k = w.num_usvs();
   const Vec2 p = w.pos[i];
   const Vec2 v = w.vel[i];
@@ -78,9 +89,9 @@ void ObservationWriter::WriteLocal(const WorldState& w, int i, float* row) const
     key[n] = Norm2(w.targets[j] - p);
     index[n++] = j;
   }
-  RankOrder(key, n, order);
+  SortByKey(key, index, n);
   for (int a = 0; a < n; ++a) {
-    const Vec2 r = w.targets[index[order[a]]] - p;
+    const Vec2 r = w.targets[index[a]] - p;
     *o++ = r.x;
     *o++ = r.y;
   }
@@ -88,11 +99,14 @@ void ObservationWriter::WriteLocal(const WorldState& w, int i, float* row) const
   const int m = cfg_.observed_obstacles;
   if (m > 0) {
     n = static_cast<int>(w.obstacles.size());
-    for (int j = 0; j < n; ++j) key[j] = Distance(w.obstacles[j].pos, p) - w.obstacles[j].radius;
-    RankOrder(key, n, order);
+    for (int j = 0; j < n; ++j) {
+      key[j] = Distance(w.obstacles[j].pos, p) - w.obstacles[j].radius;
+      index[j] = j;
+    }
+    SortByKey(key, index, n);
     for (int a = 0; a < m; ++a) {
       if (a < n) {
-        const Obstacle& ob = w.obstacles[order[a]];
+        const Obstacle& ob = w.obstacles[index[a]];
         *o++ = ob.pos.x - p.x;
         *o++ = ob.pos.y - p.y;
         *o++ = ob.radius;
@@ -111,17 +125,17 @@ void ObservationWriter::WriteLocal(const WorldState& w, int i, float* row) const
     key[n] = Norm2(w.pos[j] - p);
     index[n++] = j;
   }
-  RankOrder(key, n, order);
+  SortByKey(key, index, n);
   const float rho2 = cfg_.rho_c * cfg_.rho_c;
   for (int a = 0; a < n; ++a) {
-    const int j = index[order[a]];
+    const int j = index[a];
     const Vec2 r = w.pos[j] - p;
     const Vec2 rv = w.vel[j] - v;
     *o++ = r.x;
     *o++ = r.y;
     *o++ = rv.x;
     *o++ = rv.y;
-    *o++ = key[order[a]] <= rho2 ? 1.0f : 0.0f;
+    *o++ = key[a] <= rho2 ? 1.0f : 0.0f;
   }
 }
 

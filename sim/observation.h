@@ -36,10 +36,6 @@ class ObservationWriter {
   void WriteLocal(const WorldState& w, int i, float* row) const;
   void WritePaper(const WorldState& w, int i, float* row) const;
   void WriteMpe(const WorldState& w, int i, float* row) const;
-  // Writes into rank_order the positions 0..n) ordered by key ascending (ties: lower index
-  // first). An insertion sort: for the 3-8 entities here it beat counting ranks without
-  // branches (which the compiler vectorised for up to kMaxObstacles, mostly remainder code).
-  static void RankOrder(const float* key, int n, int* rank_order);
 
   const ScenarioConfig& cfg_;
   const int dim_;

@@ -81,6 +81,24 @@ TEST(AssignmentTest, BeatsEveryRandomPermutationAtSixteen) {
   }
 }
 
+TEST(AssignmentTest, SmallFleetsGetTheCheapestOfEveryMatching) {
+  // n <= 4 is solved by enumeration, larger n by the Hungarian method: both exact.
+  Rng rng(8, 0);
+  for (int n = 1; n <= 5; ++n) {
+    for (int trial = 0; trial < 200; ++trial) {
+      std::vector<float> cost(n * n);
+      for (float& c : cost) c = rng.Uniform(0.0f, 2.0f);
+      std::vector<int> match(n), perm(n);
+      Assignment::Solve(cost.data(), n, match.data());
+      ASSERT_TRUE(IsPermutation(match));
+      std::iota(perm.begin(), perm.end(), 0);
+      do {
+        ASSERT_LE(Cost(cost, n, match), Cost(cost, n, perm) + 1e-6f) << "n " << n;
+      } while (std::next_permutation(perm.begin(), perm.end()));
+    }
+  }
+}
+
 TEST(AssignmentTest, RejectsSizesOutsideItsWorkspace) {
   float c = 0;
   int m = 0;
