@@ -4,14 +4,19 @@ namespace flotilla::sim {
 
 void CommGraph::Build(const Vec2* pos, int n, float rho_c) {
   const float r2 = rho_c * rho_c;
-  for (int i = 0; i < n; ++i) adjacency[i] = 0;
+  // Each pair once, without a branch (in range or not is a coin toss the predictor loses),
+  // into the upper triangle; then each row adds its column of it. Every row is built in a
+  // register: or-ing pair by pair into the array made each pair wait on the last store.
+  uint32_t upper[32];
   for (int i = 0; i < n; ++i) {
-    for (int j = i + 1; j < n; ++j) {
-      if (Norm2(pos[i] - pos[j]) <= r2) {
-        adjacency[i] |= 1u << j;
-        adjacency[j] |= 1u << i;
-      }
-    }
+    uint32_t row = 0;
+    for (int j = i + 1; j < n; ++j) row |= (Norm2(pos[i] - pos[j]) <= r2 ? 1u : 0u) << j;
+    upper[i] = row;
+  }
+  for (int i = 0; i < n; ++i) {
+    uint32_t row = upper[i];
+    for (int j = 0; j < i; ++j) row |= ((upper[j] >> i) & 1u) << j;
+    adjacency[i] = row;
   }
   const uint32_t all = n >= 32 ? 0xFFFFFFFFu : ((1u << n) - 1u);
   uint32_t unvisited = all;

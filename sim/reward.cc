@@ -64,9 +64,11 @@ void MpeRewards(const ScenarioConfig& cfg, const WorldState& w, StepInfo* info, 
   const int k = w.num_usvs();
   float global = 0.0f;
   for (const Vec2& t : w.targets) {
-    float best = INFINITY;
-    for (int i = 0; i < k; ++i) best = std::min(best, Distance(w.pos[i], t));
-    global -= best;
+    // One square root per landmark: sqrt is monotonic and correctly rounded, so the root
+    // of the smallest squared distance is the smallest distance, to the bit.
+    float best2 = INFINITY;
+    for (int i = 0; i < k; ++i) best2 = std::min(best2, Norm2(w.pos[i] - t));
+    global -= std::sqrt(best2);
   }
   const float contact2 = 4.0f * cfg.usv_size * cfg.usv_size;
   const float ratio = cfg.reward.local_ratio;
