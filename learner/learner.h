@@ -75,8 +75,6 @@ class Learner {
   Status ReplayJournal(dds::SequenceTracker* ledger);
   // A validated batch into the replay table and the rate limiter's count (MADDPG/DDPG).
   void InsertIntoReplay(const flotilla_msg_TransitionBatch& b);
-  std::vector<float>
-      next_obs_scratch_;  // InsertIntoReplay's rebuilt next_obs (one caller at a time)
   bool journaling() const { return replay_ != nullptr && experiment_.learner.checkpoint_replay; }
   Status ExportPolicy(const PolicyParams& params);
   // Checkpoint + policy.pb; `wall_s` is this process's training time so far.
@@ -126,6 +124,8 @@ class Learner {
   std::map<uint32_t, bool> actor_alive_;  // as last reported, to log joins and departures
   // What the run did before this process resumed it (zeros for a fresh run).
   RunCounters before_;
+  // InsertIntoReplay's rebuilt next_obs: the journal replay and the ingest never overlap.
+  std::vector<float> next_obs_scratch_;
 };
 
 }  // namespace flotilla::learner
