@@ -2,6 +2,12 @@
 
 #include <gtest/gtest.h>
 
+#include <cmath>
+#include <filesystem>
+#include <string>
+#include <vector>
+
+#include "sim/vec_env.h"
 #include "tests/sim/test_worlds.h"
 
 namespace flotilla::sim {
@@ -152,6 +158,31 @@ TEST(ScenarioTest, MissingFileIsAnErrorNotACrash) {
   Result<ScenarioConfig> r = LoadScenario("/no/such/scenario.textproto");
   ASSERT_FALSE(r.ok());
   EXPECT_NE(r.status().message().find("cannot open file"), std::string::npos);
+}
+
+// Every scenario file shipped (deploy/configs/ and its fleet/ folder) loads and steps:
+// a malformed or unplaceable layout fails here, not in a user's run.
+TEST(ScenarioTest, EveryShippedScenarioLoadsAndSteps) {
+  int found = 0;
+  for (const char* sub : {"", "/fleet"}) {
+    const std::string dir = std::string(FLOTILLA_SOURCE_DIR) + "/deploy/configs" + sub;
+    for (const auto& entry : std::filesystem::directory_iterator(dir)) {
+      const std::string name = entry.path().filename().string();
+      if (entry.path().extension() != ".textproto" || name.rfind("experiment_", 0) == 0) {
+        continue;
+      }
+      ++found;
+      Result<ScenarioConfig> cfg = LoadScenario(entry.path().string());
+      ASSERT_TRUE(cfg.ok()) << cfg.status().message();
+      VecEnv env(cfg.value(), 2, 1, 1);
+      env.Reset();
+      std::vector<float> actions(2 * cfg.value().num_usvs * env.action_dim(), 0.3f);
+      for (int step = 0; step < 3; ++step) env.Step(actions.data());
+      const size_t n = 2 * static_cast<size_t>(cfg.value().num_usvs) * env.obs_dim();
+      for (size_t i = 0; i < n; ++i) ASSERT_TRUE(std::isfinite(env.obs()[i])) << name;
+    }
+  }
+  EXPECT_GE(found, 20);
 }
 
 }  // namespace
