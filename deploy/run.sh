@@ -11,7 +11,8 @@
 #                         (default 600), in FUZZ_DIR (default build-fuzz/); fails on a finding
 #   deploy/run.sh test-asan   setup + the suite built with ASan + UBSan, in build-asan/
 #   deploy/run.sh test-tsan   setup + the suite built with ThreadSanitizer, in build-tsan/
-#   deploy/run.sh bench   setup + build + every benchmark in one sitting, one table
+#   deploy/run.sh bench   setup + build + every benchmark in one sitting: one table (medians
+#                         of BENCH_RUNS, default 5) and the fleet-size table K = 2..16
 #                         (BENCH_JSON=1: also their --json lines)
 #   deploy/run.sh soak [MINUTES]   setup + build + the chaos soak (root): flotilla train of
 #                         paper_2usv with 3 actors for MINUTES (default 15) while actors and the
