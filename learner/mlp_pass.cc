@@ -19,23 +19,24 @@ void Gemm(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k, const flo
 }
 
 // The element-wise loops, compiled for the widest vector unit the machine has (they are a
-// tenth of an update; the default build targets SSE2 only).
-__attribute__((target_clones("avx512f", "avx2", "default"))) void Relu(float* y, int64_t n) {
+// tenth of an update; the default build targets SSE2 only). Not under the sanitizers: the
+// clones' resolver runs while the program is relocated, before their runtime is up.
+#if defined(__SANITIZE_THREAD__) || defined(__SANITIZE_ADDRESS__)
+#define FLOTILLA_VECTOR_CLONES
+#else
+#define FLOTILLA_VECTOR_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
+#endif
+FLOTILLA_VECTOR_CLONES void Relu(float* y, int64_t n) {
   for (int64_t i = 0; i < n; ++i) y[i] = std::max(y[i], 0.0f);
 }
 
 // g <- g where the ReLU's output a was positive, else 0.
-__attribute__((target_clones("avx512f", "avx2", "default"))) void ReluBackward(const float* a,
-                                                                               float* g,
-                                                                               int64_t n) {
+FLOTILLA_VECTOR_CLONES void ReluBackward(const float* a, float* g, int64_t n) {
   for (int64_t i = 0; i < n; ++i) g[i] = a[i] > 0.0f ? g[i] : 0.0f;
 }
 
 // sums[j] += sum over rows of g [rows][cols].
-__attribute__((target_clones("avx512f", "avx2", "default"))) void ColumnSums(const float* g,
-                                                                             int64_t rows,
-                                                                             int64_t cols,
-                                                                             float* sums) {
+FLOTILLA_VECTOR_CLONES void ColumnSums(const float* g, int64_t rows, int64_t cols, float* sums) {
   for (int64_t i = 0; i < rows; ++i) {
     for (int64_t j = 0; j < cols; ++j) sums[j] += g[i * cols + j];
   }
