@@ -1,24 +1,13 @@
 #include "learner/compute_threads.h"
 
-#include <dlfcn.h>
 #include <malloc.h>
 #include <torch/torch.h>
 
+#include "policy/blas_threads.h"
+
 namespace flotilla::learner {
-namespace {
 
-// Debian selects the BLAS through alternatives, so OpenBLAS is looked up at run time.
-template <typename Fn>
-Fn Lookup(const char* name) {
-  return reinterpret_cast<Fn>(dlsym(RTLD_DEFAULT, name));
-}
-
-}  // namespace
-
-int OpenBlasThreads() {
-  auto get = Lookup<int (*)()>("openblas_get_num_threads");
-  return get != nullptr ? get() : -1;
-}
+int OpenBlasThreads() { return policy::BlasThreads(); }
 
 int ConfigureComputeThreads(int threads) {
   // Training allocates and frees the same few-hundred-KiB tensors every update; glibc would
@@ -28,7 +17,7 @@ int ConfigureComputeThreads(int threads) {
   mallopt(M_TRIM_THRESHOLD, 1 << 30);
   if (threads < 1) threads = 1;
   torch::set_num_threads(threads);
-  if (auto set = Lookup<void (*)(int)>("openblas_set_num_threads"); set != nullptr) set(threads);
+  policy::SetBlasThreads(threads);
   return OpenBlasThreads();
 }
 

@@ -24,7 +24,6 @@ struct WorkerState {
         critic_in(static_cast<size_t>(critic_in_rows * critic.options.in)),
         next_critic_in(critic_in.size()),
         q_grad(static_cast<size_t>(critic.options.agents * rows)),
-        y(q_grad.size()),
         delta(static_cast<size_t>(actor.options.agents * rows * actor.options.out)),
         mu_grad(delta.size()),
         critic_grad(torch::zeros_like(critic.flat)),
@@ -33,7 +32,8 @@ struct WorkerState {
   int64_t begin, n;
   MlpPass actor_pass, target_actor_pass, critic_pass, target_critic_pass;
   std::vector<float> critic_in, next_critic_in;  // the critics' inputs for (o, a), (o', a')
-  std::vector<float> q_grad, y;                  // [K][n]
+  AgentRows critic_rows;                         // where each critic's rows of critic_in are
+  std::vector<float> q_grad;                     // [K][n]
   std::vector<float> delta, mu_grad;             // [K][n][act]: mu - a, dL/dmu
   torch::Tensor critic_grad, actor_grad;         // [K][per_agent]
   double loss = 0;
@@ -121,7 +121,11 @@ struct MaddpgTrainer::Impl {
                                           {next_a, n * act, act}, n, w.next_critic_in.data());
     const float* next_q =
         w.target_critic_pass.Forward(target_critics->flat.data_ptr<float>(), next_in);
-    const AgentRows in = SampledCriticInput(w);
+    // The sampled (o, a) input, kept for the actor step: the same rows, the updated critics.
+    w.critic_rows =
+        CriticInput(obs.data() + w.begin * ObsRow(),
+                    {actions.data() + w.begin * ActRow(), act, ActRow()}, n, w.critic_in.data());
+    const AgentRows& in = w.critic_rows;
     const float* q = w.critic_pass.Forward(critics->flat.data_ptr<float>(), in);
     const double b = static_cast<double>(config.batch_size);
     w.loss = 0;
@@ -129,9 +133,8 @@ struct MaddpgTrainer::Impl {
       for (int64_t i = 0; i < n; ++i) {
         const size_t row = static_cast<size_t>((w.begin + i) * k + j),
                      at = static_cast<size_t>(j * n + i);
-        const float y =
-            rewards[row] + static_cast<float>(config.gamma) * (1.0f - terminal[row]) * next_q[at];
-        const float e = q[at] - y;
+        const float e = q[at] - TdTarget(rewards[row], terminal[row], next_q[at],
+                                         static_cast<float>(config.gamma));
         w.loss += static_cast<double>(e) * e / b;
         w.q_grad[at] = static_cast<float>(2.0 * e / b);
       }
@@ -157,8 +160,7 @@ struct MaddpgTrainer::Impl {
       }
     }
     const MlpPass::FirstLayerExtra own{{w.delta.data(), n * act, act}, act, own_action_offset};
-    const AgentRows in{w.critic_in.data(), config.centralised ? 0 : n * (shape.obs_dim + act),
-                       critics->options.in};
+    const AgentRows& in = w.critic_rows;
     const float* q = w.critic_pass.Forward(critics->flat.data_ptr<float>(), in, &own);
     const double b = static_cast<double>(config.batch_size);
     const double l2 = config.action_l2 / (b * static_cast<double>(act));
@@ -176,13 +178,6 @@ struct MaddpgTrainer::Impl {
     w.actor_grad.zero_();
     w.actor_pass.Backward(actors->flat.data_ptr<float>(), o, w.mu_grad.data(),
                           w.actor_grad.data_ptr<float>());
-  }
-
-  AgentRows SampledCriticInput(WorkerState& w) const {
-    const int64_t act = shape.action_dim;
-    return CriticInput(obs.data() + w.begin * ObsRow(),
-                       {actions.data() + w.begin * ActRow(), act, ActRow()}, w.n,
-                       w.critic_in.data());
   }
 
   // Runs one gradient phase on all workers, sums their gradients, clips them per agent and

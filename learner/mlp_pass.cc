@@ -57,7 +57,8 @@ MlpPass::MlpPass(const MlpLayout& layout, int64_t agents, int64_t rows, bool tan
     : layout_(layout), k_(agents), n_(rows), tanh_output_(tanh_output) {
   for (int64_t l = 0; l < layout_.layers(); ++l) {
     act_.emplace_back(static_cast<size_t>(k_ * n_ * layout_.out(l)));
-    grad_.emplace_back(static_cast<size_t>(k_ * n_ * layout_.out(l)));
+    // The last layer's gradient is the caller's grad_out.
+    if (l + 1 < layout_.layers()) grad_.emplace_back(static_cast<size_t>(k_ * n_ * layout_.out(l)));
   }
 }
 

@@ -70,7 +70,7 @@ class MlpPass {
   int64_t k_, n_;
   bool tanh_output_;
   std::vector<std::vector<float>> act_;   // per layer: [K][n][out(l)], after activation
-  std::vector<std::vector<float>> grad_;  // per layer: dL/d(pre-activation), same shape
+  std::vector<std::vector<float>> grad_;  // per layer but the last: dL/d(pre-activation)
 };
 
 }  // namespace flotilla::learner

@@ -73,5 +73,9 @@ void HardUpdate(StackedMlpImpl& target, const StackedMlpImpl& source);
 // truncation (time limit) but not through a terminal state.
 torch::Tensor TdTarget(const torch::Tensor& reward, const torch::Tensor& terminal,
                        const torch::Tensor& next_q, double gamma);
+// The same for one entry, as the trainer's hand-written passes compute it.
+inline float TdTarget(float reward, float terminal, float next_q, float gamma) {
+  return reward + gamma * (1.0f - terminal) * next_q;
+}
 
 }  // namespace flotilla::learner

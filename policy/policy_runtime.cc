@@ -1,23 +1,13 @@
 #include "policy/policy_runtime.h"
 
 #include <cblas.h>
-#include <dlfcn.h>
 
 #include <algorithm>
 #include <stdexcept>
 
+#include "policy/blas_threads.h"
+
 namespace flotilla::policy {
-namespace {
-
-// The products run on the caller's thread: an actor or an evaluator is one worker, and
-// OpenBLAS's own threads would oversubscribe the cores. Debian selects the BLAS through
-// alternatives, so OpenBLAS's setter is looked up at run time (absent: nothing to do).
-void OneBlasThread() {
-  auto set = reinterpret_cast<void (*)(int)>(dlsym(RTLD_DEFAULT, "openblas_set_num_threads"));
-  if (set != nullptr) set(1);
-}
-
-}  // namespace
 
 PolicyRuntime::Activation PolicyRuntime::Parse(const std::string& name) {
   if (name == "relu") return Activation::kRelu;
@@ -52,7 +42,9 @@ PolicyRuntime::PolicyRuntime(const PolicyParams& params, uint64_t version, int m
   }
   a_.resize(widest, max_envs);
   b_.resize(widest, max_envs);
-  OneBlasThread();
+  // The products run on the caller's thread: an actor or an evaluator is one worker, and
+  // OpenBLAS's own threads would oversubscribe the cores.
+  SetBlasThreads(1);
 }
 
 void PolicyRuntime::Act(const float* obs, int num_envs, float* actions) {
