@@ -1,9 +1,13 @@
 #include "sim/comm_graph.h"
 
-namespace flotilla::sim {
+#include "sim/fixed_count.h"
 
-void CommGraph::Build(const Vec2* pos, int n, float rho_c) {
-  const float r2 = rho_c * rho_c;
+namespace flotilla::sim {
+namespace {
+
+template <class N>
+void BuildRows(N fixed, const Vec2* pos, int runtime_n, float r2, uint32_t* adjacency) {
+  const int n = Count(fixed, runtime_n);
   // Each pair once, without a branch (in range or not is a coin toss the predictor loses),
   // into the upper triangle; then each row adds its column of it. Every row is built in a
   // register: or-ing pair by pair into the array made each pair wait on the last store.
@@ -18,6 +22,13 @@ void CommGraph::Build(const Vec2* pos, int n, float rho_c) {
     for (int j = 0; j < i; ++j) row |= ((upper[j] >> i) & 1u) << j;
     adjacency[i] = row;
   }
+}
+
+}  // namespace
+
+void CommGraph::Build(const Vec2* pos, int n, float rho_c) {
+  const float r2 = rho_c * rho_c;
+  WithFixedCount(n, [&](auto fixed) { BuildRows(fixed, pos, n, r2, adjacency); });
   const uint32_t all = n >= 32 ? 0xFFFFFFFFu : ((1u << n) - 1u);
   uint32_t unvisited = all;
   num_components = 0;

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "common/rng_streams.h"
+#include "sim/fixed_count.h"
 #include "sim/reward.h"
 
 namespace flotilla::sim {
@@ -153,7 +154,7 @@ void Env::Reset(float* obs) {
   world_.step = 0;
   metrics_.Clear();
   info_ = StepInfo();
-  UpdateAssignmentAndGraph();
+  UpdateAssignmentAndGraph(FixedCount<0>{});
   obs_.Write(world_, obs);
 }
 
@@ -165,12 +166,13 @@ void Env::ResetTo(const std::vector<Vec2>& usv_pos, const std::vector<Vec2>& tar
     std::copy_n(targets.begin(), std::min(targets.size(), world_.targets.size()),
                 world_.targets.begin());
   }
-  UpdateAssignmentAndGraph();
+  UpdateAssignmentAndGraph(FixedCount<0>{});
   obs_.Write(world_, obs);
 }
 
-void Env::ApplyForces(const float* actions) {
-  const int k = cfg_.num_usvs;
+template <class N>
+void Env::ApplyForces(N fixed, const float* actions) {
+  const int k = Count(fixed, cfg_.num_usvs);
   for (int i = 0; i < k; ++i) {
     force_[i] = {cfg_.force_scale * Clip(actions[2 * i]),
                  cfg_.force_scale * Clip(actions[2 * i + 1])};
@@ -225,8 +227,9 @@ void Env::MoveObstacles() {
   }
 }
 
-void Env::UpdateAssignmentAndGraph() {
-  const int k = cfg_.num_usvs;
+template <class N>
+void Env::UpdateAssignmentAndGraph(N fixed) {
+  const int k = Count(fixed, cfg_.num_usvs);
   if (cfg_.kind == ScenarioConfig::Kind::kMpeSimpleSpread || k == 1) {
     for (int i = 0; i < k; ++i) world_.assigned[i] = i;
   } else {
@@ -239,8 +242,14 @@ void Env::UpdateAssignmentAndGraph() {
 }
 
 StepResult Env::Step(const float* actions, float* obs, float* rewards) {
-  const int k = cfg_.num_usvs;
-  ApplyForces(actions);
+  return WithFixedCount(cfg_.num_usvs,
+                        [&](auto fixed) { return StepFixed(fixed, actions, obs, rewards); });
+}
+
+template <class N>
+StepResult Env::StepFixed(N fixed, const float* actions, float* obs, float* rewards) {
+  const int k = Count(fixed, cfg_.num_usvs);
+  ApplyForces(fixed, actions);
   const float keep = 1.0f - cfg_.damping;
   const float accel = cfg_.dt / cfg_.usv_mass;
   const float cap2 = cfg_.max_speed * cfg_.max_speed;
@@ -257,7 +266,7 @@ StepResult Env::Step(const float* actions, float* obs, float* rewards) {
   }
   ++world_.step;
   if (cfg_.num_dynamic_obstacles > 0) MoveObstacles();
-  UpdateAssignmentAndGraph();
+  UpdateAssignmentAndGraph(fixed);
 
   info_.usv_collisions = info_.obstacle_collisions = info_.threat_intrusions = 0;
   info_.obstacle_threat_intrusions = 0;

@@ -52,9 +52,14 @@ class Env {
   void PlaceUsvs();
   // Places dynamic obstacles clear of targets and of the USVs (or the start area at reset).
   void PlaceDynamicObstacles(bool avoid_usvs);
-  void ApplyForces(const float* actions);
+  // N is a FixedCount (sim/fixed_count.h): K as a compile-time constant or read at run time.
+  template <class N>
+  StepResult StepFixed(N fixed, const float* actions, float* obs, float* rewards);
+  template <class N>
+  void ApplyForces(N fixed, const float* actions);
   void MoveObstacles();
-  void UpdateAssignmentAndGraph();
+  template <class N>
+  void UpdateAssignmentAndGraph(N fixed);
 
   const ScenarioConfig& cfg_;
   Rng rng_;

@@ -4,6 +4,8 @@
 #include <cmath>
 #include <stdexcept>
 
+#include "sim/fixed_count.h"
+
 namespace flotilla::sim {
 
 int ObservationWriter::Dim(const ScenarioConfig& cfg) {
@@ -26,21 +28,23 @@ ObservationWriter::ObservationWriter(const ScenarioConfig& cfg) : cfg_(cfg), dim
 }
 
 void ObservationWriter::Write(const WorldState& world, float* out) {
-  const int k = world.num_usvs();
-  for (int i = 0; i < k; ++i) {
-    float* row = out + static_cast<size_t>(i) * dim_;
-    switch (cfg_.observation) {
-      case ScenarioConfig::Observation::kLocal:
-        WriteLocal(world, i, row);
-        break;
-      case ScenarioConfig::Observation::kPaper:
-        WritePaper(world, i, row);
-        break;
-      case ScenarioConfig::Observation::kMpe:
-        WriteMpe(world, i, row);
-        break;
+  WithFixedCount(world.num_usvs(), [&](auto fixed) {
+    const int k = Count(fixed, world.num_usvs());
+    for (int i = 0; i < k; ++i) {
+      float* row = out + static_cast<size_t>(i) * dim_;
+      switch (cfg_.observation) {
+        case ScenarioConfig::Observation::kLocal:
+          WriteLocal(fixed, world, i, row);
+          break;
+        case ScenarioConfig::Observation::kPaper:
+          WritePaper(fixed, world, i, row);
+          break;
+        case ScenarioConfig::Observation::kMpe:
+          WriteMpe(fixed, world, i, row);
+          break;
+      }
     }
-  }
+  });
 }
 
 namespace {
@@ -66,11 +70,12 @@ void SortByKey(float* key, int* index, int n) {
 
 }  // namespace
 
-void ObservationWriter::WriteLocal(const WorldState& w, int i, float* row) const {
+template <class N>
+void ObservationWriter::WriteLocal(N fixed, const WorldState& w, int i, float* row) const {
   // Stack workspace: the compiler can keep it apart from the output row (no aliasing).
   float key[kMaxObstacles];
   int index[kMaxObstacles];
-  const int k = w.num_usvs();
+  const int k = Count(fixed, w.num_usvs());
   const Vec2 p = w.pos[i];
   const Vec2 v = w.vel[i];
   float* o = row;
@@ -139,11 +144,13 @@ void ObservationWriter::WriteLocal(const WorldState& w, int i, float* row) const
   }
 }
 
-void ObservationWriter::WritePaper(const WorldState& w, int i, float* row) const {
+template <class N>
+void ObservationWriter::WritePaper(N fixed, const WorldState& w, int i, float* row) const {
   const float diagonal = 2.0f * std::sqrt(2.0f) * cfg_.arena_half_width;
   const Vec2 p = w.pos[i];
   float d_u = diagonal;
-  for (int j = 0; j < w.num_usvs(); ++j) {
+  const int k = Count(fixed, w.num_usvs());
+  for (int j = 0; j < k; ++j) {
     if (j != i) d_u = std::min(d_u, Distance(p, w.pos[j]));
   }
   float d_o = diagonal;
@@ -155,17 +162,18 @@ void ObservationWriter::WritePaper(const WorldState& w, int i, float* row) const
   row[4] = Distance(p, w.targets[w.assigned[i]]);
 }
 
-void ObservationWriter::WriteMpe(const WorldState& w, int i, float* row) const {
-  const int k = w.num_usvs();
+template <class N>
+void ObservationWriter::WriteMpe(N fixed, const WorldState& w, int i, float* row) const {
+  const int k = Count(fixed, w.num_usvs());
   const Vec2 p = w.pos[i];
   float* o = row;
   *o++ = w.vel[i].x;
   *o++ = w.vel[i].y;
   *o++ = p.x;
   *o++ = p.y;
-  for (const Vec2& t : w.targets) {
-    *o++ = t.x - p.x;
-    *o++ = t.y - p.y;
+  for (int l = 0; l < k; ++l) {  // K landmarks
+    *o++ = w.targets[l].x - p.x;
+    *o++ = w.targets[l].y - p.y;
   }
   for (int j = 0; j < k; ++j) {
     if (j == i) continue;

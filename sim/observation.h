@@ -33,9 +33,13 @@ class ObservationWriter {
   void Write(const WorldState& world, float* out);
 
  private:
-  void WriteLocal(const WorldState& w, int i, float* row) const;
-  void WritePaper(const WorldState& w, int i, float* row) const;
-  void WriteMpe(const WorldState& w, int i, float* row) const;
+  // N is a FixedCount (sim/fixed_count.h): K as a compile-time constant or read at run time.
+  template <class N>
+  void WriteLocal(N fixed, const WorldState& w, int i, float* row) const;
+  template <class N>
+  void WritePaper(N fixed, const WorldState& w, int i, float* row) const;
+  template <class N>
+  void WriteMpe(N fixed, const WorldState& w, int i, float* row) const;
 
   const ScenarioConfig& cfg_;
   const int dim_;

@@ -2,12 +2,15 @@
 
 #include <cmath>
 
+#include "sim/fixed_count.h"
+
 namespace flotilla::sim {
 namespace {
 
-void UsvNavigationRewards(const ScenarioConfig& cfg, const WorldState& w, StepInfo* info,
+template <class N>
+void UsvNavigationRewards(N fixed, const ScenarioConfig& cfg, const WorldState& w, StepInfo* info,
                           float* rewards) {
-  const int k = w.num_usvs();
+  const int k = Count(fixed, w.num_usvs());
   const RewardConfig& rc = cfg.reward;
   const float usv_contact = 2.0f * cfg.usv_size;
   for (int i = 0; i < k; ++i) info->components[i] = {};
@@ -60,10 +63,13 @@ void UsvNavigationRewards(const ScenarioConfig& cfg, const WorldState& w, StepIn
 
 // MPE2 simple_spread: global = -sum over landmarks of the closest agent's distance,
 // local = -1 per other agent in contact; reward = global*(1-ratio) + local*ratio.
-void MpeRewards(const ScenarioConfig& cfg, const WorldState& w, StepInfo* info, float* rewards) {
-  const int k = w.num_usvs();
+template <class N>
+void MpeRewards(N fixed, const ScenarioConfig& cfg, const WorldState& w, StepInfo* info,
+                float* rewards) {
+  const int k = Count(fixed, w.num_usvs());
   float global = 0.0f;
-  for (const Vec2& t : w.targets) {
+  for (int l = 0; l < k; ++l) {  // K landmarks
+    const Vec2 t = w.targets[l];
     // One square root per landmark: sqrt is monotonic and correctly rounded, so the root
     // of the smallest squared distance is the smallest distance, to the bit.
     float best2 = INFINITY;
@@ -95,11 +101,13 @@ void MpeRewards(const ScenarioConfig& cfg, const WorldState& w, StepInfo* info, 
 
 void ComputeRewards(const ScenarioConfig& cfg, const WorldState& world, StepInfo* info,
                     float* rewards) {
-  if (cfg.kind == ScenarioConfig::Kind::kMpeSimpleSpread) {
-    MpeRewards(cfg, world, info, rewards);
-  } else {
-    UsvNavigationRewards(cfg, world, info, rewards);
-  }
+  WithFixedCount(world.num_usvs(), [&](auto fixed) {
+    if (cfg.kind == ScenarioConfig::Kind::kMpeSimpleSpread) {
+      MpeRewards(fixed, cfg, world, info, rewards);
+    } else {
+      UsvNavigationRewards(fixed, cfg, world, info, rewards);
+    }
+  });
 }
 
 }  // namespace flotilla::sim

@@ -89,6 +89,21 @@ TEST(VecEnvTest, EnvZeroMatchesTheRecordedGoldenHash) {
       << std::hex << StepHashes(cfg, 3, 2, 300)[0];
 }
 
+TEST(VecEnvTest, EachFleetSizeMatchesItsHashFromBeforeTheFixedSizeCopies) {
+  // Recorded with every loop bound read at run time (commit 13f88f2). The step now runs a
+  // copy compiled for K = 2, 3 or 4 (sim/fixed_count.h), so these pin each copy, and K = 6
+  // the runtime one, to the same numbers.
+  const std::pair<const char*, uint64_t> recorded[] = {
+      {"paper_2usv.textproto", 0x19331ebb52c0060fULL},
+      {"paper_3usv.textproto", 0x5d51c8d6a7e6da31ULL},
+      {"paper_6usv.textproto", 0xaf8a2653a323d053ULL},
+  };
+  for (const auto& [file, hash] : recorded) {
+    const uint64_t h = StepHashes(testing::LoadDeployConfig(file), 3, 1, 300)[0];
+    EXPECT_EQ(h, hash) << file << ": 0x" << std::hex << h;
+  }
+}
+
 TEST(VecEnvTest, AutoResetKeepsTheFinalObservationAndMetrics) {
   ScenarioConfig cfg = testing::LoadDeployConfig("paper_2usv.textproto");
   cfg.max_steps = 4;
