@@ -168,6 +168,14 @@ int RunTransport(const TransportFlags& f) {
     return log::Fail(cfg.status());
   }
   const EnvSpec shape = sim::MakeEnvSpec(cfg.value());
+  const uint32_t per_batch = dds::TransitionsPerBatch(shape, f.batch_bytes, kBenchEnvs);
+  const double sample_bytes = static_cast<double>(PrebuiltBatch(shape, per_batch, 0).bytes());
+  // ddsperf runs before and after ours and the reference is their mean: its own rate drifts
+  // by 20 % between runs on these shared cores, and one run beside ours was a coin toss.
+  const auto ddsperf_run = [&] {
+    return f.ddsperf ? MeasureDdsperf(static_cast<uint32_t>(sample_bytes), 4) : -1;
+  };
+  const double ddsperf_before = ddsperf_run();
   const uint32_t domain_id = f.domain >= 0 ? f.domain : 1 + getpid() % 200;
   const std::string run = "bench-transport-" + std::to_string(getpid());
   auto domain = OpenDomain(domain_id, f.security_dir, "learner");
@@ -240,13 +248,13 @@ int RunTransport(const TransportFlags& f) {
     received = in_window;
   }
   const double rate = window > 0 ? received / window : 0;
-  const uint32_t per_batch = dds::TransitionsPerBatch(shape, f.batch_bytes, kBenchEnvs);
-  const double sample_bytes = static_cast<double>(PrebuiltBatch(shape, per_batch, 0).bytes());
   const double transition_bytes = sample_bytes / per_batch;
   const double mbps = rate * transition_bytes / 1e6;
   const int64_t lost = static_cast<int64_t>(sent) - static_cast<int64_t>(c.transitions) +
                        static_cast<int64_t>(c.total_rejected());
-  const double ddsperf = f.ddsperf ? MeasureDdsperf(static_cast<uint32_t>(sample_bytes), 4) : -1;
+  const double ddsperf_after = ddsperf_run();
+  const double ddsperf =
+      ddsperf_before > 0 && ddsperf_after > 0 ? (ddsperf_before + ddsperf_after) / 2 : -1;
   if (f.json) {
     const nlohmann::ordered_json j = {{"bench", "transport"},
                                       {"scenario", cfg.value().name},
@@ -263,7 +271,9 @@ int RunTransport(const TransportFlags& f) {
                                       {"lost", lost},
                                       {"gaps", c.gaps},
                                       {"rejected", c.total_rejected()},
-                                      {"ddsperf_megabytes_per_s", ddsperf}};
+                                      {"ddsperf_megabytes_per_s", ddsperf},
+                                      {"ddsperf_before_megabytes_per_s", ddsperf_before},
+                                      {"ddsperf_after_megabytes_per_s", ddsperf_after}};
     std::cout << j.dump() << "\n";
   } else {
     std::printf("%s: %d publishers -> 1 ingest%s, %u transitions per %.0f-byte sample, %.1f s\n",
@@ -273,8 +283,10 @@ int RunTransport(const TransportFlags& f) {
                 mbps, static_cast<long long>(lost), static_cast<unsigned long long>(c.gaps),
                 static_cast<unsigned long long>(c.total_rejected()));
     if (ddsperf > 0) {
-      std::printf("  ddsperf, same sample size and configuration: %.1f MB/s (ours %.0f%%)\n",
-                  ddsperf, 100.0 * mbps / ddsperf);
+      std::printf(
+          "  ddsperf, same sample size and configuration: %.1f MB/s, the mean of %.1f before and "
+          "%.1f after (ours %.0f%%)\n",
+          ddsperf, ddsperf_before, ddsperf_after, 100.0 * mbps / ddsperf);
     }
   }
   return failed == 0 && lost == 0 ? 0 : 1;
