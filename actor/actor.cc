@@ -28,7 +28,8 @@ Result<std::unique_ptr<Actor>> Actor::Create(const dds::Domain& domain,
       static_cast<size_t>(settings.memory_cap_mb) << 20, options.incarnation, /*retain=*/true);
   if (!sender.ok()) return sender.status();
   a->sender_ = std::move(sender).value();
-  auto weights = dds::WeightsClient::Start(domain, options.run, {spec, settings.policy_hidden});
+  auto weights = dds::WeightsClient::Start(domain, options.run,
+                                           {spec, settings.policy_hidden, settings.policy_shared});
   if (!weights.ok()) return weights.status();
   a->weights_ = std::move(weights).value();
   auto status = dds::ActorStatusWriter::Create(domain, options.run);
@@ -117,8 +118,8 @@ void Actor::Run(const std::atomic<bool>& stop) {
     }
     if (options_.max_steps > 0 && rollout_->env_steps() >= options_.max_steps) break;
     if (auto newer = weights_->TakeNewer()) {
-      rollout_->SetPolicy(
-          std::make_shared<policy::PolicyRuntime>(newer->params, newer->version, settings_.envs));
+      rollout_->SetPolicy(std::make_shared<policy::PolicyRuntime>(
+          newer->params, newer->version, settings_.envs, rollout_->spec().num_agents));
       learner_incarnation_ = newer->incarnation;
     }
     if (rollout_->needs_policy()) {

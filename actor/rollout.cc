@@ -13,8 +13,7 @@ constexpr size_t kRecentEpisodes = 100;
 
 Rollout::Rollout(const sim::ScenarioConfig& cfg, const ActorSettings& settings, uint32_t actor_id,
                  Emit emit)
-    : cfg_(cfg),
-      // Actor a's env e is seeded (seed ^ a << 40, e): actors never share a stream.
+    :  // Actor a's env e is seeded (seed ^ a << 40, e): actors never share a stream.
       env_(cfg, settings.envs, settings.seed ^ (static_cast<uint64_t>(actor_id) << 40), 1),
       exploration_(settings.exploration, settings.seed * 1000003u + actor_id),
       spec_(sim::MakeEnvSpec(cfg)),
@@ -24,8 +23,8 @@ Rollout::Rollout(const sim::ScenarioConfig& cfg, const ActorSettings& settings, 
                static_cast<uint32_t>(settings.envs)),
       emit_(std::move(emit)) {
   env_.Reset();
-  prev_obs_.resize(static_cast<size_t>(settings.envs) * cfg.num_usvs * env_.obs_dim());
-  actions_.resize(static_cast<size_t>(settings.envs) * cfg.num_usvs * env_.action_dim());
+  prev_obs_.resize(static_cast<size_t>(settings.envs) * env_.num_agents() * env_.obs_dim());
+  actions_.resize(static_cast<size_t>(settings.envs) * env_.num_agents() * env_.action_dim());
 }
 
 bool Rollout::needs_policy() const {
@@ -42,20 +41,21 @@ void Rollout::Step() {
   std::copy(env_.obs(), env_.obs() + prev_obs_.size(), prev_obs_.begin());
   env_.Step(actions_.data());
 
-  const size_t k = cfg_.num_usvs;
-  const size_t obs_row = k * env_.obs_dim();
-  const size_t act_row = k * env_.action_dim();
+  const size_t rows = env_.num_agents();  // agent rows, padded beyond the K USVs
+  const size_t obs_row = rows * env_.obs_dim();
+  const size_t act_row = rows * env_.action_dim();
   if (batcher_.must_close(version)) emit_(batcher_.Take());
   for (int e = 0; e < envs; ++e) {
     const bool done = env_.done(e);
     const float* next = done ? env_.final_obs(e) : env_.obs() + e * obs_row;
     if (batcher_.Add(prev_obs_.data() + e * obs_row, actions_.data() + e * act_row,
-                     env_.rewards() + e * k, next, env_.terminal()[e] != 0,
+                     env_.rewards() + e * rows, next, env_.terminal()[e] != 0,
                      env_.truncated()[e] != 0, version)) {
       emit_(batcher_.Take());
     }
     if (done) {
       const sim::EpisodeMetrics& m = env_.finished(e);
+      const size_t k = env_.env(e).num_usvs();  // a mix's envs differ in K
       float ret = 0;
       for (size_t i = 0; i < k; ++i) ret += m.usv_return[i];
       recent_.push_back(

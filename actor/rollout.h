@@ -56,7 +56,6 @@ class Rollout {
   uint32_t per_batch() const { return batcher_.per_batch(); }
 
  private:
-  const sim::ScenarioConfig& cfg_;
   sim::VecEnv env_;
   Exploration exploration_;
   EnvSpec spec_;

@@ -39,6 +39,7 @@ ExperimentConfig FromProto(const proto::Experiment& p, const std::string& source
   c.actor.status_period_s = a.status_period_s();
   c.actor.write_timeout_ms = a.write_timeout_ms();
   c.actor.max_env_steps_per_s = a.max_env_steps_per_s();
+  c.actor.policy_shared = p.policy().shared();
   // A repeated field has no default in proto2: the schema comment names it (64, 64).
   c.actor.policy_hidden = {64, 64};
   if (p.policy().hidden_size() > 0) {
@@ -70,6 +71,7 @@ ExperimentConfig FromProto(const proto::Experiment& p, const std::string& source
     s.trainer.critic_hidden.assign(t.critic_hidden().begin(), t.critic_hidden().end());
   }
   s.trainer.actor_hidden.assign(c.actor.policy_hidden.begin(), c.actor.policy_hidden.end());
+  s.trainer.shared = p.policy().shared();
   s.trainer.threads = static_cast<int>(l.threads());
   s.trainer.seed = l.seed();
   s.publish_every = static_cast<int>(l.publish_every());
@@ -142,6 +144,11 @@ void Validate(const proto::Experiment& p, FieldChecker& check) {
                   "REINFORCE needs a fixed Gaussian policy: sigma_start = sigma_end > 0");
     check.Require(!(t.episodes_per_update() < 1), "learner.trainer.episodes_per_update",
                   "must be >= 1");
+  }
+  if (p.policy().shared()) {
+    check.Require(t.algorithm() == proto::TrainerProto::MADDPG && t.centralised(), "policy.shared",
+                  "a shared actor is trained by centralised MADDPG (its pooled critic): set "
+                  "learner.trainer.algorithm MADDPG and centralised true, or shared false");
   }
   for (int i = 0; i < p.curriculum_size(); ++i) {
     const proto::CurriculumStage& st = p.curriculum(i);

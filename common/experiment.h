@@ -33,6 +33,7 @@ struct ActorSettings {
   uint32_t write_timeout_ms = 0;
   float max_env_steps_per_s = 0;        // 0 = unlimited
   std::vector<uint32_t> policy_hidden;  // policy.hidden: the networks the actor runs
+  bool policy_shared = false;           // policy.shared
 };
 
 // learner.{samples_per_insert, min_size_to_sample, error_buffer}
@@ -54,6 +55,7 @@ struct TrainerSettings {
   int batch_size = 0;
   std::vector<int64_t> critic_hidden;
   std::vector<int64_t> actor_hidden;  // policy.hidden
+  bool shared = false;                // policy.shared: one actor, one pooled critic
   int threads = 0;                    // learner.threads
   uint64_t seed = 0;                  // learner.seed
 };

@@ -27,10 +27,14 @@ struct PolicyParams {
   std::vector<std::vector<DenseLayer>> agents;  // [agent][layer]
 };
 
-// The layer widths a run expects: obs_dim -> hidden... -> action_dim for each of K agents.
+// The layer widths a run expects: obs_dim -> hidden... -> action_dim for each of K agents,
+// or for the one network all K share.
 struct PolicyShape {
   EnvSpec env;
   std::vector<uint32_t> hidden;
+  bool shared = false;  // one actor network for every agent (policy.shared)
+
+  uint32_t networks() const { return shared ? 1u : static_cast<uint32_t>(env.num_agents); }
 };
 
 }  // namespace flotilla

@@ -33,7 +33,8 @@ std::optional<EvalResult> Evaluator::TakeResult() {
 
 EvalResult Evaluator::EvaluateNow(const PolicyParams& params, uint64_t version) const {
   policy::PolicyController controller(
-      std::make_unique<policy::PolicyRuntime>(params, version, /*max_envs=*/1));
+      std::make_unique<policy::PolicyRuntime>(params, version, /*max_envs=*/1,
+                                              /*rows=*/scenario_.agent_rows()));
   return {version, sim::Evaluate(scenario_, controller, episodes_, seed_)};
 }
 

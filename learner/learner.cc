@@ -11,6 +11,7 @@
 #include "learner/compute_threads.h"
 #include "learner/on_policy_loop.h"
 #include "learner/reinforce_trainer.h"
+#include "learner/shared_maddpg_trainer.h"
 #include "policy/policy_file.h"
 #include "sim/env_spec.h"
 
@@ -44,7 +45,12 @@ Result<std::unique_ptr<Learner>> Learner::Create(const dds::Domain& domain,
     return Status::Io(options.run_dir + ": cannot create run directory: " + std::strerror(errno));
   }
   const EnvSpec spec = sim::MakeEnvSpec(scenario);
-  MaddpgTrainer* maddpg = nullptr;
+  if ((spec.num_agents != scenario.num_usvs || !scenario.mix.empty()) && !s.trainer.shared) {
+    return Status::BadInput("scenario '" + scenario.name +
+                            "' pads or mixes fleets (agent_slots, mix_scenario_files): only a "
+                            "shared actor acts for any K; set policy { shared: true }");
+  }
+  ReplayTrainer* maddpg = nullptr;
   ReinforceTrainer* reinforce = nullptr;
   if (on_policy) {
     l->episodes_ = std::make_unique<EpisodeAssembler>(spec, s.trainer.gamma);
@@ -54,7 +60,12 @@ Result<std::unique_ptr<Learner>> Learner::Create(const dds::Domain& domain,
   } else {
     l->replay_ = std::make_unique<ReplayTable>(spec, s.replay_capacity, s.seed);
     l->limiter_ = std::make_unique<RateLimiter>(s.limiter, s.trainer.batch_size);
-    auto t = std::make_unique<MaddpgTrainer>(s.trainer, spec);
+    std::unique_ptr<ReplayTrainer> t;
+    if (s.trainer.shared) {
+      t = std::make_unique<SharedMaddpgTrainer>(s.trainer, spec);
+    } else {
+      t = std::make_unique<MaddpgTrainer>(s.trainer, spec);
+    }
     maddpg = t.get();
     l->trainer_ = std::move(t);
   }
@@ -203,9 +214,7 @@ Status Learner::ExportPolicy(const PolicyParams& params) {
   meta.version = loop_->version();
   meta.scenario_name = scenario_.name;
   meta.num_usvs = static_cast<uint32_t>(scenario_.num_usvs);
-  meta.observation = scenario_.observation == sim::ScenarioConfig::Observation::kLocal   ? "LOCAL"
-                     : scenario_.observation == sim::ScenarioConfig::Observation::kPaper ? "PAPER"
-                                                                                         : "MPE";
+  meta.observation = sim::ObservationName(scenario_.observation);
   return policy::SavePolicy(options_.run_dir + "/policy.pb", params, meta);
 }
 

@@ -22,7 +22,7 @@ namespace flotilla::learner {
 // target actions -> TD targets -> critic gradients ; summed, clipped per agent, Adam step
 // -> per worker: actor gradients through the updated critics ; the same -> soft target
 // updates.
-class MaddpgTrainer : public Trainer {
+class MaddpgTrainer : public ReplayTrainer {
  public:
   // Settings as learner.trainer (idl/experiment.proto); networks start from settings.seed.
   MaddpgTrainer(const TrainerSettings& settings, const EnvSpec& spec);
@@ -32,7 +32,7 @@ class MaddpgTrainer : public Trainer {
 
   // One update of every agent from one sampled batch. `version` is the current policy
   // version, for the policy lag of the sampled data.
-  UpdateStats Update(ReplayTable& table, uint64_t version);
+  UpdateStats Update(ReplayTable& table, uint64_t version) override;
   // The actors as plain arrays, for PolicyWeights and export.
   PolicyParams Policy() const override;
   // Deterministic actions of all agents for obs [n][K][obs_dim] (tests, evaluation).

@@ -6,6 +6,7 @@
 #include "common/policy_params.h"
 #include "common/status.h"
 #include "learner/saveable.h"
+#include "learner/update_loop.h"
 
 namespace flotilla::learner {
 
@@ -21,6 +22,16 @@ class Trainer : public Saveable {
   // weights_only: the networks only, with fresh optimiser states and 0 updates.
   virtual Status Load(const std::string& path, bool weights_only) = 0;
   Status Restore(const std::string& path) override { return Load(path, false); }
+};
+
+class ReplayTable;
+
+// An off-policy trainer: each update learns from one batch it samples from the replay table
+// (MADDPG/DDPG with one network per agent, or with one shared actor and pooled critic).
+class ReplayTrainer : public Trainer {
+ public:
+  // `version` is the current policy version, for the policy lag of the sampled data.
+  virtual UpdateStats Update(ReplayTable& table, uint64_t version) = 0;
 };
 
 }  // namespace flotilla::learner

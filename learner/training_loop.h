@@ -6,9 +6,9 @@
 
 #include "common/policy_params.h"
 #include "common/status.h"
-#include "learner/maddpg_trainer.h"
 #include "learner/rate_limiter.h"
 #include "learner/replay_table.h"
+#include "learner/trainer.h"
 #include "learner/update_loop.h"
 
 namespace flotilla::learner {
@@ -16,14 +16,14 @@ namespace flotilla::learner {
 // The learner's core, apart from transport, logging, evaluation and checkpoints: wait until
 // the rate limiter allows a sample, sample and update, and every publish_every updates
 // publish the actors as version = update count. Data path of Step(): RateLimiter.AwaitSample
-// -> MaddpgTrainer.Update(ReplayTable) -> RateLimiter.Sampled -> PublishPolicy. Its parts
+// -> ReplayTrainer.Update(ReplayTable) -> RateLimiter.Sampled -> PublishPolicy. Its parts
 // come in through the constructor and must outlive it; it runs on one thread.
 class TrainingLoop : public UpdateLoop {
  public:
   struct Parts {
     ReplayTable* replay;
     RateLimiter* limiter;
-    MaddpgTrainer* trainer;
+    ReplayTrainer* trainer;
     PublishPolicy publish;
   };
 

@@ -16,8 +16,7 @@ class PolicyController : public sim::Controller {
   explicit PolicyController(std::unique_ptr<PolicyRuntime> runtime)
       : runtime_(std::move(runtime)) {}
   void Act(const sim::Env& env, const float* obs, float* actions) override {
-    runtime_->Act(obs, 1, actions);
-    (void)env;
+    runtime_->Act(obs, 1, actions, env.num_usvs());
   }
 
  private:

@@ -12,7 +12,7 @@ PolicyParams RandomPolicy(const PolicyShape& shape, uint64_t seed) {
   p.obs_dim = static_cast<uint32_t>(shape.env.obs_dim);
   p.action_dim = static_cast<uint32_t>(shape.env.action_dim);
   Rng rng(seed, rng_stream::kRandomPolicy);
-  p.agents.resize(shape.env.num_agents);
+  p.agents.resize(shape.networks());
   for (auto& layers : p.agents) {
     uint32_t in = static_cast<uint32_t>(shape.env.obs_dim);
     for (size_t l = 0; l <= shape.hidden.size(); ++l) {

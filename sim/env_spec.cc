@@ -6,7 +6,7 @@
 namespace flotilla::sim {
 
 EnvSpec MakeEnvSpec(const ScenarioConfig& cfg) {
-  return {cfg.num_usvs, ObservationWriter::Dim(cfg), Env::kActionDim};
+  return {cfg.agent_rows(), ObservationWriter::Dim(cfg), Env::kActionDim};
 }
 
 }  // namespace flotilla::sim

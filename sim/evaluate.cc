@@ -1,19 +1,27 @@
 #include "sim/evaluate.h"
 
+#include <algorithm>
+#include <memory>
 #include <vector>
 
 namespace flotilla::sim {
 
 EvalSummary Evaluate(const ScenarioConfig& cfg, Controller& controller, int episodes, uint64_t seed,
                      const std::function<void(int)>& on_episode) {
-  Env env(cfg, seed, 0);
-  const int k = cfg.num_usvs;
-  std::vector<float> obs(static_cast<size_t>(k) * env.obs_dim());
-  std::vector<float> actions(static_cast<size_t>(k) * Env::kActionDim);
-  std::vector<float> rewards(k);
+  // One env per member of a mix, each seeded (seed, 0): member m's j-th episode here is its
+  // j-th episode when evaluated alone.
+  std::vector<std::unique_ptr<Env>> envs;
+  for (size_t m = 0; m < std::max<size_t>(1, cfg.mix.size()); ++m) {
+    envs.push_back(std::make_unique<Env>(cfg.Member(m), seed, 0));
+  }
+  std::vector<float> obs(static_cast<size_t>(kMaxUsvs) * envs[0]->obs_dim());
+  std::vector<float> actions(static_cast<size_t>(kMaxUsvs) * Env::kActionDim);
+  std::vector<float> rewards(kMaxUsvs);
   EvalSummary s;
   s.episodes = episodes;
   for (int ep = 0; ep < episodes; ++ep) {
+    Env& env = *envs[static_cast<size_t>(ep) % envs.size()];
+    const int k = env.num_usvs();
     env.Reset(obs.data());
     controller.Reset();
     StepResult r;

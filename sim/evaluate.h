@@ -30,8 +30,9 @@ struct EvalSummary {
   std::array<double, kNumRewardComponents> component_return{};
 };
 
-// Runs `episodes` episodes of one env seeded (seed, 0) under `controller`. The episodes
-// depend only on the scenario and seed, so controllers are compared on the same ones.
+// Runs `episodes` episodes of one env seeded (seed, 0) under `controller` (for a mix, one
+// such env per member, episode e on member e mod n). The episodes depend only on the
+// scenario and seed, so controllers are compared on the same ones.
 // on_episode(done), when given, is called after every finished episode (for progress).
 EvalSummary Evaluate(const ScenarioConfig& cfg, Controller& controller, int episodes, uint64_t seed,
                      const std::function<void(int)>& on_episode = {});

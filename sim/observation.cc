@@ -15,6 +15,8 @@ int ObservationWriter::Dim(const ScenarioConfig& cfg) {
       return 5;
     case ScenarioConfig::Observation::kMpe:
       return 4 + 2 * k + 4 * (k - 1);
+    case ScenarioConfig::Observation::kSlots:
+      return 7 + 9 * cfg.observed_neighbours + 6 * cfg.observed_obstacles;
     case ScenarioConfig::Observation::kLocal:
       break;
   }
@@ -41,6 +43,9 @@ void ObservationWriter::Write(const WorldState& world, float* out) {
           break;
         case ScenarioConfig::Observation::kMpe:
           WriteMpe(fixed, world, i, row);
+          break;
+        case ScenarioConfig::Observation::kSlots:
+          WriteSlots(fixed, world, i, row);
           break;
       }
     }
@@ -69,6 +74,33 @@ void SortByKey(float* key, int* index, int n) {
 }
 
 }  // namespace
+
+float* ObservationWriter::WriteObstacleSlots(const WorldState& w, Vec2 p, float* o) const {
+  float key[kMaxObstacles];
+  int index[kMaxObstacles];
+  const int m = cfg_.observed_obstacles;
+  if (m == 0) return o;
+  const int n = static_cast<int>(w.obstacles.size());
+  for (int j = 0; j < n; ++j) {
+    key[j] = Distance(w.obstacles[j].pos, p) - w.obstacles[j].radius;
+    index[j] = j;
+  }
+  SortByKey(key, index, n);
+  for (int a = 0; a < m; ++a) {
+    if (a < n) {
+      const Obstacle& ob = w.obstacles[index[a]];
+      *o++ = ob.pos.x - p.x;
+      *o++ = ob.pos.y - p.y;
+      *o++ = ob.radius;
+      *o++ = ob.vel.x;
+      *o++ = ob.vel.y;
+      *o++ = 1.0f;
+    } else {
+      for (int z = 0; z < 6; ++z) *o++ = 0.0f;
+    }
+  }
+  return o;
+}
 
 template <class N>
 void ObservationWriter::WriteLocal(N fixed, const WorldState& w, int i, float* row) const {
@@ -101,28 +133,7 @@ void ObservationWriter::WriteLocal(N fixed, const WorldState& w, int i, float* r
     *o++ = r.y;
   }
 
-  const int m = cfg_.observed_obstacles;
-  if (m > 0) {
-    n = static_cast<int>(w.obstacles.size());
-    for (int j = 0; j < n; ++j) {
-      key[j] = Distance(w.obstacles[j].pos, p) - w.obstacles[j].radius;
-      index[j] = j;
-    }
-    SortByKey(key, index, n);
-    for (int a = 0; a < m; ++a) {
-      if (a < n) {
-        const Obstacle& ob = w.obstacles[index[a]];
-        *o++ = ob.pos.x - p.x;
-        *o++ = ob.pos.y - p.y;
-        *o++ = ob.radius;
-        *o++ = ob.vel.x;
-        *o++ = ob.vel.y;
-        *o++ = 1.0f;
-      } else {
-        for (int z = 0; z < 6; ++z) *o++ = 0.0f;
-      }
-    }
-  }
+  o = WriteObstacleSlots(w, p, o);
 
   n = 0;
   for (int j = 0; j < k; ++j) {
@@ -181,6 +192,70 @@ void ObservationWriter::WriteMpe(N fixed, const WorldState& w, int i, float* row
     *o++ = w.pos[j].y - p.y;
   }
   for (int j = 0; j < 2 * (k - 1); ++j) *o++ = 0.0f;
+}
+
+template <class N>
+void ObservationWriter::WriteSlots(N fixed, const WorldState& w, int i, float* row) const {
+  float key[kMaxUsvs];
+  int index[kMaxUsvs];
+  const int k = Count(fixed, w.num_usvs());
+  const int m = cfg_.observed_neighbours;
+  const Vec2 p = w.pos[i];
+  const Vec2 v = w.vel[i];
+  float* o = row;
+  *o++ = 1.0f;  // a USV (rows padded beyond num_usvs are all zeros)
+  *o++ = p.x;
+  *o++ = p.y;
+  *o++ = v.x;
+  *o++ = v.y;
+  const int mine = w.assigned[i];
+  const Vec2 t = w.targets[mine] - p;
+  *o++ = t.x;
+  *o++ = t.y;
+
+  int n = 0;
+  for (int j = 0; j < k; ++j) {
+    if (j == mine) continue;
+    key[n] = Norm2(w.targets[j] - p);
+    index[n++] = j;
+  }
+  SortByKey(key, index, n);
+  for (int a = 0; a < m; ++a) {
+    if (a < n) {
+      const Vec2 r = w.targets[index[a]] - p;
+      *o++ = r.x;
+      *o++ = r.y;
+      *o++ = 1.0f;
+    } else {
+      for (int z = 0; z < 3; ++z) *o++ = 0.0f;
+    }
+  }
+
+  o = WriteObstacleSlots(w, p, o);
+
+  n = 0;
+  for (int j = 0; j < k; ++j) {
+    if (j == i) continue;
+    key[n] = Norm2(w.pos[j] - p);
+    index[n++] = j;
+  }
+  SortByKey(key, index, n);
+  const float rho2 = cfg_.rho_c * cfg_.rho_c;
+  for (int a = 0; a < m; ++a) {
+    if (a < n) {
+      const int j = index[a];
+      const Vec2 r = w.pos[j] - p;
+      const Vec2 rv = w.vel[j] - v;
+      *o++ = r.x;
+      *o++ = r.y;
+      *o++ = rv.x;
+      *o++ = rv.y;
+      *o++ = key[a] <= rho2 ? 1.0f : 0.0f;
+      *o++ = 1.0f;
+    } else {
+      for (int z = 0; z < 6; ++z) *o++ = 0.0f;
+    }
+  }
 }
 
 }  // namespace flotilla::sim

@@ -23,6 +23,15 @@ namespace flotilla::sim {
 // MPE (simple_spread_v3): own velocity, own position, every landmark relative, every other
 //   agent relative (index order), 2 zeros of communication per other agent.
 //   dim = 4 + 2K + 4(K-1)
+// SLOTS, for USV i, with M = observed_neighbours and O = observed_obstacles:
+//   [0]    1 (the row is a USV: rows padded beyond num_usvs, see agent_slots, are all 0)
+//   [1,3)  own position x, y            [3,5) own velocity vx, vy
+//   [5,7)  matched target, relative x, y
+//   then M other targets, nearest first: relative x, y, mask (1 = slot filled)
+//   then O obstacle slots as in LOCAL
+//   then M other USVs, nearest first: relative x, y, relative vx, vy,
+//          link (1 = within rho_c), mask (1 = slot filled)
+//   dim = 7 + 9M + 6O, the same for every K
 class ObservationWriter {
  public:
   explicit ObservationWriter(const ScenarioConfig& cfg);
@@ -40,6 +49,10 @@ class ObservationWriter {
   void WritePaper(N fixed, const WorldState& w, int i, float* row) const;
   template <class N>
   void WriteMpe(N fixed, const WorldState& w, int i, float* row) const;
+  template <class N>
+  void WriteSlots(N fixed, const WorldState& w, int i, float* row) const;
+  // The obstacle slots of LOCAL and SLOTS for a USV at p; returns the end of what it wrote.
+  float* WriteObstacleSlots(const WorldState& w, Vec2 p, float* o) const;
 
   const ScenarioConfig& cfg_;
   const int dim_;

@@ -2,8 +2,11 @@
 
 #include <cmath>
 
+#include <algorithm>
+
 #include "common/textproto.h"
 #include "idl/scenario.pb.h"
+#include "sim/observation.h"
 
 namespace flotilla::sim {
 namespace {
@@ -172,6 +175,9 @@ Result<ScenarioConfig> Validate(const proto::Scenario& p, const TextProtoFile& w
     case proto::Scenario::MPE:
       c.observation = ScenarioConfig::Observation::kMpe;
       break;
+    case proto::Scenario::SLOTS:
+      c.observation = ScenarioConfig::Observation::kSlots;
+      break;
   }
   check.Require(c.observation != ScenarioConfig::Observation::kMpe ||
                     c.kind == ScenarioConfig::Kind::kMpeSimpleSpread,
@@ -184,6 +190,18 @@ Result<ScenarioConfig> Validate(const proto::Scenario& p, const TextProtoFile& w
   c.observed_obstacles =
       p.observed_obstacles() < 0 ? std::min(4, c.num_obstacles()) : p.observed_obstacles();
 
+  check.Require(p.observed_neighbours() >= 1 && p.observed_neighbours() < kMaxUsvs,
+                "observed_neighbours", "must be between 1 and " + std::to_string(kMaxUsvs - 1));
+  c.observed_neighbours = static_cast<int>(p.observed_neighbours());
+  c.agent_slots = static_cast<int>(p.agent_slots());
+  check.Require(p.agent_slots() == 0 || (c.agent_slots >= c.num_usvs && c.agent_slots <= kMaxUsvs),
+                "agent_slots",
+                "must be 0 or between num_usvs (" + std::to_string(c.num_usvs) + ") and " +
+                    std::to_string(kMaxUsvs));
+  check.Require(
+      c.agent_rows() == c.num_usvs || c.observation == ScenarioConfig::Observation::kSlots,
+      "agent_slots", "padding needs observation: SLOTS (its first feature marks the real USVs)");
+
   check.Require(p.max_steps() >= 1, "max_steps", "must be >= 1");
   c.max_steps = static_cast<int>(p.max_steps());
   c.end_on_success = p.end_on_success();
@@ -194,18 +212,115 @@ Result<ScenarioConfig> Validate(const proto::Scenario& p, const TextProtoFile& w
 
 }  // namespace
 
+const char* ObservationName(ScenarioConfig::Observation observation) {
+  switch (observation) {
+    case ScenarioConfig::Observation::kLocal:
+      return "LOCAL";
+    case ScenarioConfig::Observation::kPaper:
+      return "PAPER";
+    case ScenarioConfig::Observation::kMpe:
+      return "MPE";
+    case ScenarioConfig::Observation::kSlots:
+      return "SLOTS";
+  }
+  return "LOCAL";
+}
+
+namespace {
+
+// A mix_scenario_files file: loads each member with the mix's observation settings, pads all
+// to one row count and checks that they agree on the observation size.
+Result<ScenarioConfig> ValidateMix(const proto::Scenario& p, const TextProtoFile& where,
+                                   const std::string& source) {
+  FieldChecker check(where);
+  std::vector<const google::protobuf::FieldDescriptor*> set;
+  p.GetReflection()->ListFields(p, &set);
+  for (const google::protobuf::FieldDescriptor* f : set) {
+    const int n = f->number();
+    check.Require(n == proto::Scenario::kNameFieldNumber ||
+                      n == proto::Scenario::kObservationFieldNumber ||
+                      n == proto::Scenario::kObservedNeighboursFieldNumber ||
+                      n == proto::Scenario::kObservedObstaclesFieldNumber ||
+                      n == proto::Scenario::kAgentSlotsFieldNumber ||
+                      n == proto::Scenario::kMixScenarioFilesFieldNumber,
+                  f->name(),
+                  "a mix takes its world from its members: it may set only name, observation, "
+                  "observed_neighbours, observed_obstacles and agent_slots");
+  }
+  if (!check.ok()) return Status::BadInput(check.error());
+  const size_t slash = source.find_last_of('/');
+  const std::string dir = slash == std::string::npos ? "" : source.substr(0, slash + 1);
+  std::vector<ScenarioConfig> members;
+  int rows = static_cast<int>(p.agent_slots());
+  for (int i = 0; i < p.mix_scenario_files_size(); ++i) {
+    const std::string& file = p.mix_scenario_files(i);
+    const std::string path = file.empty() || file[0] == '/' ? file : dir + file;
+    const std::string field = "mix_scenario_files[" + std::to_string(i) + "]";
+    proto::Scenario m;
+    TextProtoFile member_file;
+    if (Status s = member_file.ParseFile(path, &m); !s.ok()) {
+      return Status::BadInput(where.Error(field, s.message()));
+    }
+    if (m.mix_scenario_files_size() > 0) {
+      return Status::BadInput(where.Error(field, path + " is a mix itself; list its members"));
+    }
+    if (p.has_observation()) m.set_observation(p.observation());
+    if (p.has_observed_neighbours()) m.set_observed_neighbours(p.observed_neighbours());
+    if (p.has_observed_obstacles()) m.set_observed_obstacles(p.observed_obstacles());
+    m.clear_agent_slots();
+    Result<ScenarioConfig> c = Validate(m, member_file);
+    if (!c.ok()) return c.status();
+    rows = std::max(rows, c.value().num_usvs);
+    members.push_back(std::move(c).value());
+  }
+  for (size_t i = 0; i < members.size(); ++i) {
+    ScenarioConfig& m = members[i];
+    const std::string field = "mix_scenario_files[" + std::to_string(i) + "]";
+    if (static_cast<int>(p.agent_slots()) != 0 && m.num_usvs > static_cast<int>(p.agent_slots())) {
+      return Status::BadInput(where.Error(
+          "agent_slots", "is below the " + std::to_string(m.num_usvs) + " USVs of " + field));
+    }
+    m.agent_slots = rows;
+    if (m.agent_rows() != m.num_usvs && m.observation != ScenarioConfig::Observation::kSlots) {
+      return Status::BadInput(where.Error(
+          "observation", "members of different K need SLOTS (its first feature marks the USVs)"));
+    }
+    const int dim = ObservationWriter::Dim(m), first = ObservationWriter::Dim(members[0]);
+    if (dim != first) {
+      return Status::BadInput(where.Error(
+          field, m.name + " observes " + std::to_string(dim) + " values, " + members[0].name + " " +
+                     std::to_string(first) +
+                     ": set observation SLOTS and observed_obstacles here, for all members"));
+    }
+  }
+  ScenarioConfig c = members[0];
+  c.name = p.name().empty() ? "mix" : p.name();
+  google::protobuf::TextFormat::PrintToString(p, &c.text);
+  for (const ScenarioConfig& m : members) c.text += "# member " + m.name + "\n" + m.text;
+  c.mix = std::move(members);
+  return c;
+}
+
+Result<ScenarioConfig> ValidateAny(const proto::Scenario& p, const TextProtoFile& where,
+                                   const std::string& source) {
+  if (p.mix_scenario_files_size() > 0) return ValidateMix(p, where, source);
+  return Validate(p, where);
+}
+
+}  // namespace
+
 Result<ScenarioConfig> LoadScenario(const std::string& path) {
   proto::Scenario p;
   TextProtoFile file;
   if (Status s = file.ParseFile(path, &p); !s.ok()) return s;
-  return Validate(p, file);
+  return ValidateAny(p, file, path);
 }
 
 Result<ScenarioConfig> ScenarioFromText(const std::string& text, const std::string& source) {
   proto::Scenario p;
   TextProtoFile file;
   if (Status s = file.ParseText(text, source, &p); !s.ok()) return s;
-  return Validate(p, file);
+  return ValidateAny(p, file, source);
 }
 
 }  // namespace flotilla::sim

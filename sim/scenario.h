@@ -31,7 +31,7 @@ struct Circle {
 // A validated scenario (idl/scenario.proto documents every field with unit and default).
 struct ScenarioConfig {
   enum class Kind { kUsvNavigation, kMpeSimpleSpread };
-  enum class Observation { kLocal, kPaper, kMpe };
+  enum class Observation { kLocal, kPaper, kMpe, kSlots };
 
   std::string name;
   Kind kind = Kind::kUsvNavigation;
@@ -59,17 +59,32 @@ struct ScenarioConfig {
   float sigma = 0.1f;
   RewardConfig reward{5.0f, 1.0f, 0.5f, 0.1f, 0.1f, false, 0.5f};
   Observation observation = Observation::kLocal;
-  int observed_obstacles = 0;  // resolved: LOCAL obstacle slots
+  int observed_obstacles = 0;   // resolved: LOCAL and SLOTS obstacle slots
+  int observed_neighbours = 3;  // SLOTS: other-USV and other-target slots
+  int agent_slots = 0;          // agent rows per transition beyond num_usvs; 0 = none
   int max_steps = 50;
   bool end_on_success = false;
   std::string text;  // the parsed file in canonical text format (checkpoints compare it)
+  // A mixed fleet (mix_scenario_files): the members, each resolved with the mix's observation
+  // settings and padded to the largest K. The fields above are then member 0's (name and
+  // text the mix's), so code that takes one world sees a valid scenario.
+  std::vector<ScenarioConfig> mix;
 
+  // The world of env (or evaluation episode) e: its member of a mix, else this.
+  const ScenarioConfig& Member(uint64_t e) const {
+    return mix.empty() ? *this : mix[e % mix.size()];
+  }
+  // Agent rows of every transition: num_usvs, or more when padded (agent_slots).
+  int agent_rows() const { return agent_slots > num_usvs ? agent_slots : num_usvs; }
   int num_obstacles() const {
     return static_cast<int>(static_obstacles.size()) + num_dynamic_obstacles;
   }
   // Whether two target areas can overlap (then success needs a matching, not a count).
   bool targets_may_overlap() const { return kind == Kind::kMpeSimpleSpread; }
 };
+
+// The observation's name in scenario files (LOCAL, PAPER, MPE, SLOTS).
+const char* ObservationName(ScenarioConfig::Observation observation);
 
 // Reads a `.textproto` scenario. Errors are one line, `file:line: field: what is wrong`.
 Result<ScenarioConfig> LoadScenario(const std::string& path);

@@ -14,18 +14,22 @@ namespace flotilla::sim {
 // rewards [E][K], terminal/truncated [E]; a finished env's last observation and episode
 // metrics are kept in final_obs / finished, then it resets in place (auto-reset).
 // Env e is seeded (seed, e), so env e's results do not depend on E or on the thread count.
+// With cfg.agent_slots beyond K, every env has P = agent_slots agent rows: rows K..P-1 of
+// obs and rewards stay zero and their actions are ignored. For a mix, env e runs member
+// e mod n (cfg.Member(e)) for good, each padded to the same P rows.
 class VecEnv {
  public:
   VecEnv(const ScenarioConfig& cfg, int num_envs, uint64_t seed, int threads = 1);
 
   int num_envs() const { return static_cast<int>(envs_.size()); }
-  int num_usvs() const { return cfg_.num_usvs; }
+  // Agent rows per env in obs(), rewards() and the actions Step() takes (>= each env's K).
+  int num_agents() const { return agents_; }
   int obs_dim() const { return obs_dim_; }
   int action_dim() const { return Env::kActionDim; }
 
   // Resets every env; obs() then holds the first observations.
   void Reset();
-  // actions: E * K * 2 floats. Never allocates.
+  // actions: E * num_agents() * 2 floats. Never allocates.
   void Step(const float* actions);
 
   const float* obs() const { return obs_.data(); }
@@ -40,11 +44,12 @@ class VecEnv {
   const Env& env(int e) const { return *envs_[e]; }
 
  private:
-  size_t Offset(int e) const { return static_cast<size_t>(e) * cfg_.num_usvs * obs_dim_; }
+  size_t Offset(int e) const { return static_cast<size_t>(e) * agents_ * obs_dim_; }
   void StepRange(size_t begin, size_t end, const float* actions);
 
   const ScenarioConfig& cfg_;
   std::vector<std::unique_ptr<Env>> envs_;
+  const int agents_;
   const int obs_dim_;
   std::vector<float> obs_, final_obs_, rewards_;
   std::vector<uint8_t> terminal_, truncated_;

@@ -49,9 +49,9 @@ int RunBenchActor(const BenchActorFlags& f) {
     payload_bytes += b.bytes();
     transitions += b.count;
   });
-  const PolicyShape shape{rollout.spec(), settings.policy_hidden};
-  rollout.SetPolicy(
-      std::make_shared<policy::PolicyRuntime>(policy::RandomPolicy(shape, 1), 1, f.envs));
+  const PolicyShape shape{rollout.spec(), settings.policy_hidden, settings.policy_shared};
+  rollout.SetPolicy(std::make_shared<policy::PolicyRuntime>(policy::RandomPolicy(shape, 1), 1,
+                                                            f.envs, shape.env.num_agents));
   using Clock = std::chrono::steady_clock;
   auto run_for = [&](double seconds) {
     const auto start = Clock::now();

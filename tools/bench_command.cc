@@ -35,7 +35,7 @@ int RunBenchSim(const BenchSimFlags& f) {
   const sim::ScenarioConfig& cfg = loaded.value();
   sim::VecEnv env(cfg, f.envs, f.seed, /*threads=*/1);
   env.Reset();
-  std::vector<float> actions(static_cast<size_t>(f.envs) * cfg.num_usvs * env.action_dim());
+  std::vector<float> actions(static_cast<size_t>(f.envs) * env.num_agents() * env.action_dim());
   Rng rng(f.seed, rng_stream::kBenchActions);
   using Clock = std::chrono::steady_clock;
   auto run_for = [&](double seconds) {

@@ -77,7 +77,7 @@ void FillPolicyMessage(const PolicyParams& params, const std::string& run, uint6
 
 Status ValidatePolicy(const flotilla_msg_PolicyWeights& w, const std::string& run,
                       const PolicyShape& shape) {
-  const uint32_t num_agents = static_cast<uint32_t>(shape.env.num_agents);
+  const uint32_t num_agents = shape.networks();
   const uint32_t obs_dim = static_cast<uint32_t>(shape.env.obs_dim);
   const uint32_t action_dim = static_cast<uint32_t>(shape.env.action_dim);
   if (w.run == nullptr || run != w.run) {
@@ -85,11 +85,11 @@ Status ValidatePolicy(const flotilla_msg_PolicyWeights& w, const std::string& ru
                             "', expected '" + run + "'");
   }
   if (w.obs_dim != obs_dim || w.action_dim != action_dim || w.agents._length != num_agents) {
-    return Status::BadInput(
-        "weights shape (agents " + std::to_string(w.agents._length) + ", obs " +
-        std::to_string(w.obs_dim) + ", actions " + std::to_string(w.action_dim) +
-        ") does not match the scenario (agents " + std::to_string(num_agents) + ", obs " +
-        std::to_string(obs_dim) + ", actions " + std::to_string(action_dim) + ")");
+    return Status::BadInput("weights shape (agents " + std::to_string(w.agents._length) + ", obs " +
+                            std::to_string(w.obs_dim) + ", actions " +
+                            std::to_string(w.action_dim) + ") does not match the run (agents " +
+                            std::to_string(num_agents) + ", obs " + std::to_string(obs_dim) +
+                            ", actions " + std::to_string(action_dim) + ")");
   }
   for (uint32_t a = 0; a < w.agents._length; ++a) {
     const flotilla_msg_AgentPolicy& ap = w.agents._buffer[a];

@@ -103,6 +103,8 @@ TEST(ExperimentTest, ABadFieldIsNamedWithItsLine) {
       {"actor {\n  exploration { warmup_steps: 0 sigma_start: 0.3 sigma_end: 0.1 }\n}\n"
        "learner { trainer { algorithm: REINFORCE } }\n",
        ":4: actor.exploration.sigma_end"},
+      {"policy {\n  shared: true\n}\nlearner { trainer { centralised: false } }\n",
+       ":4: policy.shared"},
   };
   for (const auto& c : cases) {
     Result<ExperimentConfig> e = LoadExperiment(Write(dir, c.text));

@@ -7,6 +7,7 @@
 
 #include "common/experiment.h"
 #include "common/rng.h"
+#include "learner/maddpg_trainer.h"
 
 namespace flotilla::learner {
 namespace {

@@ -56,6 +56,30 @@ TEST(PolicyRuntimeTest, MatchesANaiveEvaluationOnRandomObservations) {
   }
 }
 
+TEST(PolicyRuntimeTest, OneSharedNetworkActsForAnyNumberOfAgentsAsEachCopyWould) {
+  const PolicyShape shape{{4, 10, 2}, {16, 16}, /*shared=*/true};
+  const PolicyParams shared = RandomPolicy(shape, 3);
+  ASSERT_EQ(shared.agents.size(), 1u);
+  Rng rng(6, 0);
+  PolicyRuntime runtime(shared, 1, /*max_envs=*/5, /*rows=*/4);
+  for (int k : {4, 2, 3}) {
+    PolicyParams copies = shared;  // the same network once per agent
+    copies.agents.assign(k, shared.agents[0]);
+    const int envs = 5;
+    std::vector<float> obs(static_cast<size_t>(envs) * k * 10);
+    for (float& o : obs) o = rng.Uniform(-2, 2);
+    std::vector<float> actions(static_cast<size_t>(envs) * k * 2);
+    runtime.Act(obs.data(), envs, actions.data(), k);
+    const std::vector<double> want = Reference(copies, obs, envs);
+    for (size_t i = 0; i < want.size(); ++i) EXPECT_NEAR(actions[i], want[i], 1e-5) << k;
+  }
+  std::vector<float> obs(5 * 10), actions(5 * 2);
+  EXPECT_THROW(runtime.Act(obs.data(), 1, actions.data(), 5), std::invalid_argument);
+  // Several networks act only for their own count.
+  PolicyRuntime per_agent(RandomPolicy({{3, 10, 2}, {8}}, 1), 1, 1);
+  EXPECT_THROW(per_agent.Act(obs.data(), 1, actions.data(), 2), std::invalid_argument);
+}
+
 TEST(PolicyRuntimeTest, RefusesMoreEnvsThanItWasSizedFor) {
   PolicyRuntime runtime(RandomPolicy({{1, 4, 2}, {8}}, 1), 1, 4);
   std::vector<float> obs(5 * 4), actions(5 * 2);

@@ -68,5 +68,62 @@ TEST(ObservationTest, PaperRowIsPositionAndThreeDistances) {
   EXPECT_FLOAT_EQ(obs[4], 0.5f);     // d_T
 }
 
+TEST(ObservationTest, SlotsRowsHaveOneSizeForEveryFleetAndMaskTheEmptySlots) {
+  ScenarioConfig cfg = testing::SimpleScenario(2);
+  cfg.observation = ScenarioConfig::Observation::kSlots;
+  cfg.observed_neighbours = 3;
+  cfg.observed_obstacles = 1;
+  cfg.targets = {{-0.5f, 0.5f}, {0.5f, 0.5f}};
+  cfg.target_size = 0.2f;
+  cfg.rho_c = 0.5f;
+  ASSERT_EQ(ObservationWriter::Dim(cfg), 7 + 9 * 3 + 6);
+  ScenarioConfig four = cfg;
+  four.num_usvs = 4;
+  four.targets = {{-0.6f, 0.5f}, {-0.2f, 0.5f}, {0.2f, 0.5f}, {0.6f, 0.5f}};
+  EXPECT_EQ(ObservationWriter::Dim(four), ObservationWriter::Dim(cfg));
+
+  Env env(cfg, 1, 0);
+  std::vector<float> obs(2 * env.obs_dim());
+  env.ResetTo({{-0.4f, 0.0f}, {0.4f, 0.0f}}, {}, obs.data());
+  const float* row = obs.data();  // USV 0 at (-0.4, 0), matched to target 0 (-0.5, 0.5)
+  ASSERT_EQ(env.state().assigned[0], 0);
+  EXPECT_FLOAT_EQ(row[0], 1.0f);  // a USV
+  EXPECT_FLOAT_EQ(row[1], -0.4f);
+  EXPECT_FLOAT_EQ(row[5], -0.1f);  // matched target, relative
+  EXPECT_FLOAT_EQ(row[6], 0.5f);
+  // Other targets: one filled slot (target 1), two empty ones.
+  EXPECT_FLOAT_EQ(row[7], 0.9f);
+  EXPECT_FLOAT_EQ(row[8], 0.5f);
+  EXPECT_FLOAT_EQ(row[9], 1.0f);
+  for (int i = 10; i < 16; ++i) EXPECT_EQ(row[i], 0.0f) << i;
+  // The obstacle slot is empty (no obstacles).
+  for (int i = 16; i < 22; ++i) EXPECT_EQ(row[i], 0.0f) << i;
+  // Other USVs: USV 1, 0.8 away (beyond rho_c 0.5: no link), then two empty slots.
+  EXPECT_FLOAT_EQ(row[22], 0.8f);
+  EXPECT_FLOAT_EQ(row[23], 0.0f);
+  EXPECT_FLOAT_EQ(row[26], 0.0f);  // link
+  EXPECT_FLOAT_EQ(row[27], 1.0f);  // mask
+  for (int i = 28; i < 40; ++i) EXPECT_EQ(row[i], 0.0f) << i;
+}
+
+TEST(ObservationTest, SlotsKeepTheNearestNeighboursWhenTheFleetHasMore) {
+  ScenarioConfig cfg = testing::SimpleScenario(4);
+  cfg.observation = ScenarioConfig::Observation::kSlots;
+  cfg.observed_neighbours = 1;
+  cfg.observed_obstacles = 0;
+  cfg.targets = {{-0.6f, 0.5f}, {-0.2f, 0.5f}, {0.2f, 0.5f}, {0.6f, 0.5f}};
+  cfg.target_size = 0.15f;
+  Env env(cfg, 1, 0);
+  std::vector<float> obs(4 * env.obs_dim());
+  env.ResetTo({{0.0f, 0.0f}, {0.9f, 0.0f}, {0.0f, -0.3f}, {-0.6f, 0.0f}}, {}, obs.data());
+  const float* row = obs.data();
+  ASSERT_EQ(env.obs_dim(), 7 + 9);
+  // The nearest other USV of USV 0 is USV 2, 0.3 below it, within rho_c.
+  EXPECT_FLOAT_EQ(row[10], 0.0f);
+  EXPECT_FLOAT_EQ(row[11], -0.3f);
+  EXPECT_FLOAT_EQ(row[14], 1.0f);  // link
+  EXPECT_FLOAT_EQ(row[15], 1.0f);  // mask
+}
+
 }  // namespace
 }  // namespace flotilla::sim

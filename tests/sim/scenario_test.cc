@@ -164,7 +164,7 @@ TEST(ScenarioTest, MissingFileIsAnErrorNotACrash) {
 // a malformed or unplaceable layout fails here, not in a user's run.
 TEST(ScenarioTest, EveryShippedScenarioLoadsAndSteps) {
   int found = 0;
-  for (const char* sub : {"", "/fleet"}) {
+  for (const char* sub : {"", "/fleet", "/fleet_size"}) {
     const std::string dir = std::string(FLOTILLA_SOURCE_DIR) + "/deploy/configs" + sub;
     for (const auto& entry : std::filesystem::directory_iterator(dir)) {
       const std::string name = entry.path().filename().string();
@@ -176,13 +176,69 @@ TEST(ScenarioTest, EveryShippedScenarioLoadsAndSteps) {
       ASSERT_TRUE(cfg.ok()) << cfg.status().message();
       VecEnv env(cfg.value(), 2, 1, 1);
       env.Reset();
-      std::vector<float> actions(2 * cfg.value().num_usvs * env.action_dim(), 0.3f);
+      std::vector<float> actions(2 * env.num_agents() * env.action_dim(), 0.3f);
       for (int step = 0; step < 3; ++step) env.Step(actions.data());
-      const size_t n = 2 * static_cast<size_t>(cfg.value().num_usvs) * env.obs_dim();
+      const size_t n = 2 * static_cast<size_t>(env.num_agents()) * env.obs_dim();
       for (size_t i = 0; i < n; ++i) ASSERT_TRUE(std::isfinite(env.obs()[i])) << name;
     }
   }
-  EXPECT_GE(found, 20);
+  EXPECT_GE(found, 30);
+}
+
+// A mix file in deploy/configs/fleet_size, so that its members resolve as shipped.
+Result<ScenarioConfig> Mix(const std::string& text) {
+  return ScenarioFromText(text, std::string(FLOTILLA_SOURCE_DIR) + "/deploy/configs/fleet_size/m");
+}
+
+TEST(ScenarioTest, AMixPadsItsMembersToTheLargestFleetAndObservesThemAlike) {
+  const ScenarioConfig mix = testing::LoadDeployConfig("fleet_size/mixed_2_4usv.textproto");
+  ASSERT_EQ(mix.mix.size(), 3u);
+  EXPECT_EQ(mix.name, "mixed_2_4usv");
+  EXPECT_EQ(mix.agent_rows(), 4);
+  for (int m = 0; m < 3; ++m) {
+    EXPECT_EQ(mix.Member(m).num_usvs, m + 2);
+    EXPECT_EQ(mix.Member(m).agent_rows(), 4);
+    EXPECT_EQ(mix.Member(m).observation, ScenarioConfig::Observation::kSlots);
+    EXPECT_EQ(mix.Member(m).observed_obstacles, 3);
+  }
+  EXPECT_EQ(&mix.Member(4), &mix.mix[1]);  // env 4 runs member 4 mod 3
+}
+
+TEST(ScenarioTest, AMixRefusesWorldFieldsMismatchedObservationsAndTooFewSlots) {
+  const std::string members =
+      "mix_scenario_files: \"../paper_2usv.textproto\"\n"
+      "mix_scenario_files: \"../paper_4usv.textproto\"\n";
+  Result<ScenarioConfig> world = Mix(members + "num_usvs: 3\n");
+  ASSERT_FALSE(world.ok());
+  EXPECT_NE(world.status().message().find("num_usvs: a mix takes its world from its members"),
+            std::string::npos)
+      << world.status().message();
+  // LOCAL observations differ in size with K, and padding needs SLOTS.
+  Result<ScenarioConfig> local = Mix(members);
+  ASSERT_FALSE(local.ok());
+  EXPECT_NE(local.status().message().find("need SLOTS"), std::string::npos)
+      << local.status().message();
+  Result<ScenarioConfig> few = Mix(members + "observation: SLOTS\nagent_slots: 3\n");
+  ASSERT_FALSE(few.ok());
+  EXPECT_NE(few.status().message().find("agent_slots: is below the 4 USVs"), std::string::npos)
+      << few.status().message();
+  Result<ScenarioConfig> missing = Mix("mix_scenario_files: \"nowhere.textproto\"\n");
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.status().message().find("mix_scenario_files[0]"), std::string::npos)
+      << missing.status().message();
+  EXPECT_TRUE(Mix(members + "observation: SLOTS\nobserved_obstacles: 3\n").ok());
+}
+
+TEST(ScenarioTest, PaddingNeedsTheSlotsObservationAndAtLeastTheFleet) {
+  EXPECT_NE(ErrorOf(std::string(kValid) + "agent_slots: 4\n").find("needs observation: SLOTS"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(std::string(kValid) + "observation: SLOTS\nagent_slots: 1\n")
+                .find("agent_slots: must be 0 or between num_usvs (2) and 16"),
+            std::string::npos);
+  Result<ScenarioConfig> padded =
+      ScenarioFromText(std::string(kValid) + "observation: SLOTS\nagent_slots: 4\n", "s");
+  ASSERT_TRUE(padded.ok()) << padded.status().message();
+  EXPECT_EQ(padded.value().agent_rows(), 4);
 }
 
 }  // namespace

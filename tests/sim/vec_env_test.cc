@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cstdlib>
 #include <cstring>
@@ -101,6 +102,36 @@ TEST(VecEnvTest, EachFleetSizeMatchesItsHashFromBeforeTheFixedSizeCopies) {
   for (const auto& [file, hash] : recorded) {
     const uint64_t h = StepHashes(testing::LoadDeployConfig(file), 3, 1, 300)[0];
     EXPECT_EQ(h, hash) << file << ": 0x" << std::hex << h;
+  }
+}
+
+TEST(VecEnvTest, AMixRunsEachMemberInItsEnvsWithZeroRowsBeyondItsUsvs) {
+  const ScenarioConfig mix = testing::LoadDeployConfig("fleet_size/mixed_2_4usv.textproto");
+  const ScenarioConfig two = testing::LoadDeployConfig("fleet_size/slots_2usv.textproto");
+  VecEnv v(mix, 3, 9), alone(two, 1, 9);
+  ASSERT_EQ(v.num_agents(), 4);
+  ASSERT_EQ(alone.num_agents(), 2);
+  ASSERT_EQ(v.obs_dim(), alone.obs_dim());
+  v.Reset();
+  alone.Reset();
+  const size_t d = v.obs_dim();
+  Rng rng(3, 0);
+  std::vector<float> actions(3 * 4 * 2), own(2 * 2);
+  for (int step = 0; step < 60; ++step) {
+    for (float& a : actions) a = rng.Uniform(-1, 1);
+    std::copy_n(actions.begin(), own.size(), own.begin());  // env 0's two USVs
+    v.Step(actions.data());
+    alone.Step(own.data());
+    // Env 0 is paper_2usv seeded like the lone VecEnv's env 0: rows 0-1 match it, whatever
+    // the padded rows' actions were; rows 2-3 are zeros. Env 1 (3 USVs) pads one row.
+    ASSERT_TRUE(std::equal(alone.obs(), alone.obs() + 2 * d, v.obs())) << "step " << step;
+    ASSERT_EQ(v.rewards()[0], alone.rewards()[0]);
+    for (size_t i = 2 * d; i < 4 * d; ++i) ASSERT_EQ(v.obs()[i], 0.0f) << i;
+    for (size_t i = 4 * d + 3 * d; i < 8 * d; ++i) ASSERT_EQ(v.obs()[i], 0.0f) << i;
+    ASSERT_EQ(v.rewards()[2], 0.0f);
+    ASSERT_EQ(v.rewards()[7], 0.0f);
+    EXPECT_EQ(v.obs()[4 * d], 1.0f);  // env 1, row 0: a USV
+    EXPECT_EQ(v.env(2).num_usvs(), 4);
   }
 }
 

@@ -130,6 +130,30 @@ TEST(CliTest, EvalRefusesAPolicyForAnotherScenario) {
   EXPECT_NE(ok.exit_code, 0);  // right K, wrong observation size (paper_3usv has obstacles)
 }
 
+TEST(CliTest, EvalRunsOneSharedPolicyInFleetsOfDifferentSize) {
+  TempDir dir;
+  const std::string path = dir.path() + "/policy.pb";
+  // One network (policy.shared) for the fleet-size layout: 52 values per USV for any K.
+  ASSERT_TRUE(flotilla::policy::SavePolicy(
+                  path, flotilla::policy::RandomPolicy({{4, 52, 2}, {16}, /*shared=*/true}, 1),
+                  {1, "mixed_2_4usv", "SLOTS", 4})
+                  .ok());
+  for (const char* scenario : {"fleet_size/slots_2usv.textproto", "fleet_size/slots_8usv.textproto",
+                               "fleet_size/mixed_2_4usv.textproto"}) {
+    const RunResult r = Flotilla("eval --policy " + path + " --config " + Config(scenario) +
+                                 " --episodes 3 --json");
+    ASSERT_EQ(r.exit_code, 0) << scenario << ": " << r.out;
+    EXPECT_NE(r.out.find("\"success_rate\""), std::string::npos) << r.out;
+  }
+  // paper_2usv observes LOCAL: another layout, refused.
+  const RunResult local =
+      Flotilla("eval --policy " + path + " --config " + Config("paper_2usv.textproto"));
+  EXPECT_EQ(local.exit_code, 2);
+  EXPECT_NE(local.out.find("policy for any number of agents with SLOTS observation size 52"),
+            std::string::npos)
+      << local.out;
+}
+
 // Several policies (one per training seed) on the same episodes: a line each, then their
 // interquartile mean and 95% bootstrap interval; each policy's line is what evaluating it
 // alone prints.

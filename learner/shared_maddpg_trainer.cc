@@ -1,0 +1,322 @@
+#include "learner/shared_maddpg_trainer.h"
+
+#include <torch/torch.h>
+
+#include <algorithm>
+#include <cmath>
+#include <utility>
+
+#include "common/rng.h"
+#include "common/rng_streams.h"
+#include "learner/networks.h"
+
+namespace flotilla::learner {
+namespace {
+
+// Linear layers with ReLU between them and, for the actor, tanh at the end. Each layer starts
+// from Linear's default range, +-1/sqrt(fan_in), drawn from Rng(seed, NetworkInit(stream)),
+// so a run's networks depend on its seed only.
+struct MlpImpl : torch::nn::Module {
+  MlpImpl(const std::vector<int64_t>& widths, bool tanh, uint64_t seed, uint64_t stream)
+      : tanh_output(tanh) {
+    Rng rng(seed, rng_stream::NetworkInit(stream));
+    torch::NoGradGuard no_grad;
+    for (size_t l = 0; l + 1 < widths.size(); ++l) {
+      auto layer =
+          register_module("layer" + std::to_string(l), torch::nn::Linear(widths[l], widths[l + 1]));
+      const float bound = 1.0f / std::sqrt(static_cast<float>(widths[l]));
+      for (torch::Tensor* t : {&layer->weight, &layer->bias}) {
+        float* p = t->data_ptr<float>();
+        for (int64_t i = 0; i < t->numel(); ++i) p[i] = rng.Uniform(-bound, bound);
+      }
+      layers.push_back(layer);
+    }
+  }
+  torch::Tensor forward(torch::Tensor x) {
+    for (size_t l = 0; l < layers.size(); ++l) {
+      x = layers[l]->forward(x);
+      if (l + 1 < layers.size()) {
+        x = torch::relu(x);
+      } else if (tanh_output) {
+        x = torch::tanh(x);
+      }
+    }
+    return x;
+  }
+  bool tanh_output;
+  std::vector<torch::nn::Linear> layers;
+};
+TORCH_MODULE(Mlp);
+
+// Q_i = head(relu(e_s(x_i)), mean over present j != i of relu(e_o(x_j))), x = (o, a).
+struct CriticImpl : torch::nn::Module {
+  CriticImpl(int64_t in, const std::vector<int64_t>& hidden, uint64_t seed) {
+    const int64_t h = hidden.empty() ? 64 : hidden[0];
+    std::vector<int64_t> head_widths = {2 * h};
+    head_widths.insert(head_widths.end(), hidden.begin() + (hidden.empty() ? 0 : 1), hidden.end());
+    head_widths.push_back(1);
+    self_encoder =
+        register_module("self_encoder", Mlp(std::vector<int64_t>{in, h}, false, seed, 0));
+    other_encoder =
+        register_module("other_encoder", Mlp(std::vector<int64_t>{in, h}, false, seed, 1));
+    head = register_module("head", Mlp(head_widths, false, seed, 2));
+  }
+  torch::Tensor Self(const torch::Tensor& x) { return torch::relu(self_encoder->forward(x)); }
+  // The mean of the other present agents' encodings for each agent: [B][K][h]. mask [B][K].
+  torch::Tensor Pool(const torch::Tensor& x, const torch::Tensor& mask) {
+    const torch::Tensor m = mask.unsqueeze(-1);
+    const torch::Tensor e = torch::relu(other_encoder->forward(x)) * m;
+    const torch::Tensor others = m.sum(1, /*keepdim=*/true) - m;
+    return (e.sum(1, /*keepdim=*/true) - e) / others.clamp_min(1.0);
+  }
+  torch::Tensor Head(const torch::Tensor& self, const torch::Tensor& pool) {
+    return head->forward(torch::cat({self, pool}, -1)).squeeze(-1);
+  }
+  torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& mask) {
+    return Head(Self(x), Pool(x, mask));
+  }
+  Mlp self_encoder{nullptr}, other_encoder{nullptr}, head{nullptr};
+};
+TORCH_MODULE(Critic);
+
+void SoftUpdate(torch::nn::Module& target, const torch::nn::Module& source, double tau) {
+  torch::NoGradGuard no_grad;
+  const std::vector<torch::Tensor> t = target.parameters(), s = source.parameters();
+  for (size_t i = 0; i < t.size(); ++i) t[i].mul_(1.0 - tau).add_(s[i], tau);
+}
+
+// The rows of a [.., K, ..] batch that hold a USV: observation feature 0 (SLOTS) is 1 there
+// and 0 in padded rows.
+torch::Tensor Present(const torch::Tensor& obs) {
+  return (obs.select(2, 0) > 0.5f).to(torch::kFloat);
+}
+
+std::vector<std::vector<int64_t>> Shapes(const torch::nn::Module& m) {
+  std::vector<std::vector<int64_t>> out;
+  for (const torch::Tensor& p : m.parameters()) out.push_back(p.sizes().vec());
+  return out;
+}
+
+}  // namespace
+
+struct SharedMaddpgTrainer::Impl {
+  Impl(const TrainerSettings& c, const EnvSpec& s)
+      : config(c),
+        shape(s),
+        actor(Widths(s, c), true, c.seed, 0),
+        target_actor(Widths(s, c), true, c.seed, 0),
+        critic(s.obs_dim + s.action_dim, c.critic_hidden, ~c.seed),
+        target_critic(s.obs_dim + s.action_dim, c.critic_hidden, ~c.seed),
+        actor_opt(actor->parameters(), torch::optim::AdamOptions(c.actor_lr)),
+        critic_opt(critic->parameters(), torch::optim::AdamOptions(c.critic_lr)) {
+    const size_t b = static_cast<size_t>(c.batch_size), k = static_cast<size_t>(s.num_agents);
+    obs.resize(b * k * s.obs_dim);
+    next_obs.resize(obs.size());
+    actions.resize(b * k * s.action_dim);
+    rewards.resize(b * k);
+    terminal.resize(b * k);
+    versions.resize(b);
+  }
+  static std::vector<int64_t> Widths(const EnvSpec& s, const TrainerSettings& c) {
+    std::vector<int64_t> w = {s.obs_dim};
+    w.insert(w.end(), c.actor_hidden.begin(), c.actor_hidden.end());
+    w.push_back(s.action_dim);
+    return w;
+  }
+  torch::Tensor Batch(std::vector<float>& v, int64_t last) const {
+    return torch::from_blob(v.data(), {config.batch_size, shape.num_agents, last});
+  }
+
+  TrainerSettings config;
+  EnvSpec shape;
+  Mlp actor, target_actor;
+  Critic critic, target_critic;
+  torch::optim::Adam actor_opt, critic_opt;
+  std::vector<float> obs, next_obs, actions, rewards, terminal;
+  std::vector<uint64_t> versions;
+  int64_t updates = 0;
+};
+
+SharedMaddpgTrainer::SharedMaddpgTrainer(const TrainerSettings& settings, const EnvSpec& spec)
+    : impl_(std::make_unique<Impl>(settings, spec)) {
+  SoftUpdate(*impl_->target_actor, *impl_->actor, 1.0);
+  SoftUpdate(*impl_->target_critic, *impl_->critic, 1.0);
+}
+
+SharedMaddpgTrainer::~SharedMaddpgTrainer() = default;
+
+int64_t SharedMaddpgTrainer::updates() const { return impl_->updates; }
+
+UpdateStats SharedMaddpgTrainer::Update(ReplayTable& table, uint64_t version) {
+  Impl& m = *impl_;
+  table.Sample(m.config.batch_size,
+               {m.obs.data(), m.actions.data(), m.rewards.data(), m.next_obs.data(),
+                m.terminal.data(), m.versions.data(), nullptr});
+  UpdateStats stats;
+  for (uint64_t v : m.versions) {
+    const uint64_t lag = version >= v ? version - v : 0;
+    stats.lag_mean += static_cast<double>(lag);
+    stats.lag_max = std::max(stats.lag_max, lag);
+  }
+  stats.lag_mean /= static_cast<double>(m.versions.size());
+
+  const torch::Tensor o = m.Batch(m.obs, m.shape.obs_dim);
+  const torch::Tensor o2 = m.Batch(m.next_obs, m.shape.obs_dim);
+  const torch::Tensor a = m.Batch(m.actions, m.shape.action_dim);
+  const torch::Tensor r = m.Batch(m.rewards, 1).squeeze(-1);
+  const torch::Tensor done = m.Batch(m.terminal, 1).squeeze(-1);
+  const torch::Tensor mask = Present(o);
+  const torch::Tensor present = mask.sum().clamp_min(1.0);
+
+  torch::Tensor y;
+  {
+    torch::NoGradGuard no_grad;
+    const torch::Tensor a2 = m.target_actor->forward(o2);
+    const torch::Tensor q2 = m.target_critic->forward(torch::cat({o2, a2}, -1), Present(o2));
+    y = TdTarget(r, done, q2, m.config.gamma);
+  }
+  const torch::Tensor x = torch::cat({o, a}, -1);
+  const torch::Tensor q = m.critic->forward(x, mask);
+  const torch::Tensor critic_loss = ((q - y).pow(2) * mask).sum() / present;
+  m.critic_opt.zero_grad();
+  critic_loss.backward();
+  torch::nn::utils::clip_grad_norm_(m.critic->parameters(), m.config.grad_clip);
+  m.critic_opt.step();
+
+  // Each agent's own action comes from the actor; the others' stay as sampled (MADDPG), so
+  // their pooled encoding is a constant of the actor step.
+  torch::Tensor pool;
+  {
+    torch::NoGradGuard no_grad;
+    pool = m.critic->Pool(x, mask);
+  }
+  const torch::Tensor mu = m.actor->forward(o);
+  const torch::Tensor q_mu = m.critic->Head(m.critic->Self(torch::cat({o, mu}, -1)), pool);
+  const torch::Tensor actor_loss = -(q_mu * mask).sum() / present +
+                                   m.config.action_l2 * (mu.pow(2).mean(-1) * mask).sum() / present;
+  m.actor_opt.zero_grad();
+  actor_loss.backward();
+  torch::nn::utils::clip_grad_norm_(m.actor->parameters(), m.config.grad_clip);
+  m.actor_opt.step();
+
+  SoftUpdate(*m.target_actor, *m.actor, m.config.tau);
+  SoftUpdate(*m.target_critic, *m.critic, m.config.tau);
+  ++m.updates;
+  stats.critic_loss = critic_loss.item<double>();
+  stats.actor_loss = actor_loss.item<double>();
+  return stats;
+}
+
+PolicyParams SharedMaddpgTrainer::Policy() const {
+  torch::NoGradGuard no_grad;
+  PolicyParams p;
+  p.obs_dim = static_cast<uint32_t>(impl_->shape.obs_dim);
+  p.action_dim = static_cast<uint32_t>(impl_->shape.action_dim);
+  p.hidden_activation = "relu";
+  p.output_activation = "tanh";
+  std::vector<DenseLayer> layers;
+  for (const torch::nn::Linear& l : impl_->actor->layers) {
+    const torch::Tensor w = l->weight.contiguous();  // [out, in], row-major
+    DenseLayer d;
+    d.rows = static_cast<uint32_t>(w.size(0));
+    d.cols = static_cast<uint32_t>(w.size(1));
+    d.weight.assign(w.data_ptr<float>(), w.data_ptr<float>() + w.numel());
+    d.bias.assign(l->bias.data_ptr<float>(), l->bias.data_ptr<float>() + l->bias.numel());
+    layers.push_back(std::move(d));
+  }
+  p.agents.push_back(std::move(layers));
+  return p;
+}
+
+std::vector<float> SharedMaddpgTrainer::Act(const std::vector<float>& obs, int n, int rows) const {
+  torch::NoGradGuard no_grad;
+  const torch::Tensor o =
+      torch::from_blob(const_cast<float*>(obs.data()), {n, rows, impl_->shape.obs_dim});
+  const torch::Tensor a = impl_->actor->forward(o).contiguous();
+  return std::vector<float>(a.data_ptr<float>(), a.data_ptr<float>() + a.numel());
+}
+
+std::vector<float> SharedMaddpgTrainer::Q(const std::vector<float>& obs,
+                                          const std::vector<float>& actions, int n,
+                                          int rows) const {
+  torch::NoGradGuard no_grad;
+  const torch::Tensor o =
+      torch::from_blob(const_cast<float*>(obs.data()), {n, rows, impl_->shape.obs_dim});
+  const torch::Tensor a =
+      torch::from_blob(const_cast<float*>(actions.data()), {n, rows, impl_->shape.action_dim});
+  const torch::Tensor mask = Present(o);
+  const torch::Tensor q =
+      (impl_->critic->forward(torch::cat({o, a}, -1), mask) * mask).contiguous();
+  return std::vector<float>(q.data_ptr<float>(), q.data_ptr<float>() + q.numel());
+}
+
+Status SharedMaddpgTrainer::Save(const std::string& path, FileDigest* digest) const {
+  torch::serialize::OutputArchive ar;
+  try {
+    const Impl& m = *impl_;
+    const std::pair<const char*, const torch::nn::Module*> nets[] = {
+        {"shared_actor", m.actor.get()},
+        {"target_shared_actor", m.target_actor.get()},
+        {"pooled_critic", m.critic.get()},
+        {"target_pooled_critic", m.target_critic.get()}};
+    for (const auto& [name, net] : nets) {
+      torch::serialize::OutputArchive a;
+      net->save(a);
+      ar.write(name, a);
+    }
+    torch::serialize::OutputArchive ao, co;
+    m.actor_opt.save(ao);
+    m.critic_opt.save(co);
+    ar.write("actor_adam", ao);
+    ar.write("critic_adam", co);
+    ar.write("updates", torch::tensor(m.updates, torch::kInt64));
+  } catch (const c10::Error& e) {
+    return Status::Io(path + ": cannot write the trainer state: " + e.what_without_backtrace());
+  }
+  return SaveArchive(ar, path, digest);
+}
+
+Status SharedMaddpgTrainer::Load(const std::string& path, bool weights_only) {
+  // Load into a fresh state and swap it in only when every network has this run's shapes
+  // (Module::load adopts whatever sizes the file has).
+  auto fresh = std::make_unique<Impl>(impl_->config, impl_->shape);
+  try {
+    torch::serialize::InputArchive ar;
+    ar.load_from(path);
+    const std::pair<const char*, torch::nn::Module*> nets[] = {
+        {"shared_actor", fresh->actor.get()},
+        {"target_shared_actor", fresh->target_actor.get()},
+        {"pooled_critic", fresh->critic.get()},
+        {"target_pooled_critic", fresh->target_critic.get()}};
+    for (const auto& [name, net] : nets) {
+      const auto expected = Shapes(*net);
+      torch::serialize::InputArchive a;
+      if (!ar.try_read(name, a)) {
+        return Status::BadInput(path + ": no network '" + name +
+                                "': not a shared-actor trainer checkpoint (policy.shared)");
+      }
+      net->load(a);
+      if (Shapes(*net) != expected) {
+        return Status::BadInput(path + ": network '" + name +
+                                "' has other layer sizes than this run's");
+      }
+    }
+    if (!weights_only) {
+      torch::serialize::InputArchive ao, co;
+      ar.read("actor_adam", ao);
+      ar.read("critic_adam", co);
+      fresh->actor_opt.load(ao);
+      fresh->critic_opt.load(co);
+      torch::Tensor updates;
+      ar.read("updates", updates);
+      fresh->updates = updates.item<int64_t>();
+    }
+  } catch (const c10::Error& e) {
+    return Status::BadInput(path + ": not a usable trainer checkpoint for this run (" +
+                            std::string(e.what_without_backtrace()).substr(0, 200) + ")");
+  }
+  impl_ = std::move(fresh);
+  return Status::Ok();
+}
+
+}  // namespace flotilla::learner

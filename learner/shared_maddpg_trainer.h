@@ -1,0 +1,58 @@
+#pragma once
+
+#include <cstdint>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "common/env_spec.h"
+#include "common/experiment.h"
+#include "common/policy_params.h"
+#include "common/status.h"
+#include "learner/replay_table.h"
+#include "learner/trainer.h"
+
+namespace flotilla::learner {
+
+// MADDPG for a fleet of any size (policy.shared): one actor network acts for every USV, and
+// one centralised critic serves every agent without a fixed agent count. The critic of agent
+// i reads its own (o_i, a_i) through one encoder and the mean over the other agents of a
+// second encoder of (o_j, a_j), then a head MLP: Q_i = head(e_s(o_i, a_i), mean_j e_o(o_j, a_j)).
+// The mean makes it invariant to the others' order and defined for any K. Rows padded beyond
+// a scenario's K (agent_slots) have observation feature 0 = 0; they are left out of the mean
+// and of every loss, so transitions of fleets of different K share one replay table.
+// Data path of Update(): ReplayTable.Sample -> tensors [B][K][...] -> target actions and TD
+// targets -> critic loss, clipped Adam step -> actor loss through the critic with each agent's
+// own action replaced by the actor's, clipped Adam step -> soft target updates. Autograd does
+// the gradients (the per-agent trainer's hand-written passes assume a fixed K).
+class SharedMaddpgTrainer : public ReplayTrainer {
+ public:
+  // Settings as learner.trainer (idl/experiment.proto); critic_hidden's first width is the
+  // encoders', the rest the head's. Networks start from settings.seed.
+  SharedMaddpgTrainer(const TrainerSettings& settings, const EnvSpec& spec);
+  ~SharedMaddpgTrainer() override;
+  SharedMaddpgTrainer(const SharedMaddpgTrainer&) = delete;
+  SharedMaddpgTrainer& operator=(const SharedMaddpgTrainer&) = delete;
+
+  UpdateStats Update(ReplayTable& table, uint64_t version) override;
+  // The one shared actor (PolicyParams with one network).
+  PolicyParams Policy() const override;
+  // Deterministic actions for obs [n][rows][obs_dim], any number of rows (tests).
+  std::vector<float> Act(const std::vector<float>& obs, int n, int rows) const;
+  // Q of every agent for obs [n][rows][obs_dim] and actions [n][rows][action_dim] (tests):
+  // [n][rows], 0 for padded rows.
+  std::vector<float> Q(const std::vector<float>& obs, const std::vector<float>& actions, int n,
+                       int rows) const;
+  int64_t updates() const override;
+
+  Status Save(const std::string& path, FileDigest* digest) const override;
+  // A missing, corrupt or mismatched file is refused with a message naming it, and the
+  // trainer is left as it was. weights_only: networks only, fresh Adam, 0 updates.
+  Status Load(const std::string& path, bool weights_only) override;
+
+ private:
+  struct Impl;
+  std::unique_ptr<Impl> impl_;
+};
+
+}  // namespace flotilla::learner

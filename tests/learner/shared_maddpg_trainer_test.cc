@@ -1,0 +1,171 @@
+#include "learner/shared_maddpg_trainer.h"
+
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <cstdio>
+#include <string>
+#include <vector>
+
+#include "common/experiment.h"
+#include "common/rng.h"
+#include "learner/maddpg_trainer.h"
+#include "learner/replay_table.h"
+
+namespace flotilla::learner {
+namespace {
+
+constexpr int kRows = 4, kObs = 6, kAct = 2;
+const EnvSpec kSpec{kRows, kObs, kAct};
+
+TrainerSettings Settings() {
+  TrainerSettings c = DefaultExperiment().learner.trainer;
+  c.batch_size = 32;
+  c.shared = true;
+  c.actor_hidden = {16, 16};
+  c.critic_hidden = {16, 12};
+  c.seed = 7;
+  return c;
+}
+
+// Observation rows as SLOTS writes them: feature 0 is 1 for the first `usvs` rows; padded
+// rows get `pad` everywhere else (0 in a real batch; garbage shows what they may not move).
+void FillRows(Rng& rng, int usvs, float pad, float* obs) {
+  for (int r = 0; r < kRows; ++r) {
+    for (int f = 0; f < kObs; ++f) {
+      const bool usv = r < usvs;
+      obs[r * kObs + f] = f == 0 ? (usv ? 1.0f : 0.0f) : (usv ? rng.Uniform(-1, 1) : pad);
+    }
+  }
+}
+
+// n transitions of fleets of 2-4 USVs padded to kRows; `pad` fills every padded value. A
+// USV's reward is random, or with `learnable` a function of its own observation and action.
+void Fill(ReplayTable& table, int n, float pad, bool learnable = false) {
+  Rng data(11, 0), junk(12, 0);
+  for (int t = 0; t < n; ++t) {
+    const int usvs = 2 + t % 3;
+    std::vector<float> o(kRows * kObs), next(kRows * kObs), a(kRows * kAct), r(kRows);
+    std::vector<uint8_t> term(kRows, 0);
+    FillRows(data, usvs, pad, o.data());
+    FillRows(data, usvs, pad, next.data());
+    for (int i = 0; i < kRows; ++i) {
+      const bool usv = i < usvs;
+      for (int j = 0; j < kAct; ++j) {
+        a[i * kAct + j] = usv ? data.Uniform(-1, 1) : pad * junk.Uniform(-1, 1);
+      }
+      const float own = 0.5f * a[i * kAct] + 0.5f * o[i * kObs + 1];
+      r[i] = usv ? (learnable ? own : data.Uniform(-1, 1)) : 100.0f * pad;
+      term[i] = usv ? (t % 7 == 0) : (pad != 0.0f);
+    }
+    table.Insert({o.data(), a.data(), r.data(), next.data(), term.data(), 1, 0, 0});
+  }
+}
+
+TEST(SharedMaddpgTrainerTest, TheCriticIgnoresTheOthersOrderAndThePaddedRows) {
+  SharedMaddpgTrainer trainer(Settings(), kSpec);
+  Rng rng(3, 0);
+  std::vector<float> obs(kRows * kObs), act(kRows * kAct);
+  FillRows(rng, 3, 0.0f, obs.data());
+  for (float& a : act) a = rng.Uniform(-1, 1);
+  const std::vector<float> q = trainer.Q(obs, act, 1, kRows);
+  ASSERT_EQ(q.size(), static_cast<size_t>(kRows));
+  EXPECT_EQ(q[3], 0.0f);  // padded
+  // Swap USVs 1 and 2: their Q values swap, USV 0's stays.
+  std::vector<float> obs2 = obs, act2 = act;
+  std::swap_ranges(obs2.begin() + kObs, obs2.begin() + 2 * kObs, obs2.begin() + 2 * kObs);
+  std::swap_ranges(act2.begin() + kAct, act2.begin() + 2 * kAct, act2.begin() + 2 * kAct);
+  const std::vector<float> q2 = trainer.Q(obs2, act2, 1, kRows);
+  EXPECT_NEAR(q2[0], q[0], 1e-6);
+  EXPECT_NEAR(q2[1], q[2], 1e-6);
+  EXPECT_NEAR(q2[2], q[1], 1e-6);
+  // Whatever the padded row's action is, and without the padded row at all.
+  act2 = act;
+  act2[3 * kAct] = 0.9f;
+  EXPECT_NEAR(trainer.Q(obs, act2, 1, kRows)[0], q[0], 1e-6);
+  const std::vector<float> obs3(obs.begin(), obs.begin() + 3 * kObs);
+  const std::vector<float> act3(act.begin(), act.begin() + 3 * kAct);
+  const std::vector<float> q3 = trainer.Q(obs3, act3, 1, 3);
+  for (int i = 0; i < 3; ++i) EXPECT_NEAR(q3[i], q[i], 1e-6) << i;
+  // The other agents matter (so the mean is not a constant).
+  act2 = act;
+  act2[kAct] = -act2[kAct];
+  EXPECT_GT(std::fabs(trainer.Q(obs, act2, 1, kRows)[0] - q[0]), 1e-6);
+}
+
+TEST(SharedMaddpgTrainerTest, WhatPaddedRowsHoldChangesNoUpdate) {
+  ReplayTable clean(kSpec, 1000, 5), garbage(kSpec, 1000, 5);
+  Fill(clean, 300, 0.0f);
+  Fill(garbage, 300, 3.0f);
+  SharedMaddpgTrainer a(Settings(), kSpec), b(Settings(), kSpec);
+  for (int u = 0; u < 5; ++u) {
+    const UpdateStats sa = a.Update(clean, 1);
+    const UpdateStats sb = b.Update(garbage, 1);
+    EXPECT_TRUE(std::isfinite(sa.critic_loss) && std::isfinite(sa.actor_loss));
+    EXPECT_NEAR(sa.critic_loss, sb.critic_loss, 1e-6);
+    EXPECT_NEAR(sa.actor_loss, sb.actor_loss, 1e-6);
+  }
+  EXPECT_EQ(a.updates(), 5);
+  const PolicyParams pa = a.Policy(), pb = b.Policy();
+  ASSERT_EQ(pa.agents.size(), 1u);
+  const std::vector<float>& wa = pa.agents[0][0].weight;
+  const std::vector<float>& wb = pb.agents[0][0].weight;
+  for (size_t i = 0; i < wa.size(); ++i) ASSERT_NEAR(wa[i], wb[i], 1e-6) << i;
+  // And the updates did move the actor.
+  const PolicyParams fresh = SharedMaddpgTrainer(Settings(), kSpec).Policy();
+  double moved = 0;
+  for (size_t i = 0; i < wa.size(); ++i) moved += std::fabs(wa[i] - fresh.agents[0][0].weight[i]);
+  EXPECT_GT(moved, 1e-3);
+}
+
+TEST(SharedMaddpgTrainerTest, TheCriticFitsAFixedBatch) {
+  ReplayTable table(kSpec, 1000, 5);
+  Fill(table, 200, 0.0f, /*learnable=*/true);
+  TrainerSettings s = Settings();
+  s.gamma = 0.0;  // Q regresses onto the reward itself
+  SharedMaddpgTrainer trainer(s, kSpec);
+  double first = 0, last = 0;
+  for (int u = 0; u < 400; ++u) {
+    const double loss = trainer.Update(table, 1).critic_loss;
+    if (u < 20) first += loss / 20;
+    if (u >= 380) last += loss / 20;
+  }
+  EXPECT_LT(last, 0.1 * first) << first << " -> " << last;
+}
+
+TEST(SharedMaddpgTrainerTest, ACheckpointRestoresItAndAPerAgentOneIsRefused) {
+  ReplayTable table(kSpec, 1000, 5);
+  Fill(table, 100, 0.0f);
+  SharedMaddpgTrainer trainer(Settings(), kSpec);
+  for (int u = 0; u < 3; ++u) trainer.Update(table, 1);
+  const std::string path = ::testing::TempDir() + "/shared_trainer.pt";
+  ASSERT_TRUE(trainer.Save(path, nullptr).ok());
+  SharedMaddpgTrainer restored(Settings(), kSpec);
+  ASSERT_TRUE(restored.Load(path, false).ok());
+  EXPECT_EQ(restored.updates(), 3);
+  Rng rng(1, 0);
+  std::vector<float> obs(2 * kRows * kObs);
+  for (float& o : obs) o = rng.Uniform(-1, 1);
+  EXPECT_EQ(restored.Act(obs, 2, kRows), trainer.Act(obs, 2, kRows));
+  // The next update is the same, Adam's state included.
+  ReplayTable t1(kSpec, 1000, 9), t2(kSpec, 1000, 9);
+  Fill(t1, 100, 0.0f);
+  Fill(t2, 100, 0.0f);
+  EXPECT_EQ(trainer.Update(t1, 1).critic_loss, restored.Update(t2, 1).critic_loss);
+
+  TrainerSettings per_agent = Settings();
+  per_agent.shared = false;
+  MaddpgTrainer other(per_agent, kSpec);
+  const std::string other_path = ::testing::TempDir() + "/per_agent_trainer.pt";
+  ASSERT_TRUE(other.Save(other_path, nullptr).ok());
+  const Status s = restored.Load(other_path, false);
+  ASSERT_FALSE(s.ok());
+  EXPECT_NE(s.message().find("not a shared-actor trainer checkpoint"), std::string::npos)
+      << s.message();
+  EXPECT_EQ(restored.updates(), 4);  // left as it was
+  std::remove(path.c_str());
+  std::remove(other_path.c_str());
+}
+
+}  // namespace
+}  // namespace flotilla::learner
