@@ -7,6 +7,10 @@
 #                         default 2usv) on this box, then evaluate it next to APF
 #   deploy/run.sh paper   setup + build + the paper's Figures 3-7 and result tables (>= 3
 #                         training seeds per curve) in PAPER_DIR
+#   deploy/run.sh fleet   setup + build + the fleet-size job: experiment_mixed_fleet (one shared
+#                         policy on 2-4 USVs) for each of FLEET_SEEDS, then that policy and APF
+#                         on every K from 2 to 8 (500 episodes each) and a K = 8 trajectory, in
+#                         FLEET_DIR
 #   deploy/run.sh fuzz [SECONDS]   every libFuzzer target of tests/fuzz for SECONDS each
 #                         (default 600), in FUZZ_DIR (default build-fuzz/); fails on a finding
 #   deploy/run.sh test-asan   setup + the suite built with ASan + UBSan, in build-asan/
@@ -27,7 +31,9 @@
 #   PAPER_KEEP_CHECKPOINTS (set: keep each run's checkpoint; default: removed when it ends),
 #   PAPER_OBSTACLE_BASELINES (set: also DDPG and REINFORCE on the obstacle scenarios;
 #   PAPER_BASELINE_FLEETS, default "3 4", says on which of paper_3usv and paper_4usv);
-#   SOAK_DIR (default runs/soak-<time>), SOAK_SEED (the kill timetable's, default 1).
+#   SOAK_DIR (default runs/soak-<time>), SOAK_SEED (the kill timetable's, default 1);
+#   FLEET_DIR (default runs/fleet-<time>), FLEET_SEEDS (default "1 2 3"), FLEET_MINUTES
+#   (default 20: three curriculum stages, each over the three fleet sizes).
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -256,6 +262,38 @@ paper() {
   log "done in $(((SECONDS - started) / 60)) min: $out (figures fig3-fig7 *.png, $table)"
 }
 
+# Issue 13: one policy for any fleet size. Trains the mixed-fleet experiment for each seed,
+# then evaluates the policies (IQM over seeds) and APF on the same 500 episodes for every
+# K from 2 to 8 (fleet_size/slots_Kusv observes paper_Kusv with the policy's layout; APF
+# reads the world, so paper_Kusv gives it the same episodes), and renders K = 8.
+fleet() {
+  local out="${FLEET_DIR:-$ROOT/runs/fleet-$(date +%Y%m%d-%H%M%S)}" minutes="${FLEET_MINUTES:-20}"
+  SEEDS="${FLEET_SEEDS:-1 2 3}"
+  RUNS="$out/runs"
+  local bin="$BUILD_DIR/bin/flotilla" started=$SECONDS k
+  mkdir -p "$RUNS"
+  log "fleet: seeds $SEEDS, $minutes min each; output in $out"
+  for seed in $SEEDS; do paper_run experiment_mixed_fleet.textproto "$seed" "$minutes" "$RUNS/mixed-s$seed"; done
+  local table="$out/results.md"
+  {
+    echo "# One policy for any fleet size ($(date -u +%Y-%m-%d), seeds: $SEEDS)"
+    echo
+    echo "Trained on paper_2usv, paper_3usv and paper_4usv at once; 500 episodes from seed 1 per K."
+    echo
+    echo "| scenario | controller | success | USV collision | obstacle collision | obstacle critical area | mean return |"
+    echo "| --- | --- | --- | --- | --- | --- | --- |"
+    for k in 2 3 4 5 6 7 8; do
+      # shellcheck disable=SC2046
+      eval_rows "fleet_size/slots_${k}usv" --policy $(policies_of mixed) | sed "s/| learned,/| shared policy,/"
+      eval_rows "paper_${k}usv" --controller apf
+    done
+  } >"$table"
+  "$bin" render --policy "$RUNS/mixed-s${SEEDS%% *}/policy.pb" \
+    --config "$ROOT/deploy/configs/fleet_size/slots_8usv.textproto" --seed 2 --out "$out/fig7_8usv.png"
+  cat "$table"
+  log "done in $(((SECONDS - started) / 60)) min: $out ($table, fig7_8usv.png)"
+}
+
 # libFuzzer on every parser of outside input (tests/fuzz/), each target for SECONDS, in
 # build-fuzz/ (clang-14, ASan + UBSan, every library instrumented). Corpora grow in
 # build-fuzz/corpus/TARGET, seeded from deploy/configs/ (text), make_fuzz_seeds (binary
@@ -412,13 +450,14 @@ case "${1:-}" in
   test) setup; build; run_tests ;;
   train) setup; build; train "${2:-2usv}" ;;
   paper) setup; build; paper ;;
+  fleet) setup; build; fleet ;;
   fuzz) setup; fuzz "${2:-600}" ;;
   test-asan) setup; test_asan ;;
   test-tsan) setup; test_tsan ;;
   soak) setup; build; soak "${2:-15}" ;;
   bench) setup; build; bench ;;
   *)
-    sed -n '2,29p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+    sed -n '2,36p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
     [ -n "${1:-}" ] && { log "unknown verb '$1'"; exit 2; }
     exit 2
     ;;

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <utility>
 
+#include "common/parallel_for.h"
 #include "common/rng.h"
 #include "common/rng_streams.h"
 #include "learner/networks.h"
@@ -108,7 +109,9 @@ struct SharedMaddpgTrainer::Impl {
         critic(s.obs_dim + s.action_dim, c.critic_hidden, ~c.seed),
         target_critic(s.obs_dim + s.action_dim, c.critic_hidden, ~c.seed),
         actor_opt(actor->parameters(), torch::optim::AdamOptions(c.actor_lr)),
-        critic_opt(critic->parameters(), torch::optim::AdamOptions(c.critic_lr)) {
+        critic_opt(critic->parameters(), torch::optim::AdamOptions(c.critic_lr)),
+        workers(std::max(1, std::min(c.threads, c.batch_size))),
+        pool(workers) {
     const size_t b = static_cast<size_t>(c.batch_size), k = static_cast<size_t>(s.num_agents);
     obs.resize(b * k * s.obs_dim);
     next_obs.resize(obs.size());
@@ -135,6 +138,39 @@ struct SharedMaddpgTrainer::Impl {
   std::vector<float> obs, next_obs, actions, rewards, terminal;
   std::vector<uint64_t> versions;
   int64_t updates = 0;
+  int workers;
+  ParallelFor pool;
+
+  // Each worker takes rows [B w / W, B (w + 1) / W) of the batch; loss(w, begin, n) is its
+  // share of a loss already divided by the whole batch's count. Their gradients of `params`
+  // are summed in worker order (so the result does not depend on timing), clipped and
+  // stepped. Returns the summed loss.
+  template <class Loss>
+  double Step(const std::vector<torch::Tensor>& params, torch::optim::Adam& opt, Loss loss) {
+    std::vector<std::vector<torch::Tensor>> grads(static_cast<size_t>(workers));
+    std::vector<double> losses(static_cast<size_t>(workers));
+    const int64_t b = config.batch_size;
+    auto run = [&](size_t first, size_t last) {
+      for (size_t w = first; w < last; ++w) {
+        const int64_t begin = b * static_cast<int64_t>(w) / workers;
+        const int64_t end = b * static_cast<int64_t>(w + 1) / workers;
+        const torch::Tensor l = loss(begin, end - begin);
+        grads[w] = torch::autograd::grad({l}, params);
+        losses[w] = l.item<double>();
+      }
+    };
+    pool.Run(static_cast<size_t>(workers), run);
+    double total = 0;
+    for (size_t w = 0; w < grads.size(); ++w) {
+      total += losses[w];
+      if (w == 0) continue;
+      for (size_t i = 0; i < params.size(); ++i) grads[0][i].add_(grads[w][i]);
+    }
+    for (size_t i = 0; i < params.size(); ++i) params[i].mutable_grad() = grads[0][i];
+    torch::nn::utils::clip_grad_norm_(params, config.grad_clip);
+    opt.step();
+    return total;
+  }
 };
 
 SharedMaddpgTrainer::SharedMaddpgTrainer(const TrainerSettings& settings, const EnvSpec& spec)
@@ -166,44 +202,43 @@ UpdateStats SharedMaddpgTrainer::Update(ReplayTable& table, uint64_t version) {
   const torch::Tensor r = m.Batch(m.rewards, 1).squeeze(-1);
   const torch::Tensor done = m.Batch(m.terminal, 1).squeeze(-1);
   const torch::Tensor mask = Present(o);
-  const torch::Tensor present = mask.sum().clamp_min(1.0);
+  // Losses are means over the whole batch's USV rows, whichever worker computes a share.
+  const double present = std::max(1.0, mask.sum().item<double>());
+  auto rows = [](const torch::Tensor& t, int64_t begin, int64_t n) {
+    return t.narrow(0, begin, n);
+  };
 
-  torch::Tensor y;
-  {
-    torch::NoGradGuard no_grad;
-    const torch::Tensor a2 = m.target_actor->forward(o2);
-    const torch::Tensor q2 = m.target_critic->forward(torch::cat({o2, a2}, -1), Present(o2));
-    y = TdTarget(r, done, q2, m.config.gamma);
-  }
-  const torch::Tensor x = torch::cat({o, a}, -1);
-  const torch::Tensor q = m.critic->forward(x, mask);
-  const torch::Tensor critic_loss = ((q - y).pow(2) * mask).sum() / present;
-  m.critic_opt.zero_grad();
-  critic_loss.backward();
-  torch::nn::utils::clip_grad_norm_(m.critic->parameters(), m.config.grad_clip);
-  m.critic_opt.step();
+  stats.critic_loss = m.Step(m.critic->parameters(), m.critic_opt, [&](int64_t b, int64_t n) {
+    const torch::Tensor mk = rows(mask, b, n);
+    torch::Tensor y;
+    {
+      torch::NoGradGuard no_grad;
+      const torch::Tensor next = rows(o2, b, n);
+      const torch::Tensor a2 = m.target_actor->forward(next);
+      const torch::Tensor q2 = m.target_critic->forward(torch::cat({next, a2}, -1), Present(next));
+      y = TdTarget(rows(r, b, n), rows(done, b, n), q2, m.config.gamma);
+    }
+    const torch::Tensor q = m.critic->forward(torch::cat({rows(o, b, n), rows(a, b, n)}, -1), mk);
+    return ((q - y).pow(2) * mk).sum() / present;
+  });
 
   // Each agent's own action comes from the actor; the others' stay as sampled (MADDPG), so
   // their pooled encoding is a constant of the actor step.
-  torch::Tensor pool;
-  {
-    torch::NoGradGuard no_grad;
-    pool = m.critic->Pool(x, mask);
-  }
-  const torch::Tensor mu = m.actor->forward(o);
-  const torch::Tensor q_mu = m.critic->Head(m.critic->Self(torch::cat({o, mu}, -1)), pool);
-  const torch::Tensor actor_loss = -(q_mu * mask).sum() / present +
-                                   m.config.action_l2 * (mu.pow(2).mean(-1) * mask).sum() / present;
-  m.actor_opt.zero_grad();
-  actor_loss.backward();
-  torch::nn::utils::clip_grad_norm_(m.actor->parameters(), m.config.grad_clip);
-  m.actor_opt.step();
+  stats.actor_loss = m.Step(m.actor->parameters(), m.actor_opt, [&](int64_t b, int64_t n) {
+    const torch::Tensor ob = rows(o, b, n), mk = rows(mask, b, n);
+    torch::Tensor pool;
+    {
+      torch::NoGradGuard no_grad;
+      pool = m.critic->Pool(torch::cat({ob, rows(a, b, n)}, -1), mk);
+    }
+    const torch::Tensor mu = m.actor->forward(ob);
+    const torch::Tensor q_mu = m.critic->Head(m.critic->Self(torch::cat({ob, mu}, -1)), pool);
+    return (-(q_mu * mk).sum() + m.config.action_l2 * (mu.pow(2).mean(-1) * mk).sum()) / present;
+  });
 
   SoftUpdate(*m.target_actor, *m.actor, m.config.tau);
   SoftUpdate(*m.target_critic, *m.critic, m.config.tau);
   ++m.updates;
-  stats.critic_loss = critic_loss.item<double>();
-  stats.actor_loss = actor_loss.item<double>();
   return stats;
 }
 

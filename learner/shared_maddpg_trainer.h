@@ -24,7 +24,8 @@ namespace flotilla::learner {
 // Data path of Update(): ReplayTable.Sample -> tensors [B][K][...] -> target actions and TD
 // targets -> critic loss, clipped Adam step -> actor loss through the critic with each agent's
 // own action replaced by the actor's, clipped Adam step -> soft target updates. Autograd does
-// the gradients (the per-agent trainer's hand-written passes assume a fixed K).
+// the gradients (the per-agent trainer's hand-written passes assume a fixed K); settings.threads
+// workers each take a share of the batch, their gradients summed in worker order.
 class SharedMaddpgTrainer : public ReplayTrainer {
  public:
   // Settings as learner.trainer (idl/experiment.proto); critic_hidden's first width is the

@@ -18,6 +18,7 @@
 #include "common/rng_streams.h"
 #include "learner/compute_threads.h"
 #include "learner/maddpg_trainer.h"
+#include "learner/shared_maddpg_trainer.h"
 #include "tools/commands.h"
 
 namespace flotilla::tools {
@@ -118,7 +119,15 @@ int RunBenchLearner(const BenchLearnerFlags& f) {
     for (uint8_t& x : d) x = rng.Below(50) == 0;
     table.Insert({o.data(), a.data(), r.data(), o.data(), d.data(), chunk, 0, 0});
   }
-  learner::MaddpgTrainer trainer(c, shape);
+  // policy.shared in the experiment: the shared actor and pooled critic (autograd), whose
+  // FLOPs this command does not count.
+  std::unique_ptr<learner::ReplayTrainer> made;
+  if (c.shared) {
+    made = std::make_unique<learner::SharedMaddpgTrainer>(c, shape);
+  } else {
+    made = std::make_unique<learner::MaddpgTrainer>(c, shape);
+  }
+  learner::ReplayTrainer& trainer = *made;
   using Clock = std::chrono::steady_clock;
   for (int i = 0; i < 5; ++i) trainer.Update(table, 0);  // warm up allocator and caches
   const auto start = Clock::now();
@@ -130,6 +139,21 @@ int RunBenchLearner(const BenchLearnerFlags& f) {
     elapsed = std::chrono::duration<double>(Clock::now() - start).count();
   } while (elapsed < f.seconds);
   const double rate = updates / elapsed;
+  if (c.shared) {
+    if (f.json) {
+      const nlohmann::ordered_json j = {
+          {"bench", "learner"}, {"trainer", "shared"},   {"agents", f.agents},
+          {"obs", f.obs},       {"batch", c.batch_size}, {"threads", c.threads},
+          {"seconds", elapsed}, {"updates", updates},    {"updates_per_s", rate}};
+      std::cout << j.dump() << "\n";
+    } else {
+      std::printf(
+          "shared actor, pooled critic: %d agent rows, obs %d, batch %d, %d thread(s): "
+          "%.1f updates/s\n",
+          f.agents, f.obs, c.batch_size, c.threads, rate);
+    }
+    return 0;
+  }
   const double gflops = rate * UpdateFlops(f, c) / 1e9;
   const int64_t rows_per_worker = c.batch_size / std::max(1, c.threads);
   const double limit_gflops = GemmLimitGflops(c.threads, rows_per_worker, 1.0);

@@ -118,6 +118,23 @@ TEST(SharedMaddpgTrainerTest, WhatPaddedRowsHoldChangesNoUpdate) {
   EXPECT_GT(moved, 1e-3);
 }
 
+TEST(SharedMaddpgTrainerTest, TwoWorkersMakeTheUpdateOfOne) {
+  ReplayTable t1(kSpec, 1000, 5), t2(kSpec, 1000, 5);
+  Fill(t1, 300, 0.0f);
+  Fill(t2, 300, 0.0f);
+  TrainerSettings two = Settings();
+  two.threads = 2;
+  SharedMaddpgTrainer a(Settings(), kSpec), b(two, kSpec);
+  for (int u = 0; u < 4; ++u) {
+    const UpdateStats sa = a.Update(t1, 1), sb = b.Update(t2, 1);
+    EXPECT_NEAR(sa.critic_loss, sb.critic_loss, 1e-5);
+    EXPECT_NEAR(sa.actor_loss, sb.actor_loss, 1e-5);
+  }
+  const std::vector<float>& wa = a.Policy().agents[0][1].weight;
+  const std::vector<float>& wb = b.Policy().agents[0][1].weight;
+  for (size_t i = 0; i < wa.size(); ++i) ASSERT_NEAR(wa[i], wb[i], 1e-5) << i;
+}
+
 TEST(SharedMaddpgTrainerTest, TheCriticFitsAFixedBatch) {
   ReplayTable table(kSpec, 1000, 5);
   Fill(table, 200, 0.0f, /*learnable=*/true);
