@@ -390,6 +390,60 @@ TEST(LearnerProcessTest, TrainRunsACurriculumStageThenTheFinalScenarioFromItsNet
   EXPECT_TRUE(final_metrics.good());
 }
 
+// Fleets of 2, 3 and 4 USVs in one run (mixed_2_4usv, padded to 4 rows) train one shared
+// actor through the real processes; its policy.pb then acts in a fleet of 2 and one of 8.
+TEST(LearnerProcessTest, AMixedFleetRunTrainsOneSharedPolicyThatActsInAnyFleet) {
+  testing::TempDir dir;
+  const std::string exp = dir.path() + "/experiment.textproto";
+  std::ofstream(exp) << "name: \"mixed\"\n"
+                     << "scenario_file: \"" << FLOTILLA_SOURCE_DIR
+                     << "/deploy/configs/fleet_size/mixed_2_4usv.textproto\"\n"
+                     << "actor { envs: 6 max_env_steps_per_s: 3000 "
+                     << "exploration { warmup_steps: 300 } }\n"
+                     << "policy { hidden: 16 shared: true }\n"
+                     << "learner { min_size_to_sample: 500 threads: 2 trainer { batch_size: 32 } "
+                     << "eval_every: 50 eval_episodes: 6 publish_every: 10 }\n";
+  const std::string run_dir = dir.path() + "/run";
+  auto train = Subprocess::Spawn({testing::FlotillaBinary(), "train", "--config", exp,
+                                  "--max-updates", "120", "--run-dir", run_dir},
+                                 true);
+  ASSERT_TRUE(train.ok());
+  const std::string out = train.value().ReadAll();
+  ASSERT_EQ(train.value().Wait(), 0) << out;
+  policy::PolicyMeta meta;
+  auto policy = policy::LoadPolicy(run_dir + "/policy.pb", &meta);
+  ASSERT_TRUE(policy.ok()) << policy.status().message();
+  EXPECT_EQ(policy.value().agents.size(), 1u);  // one network for every USV
+  EXPECT_EQ(meta.observation, "SLOTS");
+  EXPECT_GE(meta.version, 120u);
+  for (const char* fleet : {"slots_2usv", "slots_8usv"}) {
+    auto eval = Subprocess::Spawn(
+        {testing::FlotillaBinary(), "eval", "--policy", run_dir + "/policy.pb", "--config",
+         std::string(FLOTILLA_SOURCE_DIR) + "/deploy/configs/fleet_size/" + fleet + ".textproto",
+         "--episodes", "2", "--json"},
+        true);
+    ASSERT_TRUE(eval.ok());
+    const std::string result = eval.value().ReadAll();
+    EXPECT_EQ(eval.value().Wait(), 0) << fleet << ": " << result;
+    EXPECT_NE(result.find("\"success_rate\""), std::string::npos) << result;
+  }
+  // A per-agent policy cannot act for a padded, mixed fleet: refused before anything starts.
+  const std::string per_agent = dir.path() + "/per_agent.textproto";
+  std::ifstream in(exp);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  text.replace(text.find(" shared: true"), 13, "");
+  std::ofstream(per_agent) << text;
+  auto refused =
+      Subprocess::Spawn({"/bin/sh", "-c",
+                         testing::FlotillaBinary() + " train --config '" + per_agent +
+                             "' --max-updates 10 --run-dir '" + dir.path() + "/run2' 2>&1"},
+                        true);
+  ASSERT_TRUE(refused.ok());
+  const std::string why = refused.value().ReadAll();
+  EXPECT_NE(refused.value().Wait(), 0) << why;
+  EXPECT_NE(why.find("set policy { shared: true }"), std::string::npos) << why;
+}
+
 TEST(LearnerProcessTest, ACurriculumStageOfAnotherShapeIsRefusedBeforeAnythingStarts) {
   testing::TempDir dir;
   const std::string exp = WriteLearnerExperiment(dir);
