@@ -274,7 +274,7 @@ fleet() {
   mkdir -p "$RUNS"
   log "fleet: seeds $SEEDS, $minutes min each; output in $out"
   for seed in $SEEDS; do paper_run experiment_mixed_fleet.textproto "$seed" "$minutes" "$RUNS/mixed-s$seed"; done
-  local table="$out/results.md"
+  local table="$out/results.md" curve="$out/fleet_size.dat"
   {
     echo "# One policy for any fleet size ($(date -u +%Y-%m-%d), seeds: $SEEDS)"
     echo
@@ -288,10 +288,38 @@ fleet() {
       eval_rows "paper_${k}usv" --controller apf
     done
   } >"$table"
+  # Success and USV collisions against K: the policies' IQM with its 95 % interval, and APF.
+  echo "# K success_iqm ci_low ci_high apf_success usv_collision_iqm apf_usv_collision" >"$curve"
+  for k in 2 3 4 5 6 7 8; do
+    # shellcheck disable=SC2046
+    "$bin" eval --policy $(policies_of mixed) --config "$ROOT/deploy/configs/fleet_size/slots_${k}usv.textproto" \
+      --episodes 500 --seed 1 --json | tail -1 >"$out/policy_$k.json"
+    "$bin" eval --controller apf --config "$ROOT/deploy/configs/paper_${k}usv.textproto" \
+      --episodes 500 --seed 1 --json >"$out/apf_$k.json"
+    jq -rs --arg k "$k" '.[0] as $p | .[1] as $a |
+      "\($k) \($p.success_rate_iqm // $p.success_rate) \($p.success_rate_ci_low // $p.success_rate) \($p.success_rate_ci_high // $p.success_rate) \($a.success_rate) \($p.usv_collision_rate_iqm // $p.usv_collision_rate) \($a.usv_collision_rate)"' \
+      "$out/policy_$k.json" "$out/apf_$k.json" >>"$curve"
+  done
+  gnuplot <<GP
+set terminal pngcairo size 960,600 enhanced font 'DejaVu Sans,11'
+set output '$out/fleet_size.png'
+set title 'One shared policy trained on 2-4 USVs, on fleets of 2 to 8 (500 episodes each)'
+set xlabel 'USVs (K)'
+set ylabel 'share of episodes'
+set yrange [0:1.05]
+set xtics 1
+set key right center
+set xrange [1.8:8.2]
+set grid
+plot '$curve' using 1:2:3:4 with yerrorlines lw 2 title 'shared policy: success (IQM, 95 % CI)', \
+     '' using 1:5 with linespoints lw 2 title 'APF: success', \
+     '' using 1:6 with linespoints dt 2 lw 2 title 'shared policy: USV collision (IQM)', \
+     '' using 1:7 with linespoints dt 2 lw 2 title 'APF: USV collision'
+GP
   "$bin" render --policy "$RUNS/mixed-s${SEEDS%% *}/policy.pb" \
     --config "$ROOT/deploy/configs/fleet_size/slots_8usv.textproto" --seed 2 --out "$out/fig7_8usv.png"
   cat "$table"
-  log "done in $(((SECONDS - started) / 60)) min: $out ($table, fig7_8usv.png)"
+  log "done in $(((SECONDS - started) / 60)) min: $out ($table, fleet_size.png, fig7_8usv.png)"
 }
 
 # libFuzzer on every parser of outside input (tests/fuzz/), each target for SECONDS, in
