@@ -26,8 +26,21 @@ void Gemm(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k, const flo
 #else
 #define FLOTILLA_VECTOR_CLONES __attribute__((target_clones("avx512f", "avx2", "default")))
 #endif
-FLOTILLA_VECTOR_CLONES void Relu(float* y, int64_t n) {
-  for (int64_t i = 0; i < n; ++i) y[i] = std::max(y[i], 0.0f);
+
+// y[i][j] <- max(y[i][j] + b[j], 0) for rows x cols: the bias and the activation in one pass
+// over a GEMM's output (a bias copied in first cost a memmove call per row).
+FLOTILLA_VECTOR_CLONES void AddBiasRelu(float* y, const float* b, int64_t rows, int64_t cols) {
+  for (int64_t i = 0; i < rows; ++i) {
+    float* row = y + i * cols;
+    for (int64_t j = 0; j < cols; ++j) row[j] = std::max(row[j] + b[j], 0.0f);
+  }
+}
+
+FLOTILLA_VECTOR_CLONES void AddBias(float* y, const float* b, int64_t rows, int64_t cols) {
+  for (int64_t i = 0; i < rows; ++i) {
+    float* row = y + i * cols;
+    for (int64_t j = 0; j < cols; ++j) row[j] += b[j];
+  }
 }
 
 // g <- g where the ReLU's output a was positive, else 0.
@@ -74,19 +87,20 @@ const float* MlpPass::Forward(const float* params, const AgentRows& x,
       const float* w = p + layout_.weight_offset[li];
       const float* bias = p + layout_.bias_offset[li];
       float* y = Act(li, k);
-      // The bias first, so the GEMM adds onto it (beta 1) instead of zeroing y.
-      for (int64_t i = 0; i < n_; ++i) std::copy_n(bias, out, y + i * out);
       const float* input = l == 0 ? x.Row(k, 0) : Act(li - 1, k);
-      Gemm(false, false, n_, out, in, input, l == 0 ? x.ld : in, w, out, 1.0f, y, out);
+      Gemm(false, false, n_, out, in, input, l == 0 ? x.ld : in, w, out, 0.0f, y, out);
       if (l == 0 && extra != nullptr) {
         const int64_t off = extra->offset[static_cast<size_t>(k)];
         Gemm(false, false, n_, out, extra->cols, extra->rows.Row(k, 0), extra->rows.ld,
              w + off * out, out, 1.0f, y, out);
       }
       if (l + 1 < layers) {
-        Relu(y, n_ * out);
-      } else if (tanh_output_) {
-        for (int64_t i = 0; i < n_ * out; ++i) y[i] = std::tanh(y[i]);
+        AddBiasRelu(y, bias, n_, out);
+      } else {
+        AddBias(y, bias, n_, out);
+        if (tanh_output_) {
+          for (int64_t i = 0; i < n_ * out; ++i) y[i] = std::tanh(y[i]);
+        }
       }
     }
   }
