@@ -33,7 +33,7 @@
 #   PAPER_BASELINE_FLEETS, default "3 4", says on which of paper_3usv and paper_4usv);
 #   SOAK_DIR (default runs/soak-<time>), SOAK_SEED (the kill timetable's, default 1);
 #   FLEET_DIR (default runs/fleet-<time>), FLEET_SEEDS (default "1 2 3"), FLEET_MINUTES
-#   (default 20: three curriculum stages, each over the three fleet sizes).
+#   (default 26: three curriculum stages, each over the three fleet sizes).
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -267,7 +267,7 @@ paper() {
 # K from 2 to 8 (fleet_size/slots_Kusv observes paper_Kusv with the policy's layout; APF
 # reads the world, so paper_Kusv gives it the same episodes), and renders K = 8.
 fleet() {
-  local out="${FLEET_DIR:-$ROOT/runs/fleet-$(date +%Y%m%d-%H%M%S)}" minutes="${FLEET_MINUTES:-20}"
+  local out="${FLEET_DIR:-$ROOT/runs/fleet-$(date +%Y%m%d-%H%M%S)}" minutes="${FLEET_MINUTES:-26}"
   SEEDS="${FLEET_SEEDS:-1 2 3}"
   RUNS="$out/runs"
   local bin="$BUILD_DIR/bin/flotilla" started=$SECONDS k
