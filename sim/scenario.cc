@@ -1,8 +1,8 @@
 #include "sim/scenario.h"
 
-#include <cmath>
-
 #include <algorithm>
+#include <cmath>
+#include <filesystem>
 
 #include "common/textproto.h"
 #include "idl/scenario.pb.h"
@@ -256,6 +256,11 @@ Result<ScenarioConfig> ValidateMix(const proto::Scenario& p, const TextProtoFile
     const std::string& file = p.mix_scenario_files(i);
     const std::string path = file.empty() || file[0] == '/' ? file : dir + file;
     const std::string field = "mix_scenario_files[" + std::to_string(i) + "]";
+    std::error_code ec;
+    if (!std::filesystem::is_regular_file(path, ec)) {
+      // Not only missing files: a device or a pipe would block the read.
+      return Status::BadInput(where.Error(field, path + " is not a scenario file"));
+    }
     proto::Scenario m;
     TextProtoFile member_file;
     if (Status s = member_file.ParseFile(path, &m); !s.ok()) {

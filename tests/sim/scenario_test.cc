@@ -226,6 +226,10 @@ TEST(ScenarioTest, AMixRefusesWorldFieldsMismatchedObservationsAndTooFewSlots) {
   ASSERT_FALSE(missing.ok());
   EXPECT_NE(missing.status().message().find("mix_scenario_files[0]"), std::string::npos)
       << missing.status().message();
+  Result<ScenarioConfig> device = Mix("mix_scenario_files: \"/dev/zero\"\n");
+  ASSERT_FALSE(device.ok());
+  EXPECT_NE(device.status().message().find("/dev/zero is not a scenario file"), std::string::npos)
+      << device.status().message();
   EXPECT_TRUE(Mix(members + "observation: SLOTS\nobserved_obstacles: 3\n").ok());
 }
 
