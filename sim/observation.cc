@@ -73,6 +73,20 @@ void SortByKey(float* key, int* index, int n) {
   }
 }
 
+// The k points other than `skip`, by squared distance to p (ties by index): n = k - 1
+// entries of (key, index).
+int NearestOthers(const std::vector<Vec2>& points, int k, int skip, Vec2 p, float* key,
+                  int* index) {
+  int n = 0;
+  for (int j = 0; j < k; ++j) {
+    if (j == skip) continue;
+    key[n] = Norm2(points[j] - p);
+    index[n++] = j;
+  }
+  SortByKey(key, index, n);
+  return n;
+}
+
 }  // namespace
 
 float* ObservationWriter::WriteObstacleSlots(const WorldState& w, Vec2 p, float* o) const {
@@ -120,13 +134,7 @@ void ObservationWriter::WriteLocal(N fixed, const WorldState& w, int i, float* r
   *o++ = t.x;
   *o++ = t.y;
 
-  int n = 0;
-  for (int j = 0; j < k; ++j) {
-    if (j == mine) continue;
-    key[n] = Norm2(w.targets[j] - p);
-    index[n++] = j;
-  }
-  SortByKey(key, index, n);
+  int n = NearestOthers(w.targets, k, mine, p, key, index);
   for (int a = 0; a < n; ++a) {
     const Vec2 r = w.targets[index[a]] - p;
     *o++ = r.x;
@@ -135,13 +143,7 @@ void ObservationWriter::WriteLocal(N fixed, const WorldState& w, int i, float* r
 
   o = WriteObstacleSlots(w, p, o);
 
-  n = 0;
-  for (int j = 0; j < k; ++j) {
-    if (j == i) continue;
-    key[n] = Norm2(w.pos[j] - p);
-    index[n++] = j;
-  }
-  SortByKey(key, index, n);
+  n = NearestOthers(w.pos, k, i, p, key, index);
   const float rho2 = cfg_.rho_c * cfg_.rho_c;
   for (int a = 0; a < n; ++a) {
     const int j = index[a];
@@ -213,13 +215,7 @@ void ObservationWriter::WriteSlots(N fixed, const WorldState& w, int i, float* r
   *o++ = t.x;
   *o++ = t.y;
 
-  int n = 0;
-  for (int j = 0; j < k; ++j) {
-    if (j == mine) continue;
-    key[n] = Norm2(w.targets[j] - p);
-    index[n++] = j;
-  }
-  SortByKey(key, index, n);
+  int n = NearestOthers(w.targets, k, mine, p, key, index);
   for (int a = 0; a < m; ++a) {
     if (a < n) {
       const Vec2 r = w.targets[index[a]] - p;
@@ -233,13 +229,7 @@ void ObservationWriter::WriteSlots(N fixed, const WorldState& w, int i, float* r
 
   o = WriteObstacleSlots(w, p, o);
 
-  n = 0;
-  for (int j = 0; j < k; ++j) {
-    if (j == i) continue;
-    key[n] = Norm2(w.pos[j] - p);
-    index[n++] = j;
-  }
-  SortByKey(key, index, n);
+  n = NearestOthers(w.pos, k, i, p, key, index);
   const float rho2 = cfg_.rho_c * cfg_.rho_c;
   for (int a = 0; a < m; ++a) {
     if (a < n) {
