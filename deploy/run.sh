@@ -278,7 +278,8 @@ fleet() {
   {
     echo "# One policy for any fleet size ($(date -u +%Y-%m-%d), seeds: $SEEDS)"
     echo
-    echo "Trained on paper_2usv, paper_3usv and paper_4usv at once; 500 episodes from seed 1 per K."
+    echo "Trained on fleets of 2, 3 and 4 USVs at once (fleet_size/mixed_2_4usv: paper_{2,3,4}usv," \
+      "paper_{3,4}usv_open, paper_4usv_dense); 500 episodes from seed 1 per scenario."
     echo
     echo "| scenario | controller | success | USV collision | obstacle collision | obstacle critical area | mean return |"
     echo "| --- | --- | --- | --- | --- | --- | --- |"
@@ -286,6 +287,12 @@ fleet() {
       # shellcheck disable=SC2046
       eval_rows "fleet_size/slots_${k}usv" --policy $(policies_of mixed) | sed "s/| learned,/| shared policy,/"
       eval_rows "paper_${k}usv" --controller apf
+    done
+    # Open water, which the final stage keeps training on: what the policy kept of stage 1.
+    for k in 3 4; do
+      # shellcheck disable=SC2046
+      eval_rows "fleet_size/slots_${k}usv_open" --policy $(policies_of mixed) | sed "s/| learned,/| shared policy,/"
+      eval_rows "paper_${k}usv_open" --controller apf
     done
   } >"$table"
   # Success and USV collisions against K: the policies' IQM with its 95 % interval, and APF.

@@ -192,16 +192,18 @@ Result<ScenarioConfig> Mix(const std::string& text) {
 
 TEST(ScenarioTest, AMixPadsItsMembersToTheLargestFleetAndObservesThemAlike) {
   const ScenarioConfig mix = testing::LoadDeployConfig("fleet_size/mixed_2_4usv.textproto");
-  ASSERT_EQ(mix.mix.size(), 3u);
+  ASSERT_EQ(mix.mix.size(), 6u);
   EXPECT_EQ(mix.name, "mixed_2_4usv");
   EXPECT_EQ(mix.agent_rows(), 4);
-  for (int m = 0; m < 3; ++m) {
-    EXPECT_EQ(mix.Member(m).num_usvs, m + 2);
+  const int usvs[] = {2, 3, 4, 3, 4, 4};
+  for (int m = 0; m < 6; ++m) {
+    EXPECT_EQ(mix.Member(m).num_usvs, usvs[m]);
     EXPECT_EQ(mix.Member(m).agent_rows(), 4);
     EXPECT_EQ(mix.Member(m).observation, ScenarioConfig::Observation::kSlots);
     EXPECT_EQ(mix.Member(m).observed_obstacles, 3);
   }
-  EXPECT_EQ(&mix.Member(4), &mix.mix[1]);  // env 4 runs member 4 mod 3
+  EXPECT_EQ(mix.Member(5).name, "paper_4usv_dense");
+  EXPECT_EQ(&mix.Member(7), &mix.mix[1]);  // env 7 runs member 7 mod 6
 }
 
 TEST(ScenarioTest, AMixRefusesWorldFieldsMismatchedObservationsAndTooFewSlots) {
