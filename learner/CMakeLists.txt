@@ -7,3 +7,6 @@ target_link_libraries(flotilla_learner PUBLIC flotilla_policy flotilla_sim floti
                       nlohmann_json::nlohmann_json "${TORCH_LIBRARIES}" BLAS::BLAS
                       ${CMAKE_DL_LIBS})
 target_compile_options(flotilla_learner PRIVATE ${FLOTILLA_WARNINGS})
+# sqrt never sets errno: without this GCC keeps a call to sqrtf beside each vector square
+# root of the Adam step (networks.cc), and that loop does not vectorise.
+target_compile_options(flotilla_learner PRIVATE -fno-math-errno)

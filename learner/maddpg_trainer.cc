@@ -180,25 +180,21 @@ struct MaddpgTrainer::Impl {
                           w.actor_grad.data_ptr<float>());
   }
 
-  // Runs one gradient phase on all workers, sums their gradients, clips them per agent and
-  // steps the optimiser. Returns the summed loss.
+  // Runs one gradient phase on all workers, then one Adam step on the sum of their
+  // gradients, clipped per agent. Returns the summed loss.
   double Step(void (Impl::*grads)(WorkerState&), torch::Tensor WorkerState::*grad,
               torch::Tensor& params, torch::optim::Adam& opt) {
     auto run = [&](size_t begin, size_t end) {
       for (size_t w = begin; w < end; ++w) (this->*grads)(*state[w]);
     };
     pool.Run(state.size(), run);
-    torch::NoGradGuard no_grad;
-    torch::Tensor& sum = (*state[0]).*grad;
-    double loss = state[0]->loss;
-    for (size_t w = 1; w < state.size(); ++w) {
-      sum.add_((*state[w]).*grad);
-      loss += state[w]->loss;
+    double loss = 0;
+    worker_grads.clear();
+    for (const auto& w : state) {
+      worker_grads.push_back(((*w).*grad).data_ptr<float>());
+      loss += w->loss;
     }
-    std::vector<torch::Tensor> g = {sum};
-    ClipGradNormPerAgent(g, config.grad_clip);
-    params.mutable_grad() = sum;
-    opt.step();
+    ClippedAdamStep(opt, params, worker_grads, config.grad_clip);
     return loss;
   }
 
@@ -211,6 +207,7 @@ struct MaddpgTrainer::Impl {
   int workers;
   ParallelFor pool;
   std::vector<std::unique_ptr<WorkerState>> state;
+  std::vector<const float*> worker_grads;  // Step's: each worker's gradient, in worker order
   std::vector<int64_t> own_action_offset;  // where agent i's action sits in critic i's input
   std::vector<float> obs, actions, rewards, next_obs, terminal;  // the sampled batch
   std::vector<uint64_t> versions;
@@ -284,7 +281,8 @@ UpdateStats MaddpgTrainer::Update(ReplayTable& table, uint64_t version) {
   Impl& m = *impl_;
   table.Sample(m.config.batch_size,
                {m.obs.data(), m.actions.data(), m.rewards.data(), m.next_obs.data(),
-                m.terminal.data(), m.versions.data(), nullptr});
+                m.terminal.data(), m.versions.data(), nullptr},
+               &m.pool);
   UpdateStats stats;
   for (uint64_t v : m.versions) {
     const uint64_t lag = version >= v ? version - v : 0;

@@ -1,7 +1,10 @@
 #include "learner/networks.h"
 
+#include <algorithm>
 #include <cmath>
+#include <memory>
 #include <sstream>
+#include <stdexcept>
 
 #include "common/rng.h"
 #include "common/rng_streams.h"
@@ -89,6 +92,74 @@ void ClipGradNormPerAgent(std::vector<torch::Tensor>& grads, double max_norm) {
     std::vector<int64_t> shape(static_cast<size_t>(g.dim()), 1);
     shape[0] = g.size(0);
     g.mul_(coef.view(shape));
+  }
+}
+
+void ClippedAdamStep(torch::optim::Adam& opt, const torch::Tensor& params,
+                     const std::vector<const float*>& grads, double max_norm) {
+  torch::NoGradGuard no_grad;
+  auto& group = opt.param_groups().at(0);
+  if (opt.param_groups().size() != 1 || group.params().size() != 1 ||
+      !group.params()[0].is_same(params) || params.dim() != 2 || !params.is_contiguous() ||
+      params.scalar_type() != torch::kFloat) {
+    throw std::logic_error("ClippedAdamStep: the optimiser must hold just this [K, P] tensor");
+  }
+  const auto& options = static_cast<const torch::optim::AdamOptions&>(group.options());
+  if (options.weight_decay() != 0 || options.amsgrad()) {
+    throw std::logic_error("ClippedAdamStep: weight decay and amsgrad are not written out");
+  }
+  // The key and the lazily made state are those of torch's own step.
+  const std::string key = c10::guts::to_string(params.unsafeGetTensorImpl());
+  auto found = opt.state().find(key);
+  if (found == opt.state().end()) {
+    auto fresh = std::make_unique<torch::optim::AdamParamState>();
+    fresh->step(0);
+    fresh->exp_avg(torch::zeros_like(params, torch::MemoryFormat::Preserve));
+    fresh->exp_avg_sq(torch::zeros_like(params, torch::MemoryFormat::Preserve));
+    found = opt.state().emplace(key, std::move(fresh)).first;
+  }
+  auto& state = static_cast<torch::optim::AdamParamState&>(*found->second);
+  state.step(state.step() + 1);
+  const double beta1 = std::get<0>(options.betas()), beta2 = std::get<1>(options.betas());
+  const double correction1 = 1.0 - std::pow(beta1, static_cast<double>(state.step()));
+  const double correction2 = 1.0 - std::pow(beta2, static_cast<double>(state.step()));
+  const float b1 = static_cast<float>(beta1), b2 = static_cast<float>(beta2);
+  const float keep1 = static_cast<float>(1.0 - beta1), keep2 = static_cast<float>(1.0 - beta2);
+  const float root2 = static_cast<float>(std::sqrt(correction2));
+  const float eps = static_cast<float>(options.eps());
+  const float step_size = static_cast<float>(options.lr() / correction1);
+  const int64_t agents = params.size(0), per_agent = params.size(1);
+  float* p = params.data_ptr<float>();
+  float* m = state.exp_avg().data_ptr<float>();
+  float* v = state.exp_avg_sq().data_ptr<float>();
+  std::vector<float> sum(static_cast<size_t>(per_agent));
+  for (int64_t k = 0; k < agents; ++k) {
+    const int64_t row = k * per_agent;
+    float* __restrict g = sum.data();
+    std::copy_n(grads.at(0) + row, per_agent, g);
+    for (size_t w = 1; w < grads.size(); ++w) {
+      const float* __restrict add = grads[w] + row;
+      for (int64_t j = 0; j < per_agent; ++j) g[j] += add[j];
+    }
+    // Eight partial sums, so that the loop vectorises (one chain would wait on every add).
+    double part[8] = {};
+    int64_t j = 0;
+    for (; j + 8 <= per_agent; j += 8) {
+      for (int l = 0; l < 8; ++l) part[l] += static_cast<double>(g[j + l]) * g[j + l];
+    }
+    for (; j < per_agent; ++j) part[0] += static_cast<double>(g[j]) * g[j];
+    double sq = 0;
+    for (double x : part) sq += x;
+    const float scale = static_cast<float>(std::min(1.0, max_norm / (std::sqrt(sq) + 1e-6)));
+    float* __restrict pk = p + row;
+    float* __restrict mk = m + row;
+    float* __restrict vk = v + row;
+    for (j = 0; j < per_agent; ++j) {
+      const float grad = g[j] * scale;
+      mk[j] = mk[j] * b1 + keep1 * grad;
+      vk[j] = vk[j] * b2 + keep2 * grad * grad;
+      pk[j] -= step_size * mk[j] / (std::sqrt(vk[j]) / root2 + eps);
+    }
   }
 }
 

@@ -63,6 +63,14 @@ Status LoadShapeChecked(torch::serialize::InputArchive& archive, const std::stri
 // is at most max_norm (torch's clip_grad_norm_, per agent). grads[i] is [K, ...].
 void ClipGradNormPerAgent(std::vector<torch::Tensor>& grads, double max_norm);
 
+// One Adam step of `opt` on its only parameter, the [K, P] tensor `params`, whose gradient
+// is the sum of `grads` (each [K][P], added in order) with each agent's row scaled as
+// ClipGradNormPerAgent does. One loop instead of torch's sum, clip and step, about twenty
+// small tensor ops that ran serially between the parallel phases of an update. The moments
+// stay in `opt`'s state, so its checkpoints are unchanged. Refuses weight decay and amsgrad.
+void ClippedAdamStep(torch::optim::Adam& opt, const torch::Tensor& params,
+                     const std::vector<const float*>& grads, double max_norm);
+
 // theta' <- tau * theta + (1 - tau) * theta' for every parameter (the paper's text; its
 // Algorithm 1 prints it the wrong way round).
 void SoftUpdate(StackedMlpImpl& target, const StackedMlpImpl& source, double tau);

@@ -45,18 +45,40 @@ void ReplayTable::Insert(const TransitionRows& rows) {
   }
 }
 
-void ReplayTable::Sample(int batch, const SampleBuffers& out) {
+void ReplayTable::Sample(int batch, const SampleBuffers& out, ParallelFor* pool) {
   std::lock_guard<std::mutex> lock(mu_);
   if (size_ == 0) throw std::logic_error("ReplayTable: Sample() on an empty table");
-  for (int b = 0; b < batch; ++b) {
-    const size_t slot = rng_.Below(static_cast<uint32_t>(size_));
-    std::copy_n(obs_.begin() + slot * obs_row_, obs_row_, out.obs + b * obs_row_);
-    std::copy_n(next_obs_.begin() + slot * obs_row_, obs_row_, out.next_obs + b * obs_row_);
-    std::copy_n(actions_.begin() + slot * act_row_, act_row_, out.actions + b * act_row_);
-    std::copy_n(rewards_.begin() + slot * agent_row_, agent_row_, out.rewards + b * agent_row_);
-    std::copy_n(terminal_.begin() + slot * agent_row_, agent_row_, out.terminal + b * agent_row_);
-    if (out.policy_version != nullptr) out.policy_version[b] = version_[slot];
-    if (out.actor_id != nullptr) out.actor_id[b] = actor_[slot];
+  drawn_.resize(static_cast<size_t>(batch));
+  for (size_t& slot : drawn_) slot = rng_.Below(static_cast<uint32_t>(size_));
+  auto copy = [&](size_t begin, size_t end) {
+    // Rows this far ahead are fetched while the current one is copied: a row's fields are
+    // seven cache misses in a table larger than the cache.
+    constexpr size_t kAhead = 8;
+    for (size_t b = begin; b < end; ++b) {
+      if (b + kAhead < end) {
+        const size_t ahead = drawn_[b + kAhead];
+        for (size_t i = 0; i < obs_row_; i += 16) {
+          __builtin_prefetch(obs_.data() + ahead * obs_row_ + i);
+          __builtin_prefetch(next_obs_.data() + ahead * obs_row_ + i);
+        }
+        __builtin_prefetch(actions_.data() + ahead * act_row_);
+        __builtin_prefetch(rewards_.data() + ahead * agent_row_);
+        __builtin_prefetch(terminal_.data() + ahead * agent_row_);
+      }
+      const size_t slot = drawn_[b];
+      std::copy_n(obs_.begin() + slot * obs_row_, obs_row_, out.obs + b * obs_row_);
+      std::copy_n(next_obs_.begin() + slot * obs_row_, obs_row_, out.next_obs + b * obs_row_);
+      std::copy_n(actions_.begin() + slot * act_row_, act_row_, out.actions + b * act_row_);
+      std::copy_n(rewards_.begin() + slot * agent_row_, agent_row_, out.rewards + b * agent_row_);
+      std::copy_n(terminal_.begin() + slot * agent_row_, agent_row_, out.terminal + b * agent_row_);
+      if (out.policy_version != nullptr) out.policy_version[b] = version_[slot];
+      if (out.actor_id != nullptr) out.actor_id[b] = actor_[slot];
+    }
+  };
+  if (pool != nullptr) {
+    pool->Run(drawn_.size(), copy);
+  } else {
+    copy(0, drawn_.size());
   }
 }
 

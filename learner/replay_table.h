@@ -8,6 +8,7 @@
 
 #include "common/atomic_file.h"
 #include "common/env_spec.h"
+#include "common/parallel_for.h"
 #include "common/rng.h"
 #include "common/status.h"
 #include "learner/saveable.h"
@@ -41,14 +42,18 @@ struct TransitionRows {
 // A FIFO ring of transitions in contiguous float storage, one array per field (structure
 // of arrays), with uniform sampling. Data path: Insert (ingest thread) -> ring, evicting the
 // oldest beyond capacity -> Sample (trainer thread) copies B uniformly drawn rows into the
-// caller's buffers. One mutex makes it safe for one inserting and one sampling thread.
+// caller's buffers. One mutex makes it safe for one inserting and one sampling thread; the
+// sampling thread holds it while its pool copies.
 class ReplayTable : public Saveable {
  public:
   ReplayTable(const EnvSpec& shape, int64_t capacity, uint64_t seed);
 
   void Insert(const TransitionRows& rows);
   // Copies `batch` uniformly sampled transitions (with replacement). Requires size() > 0.
-  void Sample(int batch, const SampleBuffers& out);
+  // The rows are drawn in order on the calling thread; with a pool, its threads copy them
+  // (gathers from a table larger than the cache wait on memory, and the trainer's other
+  // threads would wait for them). The same rows come out either way.
+  void Sample(int batch, const SampleBuffers& out, ParallelFor* pool = nullptr);
 
   // Writes the stored rows, ring position, counters and sampling RNG state to `out`, so
   // a loaded table inserts, evicts and samples exactly as this one would have.
@@ -76,10 +81,11 @@ class ReplayTable : public Saveable {
   std::vector<float> obs_, actions_, rewards_, next_obs_, terminal_;  // guarded by mu_
   std::vector<uint64_t> version_;                                     // guarded by mu_
   std::vector<uint32_t> actor_;                                       // guarded by mu_
-  int64_t next_ = 0;      // guarded by mu_: slot the next insert writes
-  int64_t size_ = 0;      // guarded by mu_
-  int64_t inserted_ = 0;  // guarded by mu_
-  Rng rng_;               // guarded by mu_
+  int64_t next_ = 0;           // guarded by mu_: slot the next insert writes
+  int64_t size_ = 0;           // guarded by mu_
+  int64_t inserted_ = 0;       // guarded by mu_
+  Rng rng_;                    // guarded by mu_
+  std::vector<size_t> drawn_;  // guarded by mu_: the slots of the batch being sampled
 };
 
 }  // namespace flotilla::learner

@@ -187,7 +187,8 @@ UpdateStats SharedMaddpgTrainer::Update(ReplayTable& table, uint64_t version) {
   Impl& m = *impl_;
   table.Sample(m.config.batch_size,
                {m.obs.data(), m.actions.data(), m.rewards.data(), m.next_obs.data(),
-                m.terminal.data(), m.versions.data(), nullptr});
+                m.terminal.data(), m.versions.data(), nullptr},
+               &m.pool);
   UpdateStats stats;
   for (uint64_t v : m.versions) {
     const uint64_t lag = version >= v ? version - v : 0;

@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <sstream>
 #include <vector>
 
 #include "common/experiment.h"
@@ -76,6 +77,43 @@ TEST(NetworksTest, GradientsAreClippedPerAgent) {
   EXPECT_NEAR(g[0][0][0].item<float>(), 0.5f, 1e-5);
   EXPECT_NEAR(g[1][0][0].item<float>(), 0.5f, 1e-5);
   EXPECT_FLOAT_EQ(g[0][1][0].item<float>(), 0.1f);
+}
+
+// The written-out step against torch's: sum the workers' gradients, clip per agent, then
+// torch::optim::Adam::step, over several steps (agent 0 clipped, agent 1 not).
+TEST(NetworksTest, ClippedAdamStepIsTorchsSumClipAndAdam) {
+  torch::manual_seed(3);
+  torch::Tensor mine = torch::randn({2, 50}), theirs = mine.clone();
+  torch::optim::Adam mine_opt({mine}, torch::optim::AdamOptions(0.01));
+  torch::optim::Adam theirs_opt({theirs}, torch::optim::AdamOptions(0.01));
+  for (int step = 0; step < 5; ++step) {
+    torch::Tensor g0 = torch::randn({2, 50}), g1 = torch::randn({2, 50});
+    g0[1].mul_(0.01);
+    g1[1].mul_(0.01);
+    ClippedAdamStep(mine_opt, mine, {g0.data_ptr<float>(), g1.data_ptr<float>()}, 0.5);
+    std::vector<torch::Tensor> sum = {g0 + g1};
+    ClipGradNormPerAgent(sum, 0.5);
+    theirs.mutable_grad() = sum[0];
+    theirs_opt.step();
+    ASSERT_TRUE(torch::allclose(mine, theirs, 1e-5, 1e-6)) << "step " << step;
+  }
+  // The moments are the optimiser's own: a save and load carries them to torch's step.
+  std::stringstream saved;
+  torch::serialize::OutputArchive out;
+  mine_opt.save(out);
+  out.save_to(saved);
+  torch::serialize::InputArchive in;
+  in.load_from(saved);
+  torch::Tensor copy = mine.clone();
+  torch::optim::Adam copy_opt({copy}, torch::optim::AdamOptions(0.01));
+  copy_opt.load(in);
+  const torch::Tensor g = torch::randn({2, 50});
+  ClippedAdamStep(mine_opt, mine, {g.data_ptr<float>()}, 0.5);
+  std::vector<torch::Tensor> clipped = {g.clone()};
+  ClipGradNormPerAgent(clipped, 0.5);
+  copy.mutable_grad() = clipped[0];
+  copy_opt.step();
+  EXPECT_TRUE(torch::allclose(mine, copy, 1e-5, 1e-6));
 }
 
 // Fills a table with one-step episodes of a bandit: reward -(a - 0.5)^2 per action entry.

@@ -77,6 +77,26 @@ TEST(ReplayTableTest, SamplesUniformly) {
   EXPECT_LT(chi2, 43.8);  // 19 degrees of freedom, p = 0.001
 }
 
+// The trainers' pool copies the drawn rows; the batch is the one a lone thread draws.
+TEST(ReplayTableTest, APoolCopiesTheSameRowsAsTheCallingThreadAlone) {
+  ReplayTable alone(kShape, 500, 4), pooled(kShape, 500, 4);
+  InsertIndexed(alone, 0, 300);
+  InsertIndexed(pooled, 0, 300);
+  ParallelFor pool(3);
+  for (int round = 0; round < 3; ++round) {
+    Batch a(257), p(257);  // not a multiple of the threads
+    alone.Sample(257, a.buffers());
+    pooled.Sample(257, p.buffers(), &pool);
+    EXPECT_EQ(a.obs, p.obs);
+    EXPECT_EQ(a.act, p.act);
+    EXPECT_EQ(a.rew, p.rew);
+    EXPECT_EQ(a.next, p.next);
+    EXPECT_EQ(a.term, p.term);
+    EXPECT_EQ(a.version, p.version);
+    EXPECT_EQ(a.actor, p.actor);
+  }
+}
+
 TEST(ReplayTableTest, OneInserterAndOneSamplerCanRunTogether) {
   ReplayTable t(kShape, 1000, 3);
   InsertIndexed(t, 0, 1);
