@@ -4,7 +4,6 @@
 #include <fstream>
 #include <stdexcept>
 
-#include "common/parallel_for.h"
 #include "common/rng_streams.h"
 
 namespace flotilla::learner {
