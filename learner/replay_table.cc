@@ -4,6 +4,7 @@
 #include <fstream>
 #include <stdexcept>
 
+#include "common/parallel_for.h"
 #include "common/rng_streams.h"
 
 namespace flotilla::learner {

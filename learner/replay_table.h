@@ -8,10 +8,13 @@
 
 #include "common/atomic_file.h"
 #include "common/env_spec.h"
-#include "common/parallel_for.h"
 #include "common/rng.h"
 #include "common/status.h"
 #include "learner/saveable.h"
+
+namespace flotilla {
+class ParallelFor;
+}  // namespace flotilla
 
 namespace flotilla::learner {
 

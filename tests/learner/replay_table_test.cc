@@ -7,6 +7,7 @@
 #include <thread>
 #include <vector>
 
+#include "common/parallel_for.h"
 #include "tests/support/dds_test_support.h"
 
 namespace flotilla::learner {
