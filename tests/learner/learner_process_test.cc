@@ -119,6 +119,21 @@ std::string ReadFile(const std::string& path) {
   return {std::istreambuf_iterator<char>(in), {}};
 }
 
+// A learner whose stdout and stderr go to `log`: a test that waits on another process
+// meanwhile must not leave it blocked on a full pipe (its status, acks included, would stop).
+Result<Subprocess> SpawnLearnerLoggedTo(const std::vector<std::string>& args,
+                                        const std::string& log) {
+  std::string cmd = "exec " + LearnerBinary();
+  for (const std::string& a : args) cmd += " '" + a + "'";
+  return Subprocess::Spawn({"/bin/sh", "-c", cmd + " >'" + log + "' 2>&1"}, false);
+}
+
+// The end of a log, for a failure message.
+std::string Tail(const std::string& path, size_t bytes = 3000) {
+  const std::string all = ReadFile(path);
+  return all.size() <= bytes ? all : all.substr(all.size() - bytes);
+}
+
 TEST(LearnerProcessTest, AStoppedRunResumesFromItsCheckpointWithTheSameUpdateCountAndVersion) {
   testing::TempDir dir;
   const std::string exp = WriteLearnerExperiment(dir, "checkpoint_every: 100");
@@ -472,20 +487,23 @@ TEST(LearnerProcessTest, ALearnerKilledBetweenCheckpointsResumesWithEverythingIt
   const std::string run = testing::UniqueRun("journal");
   const std::string domain = std::to_string(testing::TestDomain());
   const std::vector<std::string> learner_args = {
-      LearnerBinary(), "--config",          exp,        "--run", run,
-      "--run-dir",     dir.path() + "/run", "--domain", domain,  "--json"};
-  auto first = Subprocess::Spawn(learner_args, true);
+      "--config", exp, "--run", run, "--run-dir", dir.path() + "/run", "--domain", domain};
+  const std::string first_log = dir.path() + "/learner-1.log";
+  auto first = SpawnLearnerLoggedTo(learner_args, first_log);
   ASSERT_TRUE(first.ok()) << first.status().message();
   testing::JsonProcess actor(StartActor1(exp, run, domain));
   ASSERT_TRUE(actor.WaitFor(
       [](const nlohmann::json& s) { return testing::U(s, "transitions_acked") >= 4000; },
-      std::chrono::seconds(60)));
+      std::chrono::seconds(60)))
+      << actor.last().dump() << "\n"
+      << Tail(first_log);
   const uint64_t acked_before_kill = testing::U(actor.last(), "transitions_acked");
   first.value().Signal(SIGKILL);
   EXPECT_EQ(first.value().Wait(), 128 + SIGKILL);
   std::vector<std::string> resume = learner_args;
   resume.push_back("--resume");
-  auto second = Subprocess::Spawn(resume, true);
+  const std::string second_log = dir.path() + "/learner-2.log";
+  auto second = SpawnLearnerLoggedTo(resume, second_log);
   ASSERT_TRUE(second.ok()) << second.status().message();
   // The actor follows the new incarnation, writes what it had not had acknowledged again,
   // and goes on.
@@ -495,10 +513,10 @@ TEST(LearnerProcessTest, ALearnerKilledBetweenCheckpointsResumesWithEverythingIt
                testing::U(s, "transitions_acked") >= acked_before_kill + 4000;
       },
       std::chrono::seconds(60)))
-      << actor.last().dump();
+      << actor.last().dump() << "\n"
+      << Tail(second_log);
   second.value().Signal(SIGTERM);
-  second.value().ReadAll();
-  EXPECT_EQ(second.value().Wait(), 0);
+  EXPECT_EQ(second.value().Wait(), 0) << Tail(second_log);
   const uint64_t acked = testing::U(actor.last(), "transitions_acked");
   actor.Signal(SIGTERM);
   EXPECT_EQ(actor.Finish(), 0);
