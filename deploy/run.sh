@@ -154,9 +154,10 @@ eval_rows() {
       end'
 }
 
+# One policy file per seed of run <name>: policy.pb (the last weights) unless another is named.
 policies_of() {
-  local name="$1"
-  for seed in $SEEDS; do echo "$RUNS/$name-s$seed/policy.pb"; done
+  local name="$1" file="${2:-policy.pb}"
+  for seed in $SEEDS; do echo "$RUNS/$name-s$seed/$file"; done
 }
 
 paper() {
@@ -279,19 +280,24 @@ fleet() {
     echo "# One policy for any fleet size ($(date -u +%Y-%m-%d), seeds: $SEEDS)"
     echo
     echo "Trained on fleets of 2, 3 and 4 USVs at once (fleet_size/mixed_2_4usv: paper_{2,3,4}usv," \
-      "paper_{3,4}usv_open, paper_4usv_dense); 500 episodes from seed 1 per scenario."
+      "paper_{3,4}usv_open, paper_4usv_dense); 500 episodes from seed 1 per scenario. Each seed's best_policy.pb (its best evaluation on the mix) is the shared policy; the last weights (policy.pb) follow as a second IQM row."
     echo
     echo "| scenario | controller | success | USV collision | obstacle collision | obstacle critical area | mean return |"
     echo "| --- | --- | --- | --- | --- | --- | --- |"
     for k in 2 3 4 5 6 7 8; do
       # shellcheck disable=SC2046
-      eval_rows "fleet_size/slots_${k}usv" --policy $(policies_of mixed) | sed "s/| learned,/| shared policy,/"
+      eval_rows "fleet_size/slots_${k}usv" --policy $(policies_of mixed best_policy.pb) |
+        sed "s/| learned,/| shared policy (best evaluated),/"
+      # shellcheck disable=SC2046
+      eval_rows "fleet_size/slots_${k}usv" --policy $(policies_of mixed) | tail -1 |
+        sed "s/| learned,/| shared policy (last weights),/"
       eval_rows "paper_${k}usv" --controller apf
     done
     # Open water, which the final stage keeps training on: what the policy kept of stage 1.
     for k in 3 4; do
       # shellcheck disable=SC2046
-      eval_rows "fleet_size/slots_${k}usv_open" --policy $(policies_of mixed) | sed "s/| learned,/| shared policy,/"
+      eval_rows "fleet_size/slots_${k}usv_open" --policy $(policies_of mixed best_policy.pb) |
+        tail -1 | sed "s/| learned,/| shared policy (best evaluated),/"
       eval_rows "paper_${k}usv_open" --controller apf
     done
   } >"$table"
@@ -299,7 +305,7 @@ fleet() {
   echo "# K success_iqm ci_low ci_high apf_success usv_collision_iqm apf_usv_collision" >"$curve"
   for k in 2 3 4 5 6 7 8; do
     # shellcheck disable=SC2046
-    "$bin" eval --policy $(policies_of mixed) --config "$ROOT/deploy/configs/fleet_size/slots_${k}usv.textproto" \
+    "$bin" eval --policy $(policies_of mixed best_policy.pb) --config "$ROOT/deploy/configs/fleet_size/slots_${k}usv.textproto" \
       --episodes 500 --seed 1 --json | tail -1 >"$out/policy_$k.json"
     "$bin" eval --controller apf --config "$ROOT/deploy/configs/paper_${k}usv.textproto" \
       --episodes 500 --seed 1 --json >"$out/apf_$k.json"
@@ -323,7 +329,7 @@ plot '$curve' using 1:2:3:4 with yerrorlines lw 2 title 'shared policy: success 
      '' using 1:6 with linespoints dt 2 lw 2 title 'shared policy: USV collision (IQM)', \
      '' using 1:7 with linespoints dt 2 lw 2 title 'APF: USV collision'
 GP
-  "$bin" render --policy "$RUNS/mixed-s${SEEDS%% *}/policy.pb" \
+  "$bin" render --policy "$RUNS/mixed-s${SEEDS%% *}/best_policy.pb" \
     --config "$ROOT/deploy/configs/fleet_size/slots_8usv.textproto" --seed 2 --out "$out/fig7_8usv.png"
   cat "$table"
   log "done in $(((SECONDS - started) / 60)) min: $out ($table, fleet_size.png, fig7_8usv.png)"

@@ -26,7 +26,7 @@ void Evaluator::Request(PolicyParams params, uint64_t version) {
 
 std::optional<EvalResult> Evaluator::TakeResult() {
   std::lock_guard<std::mutex> lock(mu_);
-  std::optional<EvalResult> r = done_;
+  std::optional<EvalResult> r = std::move(done_);
   done_.reset();
   return r;
 }
@@ -35,7 +35,7 @@ EvalResult Evaluator::EvaluateNow(const PolicyParams& params, uint64_t version) 
   policy::PolicyController controller(
       std::make_unique<policy::PolicyRuntime>(params, version, /*max_envs=*/1,
                                               /*rows=*/scenario_.agent_rows()));
-  return {version, sim::Evaluate(scenario_, controller, episodes_, seed_)};
+  return {version, sim::Evaluate(scenario_, controller, episodes_, seed_), params};
 }
 
 void Evaluator::WaitIdle() {
@@ -55,7 +55,7 @@ void Evaluator::Loop() {
     EvalResult r = EvaluateNow(job.params, job.version);
     lock.lock();
     busy_ = false;
-    done_ = r;
+    done_ = std::move(r);
     cv_.notify_all();
   }
 }

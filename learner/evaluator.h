@@ -17,6 +17,7 @@ namespace flotilla::learner {
 struct EvalResult {
   uint64_t version = 0;
   sim::EvalSummary summary;
+  PolicyParams params;  // what was evaluated, so the best version can be kept
 };
 
 // Evaluates policy versions on held-out seeds on a thread of its own, so training never

@@ -107,6 +107,9 @@ Result<std::unique_ptr<Learner>> Learner::Create(const dds::Domain& domain,
         l->before_.policy_version);
   }
   l->evaluator_ = std::make_unique<Evaluator>(scenario, s.eval_episodes, s.eval_seed);
+  auto best = BestPolicy::Open(options.run_dir + "/best_policy.pb", options.resume);
+  if (!best.ok()) return best.status();
+  l->best_ = std::move(best).value();
   auto metrics = CsvLogger::Open(options.run_dir + "/metrics.csv", options.resume);
   if (!metrics.ok()) return metrics.status();
   l->metrics_ = std::move(metrics).value();
@@ -209,13 +212,25 @@ uint64_t Learner::TransitionsReceived() const {
   return before_.transitions_received + ingest_->counters().transitions;
 }
 
-Status Learner::ExportPolicy(const PolicyParams& params) {
+policy::PolicyMeta Learner::Meta() const {
   policy::PolicyMeta meta;
   meta.version = loop_->version();
   meta.scenario_name = scenario_.name;
   meta.num_usvs = static_cast<uint32_t>(scenario_.num_usvs);
   meta.observation = sim::ObservationName(scenario_.observation);
-  return policy::SavePolicy(options_.run_dir + "/policy.pb", params, meta);
+  return meta;
+}
+
+Status Learner::ExportPolicy(const PolicyParams& params) {
+  return policy::SavePolicy(options_.run_dir + "/policy.pb", params, Meta());
+}
+
+Status Learner::TakeEval(EvalResult e) {
+  Result<bool> kept = best_->Offer(e, Meta());
+  if (!kept.ok()) return kept.status();
+  e.params = {};  // the records need the score only
+  last_eval_ = std::move(e);
+  return Status::Ok();
 }
 
 Status Learner::Checkpoint(double wall_s) {
@@ -427,7 +442,7 @@ Status Learner::Run(const std::atomic<bool>& stop) {
       }
     }
     if (std::optional<EvalResult> e = evaluator_->TakeResult()) {
-      last_eval_ = e;
+      if (Status t = TakeEval(std::move(*e)); !t.ok()) return t;
       progress_->Write(Record("eval", since_start()));
     }
     const auto now = Clock::now();
@@ -462,7 +477,11 @@ Status Learner::Run(const std::atomic<bool>& stop) {
   }
   if (Status p = loop_->PublishNow(); !p.ok()) return p;
   // The final evaluation judges the final policy; an older one still running is dropped.
-  last_eval_ = evaluator_->EvaluateNow(trainer_->Policy(), loop_->version());
+  if (Status t = TakeEval(evaluator_->EvaluateNow(trainer_->Policy(), loop_->version())); !t.ok()) {
+    return t;
+  }
+  log::Info("best evaluated policy: version {} (success {:.3f}, USV collisions {:.3f}) in {}",
+            best_->version(), best_->success_rate(), best_->usv_collision_rate(), best_->path());
   const double wall = since_start();
   if (checkpointed_at != trainer_->updates()) {
     if (Status c = Checkpoint(wall); !c.ok()) return c;

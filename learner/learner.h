@@ -14,6 +14,7 @@
 #include "common/dds/transition_ingest.h"
 #include "common/dds/weights_publisher.h"
 #include "common/experiment.h"
+#include "learner/best_policy.h"
 #include "learner/checkpoint.h"
 #include "learner/episode_assembler.h"
 #include "learner/evaluator.h"
@@ -49,12 +50,12 @@ struct LearnerOptions {
 // publish). Around either: once a second a LearnerStatus and a
 // progress record (console or --json), every metrics period a metrics.csv row, every
 // eval_every updates a policy.pb and a request to the Evaluator (its own thread, held-out
-// seeds), every checkpoint_every updates, on SIGTERM and at the end a checkpoint of the
-// trainer and replay table (Checkpointer) and policy.pb. With the replay table checkpointed,
-// every accepted batch is also appended to the ingest journal (IngestJournal) before its
-// ledger entry, and LearnerStatus acknowledges only what the journal holds: a learner killed
-// and resumed has every batch it acknowledged (checkpoint + journal), and the actors write
-// the rest again.
+// seeds; the best version evaluated goes to best_policy.pb, BestPolicy), every checkpoint_every
+// updates, on SIGTERM and at the end a checkpoint of the trainer and replay table (Checkpointer)
+// and policy.pb. With the replay table checkpointed, every accepted batch is also appended to the
+// ingest journal (IngestJournal) before its ledger entry, and LearnerStatus acknowledges only what
+// the journal holds: a learner killed and resumed has every batch it acknowledged (checkpoint +
+// journal), and the actors write the rest again.
 class Learner {
  public:
   // `progress` receives the console/--json records and must outlive the Learner.
@@ -76,7 +77,10 @@ class Learner {
   // A validated batch into the replay table and the rate limiter's count (MADDPG/DDPG).
   void InsertIntoReplay(const flotilla_msg_TransitionBatch& b);
   bool journaling() const { return replay_ != nullptr && experiment_.learner.checkpoint_replay; }
+  policy::PolicyMeta Meta() const;
   Status ExportPolicy(const PolicyParams& params);
+  // Takes a finished evaluation: the newest (for the records) and maybe the best.
+  Status TakeEval(EvalResult e);
   // Checkpoint + policy.pb; `wall_s` is this process's training time so far.
   Status Checkpoint(double wall_s);
   Status WriteCheckpoint(double wall_s);
@@ -118,6 +122,7 @@ class Learner {
   std::atomic<bool> journal_failed_{false};
   std::unique_ptr<dds::TransitionIngest> ingest_;  // last: it feeds the members above
   std::optional<EvalResult> last_eval_;
+  std::optional<BestPolicy> best_;  // RUN_DIR/best_policy.pb
   double updates_per_s_ = 0, transitions_per_s_ = 0;
   bool slow_down_sent_ = false;           // in the last LearnerStatus
   int64_t last_checkpoint_updates_ = 0;   // of the newest checkpoint written (LearnerStatus)

@@ -22,6 +22,10 @@ Status SavePolicy(const std::string& path, const PolicyParams& params, const Pol
   p.set_scenario_name(meta.scenario_name);
   p.set_observation(meta.observation);
   p.set_num_usvs(meta.num_usvs);
+  if (meta.eval_success_rate >= 0) {
+    p.set_eval_success_rate(meta.eval_success_rate);
+    p.set_eval_usv_collision_rate(meta.eval_usv_collision_rate);
+  }
   for (const auto& layers : params.agents) {
     proto::AgentPolicyProto* a = p.add_agents();
     for (const DenseLayer& d : layers) {
@@ -92,6 +96,9 @@ Result<PolicyParams> LoadPolicy(const std::string& path, PolicyMeta* meta) {
     meta->scenario_name = p.scenario_name();
     meta->observation = p.observation();
     meta->num_usvs = p.num_usvs();
+    meta->eval_success_rate = p.has_eval_success_rate() ? p.eval_success_rate() : -1;
+    meta->eval_usv_collision_rate =
+        p.has_eval_usv_collision_rate() ? p.eval_usv_collision_rate() : -1;
   }
   return params;
 }

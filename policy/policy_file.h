@@ -14,6 +14,9 @@ struct PolicyMeta {
   std::string scenario_name;
   std::string observation;
   uint32_t num_usvs = 0;
+  // The learner's evaluation of this version (best_policy.pb); -1 where none is recorded.
+  double eval_success_rate = -1;
+  double eval_usv_collision_rate = -1;
 };
 
 // Writes `path` atomically (temporary file, fsync, rename): a crash mid-write leaves the

@@ -19,6 +19,7 @@
 #include "common/stop_signal.h"
 #include "common/subprocess.h"
 #include "learner/progress.h"
+#include "policy/policy_file.h"
 #include "sim/env_spec.h"
 #include "sim/scenario.h"
 #include "tools/commands.h"
@@ -129,8 +130,15 @@ class TrainView {
         "(%d episodes, held-out seeds)\n",
         last_eval_.eval_success_rate.value_or(-1), last_eval_.eval_usv_collision_rate.value_or(-1),
         last_eval_.eval_mean_return.value_or(0), e.learner.eval_episodes);
-    std::printf("policy:  %s/policy.pb\nmetrics: %s/metrics.csv\n", stage_->run_dir.c_str(),
-                stage_->run_dir.c_str());
+    std::printf("policy:  %s/policy.pb\n", stage_->run_dir.c_str());
+    policy::PolicyMeta best;
+    const std::string best_path = stage_->run_dir + "/best_policy.pb";
+    if (policy::LoadPolicy(best_path, &best).ok()) {
+      std::printf("best:    %s (version %llu, evaluation success %.3f, USV collision rate %.3f)\n",
+                  best_path.c_str(), static_cast<unsigned long long>(best.version),
+                  best.eval_success_rate, best.eval_usv_collision_rate);
+    }
+    std::printf("metrics: %s/metrics.csv\n", stage_->run_dir.c_str());
     std::printf(
         "checkpoint: %s/checkpoint (update %lld; continue with flotilla train --resume "
         "--run-dir %s --config %s --minutes M)\nactor restarts: %d, learner restarts: %d\n",

@@ -431,9 +431,17 @@ TEST(LearnerProcessTest, AMixedFleetRunTrainsOneSharedPolicyThatActsInAnyFleet) 
   EXPECT_EQ(policy.value().agents.size(), 1u);  // one network for every USV
   EXPECT_EQ(meta.observation, "SLOTS");
   EXPECT_GE(meta.version, 120u);
+  // The best of the run's evaluations (at 50, 100 and the final one) is kept beside it.
+  policy::PolicyMeta best;
+  ASSERT_TRUE(policy::LoadPolicy(run_dir + "/best_policy.pb", &best).ok());
+  EXPECT_GE(best.eval_success_rate, 0.0);
+  EXPECT_GE(best.eval_usv_collision_rate, 0.0);
+  EXPECT_GE(best.version, 50u);
+  EXPECT_LE(best.version, meta.version);
+  EXPECT_NE(out.find("best:    " + run_dir + "/best_policy.pb"), std::string::npos) << out;
   for (const char* fleet : {"slots_2usv", "slots_8usv"}) {
     auto eval = Subprocess::Spawn(
-        {testing::FlotillaBinary(), "eval", "--policy", run_dir + "/policy.pb", "--config",
+        {testing::FlotillaBinary(), "eval", "--policy", run_dir + "/best_policy.pb", "--config",
          std::string(FLOTILLA_SOURCE_DIR) + "/deploy/configs/fleet_size/" + fleet + ".textproto",
          "--episodes", "2", "--json"},
         true);
