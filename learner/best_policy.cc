@@ -24,7 +24,7 @@ Result<BestPolicy> BestPolicy::Open(std::string path, bool resume) {
 Result<bool> BestPolicy::Offer(const EvalResult& r, policy::PolicyMeta meta) {
   const double success = r.summary.success_rate, collisions = r.summary.usv_collision_rate;
   const bool better = success > success_ || (success == success_ && collisions <= collisions_);
-  if (!better || r.params.agents.empty()) return false;
+  if (!better) return false;
   meta.version = r.version;
   meta.eval_success_rate = success;
   meta.eval_usv_collision_rate = collisions;

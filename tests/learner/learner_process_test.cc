@@ -104,11 +104,16 @@ TEST(LearnerProcessTest, TrainsOnTwoActorsWithEveryTransitionCountedOnBothSides)
 
 std::string LearnerBinary() { return std::string(FLOTILLA_BINARY_DIR) + "/bin/flotilla-learner"; }
 
-// Runs a learner to its end with stderr folded into stdout; returns (exit code, output).
-std::pair<int, std::string> RunLearner(const std::vector<std::string>& args) {
+// The learner with `args`, quoted for /bin/sh -c.
+std::string LearnerCommand(const std::vector<std::string>& args) {
   std::string cmd = LearnerBinary();
   for (const std::string& a : args) cmd += " '" + a + "'";
-  auto p = Subprocess::Spawn({"/bin/sh", "-c", cmd + " 2>&1"}, true);
+  return cmd;
+}
+
+// Runs a learner to its end with stderr folded into stdout; returns (exit code, output).
+std::pair<int, std::string> RunLearner(const std::vector<std::string>& args) {
+  auto p = Subprocess::Spawn({"/bin/sh", "-c", LearnerCommand(args) + " 2>&1"}, true);
   if (!p.ok()) return {-1, p.status().message()};
   std::string out = p.value().ReadAll();
   return {p.value().Wait(), out};
@@ -123,9 +128,8 @@ std::string ReadFile(const std::string& path) {
 // meanwhile must not leave it blocked on a full pipe (its status, acks included, would stop).
 Result<Subprocess> SpawnLearnerLoggedTo(const std::vector<std::string>& args,
                                         const std::string& log) {
-  std::string cmd = "exec " + LearnerBinary();
-  for (const std::string& a : args) cmd += " '" + a + "'";
-  return Subprocess::Spawn({"/bin/sh", "-c", cmd + " >'" + log + "' 2>&1"}, false);
+  return Subprocess::Spawn(
+      {"/bin/sh", "-c", "exec " + LearnerCommand(args) + " >'" + log + "' 2>&1"}, false);
 }
 
 // The end of a log, for a failure message.
