@@ -55,29 +55,37 @@ void TransitionIngest::Fill(dds_entity_t reader) {
     size_t slot;
     {
       std::lock_guard<std::mutex> lock(ring_mu_);
-      if (ring_count_ == kRing) return;  // the ingest thread takes the rest when it catches up
+      if (ring_count_ == kRing) {
+        left_behind_ = true;  // the ingest thread takes the rest when it catches up
+        return;
+      }
       slot = (ring_head_ + ring_count_) % kRing;
     }
     void* ptr = &ring_[slot];
     if (dds_take(reader, &ptr, &ring_info_[slot], 1, 1) <= 0) return;
     std::lock_guard<std::mutex> lock(ring_mu_);
     ++ring_count_;
-    if (consumer_waiting_) ring_cv_.notify_one();
+    if (wake_at_ != 0 && ring_count_ >= wake_at_) ring_cv_.notify_one();
   }
 }
 
 void TransitionIngest::Loop() {
+  bool streaming = false;  // the last wait ended with data in the ring
   while (!stop_) {
     size_t slot;
     {
       std::unique_lock<std::mutex> lock(ring_mu_);
       if (ring_count_ == 0) {
-        consumer_waiting_ = true;
-        ring_cv_.wait_for(lock, std::chrono::milliseconds(50),
-                          [this] { return ring_count_ > 0 || stop_; });
-        consumer_waiting_ = false;
+        // While data streams in, one wake-up per few batches: a wake-up per batch cost the
+        // receive thread a futex call and this thread a sleep for every 48 KB (README,
+        // "Measured"). When idle, the first batch wakes it.
+        wake_at_ = streaming ? kWakeBatches : 1;
+        ring_cv_.wait_for(lock, streaming ? kStreamingWait : kIdleWait,
+                          [this] { return ring_count_ >= wake_at_ || stop_; });
+        wake_at_ = 0;
       }
       if (stop_) break;
+      streaming = ring_count_ > 0;
       if (ring_count_ == 0) {
         lock.unlock();
         CheckLiveliness();
@@ -95,11 +103,25 @@ void TransitionIngest::Loop() {
       --ring_count_;
       drained = ring_count_ == 0;
     }
-    if (drained) {
-      CheckLiveliness();
-      Fill(reader_.endpoint.get());
-    }
+    if (drained) AfterDrain();
   }
+}
+
+void TransitionIngest::AfterDrain() {
+  // Both take locks the listener needs too: the liveliness query at most every
+  // kLivelinessEvery, the take only when the listener left data in the reader.
+  const auto now = std::chrono::steady_clock::now();
+  if (now >= liveliness_checked_at_ + kLivelinessEvery) {
+    liveliness_checked_at_ = now;
+    CheckLiveliness();
+  }
+  bool left;
+  {
+    std::lock_guard<std::mutex> lock(ring_mu_);
+    left = left_behind_;
+    left_behind_ = false;
+  }
+  if (left) Fill(reader_.endpoint.get());
 }
 
 void TransitionIngest::Handle(const flotilla_msg_TransitionBatch& b,

@@ -84,6 +84,10 @@ class TransitionIngest {
   static void OnDataAvailable(dds_entity_t reader, void* arg);
   void Handle(const flotilla_msg_TransitionBatch& b, const dds_sample_info_t& info);
   void CheckLiveliness();
+  // What the ingest thread does when the ring runs empty (see the .cc).
+  void AfterDrain();
+  std::chrono::steady_clock::time_point liveliness_checked_at_{};  // ingest thread only
+  static constexpr std::chrono::milliseconds kLivelinessEvery{10};
   void Accept(const flotilla_msg_TransitionBatch& b, dds_instance_handle_t publication,
               double latency_s);
 
@@ -100,9 +104,14 @@ class TransitionIngest {
   std::mutex take_mu_;
   std::mutex ring_mu_;
   std::condition_variable ring_cv_;
-  size_t ring_head_ = 0;           // guarded by ring_mu_: oldest filled slot
-  size_t ring_count_ = 0;          // guarded by ring_mu_: filled slots
-  bool consumer_waiting_ = false;  // guarded by ring_mu_
+  size_t ring_head_ = 0;   // guarded by ring_mu_: oldest filled slot
+  size_t ring_count_ = 0;  // guarded by ring_mu_: filled slots
+  // Guarded by ring_mu_: the ring count that wakes the waiting ingest thread (0: not waiting).
+  size_t wake_at_ = 0;
+  bool left_behind_ = false;  // guarded by ring_mu_: the listener found the ring full
+  static constexpr size_t kWakeBatches = 16;
+  static constexpr std::chrono::microseconds kStreamingWait{1000};
+  static constexpr std::chrono::milliseconds kIdleWait{50};
 
   std::mutex accept_mu_;  // held from the duplicate check to the ledger entry
   mutable std::mutex mu_;

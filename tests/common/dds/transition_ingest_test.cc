@@ -5,7 +5,9 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <condition_variable>
 #include <cstring>
+#include <mutex>
 #include <vector>
 
 #include "common/dds/sequence.h"
@@ -134,6 +136,41 @@ TEST_F(TransitionIngestTest, DropsABatchWrittenAgainAndTakesOneThatFillsAGap) {
   EXPECT_EQ(c.refilled, 1u);
   ASSERT_EQ(ingest_->actors().size(), 1u);
   EXPECT_EQ(ingest_->actors()[0].contiguous(), 3u);
+}
+
+TEST_F(TransitionIngestTest, ASinkThatFallsBehindLosesNothingAndKeepsTheOrder) {
+  // A second ingest whose sink is held shut: its ring (64 samples) fills and the rest waits
+  // in the reader until the sink opens.
+  std::mutex mu;
+  std::condition_variable cv;
+  bool open = false;
+  std::vector<uint64_t> order;
+  auto held =
+      TransitionIngest::Start(*domain_, run_, shape_, [&](const flotilla_msg_TransitionBatch& b) {
+        std::unique_lock<std::mutex> lock(mu);
+        cv.wait_for(lock, seconds(30), [&] { return open; });
+        order.push_back(b.sequence_number);
+      });
+  ASSERT_TRUE(held.ok()) << held.status().message();
+  constexpr uint64_t kBatches = 200;
+  for (uint64_t seq = 0; seq < kBatches; ++seq) Write(RawBatch(run_, shape_, 2, seq));
+  // The unheld ingest has them all, so they have reached this process.
+  ASSERT_TRUE(ingest_->WaitUntil([](const IngestCounters& c) { return c.batches == kBatches; },
+                                 seconds(10)));
+  {
+    std::lock_guard<std::mutex> lock(mu);
+    open = true;
+  }
+  cv.notify_all();
+  ASSERT_TRUE(held.value()->WaitUntil([](const IngestCounters& c) { return c.batches == kBatches; },
+                                      seconds(10)));
+  const IngestCounters c = held.value()->counters();
+  EXPECT_EQ(c.transitions, 2 * kBatches);
+  EXPECT_EQ(c.gaps, 0u);
+  EXPECT_EQ(c.out_of_order, 0u);
+  std::lock_guard<std::mutex> lock(mu);
+  ASSERT_EQ(order.size(), kBatches);
+  for (uint64_t seq = 0; seq < kBatches; ++seq) EXPECT_EQ(order[seq], seq);
 }
 
 }  // namespace
