@@ -42,9 +42,9 @@ struct IngestCounters : SequenceCounts {
 // thread: a take and nothing else) -> ingest thread: ValidateBatch -> duplicate check ->
 // sink -> ledger (SequenceTracker, whose contiguous numbers the learner acknowledges), with
 // counters and liveliness. The ring, not a waitset
-// wake-up per sample, keeps Cyclone's receive thread from waiting on the ingest (README,
-// "Measured"). A bad batch is counted by reason and dropped; nothing stops the thread but
-// destruction.
+// wake-up per sample, keeps Cyclone's receive thread from waiting on the ingest, and the
+// ingest thread is woken once per kWakeBatches while data streams (README, "Measured"). A bad batch
+// is counted by reason and dropped; nothing stops the thread but destruction.
 class TransitionIngest {
  public:
   // Called on the ingest thread for every accepted batch; must not keep the reference.
