@@ -8,7 +8,9 @@
 #include <filesystem>
 #include <fstream>
 #include <iterator>
+#include <memory>
 #include <string>
+#include <vector>
 
 #include "common/subprocess.h"
 #include "policy/policy_file.h"
@@ -43,27 +45,30 @@ TEST(LearnerProcessTest, TrainsOnTwoActorsWithEveryTransitionCountedOnBothSides)
   const std::string exp = WriteLearnerExperiment(dir);
   const std::string run = testing::UniqueRun("learner");
   const std::string domain = std::to_string(testing::TestDomain());
-  auto learner = Subprocess::Spawn(
+  // Every process's output is read as it comes (testing::JsonProcess): the actors finish
+  // only once the learner acknowledged everything, which a learner blocked on a full pipe
+  // would not.
+  auto learner_p = Subprocess::Spawn(
       {std::string(FLOTILLA_BINARY_DIR) + "/bin/flotilla-learner", "--config", exp, "--run", run,
        "--run-dir", dir.path() + "/run", "--domain", domain, "--json"},
       true);
-  ASSERT_TRUE(learner.ok()) << learner.status().message();
-  std::vector<Subprocess> actors;
+  ASSERT_TRUE(learner_p.ok()) << learner_p.status().message();
+  testing::JsonProcess learner(std::move(learner_p).value());
+  std::vector<std::unique_ptr<testing::JsonProcess>> actors;
   for (int a = 1; a <= 2; ++a) {
     auto p =
         Subprocess::Spawn({testing::ActorBinary(), "--config", exp, "--run", run, "--actor-id",
                            std::to_string(a), "--domain", domain, "--max-steps", "8000", "--json"},
                           true);
     ASSERT_TRUE(p.ok()) << p.status().message();
-    actors.push_back(std::move(p).value());
+    actors.push_back(std::make_unique<testing::JsonProcess>(std::move(p).value()));
   }
   // The actors stop after 8000 env steps each (1000 warm-up, the rest on the learner's
   // policies), having had everything acknowledged.
   double sent = 0, newest_version = 0;
-  for (Subprocess& a : actors) {
-    const std::string out = a.ReadAll();
-    EXPECT_EQ(a.Wait(), 0);
-    const std::string last = out.substr(out.rfind('{'));
+  for (auto& a : actors) {
+    EXPECT_EQ(a->Finish(), 0);
+    const nlohmann::json& last = a->last();
     sent += testing::JsonField(last, "transitions_sent");
     newest_version = std::max(newest_version, testing::JsonField(last, "policy_version"));
     EXPECT_EQ(testing::JsonField(last, "transitions_dropped"), 0);
@@ -71,24 +76,21 @@ TEST(LearnerProcessTest, TrainsOnTwoActorsWithEveryTransitionCountedOnBothSides)
   EXPECT_EQ(sent, 16000);
   EXPECT_GT(newest_version, 0) << "the actors never acted on a trained policy";
   // The learner has received every one of them and keeps training.
-  std::string line;
-  const auto deadline = Clock::now() + std::chrono::seconds(30);
-  while (Clock::now() < deadline) {
-    auto l = learner.value().ReadLine(milliseconds(500));
-    if (l && testing::JsonField(*l, "transitions") >= 16000 &&
-        testing::JsonField(*l, "updates") >= 300) {
-      line = *l;
-      break;
-    }
-  }
-  ASSERT_FALSE(line.empty()) << "the learner did not reach 16000 transitions and 300 updates";
-  EXPECT_EQ(testing::JsonField(line, "transitions"), 16000);
-  EXPECT_EQ(testing::JsonField(line, "gaps"), 0);
-  EXPECT_EQ(testing::JsonField(line, "rejected"), 0);
-  learner.value().Signal(SIGTERM);
-  const std::string rest = learner.value().ReadAll();
-  EXPECT_EQ(learner.value().Wait(), 0);
-  EXPECT_NE(rest.find("\"event\":\"final\""), std::string::npos);
+  ASSERT_TRUE(learner.WaitFor(
+      [](const nlohmann::json& l) {
+        return testing::JsonField(l, "transitions") >= 16000 &&
+               testing::JsonField(l, "updates") >= 300;
+      },
+      std::chrono::seconds(30)))
+      << "the learner did not reach 16000 transitions and 300 updates";
+  EXPECT_EQ(testing::JsonField(learner.last(), "transitions"), 16000);
+  EXPECT_EQ(testing::JsonField(learner.last(), "gaps"), 0);
+  EXPECT_EQ(testing::JsonField(learner.last(), "rejected"), 0);
+  learner.Signal(SIGTERM);
+  EXPECT_TRUE(
+      learner.WaitFor([](const nlohmann::json& l) { return l.value("event", "") == "final"; },
+                      std::chrono::seconds(30)));
+  EXPECT_EQ(learner.Finish(), 0);
   // What it leaves behind: a loadable policy and a metrics file with a header and rows.
   policy::PolicyMeta meta;
   auto policy = policy::LoadPolicy(dir.path() + "/run/policy.pb", &meta);

@@ -4,32 +4,20 @@
 #include <signal.h>
 
 #include <chrono>
-#include <functional>
+#include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
 #include <vector>
 
 #include "common/subprocess.h"
 #include "tests/support/dds_test_support.h"
+#include "tests/support/json_process.h"
 
 namespace flotilla {
 namespace {
 
 using json = nlohmann::json;
 using Clock = std::chrono::steady_clock;
-
-// Reads JSON lines from p until pred holds for one (returned) or `within` passes (null).
-json WaitForLine(Subprocess& p, const std::function<bool(const json&)>& pred,
-                 std::chrono::milliseconds within) {
-  const auto deadline = Clock::now() + within;
-  while (Clock::now() < deadline && !p.at_eof()) {
-    auto line = p.ReadLine(std::chrono::milliseconds(100));
-    if (!line) continue;
-    json j = json::parse(*line, nullptr, /*allow_exceptions=*/false);
-    if (j.is_object() && pred(j)) return j;
-  }
-  return nullptr;
-}
 
 uint64_t ActorTransitions(const json& learner_line, uint32_t id) {
   for (const json& a : learner_line.value("actors", json::array())) {
@@ -45,73 +33,70 @@ TEST(TopProcessTest, AnActorJoiningALiveRunIsTrainedOnAndShownAndOneLeavingIsSho
       "envs: 8 max_env_steps_per_s: 2000 exploration { warmup_steps: 500 }");
   const std::string run = testing::UniqueRun("top");
   const std::string domain = std::to_string(testing::TestDomain());
-  auto learner = Subprocess::Spawn(
-      {std::string(FLOTILLA_BINARY_DIR) + "/bin/flotilla-learner", "--config", exp, "--run", run,
-       "--run-dir", dir.path() + "/run", "--domain", domain, "--json"},
-      true);
-  ASSERT_TRUE(learner.ok()) << learner.status().message();
+  // Every process's output is read as it comes (testing::JsonProcess): none may block on a
+  // full pipe while the test waits on another.
+  auto spawn = [](std::vector<std::string> argv) {
+    auto p = Subprocess::Spawn(std::move(argv), true);
+    return p.ok() ? std::make_unique<testing::JsonProcess>(std::move(p).value()) : nullptr;
+  };
+  auto learner =
+      spawn({std::string(FLOTILLA_BINARY_DIR) + "/bin/flotilla-learner", "--config", exp, "--run",
+             run, "--run-dir", dir.path() + "/run", "--domain", domain, "--json"});
+  ASSERT_TRUE(learner);
   auto actor = [&](int id) {
-    return Subprocess::Spawn({testing::ActorBinary(), "--config", exp, "--run", run, "--actor-id",
-                              std::to_string(id), "--domain", domain, "--json"},
-                             true);
+    return spawn({testing::ActorBinary(), "--config", exp, "--run", run, "--actor-id",
+                  std::to_string(id), "--domain", domain, "--json"});
   };
   auto first = actor(1);
-  ASSERT_TRUE(first.ok());
-  ASSERT_FALSE(WaitForLine(
-                   learner.value(), [](const json& l) { return l.value("updates", 0) > 100; },
-                   std::chrono::seconds(60))
-                   .is_null());
-  auto top = Subprocess::Spawn({testing::FlotillaBinary(), "top", "--run", run, "--domain", domain,
-                                "--json", "--interval", "0.2", "--gone-after", "2"},
-                               true);
-  ASSERT_TRUE(top.ok());
+  ASSERT_TRUE(first);
+  ASSERT_TRUE(learner->WaitFor([](const json& l) { return l.value("updates", 0) > 100; },
+                               std::chrono::seconds(60)));
+  auto top = spawn({testing::FlotillaBinary(), "top", "--run", run, "--domain", domain, "--json",
+                    "--interval", "0.2", "--gone-after", "2"});
+  ASSERT_TRUE(top);
 
   // A second actor joins: its transitions reach the replay table within 3 s of its start.
   const auto joined = Clock::now();
   auto second = actor(2);
-  ASSERT_TRUE(second.ok());
-  const json l = WaitForLine(
-      learner.value(), [](const json& l) { return ActorTransitions(l, 2) > 0; },
-      std::chrono::seconds(10));
-  ASSERT_FALSE(l.is_null()) << "the learner never received the joining actor's data";
+  ASSERT_TRUE(second);
+  ASSERT_TRUE(learner->WaitFor([](const json& l) { return ActorTransitions(l, 2) > 0; },
+                               std::chrono::seconds(10)))
+      << "the learner never received the joining actor's data";
   const double took = std::chrono::duration<double>(Clock::now() - joined).count();
   EXPECT_LT(took, 3.0) << "the joining actor's data took " << took << " s to arrive";
-  const json shown = WaitForLine(
-      top.value(),
+  const pid_t second_pid = second->pid();
+  EXPECT_TRUE(top->WaitFor(
       [&](const json& j) {
         return j.value("role", "") == "actor" && j.value("actor_id", 0) == 2 &&
-               j.value("alive", false) && j.value("pid", 0) == second.value().pid();
+               j.value("alive", false) && j.value("pid", 0) == second_pid;
       },
-      std::chrono::seconds(10));
-  EXPECT_FALSE(shown.is_null()) << "flotilla top never showed actor 2 alive with its pid";
+      std::chrono::seconds(10)))
+      << "flotilla top never showed actor 2 alive with its pid";
 
   // It leaves: top shows it gone, the learner trains on with the first.
-  second.value().Signal(SIGTERM);
-  EXPECT_EQ(second.value().Wait(), 0);
-  const json gone = WaitForLine(
-      top.value(),
+  second->Signal(SIGTERM);
+  EXPECT_EQ(second->Finish(), 0);
+  EXPECT_TRUE(top->WaitFor(
       [](const json& j) {
         return j.value("role", "") == "actor" && j.value("actor_id", 0) == 2 &&
                !j.value("alive", true);
       },
-      std::chrono::seconds(10));
-  EXPECT_FALSE(gone.is_null()) << "flotilla top never showed actor 2 gone";
+      std::chrono::seconds(10)))
+      << "flotilla top never showed actor 2 gone";
   // The first actor's status can be late on a loaded box, so wait for a snapshot that has
   // heard it (a condition with a deadline, not the next snapshot).
-  const json totals = WaitForLine(
-      top.value(),
+  EXPECT_TRUE(top->WaitFor(
       [](const json& j) {
         return j.value("role", "") == "totals" && j.value("actors_alive", -1) == 1;
       },
-      std::chrono::seconds(10));
-  EXPECT_FALSE(totals.is_null()) << "flotilla top never showed the first actor alone alive";
-  top.value().Signal(SIGTERM);
-  EXPECT_EQ(top.value().Wait(), 0);
-  first.value().Signal(SIGTERM);
-  EXPECT_EQ(first.value().Wait(), 0);
-  learner.value().Signal(SIGTERM);
-  learner.value().ReadAll();
-  EXPECT_EQ(learner.value().Wait(), 0);
+      std::chrono::seconds(10)))
+      << "flotilla top never showed the first actor alone alive";
+  top->Signal(SIGTERM);
+  EXPECT_EQ(top->Finish(), 0);
+  first->Signal(SIGTERM);
+  EXPECT_EQ(first->Finish(), 0);
+  learner->Signal(SIGTERM);
+  EXPECT_EQ(learner->Finish(), 0);
 }
 
 }  // namespace
