@@ -420,8 +420,8 @@ test_tsan() {
 
 # Every benchmark of issue 12 in one sitting, two tables (and, with BENCH_JSON set, the
 # benchmarks' own --json lines): learner updates/s next to the GEMM limit measured in the
-# same run, transport beside ddsperf at the same sample size (both medians of BENCH_RUNS,
-# default 5), simulator and actor env-steps/s (medians of 3); then the cost against fleet
+# same run, transport beside ddsperf at the same sample size (each run the median second
+# after the first, as ddsperf reports; then medians of BENCH_RUNS, default 5), simulator and actor env-steps/s (medians of 3); then the cost against fleet
 # size K = 2, 4, 8, 16 (deploy/configs/fleet/).
 bench() {
   local bin="$BUILD_DIR/bin/flotilla" cfg="$ROOT/deploy/configs" out runs="${BENCH_RUNS:-5}" i k s
@@ -455,10 +455,11 @@ bench() {
     def all(f): map(f | round | tostring) | join(", ");
     (.[0]) as $l | (.[1]) as $t | (.[2]) as $sm | (.[3]) as $s4 | (.[4]) as $am | (.[5]) as $a4 |
     ($t | map(.megabytes_per_s / .ddsperf_megabytes_per_s * 100)) as $pct |
+    ($t | map(.whole_window_transitions_per_s / .transitions_per_s * .megabytes_per_s / .ddsperf_megabytes_per_s * 100)) as $whole |
     "| benchmark | measured (median) | reference, same run |",
     "| --- | --- | --- |",
     "| learner K=3 obs 18 batch 1024, 2 workers | \($l | map(.updates_per_s) | median | round) updates/s (runs: \($l | all(.updates_per_s))), \($l | map(.gflops) | median | round) GFLOP/s | GEMM limit \($l | map(.gemm_limit_gflops) | median | round) GFLOP/s = \($l | map(.limit_updates_per_s) | median | round) updates/s |",
-    "| transport 2 actors -> 1 ingest | \($t | map(.transitions_per_s) | median | m) transitions/s, \($t | map(.megabytes_per_s) | median | round) MB/s | ddsperf \($t | map(.ddsperf_megabytes_per_s) | median | round) MB/s at \($t[0].sample_bytes) bytes: \($pct | median | round) % (runs: \($pct | all(.)) %) |",
+    "| transport 2 actors -> 1 ingest | \($t | map(.transitions_per_s) | median | m) transitions/s, \($t | map(.megabytes_per_s) | median | round) MB/s | ddsperf \($t | map(.ddsperf_megabytes_per_s) | median | round) MB/s at \($t[0].sample_bytes) bytes: \($pct | median | round) % (runs: \($pct | all(.)) %; over the whole window instead of the median second: \($whole | median | round) %) |",
     "| sim mpe_simple_spread, one core | \($sm | map(.env_steps_per_s) | median | m) env-steps/s | |",
     "| sim paper_4usv, one core | \($s4 | map(.env_steps_per_s) | median | m) env-steps/s | |",
     "| actor mpe_simple_spread, one core | \($am | map(.env_steps_per_s) | median | m) env-steps/s | |",

@@ -23,7 +23,7 @@ add_library(flotilla_tools STATIC
   bench_actor_command.cc bench_command.cc bench_learner_command.cc bench_scale_command.cc
   bench_transport_command.cc
   controller_flag.cc dds_config_command.cc eval_command.cc learning_curve.cc plot_command.cc render_command.cc
-  fleet_view.cc top_command.cc train_command.cc train_supervisor.cc trajectory.cc
+  fleet_view.cc per_second_rate.cc top_command.cc train_command.cc train_supervisor.cc trajectory.cc
   chaos_schedule.cc soak_account.cc soak_command.cc)
 target_link_libraries(flotilla_tools PUBLIC flotilla_actor flotilla_learner flotilla_netns
                       flotilla_process

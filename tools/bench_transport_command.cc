@@ -7,6 +7,7 @@
 #include <iostream>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <sstream>
 #include <thread>
 #include <vector>
@@ -23,6 +24,7 @@
 #include "sim/env_spec.h"
 #include "sim/scenario.h"
 #include "tools/commands.h"
+#include "tools/per_second_rate.h"
 #include "tools/process_setup.h"
 
 namespace flotilla::tools {
@@ -183,15 +185,11 @@ int RunTransport(const TransportFlags& f) {
     return log::Fail(domain.status());
   }
   std::mutex mu;
-  Clock::time_point first{}, last{};
-  uint64_t in_window = 0;
+  PerSecondRate arrivals;
   auto ingest = dds::TransitionIngest::Start(domain.value(), run, shape,
                                              [&](const flotilla_msg_TransitionBatch& b) {
                                                std::lock_guard<std::mutex> lock(mu);
-                                               const auto now = Clock::now();
-                                               if (first == Clock::time_point{}) first = now;
-                                               last = now;
-                                               in_window += b.count;
+                                               arrivals.Add(Clock::now(), b.count);
                                              });
   if (!ingest.ok()) {
     return log::Fail(ingest.status());
@@ -240,14 +238,19 @@ int RunTransport(const TransportFlags& f) {
   ingest.value()->WaitUntil([&](const dds::IngestCounters& c) { return c.transitions >= sent; },
                             std::chrono::seconds(10));
   const dds::IngestCounters c = ingest.value()->counters();
-  double window;
-  uint64_t received;
+  double window, whole_rate;
+  size_t steady_seconds;
+  std::optional<double> steady_rate;
   {
     std::lock_guard<std::mutex> lock(mu);
-    window = std::chrono::duration<double>(last - first).count();
-    received = in_window;
+    window = arrivals.window_seconds();
+    whole_rate = arrivals.WholeWindowPerSecond();
+    steady_rate = arrivals.SteadyPerSecond();
+    steady_seconds = arrivals.steady_seconds();
   }
-  const double rate = window > 0 ? received / window : 0;
+  // Measured as ddsperf measures the reference: the median second after the first. Runs too
+  // short for one such second fall back to the whole window.
+  const double rate = steady_rate.value_or(whole_rate);
   const double transition_bytes = sample_bytes / per_batch;
   const double mbps = rate * transition_bytes / 1e6;
   const int64_t lost = static_cast<int64_t>(sent) - static_cast<int64_t>(c.transitions) +
@@ -268,6 +271,8 @@ int RunTransport(const TransportFlags& f) {
                                       {"transitions_received", c.transitions},
                                       {"transitions_per_s", rate},
                                       {"megabytes_per_s", mbps},
+                                      {"steady_seconds", steady_seconds},
+                                      {"whole_window_transitions_per_s", whole_rate},
                                       {"lost", lost},
                                       {"gaps", c.gaps},
                                       {"rejected", c.total_rejected()},
@@ -279,9 +284,12 @@ int RunTransport(const TransportFlags& f) {
     std::printf("%s: %d publishers -> 1 ingest%s, %u transitions per %.0f-byte sample, %.1f s\n",
                 cfg.value().name.c_str(), f.actors, f.security_dir.empty() ? "" : " (DDS Security)",
                 per_batch, sample_bytes, window);
-    std::printf("  %.0f transitions/s, %.1f MB/s, lost %lld, gaps %llu, rejected %llu\n", rate,
-                mbps, static_cast<long long>(lost), static_cast<unsigned long long>(c.gaps),
-                static_cast<unsigned long long>(c.total_rejected()));
+    std::printf(
+        "  %.0f transitions/s, %.1f MB/s (median of %zu s after the first; %.0f transitions/s "
+        "over the whole window), lost %lld, gaps %llu, rejected %llu\n",
+        rate, mbps, steady_seconds, whole_rate, static_cast<long long>(lost),
+        static_cast<unsigned long long>(c.gaps),
+        static_cast<unsigned long long>(c.total_rejected()));
     if (ddsperf > 0) {
       std::printf(
           "  ddsperf, same sample size and configuration: %.1f MB/s, the mean of %.1f before and "

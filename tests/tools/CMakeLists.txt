@@ -3,6 +3,9 @@ add_dependencies(cli_test flotilla)
 flotilla_test(learning_curve_test
   SOURCES learning_curve_test.cc ${PROJECT_SOURCE_DIR}/tools/learning_curve.cc
   LIBS flotilla_common flotilla_test_support)
+flotilla_test(per_second_rate_test
+  SOURCES per_second_rate_test.cc ${PROJECT_SOURCE_DIR}/tools/per_second_rate.cc
+  LIBS flotilla_common)
 flotilla_test(promotion_watch_test SOURCES promotion_watch_test.cc LIBS flotilla_common)
 flotilla_test(fleet_view_test
   SOURCES fleet_view_test.cc ${PROJECT_SOURCE_DIR}/tools/fleet_view.cc
