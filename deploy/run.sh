@@ -421,8 +421,9 @@ test_tsan() {
 # Every benchmark of issue 12 in one sitting, two tables (and, with BENCH_JSON set, the
 # benchmarks' own --json lines): learner updates/s next to the GEMM limit measured in the
 # same run, transport beside ddsperf at the same sample size (each run the median second
-# after the first, as ddsperf reports; then medians of BENCH_RUNS, default 5), simulator and actor env-steps/s (medians of 3); then the cost against fleet
-# size K = 2, 4, 8, 16 (deploy/configs/fleet/).
+# after the first, as ddsperf reports), simulator and actor env-steps/s, each the median of
+# BENCH_RUNS (default 5: single 3-second sim runs here swing between 8.4 and 11.6 M); then
+# the cost against fleet size K = 2, 4, 8, 16 (deploy/configs/fleet/).
 bench() {
   local bin="$BUILD_DIR/bin/flotilla" cfg="$ROOT/deploy/configs" out runs="${BENCH_RUNS:-5}" i k s
   out="$(mktemp -d)"
@@ -433,8 +434,8 @@ bench() {
     "$bin" bench transport --actors 2 --config "$cfg/mpe_simple_spread.textproto" --seconds 4 --json >>"$out/transport.json"
   done
   for s in mpe_simple_spread paper_4usv; do
-    for i in 1 2 3; do
-      log "bench $i/3: sim and actor, $s"
+    for i in $(seq "$runs"); do
+      log "bench $i/$runs: sim and actor, $s"
       "$bin" bench sim --config "$cfg/$s.textproto" --envs 256 --seconds 3 --json >>"$out/sim_$s.json"
       "$bin" bench actor --config "$cfg/$s.textproto" --envs 256 --seconds 3 --json >>"$out/actor_$s.json"
     done
