@@ -5,10 +5,7 @@
 namespace flotilla::tools {
 
 void PerSecondRate::Add(Clock::time_point now, uint64_t n) {
-  if (!any_) {
-    any_ = true;
-    first_ = now;
-  }
+  if (per_second_.empty()) first_ = now;
   last_ = std::max(last_, now);
   total_ += n;
   const auto s = static_cast<size_t>(std::chrono::duration<double>(now - first_).count());
@@ -17,7 +14,7 @@ void PerSecondRate::Add(Clock::time_point now, uint64_t n) {
 }
 
 double PerSecondRate::window_seconds() const {
-  return any_ ? std::chrono::duration<double>(last_ - first_).count() : 0.0;
+  return !per_second_.empty() ? std::chrono::duration<double>(last_ - first_).count() : 0.0;
 }
 
 size_t PerSecondRate::steady_seconds() const {

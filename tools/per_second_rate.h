@@ -29,9 +29,9 @@ class PerSecondRate {
 
  private:
   Clock::time_point first_{}, last_{};
-  bool any_ = false;
   uint64_t total_ = 0;
-  std::vector<uint64_t> per_second_;  // [s] arrivals in [first + s, first + s + 1)
+  // [s] arrivals in [first + s, first + s + 1); empty until the first arrival.
+  std::vector<uint64_t> per_second_;
 };
 
 }  // namespace flotilla::tools
