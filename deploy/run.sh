@@ -264,7 +264,8 @@ paper() {
 }
 
 # Issue 13: one policy for any fleet size. Trains the mixed-fleet experiment for each seed,
-# then evaluates the policies (IQM over seeds) and APF on the same 500 episodes for every
+# then evaluates the policies (last weights, IQM over seeds; the learner's best pick is
+# scored on K <= 4 only, so it is a second row) and APF on the same 500 episodes for every
 # K from 2 to 8 (fleet_size/slots_Kusv observes paper_Kusv with the policy's layout; APF
 # reads the world, so paper_Kusv gives it the same episodes), and renders K = 8.
 fleet() {
@@ -280,24 +281,26 @@ fleet() {
     echo "# One policy for any fleet size ($(date -u +%Y-%m-%d), seeds: $SEEDS)"
     echo
     echo "Trained on fleets of 2, 3 and 4 USVs at once (fleet_size/mixed_2_4usv: paper_{2,3,4}usv," \
-      "paper_{3,4}usv_open, paper_4usv_dense); 500 episodes from seed 1 per scenario. Each seed's best_policy.pb (its best evaluation on the mix) is the shared policy; the last weights (policy.pb) follow as a second IQM row."
+      "paper_{3,4}usv_open, paper_4usv_dense; each USV sees its 2 nearest other USVs and targets); 500 episodes from" \
+      "seed 1 per scenario. The shared policy is each seed's last weights (policy.pb); best_policy.pb (its best" \
+      "evaluation on the mix, K <= 4 only) follows as a second IQM row."
     echo
     echo "| scenario | controller | success | USV collision | obstacle collision | obstacle critical area | mean return |"
     echo "| --- | --- | --- | --- | --- | --- | --- |"
     for k in 2 3 4 5 6 7 8; do
       # shellcheck disable=SC2046
-      eval_rows "fleet_size/slots_${k}usv" --policy $(policies_of mixed best_policy.pb) |
-        sed "s/| learned,/| shared policy (best evaluated),/"
-      # shellcheck disable=SC2046
-      eval_rows "fleet_size/slots_${k}usv" --policy $(policies_of mixed) | tail -1 |
+      eval_rows "fleet_size/slots_${k}usv" --policy $(policies_of mixed) |
         sed "s/| learned,/| shared policy (last weights),/"
+      # shellcheck disable=SC2046
+      eval_rows "fleet_size/slots_${k}usv" --policy $(policies_of mixed best_policy.pb) | tail -1 |
+        sed "s/| learned,/| shared policy (best evaluated),/"
       eval_rows "paper_${k}usv" --controller apf
     done
     # Open water, which the final stage keeps training on: what the policy kept of stage 1.
     for k in 3 4; do
       # shellcheck disable=SC2046
-      eval_rows "fleet_size/slots_${k}usv_open" --policy $(policies_of mixed best_policy.pb) |
-        tail -1 | sed "s/| learned,/| shared policy (best evaluated),/"
+      eval_rows "fleet_size/slots_${k}usv_open" --policy $(policies_of mixed) |
+        tail -1 | sed "s/| learned,/| shared policy (last weights),/"
       eval_rows "paper_${k}usv_open" --controller apf
     done
   } >"$table"
@@ -305,7 +308,7 @@ fleet() {
   echo "# K success_iqm ci_low ci_high apf_success usv_collision_iqm apf_usv_collision" >"$curve"
   for k in 2 3 4 5 6 7 8; do
     # shellcheck disable=SC2046
-    "$bin" eval --policy $(policies_of mixed best_policy.pb) --config "$ROOT/deploy/configs/fleet_size/slots_${k}usv.textproto" \
+    "$bin" eval --policy $(policies_of mixed) --config "$ROOT/deploy/configs/fleet_size/slots_${k}usv.textproto" \
       --episodes 500 --seed 1 --json | tail -1 >"$out/policy_$k.json"
     "$bin" eval --controller apf --config "$ROOT/deploy/configs/paper_${k}usv.textproto" \
       --episodes 500 --seed 1 --json >"$out/apf_$k.json"
@@ -329,7 +332,7 @@ plot '$curve' using 1:2:3:4 with yerrorlines lw 2 title 'shared policy: success 
      '' using 1:6 with linespoints dt 2 lw 2 title 'shared policy: USV collision (IQM)', \
      '' using 1:7 with linespoints dt 2 lw 2 title 'APF: USV collision'
 GP
-  "$bin" render --policy "$RUNS/mixed-s${SEEDS%% *}/best_policy.pb" \
+  "$bin" render --policy "$RUNS/mixed-s${SEEDS%% *}/policy.pb" \
     --config "$ROOT/deploy/configs/fleet_size/slots_8usv.textproto" --seed 2 --out "$out/fig7_8usv.png"
   cat "$table"
   log "done in $(((SECONDS - started) / 60)) min: $out ($table, fleet_size.png, fig7_8usv.png)"

@@ -133,9 +133,9 @@ TEST(CliTest, EvalRefusesAPolicyForAnotherScenario) {
 TEST(CliTest, EvalRunsOneSharedPolicyInFleetsOfDifferentSize) {
   TempDir dir;
   const std::string path = dir.path() + "/policy.pb";
-  // One network (policy.shared) for the fleet-size layout: 52 values per USV for any K.
+  // One network (policy.shared) for the fleet-size layout: 43 values per USV for any K.
   ASSERT_TRUE(flotilla::policy::SavePolicy(
-                  path, flotilla::policy::RandomPolicy({{4, 52, 2}, {16}, /*shared=*/true}, 1),
+                  path, flotilla::policy::RandomPolicy({{4, 43, 2}, {16}, /*shared=*/true}, 1),
                   {1, "mixed_2_4usv", "SLOTS", 4})
                   .ok());
   for (const char* scenario : {"fleet_size/slots_2usv.textproto", "fleet_size/slots_8usv.textproto",
@@ -149,7 +149,7 @@ TEST(CliTest, EvalRunsOneSharedPolicyInFleetsOfDifferentSize) {
   const RunResult local =
       Flotilla("eval --policy " + path + " --config " + Config("paper_2usv.textproto"));
   EXPECT_EQ(local.exit_code, 2);
-  EXPECT_NE(local.out.find("policy for any number of agents with SLOTS observation size 52"),
+  EXPECT_NE(local.out.find("policy for any number of agents with SLOTS observation size 43"),
             std::string::npos)
       << local.out;
 }
