@@ -137,12 +137,12 @@ runs_of() {
 }
 
 # One markdown table row per controller from `flotilla eval --json` lines (the last line of
-# several policies is their IQM and 95% CI).
+# several policies is their IQM and 95% CI). EVAL_JSON=FILE also keeps those lines in FILE.
 eval_rows() {
   local scenario="$1"
   shift
   "$BUILD_DIR/bin/flotilla" eval "$@" --config "$ROOT/deploy/configs/$scenario.textproto" \
-    --episodes 500 --seed 1 --json |
+    --episodes 500 --seed 1 --json | tee "${EVAL_JSON:-/dev/null}" |
     jq -r --arg s "$scenario" '
       def f: if . < 0 then "-" + (-. | f)
              else (. * 1000 | round) as $v | "\($v / 1000 | floor).\($v % 1000 + 1000 | tostring | .[1:])"
@@ -289,12 +289,12 @@ fleet() {
     echo "| --- | --- | --- | --- | --- | --- | --- |"
     for k in 2 3 4 5 6 7 8; do
       # shellcheck disable=SC2046
-      eval_rows "fleet_size/slots_${k}usv" --policy $(policies_of mixed) |
+      EVAL_JSON="$out/policy_$k.json" eval_rows "fleet_size/slots_${k}usv" --policy $(policies_of mixed) |
         sed "s/| learned,/| shared policy (last weights),/"
       # shellcheck disable=SC2046
       eval_rows "fleet_size/slots_${k}usv" --policy $(policies_of mixed best_policy.pb) | tail -1 |
         sed "s/| learned,/| shared policy (best evaluated),/"
-      eval_rows "paper_${k}usv" --controller apf
+      EVAL_JSON="$out/apf_$k.json" eval_rows "paper_${k}usv" --controller apf
     done
     # Open water, which the final stage keeps training on: what the policy kept of stage 1.
     for k in 3 4; do
@@ -304,15 +304,11 @@ fleet() {
       eval_rows "paper_${k}usv_open" --controller apf
     done
   } >"$table"
-  # Success and USV collisions against K: the policies' IQM with its 95 % interval, and APF.
+  # Success and USV collisions against K from the table's evaluations: the policies' IQM
+  # with its 95 % interval (the last line), and APF.
   echo "# K success_iqm ci_low ci_high apf_success usv_collision_iqm apf_usv_collision" >"$curve"
   for k in 2 3 4 5 6 7 8; do
-    # shellcheck disable=SC2046
-    "$bin" eval --policy $(policies_of mixed) --config "$ROOT/deploy/configs/fleet_size/slots_${k}usv.textproto" \
-      --episodes 500 --seed 1 --json | tail -1 >"$out/policy_$k.json"
-    "$bin" eval --controller apf --config "$ROOT/deploy/configs/paper_${k}usv.textproto" \
-      --episodes 500 --seed 1 --json >"$out/apf_$k.json"
-    jq -rs --arg k "$k" '.[0] as $p | .[1] as $a |
+    jq -rs --arg k "$k" '.[-2] as $p | .[-1] as $a |
       "\($k) \($p.success_rate_iqm // $p.success_rate) \($p.success_rate_ci_low // $p.success_rate) \($p.success_rate_ci_high // $p.success_rate) \($a.success_rate) \($p.usv_collision_rate_iqm // $p.usv_collision_rate) \($a.usv_collision_rate)"' \
       "$out/policy_$k.json" "$out/apf_$k.json" >>"$curve"
   done
