@@ -144,6 +144,7 @@ int Subprocess::Wait() {
   }
   reaped_ = true;
   exit_code_ = ExitCode(status);
+  term_signal_ = WIFSIGNALED(status) ? WTERMSIG(status) : 0;
   return exit_code_;
 }
 
@@ -153,7 +154,14 @@ bool Subprocess::Exited() {
   if (waitpid(pid_, &status, WNOHANG) != pid_) return false;
   reaped_ = true;
   exit_code_ = ExitCode(status);
+  term_signal_ = WIFSIGNALED(status) ? WTERMSIG(status) : 0;
   return true;
+}
+
+std::string SignalName(int sig) {
+  const char* abbrev = sigabbrev_np(sig);
+  if (abbrev == nullptr) return "signal " + std::to_string(sig);
+  return std::string("SIG") + abbrev + " (" + sigdescr_np(sig) + ")";
 }
 
 std::string SelfExecutable() {

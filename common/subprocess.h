@@ -36,6 +36,9 @@ class Subprocess {
   int Wait();
   // True once the child has exited (reaps it without blocking; Wait() then returns its code).
   bool Exited();
+  // Once reaped: Wait()'s value, and the signal that ended the child (0 if it exited).
+  int exit_code() const { return exit_code_; }
+  int term_signal() const { return term_signal_; }
 
  private:
   Subprocess() = default;
@@ -45,10 +48,13 @@ class Subprocess {
   std::string pending_;  // read but not yet returned by ReadLine
   bool eof_ = false;     // the child closed its stdout
   int exit_code_ = -1;   // valid once reaped_
+  int term_signal_ = 0;  // valid once reaped_
 };
 
 // The running executable's own path (/proc/self/exe), to spawn helper roles of itself.
 std::string SelfExecutable();
+// "SIGABRT (Aborted)" for SIGABRT; "signal N" for a number without a name.
+std::string SignalName(int sig);
 // This machine's host name (gethostname), as status messages report it.
 std::string HostName();
 

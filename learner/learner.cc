@@ -23,6 +23,11 @@ Learner::Learner(const sim::ScenarioConfig& scenario, const ExperimentConfig& ex
                  const LearnerOptions& options, ProgressLogger* progress)
     : scenario_(scenario), experiment_(experiment), options_(options), progress_(progress) {}
 
+Learner::~Learner() {
+  // Members go in reverse order; a batch still arriving must find them all.
+  ingest_.reset();
+}
+
 Result<std::unique_ptr<Learner>> Learner::Create(const dds::Domain& domain,
                                                  const sim::ScenarioConfig& scenario,
                                                  const ExperimentConfig& experiment,

@@ -66,6 +66,10 @@ class Learner {
                                                  ProgressLogger* progress);
   // Trains until `stop`, max_updates or max_minutes; writes the final policy and summary.
   Status Run(const std::atomic<bool>& stop);
+  // Stops the ingest thread before any member it writes goes away.
+  ~Learner();
+  Learner(const Learner&) = delete;
+  Learner& operator=(const Learner&) = delete;
 
  private:
   Learner(const sim::ScenarioConfig& scenario, const ExperimentConfig& experiment,
@@ -120,7 +124,6 @@ class Learner {
   std::unique_ptr<IngestJournal> journal_;
   IngestState ingest_state_;
   std::atomic<bool> journal_failed_{false};
-  std::unique_ptr<dds::TransitionIngest> ingest_;  // last: it feeds the members above
   std::optional<EvalResult> last_eval_;
   std::optional<BestPolicy> best_;  // RUN_DIR/best_policy.pb
   double updates_per_s_ = 0, transitions_per_s_ = 0;
@@ -131,6 +134,9 @@ class Learner {
   RunCounters before_;
   // InsertIntoReplay's rebuilt next_obs: the journal replay and the ingest never overlap.
   std::vector<float> next_obs_scratch_;
+  // Last, and stopped first by ~Learner: its thread writes into the members above (the replay
+  // table, the journal, next_obs_scratch_) until it is joined.
+  std::unique_ptr<dds::TransitionIngest> ingest_;
 };
 
 }  // namespace flotilla::learner

@@ -316,9 +316,11 @@ int RunTrain(TrainFlags f) {
     if (!result.ok()) return log::Fail(result.status());
     restarts += result.value().actor_restarts;
     learner_restarts += result.value().learner_restarts;
-    if (result.value().learner_exit != 0) {
+    if (!result.value().learner_done) {
+      const int code = result.value().learner_exit;
       std::printf("\n");
-      log::Error("the learner failed (exit {}); its last output: {}", result.value().learner_exit,
+      log::Error("the learner failed ({}); its last output: {}",
+                 code > 128 ? SignalName(code - 128) : "exit " + std::to_string(code),
                  result.value().last_learner_line);
       return kExitFailure;
     }
@@ -378,8 +380,9 @@ void AddTrainCommand(CLI::App& app, int* exit_code) {
                   "DDS Security material from deploy/security/make-certs.sh, for the learner and "
                   "every actor (overrides dds.security_dir)");
   cmd->add_option("--learner-restarts", f->learner_restarts,
-                  "a learner killed by a signal (crash, OOM killer, kill -9) is resumed from its "
-                  "checkpoint at most this many times")
+                  "a learner killed by a signal (crash, OOM killer, kill -9) before its final "
+                  "checkpoint is resumed from its checkpoint at most this many times (after it, "
+                  "its stage counts as done)")
       ->capture_default_str()
       ->check(CLI::Range(0, 1000));
   cmd->add_option("--actor-wrap", f->actor_wrap,

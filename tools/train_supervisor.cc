@@ -45,14 +45,48 @@ void TrainSupervisor::LogActorOutput(int id, Subprocess* actor, std::chrono::mil
 
 void TrainSupervisor::Handle(const std::string& line, SupervisorResult* result) {
   result->last_learner_line = line;
+  ++life_.lines;
   Result<learner::ProgressRecord> r = learner::ProgressRecord::FromJson(line);
-  if (r.ok() && on_record_(r.value())) finish_ = true;
+  if (!r.ok()) return;
+  // The learner writes "final" after its final checkpoint and policy.pb.
+  if (r.value().event == "final") life_.final_written = true;
+  if (on_record_(r.value())) finish_ = true;
+}
+
+bool TrainSupervisor::AfterLearnerExit(const Subprocess& learner, const StopSignal& stop,
+                                       SupervisorResult* result) {
+  result->learner_exit = learner.exit_code();
+  const int sig = learner.term_signal();
+  if (sig == 0) {
+    result->learner_done = result->learner_exit == 0;
+    return false;
+  }
+  const std::string died = "the learner died by " + SignalName(sig);
+  if (life_.final_written) {
+    // Its checkpoint and policy were complete before it died: its work is done.
+    log::Warn("{} after writing its final checkpoint and policy; its run is complete", died);
+    result->learner_done = true;
+    return false;
+  }
+  if (stop.stopped()) {
+    log::Error("{} before its final checkpoint, while stopping; resume with --resume", died);
+    return false;
+  }
+  if (!run_.learner_restart_args || result->learner_restarts >= run_.max_learner_restarts) {
+    log::Error("{} before its final checkpoint, after {} restart(s) of at most {}", died,
+               result->learner_restarts, run_.max_learner_restarts);
+    return false;
+  }
+  log::Warn("{} before its final checkpoint; resuming it from its checkpoint ({} of {})", died,
+            result->learner_restarts + 1, run_.max_learner_restarts);
+  return true;
 }
 
 Result<SupervisorResult> TrainSupervisor::Run(const StopSignal& stop) {
   auto first = Subprocess::Spawn(run_.learner_args, /*capture_stdout=*/true);
   if (!first.ok()) return first.status();
   auto learner = std::make_unique<Subprocess>(std::move(first).value());
+  life_ = {};
   std::vector<std::unique_ptr<Subprocess>> actors;
   for (int a = 0; a < run_.actors; ++a) {
     auto p = StartActor(a + 1);
@@ -61,44 +95,39 @@ Result<SupervisorResult> TrainSupervisor::Run(const StopSignal& stop) {
   }
   SupervisorResult result;
   for (;;) {
-    if (stop.stopped() || finish_) {
+    const bool stopping = stop.stopped() || finish_;
+    // A learner life that printed a line has its stop handler installed: SIGTERM makes it
+    // evaluate, checkpoint and end (a restarted one is asked again).
+    if (stopping && !life_.asked_to_stop && life_.lines > 0) {
       result.finished_on_request = finish_ && !stop.stopped();
       learner->Signal(SIGTERM);
-      break;
+      life_.asked_to_stop = true;
     }
     for (size_t a = 0; a < actors.size(); ++a) {
-      LogActorOutput(static_cast<int>(a) + 1, actors[a].get(), std::chrono::milliseconds(0));
-      if (actors[a]->Exited()) {
-        LogActorOutput(static_cast<int>(a) + 1, actors[a].get(), std::chrono::seconds(1));
-        log::Warn("actor {} died (exit {}); restarting it", a + 1, actors[a]->Wait());
-        auto p = StartActor(static_cast<int>(a) + 1);
+      const int id = static_cast<int>(a) + 1;
+      LogActorOutput(id, actors[a].get(), std::chrono::milliseconds(0));
+      if (!stopping && actors[a]->Exited()) {
+        LogActorOutput(id, actors[a].get(), std::chrono::seconds(1));
+        log::Warn("actor {} died (exit {}); restarting it", id, actors[a]->Wait());
+        auto p = StartActor(id);
         if (p.ok()) actors[a] = std::move(p).value();
         ++result.actor_restarts;
       }
     }
-    std::optional<std::string> line = learner->ReadLine(std::chrono::milliseconds(200));
-    if (line) {
+    if (std::optional<std::string> line = learner->ReadLine(std::chrono::milliseconds(200))) {
       Handle(*line, &result);
-    } else if (learner->at_eof()) {
-      // The learner closes its stdout when it exits: a kill is survived by a resume.
-      const int code = learner->Wait();
-      if (code <= 128 || !run_.learner_restart_args ||
-          result.learner_restarts >= run_.max_learner_restarts || stop.stopped()) {
-        break;
-      }
-      log::Warn("the learner was killed (signal {}); resuming it from its checkpoint ({} of {})",
-                code - 128, result.learner_restarts + 1, run_.max_learner_restarts);
-      auto again = Subprocess::Spawn(run_.learner_restart_args(), /*capture_stdout=*/true);
-      if (!again.ok()) return again.status();
-      learner = std::make_unique<Subprocess>(std::move(again).value());
-      ++result.learner_restarts;
+      continue;
     }
+    if (!learner->at_eof()) continue;
+    // The learner closes its stdout when it exits.
+    learner->Wait();
+    if (!AfterLearnerExit(*learner, stop, &result)) break;
+    auto again = Subprocess::Spawn(run_.learner_restart_args(), /*capture_stdout=*/true);
+    if (!again.ok()) return again.status();
+    learner = std::make_unique<Subprocess>(std::move(again).value());
+    life_ = {};
+    ++result.learner_restarts;
   }
-  // After a stop the learner still evaluates and checkpoints: read what it says about it.
-  while (std::optional<std::string> line = learner->ReadLine(std::chrono::seconds(600))) {
-    Handle(*line, &result);
-  }
-  result.learner_exit = learner->Wait();
   for (auto& a : actors) a->Signal(SIGTERM);
   for (size_t a = 0; a < actors.size(); ++a) {
     // Their final status lines, then the exit.

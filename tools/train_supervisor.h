@@ -22,8 +22,9 @@ struct SupervisedRun {
   std::vector<std::string> actor_args;
   // Actor id -> command words put before its argument list (`ip netns exec host2`, `ssh n2`).
   std::map<int, std::vector<std::string>> actor_wrap;
-  // A learner killed by a signal (a crash, the OOM killer, kill -9) is started again with
-  // these arguments (they resume it from its checkpoint), at most max_learner_restarts times.
+  // A learner killed by a signal (a crash, the OOM killer, kill -9) before its final
+  // checkpoint is started again with these arguments (they resume it from its checkpoint),
+  // at most max_learner_restarts times.
   std::function<std::vector<std::string>()> learner_restart_args;
   int max_learner_restarts = 0;
   // Each actor's stdout is appended to log_dir/actor-<id>.log ("": dropped).
@@ -35,7 +36,10 @@ struct SupervisedRun {
 
 // How the supervised processes ended.
 struct SupervisorResult {
-  int learner_exit = 0;
+  // The learner's work is done: it exited 0, or it died by a signal after writing its final
+  // checkpoint and policy (its "final" record).
+  bool learner_done = false;
+  int learner_exit = 0;  // of its last life: the exit code, or 128 + signal
   int actor_restarts = 0;
   int learner_restarts = 0;
   std::string last_learner_line;
@@ -46,7 +50,8 @@ struct SupervisorResult {
 // actors, reads the learner's --json progress records and hands each to `on_record` (which
 // returns true to have the learner finish now, as on SIGTERM: a curriculum promotion),
 // drains the actors' output into their logs so their pipes never fill, restarts an actor
-// that dies and a learner killed by a signal (resumed), and on SIGINT/SIGTERM stops the
+// that dies, tells a learner that died by a signal after its final checkpoint (done) from
+// one that died before it (resumed from its checkpoint), and on SIGINT/SIGTERM stops the
 // learner (which checkpoints and evaluates), then the actors.
 class TrainSupervisor {
  public:
@@ -55,7 +60,8 @@ class TrainSupervisor {
   TrainSupervisor(SupervisedRun run, OnRecord on_record)
       : run_(std::move(run)), on_record_(std::move(on_record)) {}
 
-  // Runs until the learner exits. Errors: a process that cannot be started.
+  // Runs until the learner's work is done or it failed. Errors: a process that cannot be
+  // started.
   Result<SupervisorResult> Run(const StopSignal& stop);
 
  private:
@@ -64,6 +70,17 @@ class TrainSupervisor {
   // Logs the lines the actor printed, each waited for at most `wait` (0: only those there).
   void LogActorOutput(int id, Subprocess* actor, std::chrono::milliseconds wait);
   void Handle(const std::string& line, SupervisorResult* result);
+  // Judges an exited learner, with one line for a death by a signal; true: resume it.
+  bool AfterLearnerExit(const Subprocess& learner, const StopSignal& stop,
+                        SupervisorResult* result);
+
+  // What the supervisor saw of the current learner process.
+  struct LearnerLife {
+    int lines = 0;               // its stop handler is up once it printed one
+    bool final_written = false;  // its "final" record arrived
+    bool asked_to_stop = false;  // it was sent SIGTERM
+  };
+  LearnerLife life_;
   bool finish_ = false;  // on_record asked the learner to finish
 
   SupervisedRun run_;

@@ -16,3 +16,8 @@ flotilla_test(learner_training_test
   LABELS long
   TIMEOUT 900)
 add_dependencies(learner_training_test flotilla flotilla-learner flotilla-actor)
+# A Learner in this process, destroyed while a writer streams batches at it.
+flotilla_test(learner_shutdown_test
+  SOURCES learner_shutdown_test.cc
+  LIBS flotilla_learner flotilla_test_support
+  LABELS dds)

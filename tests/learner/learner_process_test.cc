@@ -411,6 +411,56 @@ TEST(LearnerProcessTest, TrainRunsACurriculumStageThenTheFinalScenarioFromItsNet
   EXPECT_TRUE(final_metrics.good());
 }
 
+// One USV that starts inside its target area: every evaluation episode succeeds at its
+// first step, so a stage with a promotion rule is promoted at its first evaluation.
+std::string WriteTrivialScenario(const testing::TempDir& dir) {
+  const std::string path = dir.path() + "/trivial.textproto";
+  std::ofstream(path) << "name: \"trivial\"\nnum_usvs: 1\nstart_jitter: 0\n"
+                      << "targets { x: 0 y: 0 }\ntarget_size: 0.5\nend_on_success: true\n"
+                      << "max_steps: 20\n";
+  return path;
+}
+
+// Two stage ends while the actors stream: the first promoted by its rule (the supervisor
+// asks the learner to stop), the second at its max_updates (the learner ends itself), then
+// the final scenario. A learner whose shutdown corrupted its heap died by SIGABRT here.
+TEST(LearnerProcessTest, TrainPromotesTwoCurriculumStagesAndEveryLearnerEndsCleanly) {
+  testing::TempDir dir;
+  const std::string scenario = WriteTrivialScenario(dir);
+  const std::string exp = dir.path() + "/experiment.textproto";
+  std::ofstream(exp) << "name: \"stages\"\nscenario_file: \"" << scenario << "\"\n"
+                     << "actor { envs: 16 max_env_steps_per_s: 4000 "
+                     << "exploration { warmup_steps: 500 } }\n"
+                     << "policy { hidden: 16 }\n"
+                     << "learner { min_size_to_sample: 500 trainer { batch_size: 32 } "
+                     << "eval_every: 50 eval_episodes: 10 publish_every: 10 }\n"
+                     << "curriculum { scenario_file: \"" << scenario << "\" "
+                     << "promote_success: 0.5 promote_evals: 1 max_updates: 100000 }\n"
+                     << "curriculum { scenario_file: \"" << scenario << "\" max_updates: 120 }\n";
+  const std::string run_dir = dir.path() + "/run";
+  auto train = Subprocess::Spawn({"/bin/sh", "-c",
+                                  testing::FlotillaBinary() + " train --config '" + exp +
+                                      "' --max-updates 60 --run-dir '" + run_dir + "' 2>&1"},
+                                 true);
+  ASSERT_TRUE(train.ok());
+  const std::string out = train.value().ReadAll();
+  ASSERT_EQ(train.value().Wait(), 0) << out;
+  EXPECT_NE(out.find("stage 1/3 (trivial) promoted at update 50: evaluation success >= 0.5 in 1 "
+                     "evaluation(s) in a row"),
+            std::string::npos)
+      << out;
+  EXPECT_NE(out.find("stage 2/3 (trivial) promoted at update 120: reached max_updates 120"),
+            std::string::npos)
+      << out;
+  EXPECT_NE(out.find("learner restarts: 0"), std::string::npos) << out;
+  EXPECT_EQ(out.find("died by"), std::string::npos) << out;
+  for (const char* stage : {"/stage-1-trivial", "/stage-2-trivial"}) {
+    EXPECT_TRUE(std::filesystem::exists(run_dir + stage + "/promoted")) << stage;
+    EXPECT_TRUE(std::filesystem::exists(run_dir + stage + "/policy.pb")) << stage;
+  }
+  EXPECT_TRUE(std::filesystem::exists(run_dir + "/policy.pb"));
+}
+
 // Fleets of 2, 3 and 4 USVs in one run (mixed_2_4usv, padded to 4 rows) train one shared
 // actor through the real processes; its policy.pb then acts in a fleet of 2 and one of 8.
 TEST(LearnerProcessTest, AMixedFleetRunTrainsOneSharedPolicyThatActsInAnyFleet) {

@@ -17,3 +17,6 @@ flotilla_test(soak_books_test
   SOURCES chaos_schedule_test.cc soak_account_test.cc ${PROJECT_SOURCE_DIR}/tools/chaos_schedule.cc
           ${PROJECT_SOURCE_DIR}/tools/soak_account.cc
   LIBS flotilla_common flotilla_test_support nlohmann_json::nlohmann_json)
+flotilla_test(train_supervisor_test
+  SOURCES train_supervisor_test.cc ${PROJECT_SOURCE_DIR}/tools/train_supervisor.cc
+  LIBS flotilla_learner)
