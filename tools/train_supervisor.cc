@@ -96,9 +96,10 @@ Result<SupervisorResult> TrainSupervisor::Run(const StopSignal& stop) {
   SupervisorResult result;
   for (;;) {
     const bool stopping = stop.stopped() || finish_;
-    // A learner life that printed a line has its stop handler installed: SIGTERM makes it
-    // evaluate, checkpoint and end (a restarted one is asked again).
-    if (stopping && !life_.asked_to_stop && life_.lines > 0) {
+    // SIGTERM makes the learner evaluate, checkpoint and end. A user's stop goes out at once;
+    // a promotion waits for the learner's first line (its stop handler is up by then), so a
+    // learner resumed after a crash is asked again once it runs.
+    if (stopping && !life_.asked_to_stop && (life_.lines > 0 || stop.stopped())) {
       result.finished_on_request = finish_ && !stop.stopped();
       learner->Signal(SIGTERM);
       life_.asked_to_stop = true;
