@@ -20,10 +20,11 @@ std::string Record(const std::string& event) {
 }
 const char* const kAbort = "kill -ABRT $$; ";
 // A stand-in that, as the learner does, installs its stop handler (`on_term`, run on
-// SIGTERM) before it prints anything, prints `records`, then waits for the signal.
+// SIGTERM) before it prints anything, prints `records`, then waits for the signal: `wait`
+// on an idle child returns as soon as a trapped signal arrives.
 std::string StopsOnTerm(const std::string& on_term, const std::string& records) {
-  return "on_term() { " + on_term + "}; trap on_term TERM; " + records +
-         "while :; do sleep 0.02; done";
+  return "tail -f /dev/null > /dev/null & idle=$!; on_term() { kill $idle; " + on_term +
+         "}; trap on_term TERM; " + records + "wait $idle";
 }
 
 std::vector<std::string> Shell(const std::string& script) {
