@@ -316,12 +316,12 @@ int RunTrain(TrainFlags f) {
     if (!result.ok()) return log::Fail(result.status());
     restarts += result.value().actor_restarts;
     learner_restarts += result.value().learner_restarts;
-    if (!result.value().learner_done) {
-      const int code = result.value().learner_exit;
+    if (const SupervisorResult& r = result.value(); !r.learner_done) {
       std::printf("\n");
       log::Error("the learner failed ({}); its last output: {}",
-                 code > 128 ? SignalName(code - 128) : "exit " + std::to_string(code),
-                 result.value().last_learner_line);
+                 r.learner_signal != 0 ? SignalName(r.learner_signal)
+                                       : "exit " + std::to_string(r.learner_exit),
+                 r.last_learner_line);
       return kExitFailure;
     }
     if (stage.final || stop.stopped()) break;

@@ -56,7 +56,8 @@ void TrainSupervisor::Handle(const std::string& line, SupervisorResult* result) 
 bool TrainSupervisor::AfterLearnerExit(const Subprocess& learner, const StopSignal& stop,
                                        SupervisorResult* result) {
   result->learner_exit = learner.exit_code();
-  const int sig = learner.term_signal();
+  result->learner_signal = learner.term_signal();
+  const int sig = result->learner_signal;
   if (sig == 0) {
     result->learner_done = result->learner_exit == 0;
     return false;

@@ -39,7 +39,8 @@ struct SupervisorResult {
   // The learner's work is done: it exited 0, or it died by a signal after writing its final
   // checkpoint and policy (its "final" record).
   bool learner_done = false;
-  int learner_exit = 0;  // of its last life: the exit code, or 128 + signal
+  int learner_exit = 0;    // of its last life: the exit code, or 128 + signal
+  int learner_signal = 0;  // the signal that ended its last life (0: it exited)
   int actor_restarts = 0;
   int learner_restarts = 0;
   std::string last_learner_line;
