@@ -7,6 +7,7 @@
 #include <thread>
 
 #include "common/log.h"
+#include "sim/env_spec.h"
 
 namespace flotilla::actor {
 
@@ -28,8 +29,13 @@ Result<std::unique_ptr<Actor>> Actor::Create(const dds::Domain& domain,
       static_cast<size_t>(settings.memory_cap_mb) << 20, options.incarnation, /*retain=*/true);
   if (!sender.ok()) return sender.status();
   a->sender_ = std::move(sender).value();
-  auto weights = dds::WeightsClient::Start(domain, options.run,
-                                           {spec, settings.policy_hidden, settings.policy_shared});
+  const PolicyShape shape{spec, settings.policy_hidden, settings.policy_shared,
+                          settings.policy_attention, sim::MakeEntityLayout(scenario)};
+  if (shape.attention > 0 && shape.entities.empty()) {
+    return Status::BadInput("policy.attention needs a SLOTS observation; scenario '" +
+                            scenario.name + "' has " + sim::ObservationName(scenario.observation));
+  }
+  auto weights = dds::WeightsClient::Start(domain, options.run, shape);
   if (!weights.ok()) return weights.status();
   a->weights_ = std::move(weights).value();
   auto status = dds::ActorStatusWriter::Create(domain, options.run);

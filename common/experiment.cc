@@ -40,6 +40,7 @@ ExperimentConfig FromProto(const proto::Experiment& p, const std::string& source
   c.actor.write_timeout_ms = a.write_timeout_ms();
   c.actor.max_env_steps_per_s = a.max_env_steps_per_s();
   c.actor.policy_shared = p.policy().shared();
+  c.actor.policy_attention = p.policy().attention();
   // A repeated field has no default in proto2: the schema comment names it (64, 64).
   c.actor.policy_hidden = {64, 64};
   if (p.policy().hidden_size() > 0) {
@@ -72,6 +73,7 @@ ExperimentConfig FromProto(const proto::Experiment& p, const std::string& source
   }
   s.trainer.actor_hidden.assign(c.actor.policy_hidden.begin(), c.actor.policy_hidden.end());
   s.trainer.shared = p.policy().shared();
+  s.trainer.attention = static_cast<int>(p.policy().attention());
   s.trainer.threads = static_cast<int>(l.threads());
   s.trainer.seed = l.seed();
   s.publish_every = static_cast<int>(l.publish_every());
@@ -112,6 +114,12 @@ void Validate(const proto::Experiment& p, FieldChecker& check) {
     check.Require(!(p.policy().hidden(i) < 1 || p.policy().hidden(i) > 4096),
                   "policy.hidden[" + std::to_string(i) + "]", "must be in 1..4096");
   }
+  check.Require(p.policy().attention() <= 1024, "policy.attention", "must be in 0..1024");
+  check.Require(p.policy().attention() == 0 || p.policy().shared(), "policy.attention",
+                "needs policy.shared: true (the set-based actor acts for every USV)");
+  check.Require(p.policy().attention() == 0 ||
+                    p.learner().trainer().algorithm() == proto::TrainerProto::MADDPG,
+                "policy.attention", "needs learner.trainer.algorithm: MADDPG");
   check.Require(!(p.dds().domain() > 200), "dds.domain", "must be in 0..200");
 
   const proto::LearnerConfig& l = p.learner();

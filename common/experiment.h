@@ -34,6 +34,7 @@ struct ActorSettings {
   float max_env_steps_per_s = 0;        // 0 = unlimited
   std::vector<uint32_t> policy_hidden;  // policy.hidden: the networks the actor runs
   bool policy_shared = false;           // policy.shared
+  uint32_t policy_attention = 0;        // policy.attention: set-based actor's width, 0 = MLP
 };
 
 // learner.{samples_per_insert, min_size_to_sample, error_buffer}
@@ -56,6 +57,7 @@ struct TrainerSettings {
   std::vector<int64_t> critic_hidden;
   std::vector<int64_t> actor_hidden;  // policy.hidden
   bool shared = false;                // policy.shared: one actor, one pooled critic
+  int attention = 0;                  // policy.attention: set-based actor's width, 0 = MLP
   int threads = 0;                    // learner.threads
   uint64_t seed = 0;                  // learner.seed
 };

@@ -55,6 +55,11 @@ Result<std::unique_ptr<Learner>> Learner::Create(const dds::Domain& domain,
                             "' pads or mixes fleets (agent_slots, mix_scenario_files): only a "
                             "shared actor acts for any K; set policy { shared: true }");
   }
+  const EntityLayout entities = sim::MakeEntityLayout(scenario);
+  if (s.trainer.attention > 0 && entities.empty()) {
+    return Status::BadInput("policy.attention needs a SLOTS observation; scenario '" +
+                            scenario.name + "' has " + sim::ObservationName(scenario.observation));
+  }
   ReplayTrainer* maddpg = nullptr;
   ReinforceTrainer* reinforce = nullptr;
   if (on_policy) {
@@ -67,7 +72,7 @@ Result<std::unique_ptr<Learner>> Learner::Create(const dds::Domain& domain,
     l->limiter_ = std::make_unique<RateLimiter>(s.limiter, s.trainer.batch_size);
     std::unique_ptr<ReplayTrainer> t;
     if (s.trainer.shared) {
-      t = std::make_unique<SharedMaddpgTrainer>(s.trainer, spec);
+      t = std::make_unique<SharedMaddpgTrainer>(s.trainer, spec, entities);
     } else {
       t = std::make_unique<MaddpgTrainer>(s.trainer, spec);
     }

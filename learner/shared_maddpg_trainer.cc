@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <stdexcept>
 #include <utility>
 
 #include "common/parallel_for.h"
@@ -14,26 +15,57 @@
 namespace flotilla::learner {
 namespace {
 
+// Linear's default range, +-1/sqrt(fan_in), drawn from rng, so a run's networks depend on
+// its seed only.
+torch::nn::Linear InitLinear(int64_t in, int64_t out, Rng& rng) {
+  torch::nn::Linear layer(in, out);
+  torch::NoGradGuard no_grad;
+  const float bound = 1.0f / std::sqrt(static_cast<float>(in));
+  for (torch::Tensor* t : {&layer->weight, &layer->bias}) {
+    float* p = t->data_ptr<float>();
+    for (int64_t i = 0; i < t->numel(); ++i) p[i] = rng.Uniform(-bound, bound);
+  }
+  return layer;
+}
+
+DenseLayer ToDense(const torch::nn::Linear& l, uint32_t kind = DenseLayer::kDense,
+                   uint32_t offset = 0, uint32_t count = 0) {
+  const torch::Tensor w = l->weight.contiguous();  // [out, in], row-major
+  DenseLayer d;
+  d.rows = static_cast<uint32_t>(w.size(0));
+  d.cols = static_cast<uint32_t>(w.size(1));
+  d.weight.assign(w.data_ptr<float>(), w.data_ptr<float>() + w.numel());
+  d.bias.assign(l->bias.data_ptr<float>(), l->bias.data_ptr<float>() + l->bias.numel());
+  d.kind = kind;
+  d.offset = offset;
+  d.count = count;
+  return d;
+}
+
+// What the trainer needs of an actor network: its forward pass on [.., obs_dim] rows and its
+// layers as the Eigen runtime runs them.
+struct ActorNet : torch::nn::Module {
+  virtual torch::Tensor forward(torch::Tensor x) = 0;
+  virtual std::vector<DenseLayer> Export() const = 0;
+};
+
 // Linear layers with ReLU between them and, for the actor, tanh at the end. Each layer starts
-// from Linear's default range, +-1/sqrt(fan_in), drawn from Rng(seed, NetworkInit(stream)),
-// so a run's networks depend on its seed only.
-struct MlpImpl : torch::nn::Module {
+// from Rng(seed, NetworkInit(stream)).
+struct MlpImpl : ActorNet {
   MlpImpl(const std::vector<int64_t>& widths, bool tanh, uint64_t seed, uint64_t stream)
       : tanh_output(tanh) {
     Rng rng(seed, rng_stream::NetworkInit(stream));
-    torch::NoGradGuard no_grad;
     for (size_t l = 0; l + 1 < widths.size(); ++l) {
-      auto layer =
-          register_module("layer" + std::to_string(l), torch::nn::Linear(widths[l], widths[l + 1]));
-      const float bound = 1.0f / std::sqrt(static_cast<float>(widths[l]));
-      for (torch::Tensor* t : {&layer->weight, &layer->bias}) {
-        float* p = t->data_ptr<float>();
-        for (int64_t i = 0; i < t->numel(); ++i) p[i] = rng.Uniform(-bound, bound);
-      }
-      layers.push_back(layer);
+      layers.push_back(
+          register_module("layer" + std::to_string(l), InitLinear(widths[l], widths[l + 1], rng)));
     }
   }
-  torch::Tensor forward(torch::Tensor x) {
+  std::vector<DenseLayer> Export() const override {
+    std::vector<DenseLayer> out;
+    for (const torch::nn::Linear& l : layers) out.push_back(ToDense(l));
+    return out;
+  }
+  torch::Tensor forward(torch::Tensor x) override {
     for (size_t l = 0; l < layers.size(); ++l) {
       x = layers[l]->forward(x);
       if (l + 1 < layers.size()) {
@@ -48,6 +80,81 @@ struct MlpImpl : torch::nn::Module {
   std::vector<torch::nn::Linear> layers;
 };
 TORCH_MODULE(Mlp);
+
+// The set-based actor (policy.attention; the program it exports is in common/policy_params.h):
+// s = relu(own(x_self)); per entity kind g, e_j = relu(embed_g(x_j)), q = query_g(s), pool_g =
+// sum over present j of softmax_j(q . e_j / sqrt(h)) e_j; action = head([s, pool_1, ...]).
+struct SetActorImpl : ActorNet {
+  SetActorImpl(const EntityLayout& l, int64_t h, const std::vector<int64_t>& hidden,
+               int64_t actions, uint64_t seed)
+      : layout(l), width(h) {
+    Rng rng(seed, rng_stream::NetworkInit(100));
+    own = register_module("own", InitLinear(layout.self_dim, h, rng));
+    for (size_t g = 0; g < layout.groups.size(); ++g) {
+      embed.push_back(
+          register_module("embed" + std::to_string(g), InitLinear(layout.groups[g].width, h, rng)));
+      query.push_back(register_module("query" + std::to_string(g), InitLinear(h, h, rng)));
+    }
+    std::vector<int64_t> widths = {h * static_cast<int64_t>(1 + layout.groups.size())};
+    widths.insert(widths.end(), hidden.begin(), hidden.end());
+    widths.push_back(actions);
+    head = register_module("head", Mlp(widths, true, seed, 101));
+  }
+  torch::Tensor forward(torch::Tensor x) override {
+    std::vector<int64_t> lead = x.sizes().vec();
+    lead.pop_back();
+    const torch::Tensor s = torch::relu(own->forward(x.narrow(-1, 0, layout.self_dim)));
+    std::vector<torch::Tensor> parts = {s};
+    const double scale = 1.0 / std::sqrt(static_cast<double>(width));
+    for (size_t g = 0; g < layout.groups.size(); ++g) {
+      const EntityLayout::Group& gr = layout.groups[g];
+      std::vector<int64_t> shape = lead;
+      shape.push_back(gr.count);
+      shape.push_back(gr.width);
+      const torch::Tensor ents =
+          x.narrow(-1, gr.offset, int64_t{gr.count} * gr.width).reshape(shape);
+      const torch::Tensor present = ents.select(-1, gr.width - 1) > 0.5f;
+      const torch::Tensor e = torch::relu(embed[g]->forward(ents));
+      const torch::Tensor q = query[g]->forward(s).unsqueeze(-2);
+      // Absent slots get no weight; with none present the pool is 0 (the runtime's rule).
+      const torch::Tensor score = ((e * q).sum(-1) * scale).masked_fill(~present, -1e9);
+      const torch::Tensor a = torch::softmax(score, -1) * present.to(torch::kFloat);
+      parts.push_back((a.unsqueeze(-1) * e).sum(-2));
+    }
+    return head->forward(torch::cat(parts, -1));
+  }
+  std::vector<DenseLayer> Export() const override {
+    std::vector<DenseLayer> out = {ToDense(own, DenseLayer::kSelf, 0)};
+    for (size_t g = 0; g < layout.groups.size(); ++g) {
+      out.push_back(ToDense(embed[g], DenseLayer::kEntities, layout.groups[g].offset,
+                            layout.groups[g].count));
+      out.push_back(ToDense(query[g], DenseLayer::kQuery));
+    }
+    for (DenseLayer& d : head->Export()) out.push_back(std::move(d));
+    return out;
+  }
+  EntityLayout layout;
+  int64_t width;
+  torch::nn::Linear own{nullptr};
+  std::vector<torch::nn::Linear> embed, query;
+  Mlp head{nullptr};
+};
+
+// The actor of settings: set-based when policy.attention is set, else an MLP.
+std::shared_ptr<ActorNet> MakeActor(const TrainerSettings& c, const EnvSpec& s,
+                                    const EntityLayout& layout) {
+  if (c.attention > 0) {
+    if (layout.empty() || layout.self_dim == 0) {
+      throw std::invalid_argument("policy.attention needs an observation with entity groups");
+    }
+    return std::make_shared<SetActorImpl>(layout, c.attention, c.actor_hidden, s.action_dim,
+                                          c.seed);
+  }
+  std::vector<int64_t> w = {s.obs_dim};
+  w.insert(w.end(), c.actor_hidden.begin(), c.actor_hidden.end());
+  w.push_back(s.action_dim);
+  return std::make_shared<MlpImpl>(w, true, c.seed, 0);
+}
 
 // Q_i = head(relu(e_s(x_i)), mean over present j != i of relu(e_o(x_j))), x = (o, a).
 struct CriticImpl : torch::nn::Module {
@@ -101,11 +208,12 @@ std::vector<std::vector<int64_t>> Shapes(const torch::nn::Module& m) {
 }  // namespace
 
 struct SharedMaddpgTrainer::Impl {
-  Impl(const TrainerSettings& c, const EnvSpec& s)
+  Impl(const TrainerSettings& c, const EnvSpec& s, const EntityLayout& l)
       : config(c),
         shape(s),
-        actor(Widths(s, c), true, c.seed, 0),
-        target_actor(Widths(s, c), true, c.seed, 0),
+        layout(l),
+        actor(MakeActor(c, s, l)),
+        target_actor(MakeActor(c, s, l)),
         critic(s.obs_dim + s.action_dim, c.critic_hidden, ~c.seed),
         target_critic(s.obs_dim + s.action_dim, c.critic_hidden, ~c.seed),
         actor_opt(actor->parameters(), torch::optim::AdamOptions(c.actor_lr)),
@@ -120,11 +228,10 @@ struct SharedMaddpgTrainer::Impl {
     terminal.resize(b * k);
     versions.resize(b);
   }
-  static std::vector<int64_t> Widths(const EnvSpec& s, const TrainerSettings& c) {
-    std::vector<int64_t> w = {s.obs_dim};
-    w.insert(w.end(), c.actor_hidden.begin(), c.actor_hidden.end());
-    w.push_back(s.action_dim);
-    return w;
+  // Checkpoint names; a set-based actor's differ, so neither kind loads into the other.
+  const char* ActorName(bool target) const {
+    if (config.attention > 0) return target ? "target_set_actor" : "set_actor";
+    return target ? "target_shared_actor" : "shared_actor";
   }
   torch::Tensor Batch(std::vector<float>& v, int64_t last) const {
     return torch::from_blob(v.data(), {config.batch_size, shape.num_agents, last});
@@ -132,7 +239,8 @@ struct SharedMaddpgTrainer::Impl {
 
   TrainerSettings config;
   EnvSpec shape;
-  Mlp actor, target_actor;
+  EntityLayout layout;
+  std::shared_ptr<ActorNet> actor, target_actor;
   Critic critic, target_critic;
   torch::optim::Adam actor_opt, critic_opt;
   std::vector<float> obs, next_obs, actions, rewards, terminal;
@@ -173,8 +281,9 @@ struct SharedMaddpgTrainer::Impl {
   }
 };
 
-SharedMaddpgTrainer::SharedMaddpgTrainer(const TrainerSettings& settings, const EnvSpec& spec)
-    : impl_(std::make_unique<Impl>(settings, spec)) {
+SharedMaddpgTrainer::SharedMaddpgTrainer(const TrainerSettings& settings, const EnvSpec& spec,
+                                         const EntityLayout& entities)
+    : impl_(std::make_unique<Impl>(settings, spec, entities)) {
   SoftUpdate(*impl_->target_actor, *impl_->actor, 1.0);
   SoftUpdate(*impl_->target_critic, *impl_->critic, 1.0);
 }
@@ -250,16 +359,7 @@ PolicyParams SharedMaddpgTrainer::Policy() const {
   p.action_dim = static_cast<uint32_t>(impl_->shape.action_dim);
   p.hidden_activation = "relu";
   p.output_activation = "tanh";
-  std::vector<DenseLayer> layers;
-  for (const torch::nn::Linear& l : impl_->actor->layers) {
-    const torch::Tensor w = l->weight.contiguous();  // [out, in], row-major
-    DenseLayer d;
-    d.rows = static_cast<uint32_t>(w.size(0));
-    d.cols = static_cast<uint32_t>(w.size(1));
-    d.weight.assign(w.data_ptr<float>(), w.data_ptr<float>() + w.numel());
-    d.bias.assign(l->bias.data_ptr<float>(), l->bias.data_ptr<float>() + l->bias.numel());
-    layers.push_back(std::move(d));
-  }
+  std::vector<DenseLayer> layers = impl_->actor->Export();
   p.agents.push_back(std::move(layers));
   return p;
 }
@@ -291,8 +391,8 @@ Status SharedMaddpgTrainer::Save(const std::string& path, FileDigest* digest) co
   try {
     const Impl& m = *impl_;
     const std::pair<const char*, const torch::nn::Module*> nets[] = {
-        {"shared_actor", m.actor.get()},
-        {"target_shared_actor", m.target_actor.get()},
+        {m.ActorName(false), m.actor.get()},
+        {m.ActorName(true), m.target_actor.get()},
         {"pooled_critic", m.critic.get()},
         {"target_pooled_critic", m.target_critic.get()}};
     for (const auto& [name, net] : nets) {
@@ -315,13 +415,13 @@ Status SharedMaddpgTrainer::Save(const std::string& path, FileDigest* digest) co
 Status SharedMaddpgTrainer::Load(const std::string& path, bool weights_only) {
   // Load into a fresh state and swap it in only when every network has this run's shapes
   // (Module::load adopts whatever sizes the file has).
-  auto fresh = std::make_unique<Impl>(impl_->config, impl_->shape);
+  auto fresh = std::make_unique<Impl>(impl_->config, impl_->shape, impl_->layout);
   try {
     torch::serialize::InputArchive ar;
     ar.load_from(path);
     const std::pair<const char*, torch::nn::Module*> nets[] = {
-        {"shared_actor", fresh->actor.get()},
-        {"target_shared_actor", fresh->target_actor.get()},
+        {fresh->ActorName(false), fresh->actor.get()},
+        {fresh->ActorName(true), fresh->target_actor.get()},
         {"pooled_critic", fresh->critic.get()},
         {"target_pooled_critic", fresh->target_critic.get()}};
     for (const auto& [name, net] : nets) {
@@ -329,7 +429,8 @@ Status SharedMaddpgTrainer::Load(const std::string& path, bool weights_only) {
       torch::serialize::InputArchive a;
       if (!ar.try_read(name, a)) {
         return Status::BadInput(path + ": no network '" + name +
-                                "': not a shared-actor trainer checkpoint (policy.shared)");
+                                "': not a shared-actor trainer checkpoint of this run's kind ("
+                                "policy.shared, policy.attention)");
       }
       net->load(a);
       if (Shapes(*net) != expected) {

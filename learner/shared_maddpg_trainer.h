@@ -14,7 +14,8 @@
 
 namespace flotilla::learner {
 
-// MADDPG for a fleet of any size (policy.shared): one actor network acts for every USV, and
+// MADDPG for a fleet of any size (policy.shared): one actor network (an MLP, or set-based with
+// policy.attention) acts for every USV, and
 // one centralised critic serves every agent without a fixed agent count. The critic of agent
 // i reads its own (o_i, a_i) through one encoder and the mean over the other agents of a
 // second encoder of (o_j, a_j), then a head MLP: Q_i = head(e_s(o_i, a_i), mean_j e_o(o_j, a_j)).
@@ -29,8 +30,11 @@ namespace flotilla::learner {
 class SharedMaddpgTrainer : public ReplayTrainer {
  public:
   // Settings as learner.trainer (idl/experiment.proto); critic_hidden's first width is the
-  // encoders', the rest the head's. Networks start from settings.seed.
-  SharedMaddpgTrainer(const TrainerSettings& settings, const EnvSpec& spec);
+  // encoders', the rest the head's. Networks start from settings.seed. With
+  // settings.attention > 0 the actor is set-based over `entities` (policy.attention), which
+  // must then be non-empty.
+  SharedMaddpgTrainer(const TrainerSettings& settings, const EnvSpec& spec,
+                      const EntityLayout& entities = {});
   ~SharedMaddpgTrainer() override;
   SharedMaddpgTrainer(const SharedMaddpgTrainer&) = delete;
   SharedMaddpgTrainer& operator=(const SharedMaddpgTrainer&) = delete;

@@ -2,6 +2,7 @@
 
 #include <algorithm>
 
+#include "common/policy_structure.h"
 #include "policy/policy_file.h"
 #include "sim/env_spec.h"
 
@@ -37,6 +38,20 @@ Result<std::unique_ptr<sim::Controller>> LoadPolicyController(const std::string&
         meta.scenario_name + "') does not fit scenario '" + scenario.name + "' (" +
         std::to_string(scenario.num_usvs) + " USVs, " + layout + " observation size " +
         std::to_string(obs_dim) + ")");
+  }
+  if (IsSetNetwork(p.value().agents[0])) {
+    // Same size is not same layout: 9M + 6O features fit several slot counts.
+    const EntityLayout want = sim::MakeEntityLayout(scenario);
+    std::vector<EntityLayout::Group> got;
+    for (const DenseLayer& d : p.value().agents[0]) {
+      if (d.kind == DenseLayer::kEntities) got.push_back({d.offset, d.count, d.cols});
+    }
+    if (got != want.groups || p.value().agents[0][0].cols != want.self_dim) {
+      return Status::BadInput(path +
+                              ": a set-based policy whose entity slots (observed_neighbours, "
+                              "observed_obstacles) differ from scenario '" +
+                              scenario.name + "'s");
+    }
   }
   return std::unique_ptr<sim::Controller>(
       new PolicyController(std::make_unique<PolicyRuntime>(p.value(), meta.version, 1, most)));

@@ -7,6 +7,7 @@
 #include <fstream>
 #include <sstream>
 
+#include "common/policy_structure.h"
 #include "idl/policy.pb.h"
 #include "policy/policy_runtime.h"
 
@@ -32,6 +33,11 @@ Status SavePolicy(const std::string& path, const PolicyParams& params, const Pol
       proto::DenseLayerProto* l = a->add_layers();
       l->set_rows(d.rows);
       l->set_cols(d.cols);
+      if (d.kind != DenseLayer::kDense) {
+        l->set_kind(static_cast<proto::DenseLayerProto::Kind>(d.kind));
+        l->set_offset(d.offset);
+        l->set_count(d.count);
+      }
       *l->mutable_weight() = {d.weight.begin(), d.weight.end()};
       *l->mutable_bias() = {d.bias.begin(), d.bias.end()};
     }
@@ -66,28 +72,21 @@ Result<PolicyParams> LoadPolicy(const std::string& path, PolicyMeta* meta) {
   }
   for (const proto::AgentPolicyProto& a : p.agents()) {
     std::vector<DenseLayer> layers;
-    uint32_t in_dim = params.obs_dim;
     for (const proto::DenseLayerProto& l : a.layers()) {
-      if (l.cols() != in_dim ||
-          static_cast<uint64_t>(l.weight_size()) != uint64_t{l.rows()} * l.cols() ||
-          static_cast<uint32_t>(l.bias_size()) != l.rows()) {
-        return Status::BadInput(path + ": inconsistent layer shapes (corrupt file?)");
-      }
       DenseLayer d;
       d.rows = l.rows();
       d.cols = l.cols();
+      d.kind = static_cast<uint32_t>(l.kind());
+      d.offset = l.offset();
+      d.count = l.count();
       d.weight.assign(l.weight().begin(), l.weight().end());
       d.bias.assign(l.bias().begin(), l.bias().end());
-      for (const std::vector<float>* values : {&d.weight, &d.bias}) {
-        for (float v : *values) {
-          if (!std::isfinite(v)) return Status::BadInput(path + ": non-finite weight or bias");
-        }
-      }
-      in_dim = d.rows;
       layers.push_back(std::move(d));
     }
-    if (layers.empty() || in_dim != params.action_dim) {
-      return Status::BadInput(path + ": an agent's last layer does not produce the actions");
+    const std::string problem = LayerProblem(layers, params.obs_dim, params.action_dim);
+    if (!problem.empty()) {
+      return Status::BadInput(path + ": agent " + std::to_string(params.agents.size()) + " " +
+                              problem + " (corrupt file?)");
     }
     params.agents.push_back(std::move(layers));
   }

@@ -35,18 +35,29 @@ class PolicyRuntime {
   struct Layer {
     Eigen::MatrixXf weight;  // rows = outputs
     Eigen::VectorXf bias;
+    uint32_t kind = DenseLayer::kDense;
+    int offset = 0, count = 0;
   };
   enum class Activation { kRelu, kTanh, kLinear };
   static Activation Parse(const std::string& name);
   // One network on `columns` inputs at stride ld_x, outputs at stride ld_y.
   void Forward(const std::vector<Layer>& layers, const float* x, int ld_x, int columns, float* y,
                int ld_y);
+  // The set program of a network: writes [s, pool_1, ...] into z_; returns the first dense layer.
+  size_t Encode(const std::vector<Layer>& layers, const float* x, int ld_x, int columns);
+  // out (rows x columns at stride ld_out) = W in + b.
+  static void Affine(const Layer& layer, const float* in, int ld_in, int columns, float* out,
+                     int ld_out);
 
   uint64_t version_;
   int obs_dim_, action_dim_, max_envs_, rows_;
   Activation hidden_, output_;
   std::vector<std::vector<Layer>> agents_;
   Eigen::MatrixXf a_, b_;  // ping-pong activations, (widest layer x max columns)
+  // Set program buffers (empty for an MLP): the concatenated pooled features, one query, one
+  // entity's embedding, the running pool, and per column the running max and sum of weights.
+  Eigen::MatrixXf z_, q_, e_, pool_;
+  Eigen::VectorXf max_, sum_, score_;
 };
 
 }  // namespace flotilla::policy

@@ -11,6 +11,7 @@
 #include "common/experiment.h"
 #include "common/log.h"
 #include "policy/random_policy.h"
+#include "sim/env_spec.h"
 #include "sim/scenario.h"
 #include "tools/commands.h"
 
@@ -49,7 +50,8 @@ int RunBenchActor(const BenchActorFlags& f) {
     payload_bytes += b.bytes();
     transitions += b.count;
   });
-  const PolicyShape shape{rollout.spec(), settings.policy_hidden, settings.policy_shared};
+  const PolicyShape shape{rollout.spec(), settings.policy_hidden, settings.policy_shared,
+                          settings.policy_attention, sim::MakeEntityLayout(cfg)};
   rollout.SetPolicy(std::make_shared<policy::PolicyRuntime>(policy::RandomPolicy(shape, 1), 1,
                                                             f.envs, shape.env.num_agents));
   using Clock = std::chrono::steady_clock;

@@ -101,6 +101,11 @@ int RunBenchLearner(const BenchLearnerFlags& f) {
     experiment = std::move(loaded).value();
   }
   TrainerSettings c = experiment.learner.trainer;
+  if (c.attention > 0) {
+    // Its synthetic rows have no entity layout to attend over.
+    return log::Fail(Status::BadInput(
+        f.config + ": policy.attention: bench learner measures MLP actors only; drop the field"));
+  }
   if (f.batch) c.batch_size = *f.batch;
   if (f.threads) c.threads = *f.threads;
   const EnvSpec shape{f.agents, f.obs, f.actions};

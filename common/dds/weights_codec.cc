@@ -5,6 +5,7 @@
 
 #include "common/checksum.h"
 #include "common/dds/sequence.h"
+#include "common/policy_structure.h"
 
 namespace flotilla::dds {
 namespace {
@@ -38,6 +39,9 @@ uint64_t PolicyChecksum(const flotilla_msg_PolicyWeights& w) {
       const flotilla_msg_Layer& layer = ap.layers._buffer[l];
       c.Add(&layer.rows, sizeof(layer.rows));
       c.Add(&layer.cols, sizeof(layer.cols));
+      if (layer.kind != DenseLayer::kDense) {
+        for (const uint32_t* v : {&layer.kind, &layer.offset, &layer.count}) c.Add(v, sizeof(*v));
+      }
       c.Add(layer.weight._buffer, sizeof(float) * layer.weight._length);
       c.Add(layer.bias._buffer, sizeof(float) * layer.bias._length);
     }
@@ -63,6 +67,9 @@ void FillPolicyMessage(const PolicyParams& params, const std::string& run, uint6
       const DenseLayer& src = params.agents[a][l];
       ls[l].rows = src.rows;
       ls[l].cols = src.cols;
+      ls[l].kind = src.kind;
+      ls[l].offset = src.offset;
+      ls[l].count = src.count;
       BorrowSequence(src.weight, &ls[l].weight);
       BorrowSequence(src.bias, &ls[l].bias);
     }
@@ -91,6 +98,7 @@ Status ValidatePolicy(const flotilla_msg_PolicyWeights& w, const std::string& ru
                             std::to_string(num_agents) + ", obs " + std::to_string(obs_dim) +
                             ", actions " + std::to_string(action_dim) + ")");
   }
+  const std::vector<DenseLayer> expected = LayerShapes(shape);
   for (uint32_t a = 0; a < w.agents._length; ++a) {
     const flotilla_msg_AgentPolicy& ap = w.agents._buffer[a];
     const std::string who = "agent " + std::to_string(a);
@@ -98,26 +106,31 @@ Status ValidatePolicy(const flotilla_msg_PolicyWeights& w, const std::string& ru
         !KnownActivation(ap.output_activation, true)) {
       return Status::BadInput(who + ": unknown activation");
     }
-    if (ap.layers._length != shape.hidden.size() + 1) {
+    if (ap.layers._length != expected.size()) {
       return Status::BadInput(who + ": " + std::to_string(ap.layers._length) +
-                              " layers, expected " + std::to_string(shape.hidden.size() + 1));
+                              " layers, expected " + std::to_string(expected.size()));
     }
-    uint32_t in = obs_dim;
     for (uint32_t l = 0; l < ap.layers._length; ++l) {
       const flotilla_msg_Layer& layer = ap.layers._buffer[l];
-      const uint32_t out = l < shape.hidden.size() ? shape.hidden[l] : action_dim;
+      const DenseLayer& want = expected[l];
       const std::string where = who + " layer " + std::to_string(l);
-      if (layer.rows != out || layer.cols != in ||
-          layer.weight._length != static_cast<uint64_t>(out) * in || layer.bias._length != out) {
+      if (layer.kind != want.kind || layer.offset != want.offset || layer.count != want.count) {
+        return Status::BadInput(where + ": kind " + std::to_string(layer.kind) + " at " +
+                                std::to_string(layer.offset) + " x" + std::to_string(layer.count) +
+                                ", expected kind " + std::to_string(want.kind) + " at " +
+                                std::to_string(want.offset) + " x" + std::to_string(want.count));
+      }
+      if (layer.rows != want.rows || layer.cols != want.cols ||
+          layer.weight._length != static_cast<uint64_t>(want.rows) * want.cols ||
+          layer.bias._length != want.rows) {
         return Status::BadInput(where + ": shape " + std::to_string(layer.rows) + "x" +
                                 std::to_string(layer.cols) + " with " +
                                 std::to_string(layer.weight._length) + " weights, expected " +
-                                std::to_string(out) + "x" + std::to_string(in));
+                                std::to_string(want.rows) + "x" + std::to_string(want.cols));
       }
       if (!Finite(layer.weight) || !Finite(layer.bias)) {
         return Status::BadInput(where + ": non-finite parameter");
       }
-      in = out;
     }
   }
   if (PolicyChecksum(w) != w.checksum) return Status::BadInput("bad checksum");
@@ -140,6 +153,9 @@ PolicyParams ParamsFromMessage(const flotilla_msg_PolicyWeights& w) {
       DenseLayer d;
       d.rows = s.rows;
       d.cols = s.cols;
+      d.kind = s.kind;
+      d.offset = s.offset;
+      d.count = s.count;
       d.weight.assign(s.weight._buffer, s.weight._buffer + s.weight._length);
       d.bias.assign(s.bias._buffer, s.bias._buffer + s.bias._length);
       p.agents[a].push_back(std::move(d));
