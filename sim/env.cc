@@ -47,18 +47,55 @@ void Env::PlaceTargets() {
     return;
   }
   const float ts = cfg_.target_size;
+  Region box = cfg_.target_region;
+  if (!box.set) box = {{-hw + ts, -hw + ts}, {hw - ts, hw - ts}, true};
+  // Static obstacles placed per episode come after the targets and keep clear of them.
+  const bool fixed_obstacles = !cfg_.obstacle_region.set;
   for (int i = 0; i < cfg_.num_usvs; ++i) {
     Vec2 c;
     for (int attempt = 0; attempt < kPlacementTries; ++attempt) {
-      c = {rng_.Uniform(-hw + ts, hw - ts), rng_.Uniform(-hw + ts, hw - ts)};
-      bool clear = Distance(c, cfg_.start) >= ts + cfg_.start_jitter + cfg_.usv_size;
-      for (int j = 0; j < i && clear; ++j) clear = Distance(c, world_.targets[j]) >= 2.0f * ts;
-      for (const Circle& o : cfg_.static_obstacles) {
-        clear = clear && Distance(c, o.center) >= o.radius + ts;
+      c = {rng_.Uniform(box.min.x, box.max.x), rng_.Uniform(box.min.y, box.max.y)};
+      bool clear = Distance(c, world_.start) >= ts + cfg_.start_jitter + cfg_.usv_size;
+      for (int j = 0; j < i && clear; ++j) {
+        clear = Distance(c, world_.targets[j]) >= cfg_.target_spacing;
+      }
+      for (size_t o = 0; fixed_obstacles && o < cfg_.static_obstacles.size(); ++o) {
+        const Circle& ob = cfg_.static_obstacles[o];
+        clear = clear && Distance(c, ob.center) >= ob.radius + ts;
       }
       if (clear) break;
     }
     world_.targets[i] = c;
+  }
+}
+
+void Env::PlaceStaticObstacles() {
+  const Region& box = cfg_.obstacle_region;
+  for (size_t i = 0; i < cfg_.static_obstacles.size(); ++i) {
+    Obstacle& ob = world_.obstacles[i];
+    const float r = ob.radius;
+    // Smallest margin by which c misses the targets, the start area and the obstacles placed.
+    auto clearance = [&](Vec2 c) {
+      float worst = Distance(c, world_.start) - (r + cfg_.start_jitter + cfg_.usv_size);
+      for (const Vec2& t : world_.targets) {
+        worst = std::min(worst, Distance(c, t) - (r + cfg_.target_size));
+      }
+      for (size_t o = 0; o < i; ++o) {
+        worst = std::min(worst, Distance(c, world_.obstacles[o].pos) -
+                                    (r + world_.obstacles[o].radius));
+      }
+      return worst;
+    };
+    // Crowded: the clearest draw rather than the last one.
+    float best = -INFINITY;
+    for (int attempt = 0; attempt < kPlacementTries && best < 0.0f; ++attempt) {
+      const Vec2 c{rng_.Uniform(box.min.x, box.max.x), rng_.Uniform(box.min.y, box.max.y)};
+      const float cl = clearance(c);
+      if (cl > best) {
+        best = cl;
+        ob.pos = c;
+      }
+    }
   }
 }
 
@@ -76,7 +113,7 @@ void Env::PlaceUsvs() {
       // Uniform in the disc of radius start_jitter around the start point.
       const float r = j * std::sqrt(rng_.Uniform());
       const float a = rng_.Uniform(0.0f, 6.2831853f);
-      p = {cfg_.start.x + r * std::cos(a), cfg_.start.y + r * std::sin(a)};
+      p = {world_.start.x + r * std::cos(a), world_.start.y + r * std::sin(a)};
       bool clear = true;
       for (int o = 0; o < i && clear; ++o) {
         clear = Distance(p, world_.pos[o]) >= 2.0f * cfg_.usv_size;
@@ -115,7 +152,7 @@ void Env::PlaceDynamicObstacles(bool avoid_usvs) {
         for (const Vec2& p : world_.pos) {
           if (!need(p, r + keep_off_usv)) return worst;
         }
-      } else if (!need(cfg_.start, r + keep_off_usv + cfg_.start_jitter)) {
+      } else if (!need(world_.start, r + keep_off_usv + cfg_.start_jitter)) {
         return worst;
       }
       for (size_t o = 0; o < i; ++o) {
@@ -147,7 +184,11 @@ void Env::PlaceDynamicObstacles(bool avoid_usvs) {
 }
 
 void Env::Reset(float* obs) {
+  const Region& s = cfg_.start_region;
+  world_.start = s.set ? Vec2{rng_.Uniform(s.min.x, s.max.x), rng_.Uniform(s.min.y, s.max.y)}
+                       : cfg_.start;
   if (cfg_.random_targets) PlaceTargets();
+  if (cfg_.obstacle_region.set) PlaceStaticObstacles();
   PlaceUsvs();
   PlaceDynamicObstacles(/*avoid_usvs=*/false);
   for (Vec2& v : world_.vel) v = {};

@@ -32,7 +32,8 @@ class Env {
   int obs_dim() const { return obs_.dim(); }
   static constexpr int kActionDim = 2;
 
-  // Starts a new episode: targets (if random), dynamic obstacles and USVs placed afresh.
+  // Starts a new episode: the layout drawn where the scenario gives regions (start, targets,
+  // static obstacles) or random targets, then dynamic obstacles and USVs placed afresh.
   // Writes K * obs_dim() floats to obs.
   void Reset(float* obs);
   // Places the world exactly (tests, replays): USV positions (velocities zero) and, when the
@@ -49,6 +50,8 @@ class Env {
 
  private:
   void PlaceTargets();
+  // Static obstacle centres of this episode (obstacle_region).
+  void PlaceStaticObstacles();
   void PlaceUsvs();
   // Places dynamic obstacles clear of targets and of the USVs (or the start area at reset).
   void PlaceDynamicObstacles(bool avoid_usvs);

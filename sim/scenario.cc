@@ -21,6 +21,24 @@ bool Inside(Vec2 c, float radius, float half_width) {
   return std::fabs(c.x) + radius <= half_width && std::fabs(c.y) + radius <= half_width;
 }
 
+// A per-episode region whose points, grown by `margin`, must lie in the arena.
+Region ToRegion(const proto::Region& r, const std::string& field, float margin, float half_width,
+                FieldChecker& check) {
+  Region out{ToVec(r.min()), ToVec(r.max()), true};
+  check.Require(out.min.x <= out.max.x && out.min.y <= out.max.y, field,
+                "min must not exceed max in x or y");
+  check.Require(Inside(out.min, margin, half_width) && Inside(out.max, margin, half_width), field,
+                "must lie inside the arena with " + FieldChecker::Str(margin) +
+                    " m to spare (what is placed at its points has that radius)");
+  return out;
+}
+
+// Distance from c to the nearest point of the box r.
+float DistanceToRegion(Vec2 c, const Region& r) {
+  const Vec2 nearest{std::clamp(c.x, r.min.x, r.max.x), std::clamp(c.y, r.min.y, r.max.y)};
+  return Distance(c, nearest);
+}
+
 Result<ScenarioConfig> Validate(const proto::Scenario& p, const TextProtoFile& where) {
   FieldChecker check(where);
   ScenarioConfig c;
@@ -37,6 +55,14 @@ Result<ScenarioConfig> Validate(const proto::Scenario& p, const TextProtoFile& w
   c.start = ToVec(p.start());
   check.NonNegative(p.start_jitter(), "start_jitter");
   c.start_jitter = p.start_jitter();
+  if (p.has_start_region()) {
+    check.Require(!p.has_start(), "start",
+                  "start_region draws the start every episode; remove start");
+    check.Positive(p.usv_size(), "usv_size");
+    c.start_region = ToRegion(p.start_region(), "start_region", c.start_jitter + p.usv_size(),
+                              c.arena_half_width, check);
+    c.start = 0.5f * (c.start_region.min + c.start_region.max);
+  }
   check.Positive(p.usv_size(), "usv_size");
   check.Positive(p.usv_mass(), "usv_mass");
   check.Require(std::isfinite(p.damping()) && p.damping() >= 0.0f && p.damping() < 1.0f, "damping",
@@ -57,7 +83,26 @@ Result<ScenarioConfig> Validate(const proto::Scenario& p, const TextProtoFile& w
 
   check.Positive(p.target_size(), "target_size");
   c.target_size = p.target_size();
-  c.random_targets = p.random_targets() || c.kind == ScenarioConfig::Kind::kMpeSimpleSpread;
+  c.random_targets = p.random_targets() || c.kind == ScenarioConfig::Kind::kMpeSimpleSpread ||
+                     p.has_target_region();
+  c.target_spacing = p.has_target_spacing() ? p.target_spacing() : 2.0f * c.target_size;
+  check.Require(c.target_spacing >= 2.0f * c.target_size && std::isfinite(c.target_spacing),
+                "target_spacing", "must be at least 2 * target_size (target areas must not overlap)");
+  if (p.has_target_region()) {
+    check.Require(p.targets_size() == 0 && !p.random_targets(), "target_region",
+                  "draws the targets every episode; remove targets and random_targets");
+    check.Require(c.kind == ScenarioConfig::Kind::kUsvNavigation, "target_region",
+                  "needs kind: USV_NAVIGATION");
+    c.target_region =
+        ToRegion(p.target_region(), "target_region", c.target_size, c.arena_half_width, check);
+    // Spaced points of a box: a grid of (w/s + 1)(h/s + 1); half of it keeps rejection
+    // sampling quick.
+    const float s = c.target_spacing;
+    const float room = (c.target_region.width() / s + 1.0f) * (c.target_region.height() / s + 1.0f);
+    check.Require(static_cast<float>(p.num_usvs()) <= 0.5f * room, "target_region",
+                  "too small for num_usvs targets target_spacing apart; grow it or shrink "
+                  "target_spacing");
+  }
   if (c.kind == ScenarioConfig::Kind::kMpeSimpleSpread) {
     check.Require(p.targets_size() == 0, "targets",
                   "MPE_SIMPLE_SPREAD draws its landmarks every episode; remove the targets");
@@ -87,11 +132,23 @@ Result<ScenarioConfig> Validate(const proto::Scenario& p, const TextProtoFile& w
 
   check.Positive(p.obstacle_size(), "obstacle_size");
   c.obstacle_size = p.obstacle_size();
+  if (p.has_obstacle_region()) {
+    check.Require(p.static_obstacles_size() > 0, "obstacle_region",
+                  "places the static obstacles; give their radii in static_obstacles");
+    c.obstacle_region =
+        ToRegion(p.obstacle_region(), "obstacle_region", 0.0f, c.arena_half_width, check);
+  }
   for (int i = 0; i < p.static_obstacles_size() && check.ok(); ++i) {
     const std::string field = "static_obstacles[" + std::to_string(i) + "]";
     const proto::StaticObstacle& o = p.static_obstacles(i);
     const float radius = o.has_radius() ? o.radius() : c.obstacle_size;
     check.Positive(radius, field + ".radius");
+    if (c.obstacle_region.set) {
+      check.Require(!o.has_center(), field,
+                    "obstacle_region draws the centres every episode; remove its center");
+      c.static_obstacles.push_back({{}, radius});
+      continue;
+    }
     const Circle circle{ToVec(o.center()), radius};
     check.Require(Inside(circle.center, 0.0f, c.arena_half_width), field,
                   "centre lies outside the arena");
@@ -99,8 +156,10 @@ Result<ScenarioConfig> Validate(const proto::Scenario& p, const TextProtoFile& w
       check.Require(Distance(circle.center, c.targets[t]) >= radius + c.target_size, field,
                     "overlaps targets[" + std::to_string(t) + "]; a target must be reachable");
     }
-    check.Require(Distance(circle.center, c.start) >= radius + c.start_jitter + c.usv_size, field,
-                  "overlaps the start area (start +- start_jitter)");
+    const float to_start = c.start_region.set ? DistanceToRegion(circle.center, c.start_region)
+                                              : Distance(circle.center, c.start);
+    check.Require(to_start >= radius + c.start_jitter + c.usv_size, field,
+                  "overlaps the start area (start or start_region, +- start_jitter)");
     c.static_obstacles.push_back(circle);
   }
   c.num_dynamic_obstacles = static_cast<int>(p.num_dynamic_obstacles());

@@ -28,6 +28,14 @@ struct Circle {
   float radius = 0.0f;
 };
 
+// An axis-aligned box of the arena, m (empty: not set).
+struct Region {
+  Vec2 min, max;
+  bool set = false;
+  float width() const { return max.x - min.x; }
+  float height() const { return max.y - min.y; }
+};
+
 // A validated scenario (idl/scenario.proto documents every field with unit and default).
 struct ScenarioConfig {
   enum class Kind { kUsvNavigation, kMpeSimpleSpread };
@@ -51,6 +59,9 @@ struct ScenarioConfig {
   float target_size = 0.2f;
   bool random_targets = false;
   std::vector<Circle> static_obstacles;
+  // Per-episode layouts (scenario.proto): drawn when set, else the fixed points above.
+  Region start_region, target_region, obstacle_region;
+  float target_spacing = 0.0f;  // resolved: >= 2 * target_size
   int num_dynamic_obstacles = 0;
   float obstacle_size = 0.25f;
   int relocate_every = 0;

@@ -24,6 +24,7 @@ struct WorldState {
   std::vector<int> assigned;        // per USV: its matched target (min total distance)
   CommGraph graph;                  // communication links at this instant
   int step = 0;                     // steps taken in this episode
+  Vec2 start;                       // this episode's start point (drawn with start_region)
 
   int num_usvs() const { return static_cast<int>(pos.size()); }
 };

@@ -1,0 +1,107 @@
+// Layouts drawn per episode (start_region, target_region, obstacle_region): where they land,
+// that they change between episodes and repeat for a seed, and how bad settings are named.
+#include <gtest/gtest.h>
+
+#include <string>
+#include <vector>
+
+#include "sim/env.h"
+#include "sim/scenario.h"
+
+namespace flotilla::sim {
+namespace {
+
+const char kRegions[] =
+    "num_usvs: 5\n"
+    "start_jitter: 0.2\n"
+    "target_size: 0.12\n"
+    "start_region { min { x: -0.7 y: -0.7 } max { x: 0.7 y: -0.4 } }\n"
+    "target_region { min { x: -0.8 y: 0.3 } max { x: 0.8 y: 0.8 } }\n"
+    "target_spacing: 0.28\n"
+    "obstacle_region { min { x: -0.8 y: -0.2 } max { x: 0.8 y: 0.2 } }\n"
+    "static_obstacles { radius: 0.15 }\n"
+    "static_obstacles { radius: 0.1 }\n"
+    "num_dynamic_obstacles: 1\n";
+
+ScenarioConfig Load(const std::string& text) {
+  Result<ScenarioConfig> r = ScenarioFromText(text, "s.textproto");
+  EXPECT_TRUE(r.ok()) << r.status().message();
+  return r.value();
+}
+
+bool InBox(Vec2 p, Vec2 lo, Vec2 hi) {
+  return p.x >= lo.x && p.x <= hi.x && p.y >= lo.y && p.y <= hi.y;
+}
+
+TEST(LayoutTest, EveryEpisodeDrawsItsStartTargetsAndObstaclesInTheirRegionsAndApart) {
+  const ScenarioConfig cfg = Load(kRegions);
+  Env env(cfg, 3, 0);
+  std::vector<float> obs(static_cast<size_t>(cfg.num_usvs) * env.obs_dim());
+  std::vector<Vec2> first_targets;
+  int moved = 0;
+  for (int episode = 0; episode < 200; ++episode) {
+    env.Reset(obs.data());
+    const WorldState& w = env.state();
+    ASSERT_TRUE(InBox(w.start, {-0.7f, -0.7f}, {0.7f, -0.4f}));
+    for (int i = 0; i < cfg.num_usvs; ++i) {
+      ASSERT_LE(Distance(w.pos[i], w.start), cfg.start_jitter + 1e-5f);
+      ASSERT_TRUE(InBox(w.targets[i], {-0.8f, 0.3f}, {0.8f, 0.8f}));
+      for (int j = 0; j < i; ++j) ASSERT_GE(Distance(w.targets[i], w.targets[j]), 0.28f - 1e-5f);
+    }
+    for (int o = 0; o < 2; ++o) {
+      const Obstacle& ob = w.obstacles[o];
+      ASSERT_FALSE(ob.dynamic);
+      ASSERT_TRUE(InBox(ob.pos, {-0.8f, -0.2f}, {0.8f, 0.2f}));
+      for (const Vec2& t : w.targets) ASSERT_GE(Distance(ob.pos, t), ob.radius + cfg.target_size);
+      ASSERT_GE(Distance(ob.pos, w.start), ob.radius + cfg.start_jitter + cfg.usv_size);
+    }
+    ASSERT_GE(Distance(w.obstacles[0].pos, w.obstacles[1].pos), 0.25f);
+    if (episode == 0) first_targets = w.targets;
+    moved += w.targets[0].x != first_targets[0].x ? 1 : 0;
+  }
+  EXPECT_GT(moved, 190);
+  // The same seed and env index draw the same layouts.
+  Env a(cfg, 9, 4), b(cfg, 9, 4);
+  std::vector<float> obs_b(obs.size());
+  for (int episode = 0; episode < 5; ++episode) {
+    a.Reset(obs.data());
+    b.Reset(obs_b.data());
+    EXPECT_EQ(obs, obs_b);
+    EXPECT_EQ(a.state().obstacles[1].pos.y, b.state().obstacles[1].pos.y);
+  }
+}
+
+TEST(LayoutTest, ABadRegionSettingIsNamedWithWhatToDo) {
+  auto error = [](const std::string& text) {
+    Result<ScenarioConfig> r = ScenarioFromText(text, "s.textproto");
+    EXPECT_FALSE(r.ok()) << text;
+    return r.ok() ? std::string() : r.status().message();
+  };
+  const std::string base = kRegions;
+  EXPECT_NE(error(base + "start { x: 0.1 }\n").find("start: start_region draws"),
+            std::string::npos);
+  EXPECT_NE(error(base + "targets { x: 0.1 }\n").find("target_region: draws the targets"),
+            std::string::npos);
+  EXPECT_NE(error(base + "static_obstacles { center { x: 0.5 } }\n").find("remove its center"),
+            std::string::npos);
+  std::string close = base;
+  close.replace(close.find("0.28"), 4, "0.2");
+  EXPECT_NE(error(close).find("target_spacing: must be at least"), std::string::npos);
+  EXPECT_NE(error("num_usvs: 8 target_size: 0.12 target_region { min { x: 0 y: 0.5 } max { x: "
+                  "0.3 y: 0.6 } }")
+                .find("too small for num_usvs"),
+            std::string::npos);
+  EXPECT_NE(error("num_usvs: 2 start_jitter: 0.1 start_region { min { x: -0.95 } max { x: 0 } }"
+                  " random_targets: true")
+                .find("start_region: must lie inside the arena"),
+            std::string::npos);
+  EXPECT_NE(error("num_usvs: 2 random_targets: true start_region { min { x: 0.5 } max { x: 0 } }")
+                .find("min must not exceed max"),
+            std::string::npos);
+  EXPECT_NE(error("num_usvs: 2 random_targets: true obstacle_region { max { x: 0.5 } }")
+                .find("give their radii"),
+            std::string::npos);
+}
+
+}  // namespace
+}  // namespace flotilla::sim
