@@ -74,6 +74,10 @@ ExperimentConfig FromProto(const proto::Experiment& p, const std::string& source
   s.trainer.actor_hidden.assign(c.actor.policy_hidden.begin(), c.actor.policy_hidden.end());
   s.trainer.shared = p.policy().shared();
   s.trainer.attention = static_cast<int>(p.policy().attention());
+  s.trainer.twin_critics = t.twin_critics();
+  s.trainer.target_noise = t.target_noise();
+  s.trainer.target_noise_clip = t.target_noise_clip();
+  s.trainer.policy_delay = static_cast<int>(t.policy_delay());
   s.trainer.threads = static_cast<int>(l.threads());
   s.trainer.seed = l.seed();
   s.publish_every = static_cast<int>(l.publish_every());
@@ -84,6 +88,7 @@ ExperimentConfig FromProto(const proto::Experiment& p, const std::string& source
   s.seed = l.seed();
   s.checkpoint_every = l.checkpoint_every();
   s.checkpoint_replay = l.checkpoint_replay();
+  s.validation_path = resolve(l.validation_scenario_file());
   google::protobuf::TextFormat::PrintToString(p, &c.text);
   return c;
 }
@@ -139,6 +144,18 @@ void Validate(const proto::Experiment& p, FieldChecker& check) {
     check.Require(!(t.critic_hidden(i) < 1 || t.critic_hidden(i) > 4096),
                   "learner.trainer.critic_hidden[" + std::to_string(i) + "]", "must be in 1..4096");
   }
+  const bool td3 = t.twin_critics() || t.target_noise() != 0 || t.policy_delay() != 1;
+  check.Require(!td3 || p.policy().shared(),
+                t.twin_critics()        ? "learner.trainer.twin_critics"
+                : t.target_noise() != 0 ? "learner.trainer.target_noise"
+                                        : "learner.trainer.policy_delay",
+                "TD3 options need policy.shared: true (the shared-actor trainer has them)");
+  check.Require(t.target_noise() >= 0 && std::isfinite(t.target_noise()),
+                "learner.trainer.target_noise", "must be a finite number >= 0");
+  check.Require(t.target_noise_clip() > 0 && std::isfinite(t.target_noise_clip()),
+                "learner.trainer.target_noise_clip", "must be a finite number > 0");
+  check.Require(t.policy_delay() >= 1 && t.policy_delay() <= 1000, "learner.trainer.policy_delay",
+                "must be in 1..1000");
   check.Require(!(l.publish_every() < 1), "learner.publish_every", "must be >= 1");
   check.Require(!(l.eval_every() < 1), "learner.eval_every", "must be >= 1");
   check.Require(!(l.eval_episodes() < 1), "learner.eval_episodes", "must be >= 1");
@@ -154,9 +171,9 @@ void Validate(const proto::Experiment& p, FieldChecker& check) {
                   "must be >= 1");
   }
   if (p.policy().shared()) {
-    check.Require(t.algorithm() == proto::TrainerProto::MADDPG && t.centralised(), "policy.shared",
-                  "a shared actor is trained by centralised MADDPG (its pooled critic): set "
-                  "learner.trainer.algorithm MADDPG and centralised true, or shared false");
+    check.Require(t.algorithm() == proto::TrainerProto::MADDPG, "policy.shared",
+                  "a shared actor is trained by MADDPG (pooled critic) or DDPG (centralised "
+                  "false): set learner.trainer.algorithm MADDPG, or shared false");
   }
   for (int i = 0; i < p.curriculum_size(); ++i) {
     const proto::CurriculumStage& st = p.curriculum(i);

@@ -58,8 +58,11 @@ struct TrainerSettings {
   std::vector<int64_t> actor_hidden;  // policy.hidden
   bool shared = false;                // policy.shared: one actor, one pooled critic
   int attention = 0;                  // policy.attention: set-based actor's width, 0 = MLP
-  int threads = 0;                    // learner.threads
-  uint64_t seed = 0;                  // learner.seed
+  bool twin_critics = false;          // TD3 options (shared actor only)
+  float target_noise = 0, target_noise_clip = 0;
+  int policy_delay = 0;
+  int threads = 0;    // learner.threads
+  uint64_t seed = 0;  // learner.seed
 };
 
 // learner
@@ -75,6 +78,8 @@ struct LearnerSettings {
   uint64_t seed = 0;             // replay sampling and network initialisation
   int64_t checkpoint_every = 0;  // updates; 0 = only on SIGTERM and at the end
   bool checkpoint_replay = false;
+  // learner.validation_scenario_file, resolved against the experiment file's folder; "" = none
+  std::string validation_path;
 };
 
 // One entry of curriculum.

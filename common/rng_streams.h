@@ -14,6 +14,10 @@ constexpr uint64_t Env(uint64_t index) { return index; }
 // The initial weights of agent k's networks (learner).
 constexpr uint64_t NetworkInit(uint64_t agent) { return 1 * kIndexRange + agent; }
 
+// The target-policy smoothing noise of learner update u (TD3 options), so a resumed run draws
+// what the killed one would have.
+constexpr uint64_t TargetNoise(uint64_t update) { return 3 * kIndexRange + update % kIndexRange; }
+
 inline constexpr uint64_t kExploration = 2 * kIndexRange + 0;       // actor noise and warm-up
 inline constexpr uint64_t kRandomController = 2 * kIndexRange + 1;  // --controller random
 inline constexpr uint64_t kRandomPolicy = 2 * kIndexRange + 2;      // RandomPolicy()

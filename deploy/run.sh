@@ -11,6 +11,9 @@
 #                         policy on 2-4 USVs) for each of FLEET_SEEDS, then that policy and APF
 #                         on every K from 2 to 8 (500 episodes each) and a K = 8 trajectory, in
 #                         FLEET_DIR
+#   deploy/run.sh any-fleet   setup + build + experiment_any_fleet (one set-based policy on
+#                         K = 2..8) for each of ANY_SEEDS, then it and APF on paper_Kusv for
+#                         every K and on the held-out corner and side layouts, in ANY_DIR
 #   deploy/run.sh fuzz [SECONDS]   every libFuzzer target of tests/fuzz for SECONDS each
 #                         (default 600), in FUZZ_DIR (default build-fuzz/); fails on a finding
 #   deploy/run.sh test-asan   setup + the suite built with ASan + UBSan, in build-asan/
@@ -33,7 +36,8 @@
 #   PAPER_BASELINE_FLEETS, default "3 4", says on which of paper_3usv and paper_4usv);
 #   SOAK_DIR (default runs/soak-<time>), SOAK_SEED (the kill timetable's, default 1);
 #   FLEET_DIR (default runs/fleet-<time>), FLEET_SEEDS (default "1 2 3"), FLEET_MINUTES
-#   (default 26: three curriculum stages, each over the three fleet sizes).
+#   (default 26: three curriculum stages, each over the three fleet sizes); ANY_DIR
+#   (default runs/any-fleet-<time>), ANY_SEEDS (default "1 2 3 4 5"), ANY_MINUTES (default 25).
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -334,6 +338,100 @@ GP
   log "done in $(((SECONDS - started) / 60)) min: $out ($table, fleet_size.png, fig7_8usv.png)"
 }
 
+# Worst seed's success in an `eval --json` file of several policies (every line but the IQM).
+worst_seed() { jq -rs '[.[] | select(.aggregate != "iqm") | .success_rate] | min' "$1"; }
+
+# The any-fleet job: experiment_any_fleet (one set-based policy, K = 2..8, paper and drawn
+# layouts) for each of ANY_SEEDS, then its last weights, its target actor and its best
+# evaluated policy on paper_Kusv for K = 2..8 and on the held-out corner and side layouts
+# for K = 4, 6, 8, each beside APF on the same 500 episodes; the table, the curve of success
+# against K with each seed's curve, and success against wall time.
+any_fleet() {
+  local out="${ANY_DIR:-$ROOT/runs/any-fleet-$(date +%Y%m%d-%H%M%S)}" minutes="${ANY_MINUTES:-25}"
+  SEEDS="${ANY_SEEDS:-1 2 3 4 5}"
+  RUNS="$out/runs"
+  local started=$SECONDS k file label
+  mkdir -p "$RUNS"
+  log "any-fleet: seeds $SEEDS, $minutes min each; output in $out"
+  for seed in $SEEDS; do paper_run experiment_any_fleet.textproto "$seed" "$minutes" "$RUNS/any-s$seed"; done
+  local table="$out/results.md" curve="$out/success_vs_k.dat"
+  {
+    echo "# One set-based policy for K = 2 to 8 ($(date -u +%Y-%m-%d), seeds: $SEEDS, $minutes min each)"
+    echo
+    echo "Trained on paper_Kusv and on drawn layouts (layouts/random_Kusv) for K = 2..8 at once; 500" \
+      "episodes from seed 1 per scenario, APF on the same episodes. Rows: each seed's last weights" \
+      "(policy.pb), their IQM [95 % CI], then the IQM of the target actors (target_policy.pb) and of" \
+      "the best evaluated versions (best_policy.pb); 'worst' is the worst seed's success (last weights)."
+    echo
+    echo "| scenario | controller | success | USV collision | obstacle collision | obstacle critical area | mean return |"
+    echo "| --- | --- | --- | --- | --- | --- | --- |"
+    for scenario in paper_2usv paper_3usv paper_4usv paper_5usv paper_6usv paper_7usv paper_8usv \
+      corner_4usv side_4usv corner_6usv side_6usv corner_8usv side_8usv; do
+      # shellcheck disable=SC2046
+      EVAL_JSON="$out/policy_$scenario.json" eval_rows "any_fleet/$scenario" --policy $(policies_of any)
+      echo "| any_fleet/$scenario | worst seed | $(worst_seed "$out/policy_$scenario.json") | | | | |"
+      for file in target_policy.pb best_policy.pb; do
+        label="${file%.pb}"
+        # shellcheck disable=SC2046
+        eval_rows "any_fleet/$scenario" --policy $(policies_of any "$file") | tail -1 |
+          sed "s/| learned,/| $label,/"
+      done
+      file="$scenario"
+      [[ "$scenario" == paper_* ]] || file="layouts/$scenario"
+      EVAL_JSON="$out/apf_$scenario.json" eval_rows "$file" --controller apf
+    done
+  } >"$table"
+  # K, IQM, CI, worst seed, APF success, then one column per seed.
+  echo "# K success_iqm ci_low ci_high worst apf_success seed..." >"$curve"
+  for k in 2 3 4 5 6 7 8; do
+    jq -rs --arg k "$k" '(.[:-1] | map(select(.aggregate != "iqm"))) as $seeds |
+      (.[:-1] | map(select(.aggregate == "iqm")) | .[0]) as $p | .[-1] as $a |
+      "\($k) \($p.success_rate_iqm) \($p.success_rate_ci_low) \($p.success_rate_ci_high) \($seeds | map(.success_rate) | min) \($a.success_rate) \($seeds | map(.success_rate) | join(" "))"' \
+      "$out/policy_paper_${k}usv.json" "$out/apf_paper_${k}usv.json" >>"$curve"
+  done
+  local n_seeds plots="" i=7
+  n_seeds="$(wc -w <<<"$SEEDS")"
+  for seed in $SEEDS; do
+    plots="$plots, '' using 1:$i with lines lc rgb '#b0b0b0' notitle"
+    i=$((i + 1))
+  done
+  gnuplot <<GP
+set terminal pngcairo size 960,600 enhanced font 'DejaVu Sans,11'
+set output '$out/success_vs_k.png'
+set title 'One set-based policy trained on K = 2-8, on paper_Kusv ($n_seeds seeds, 500 episodes each)' noenhanced
+set xlabel 'USVs (K)'
+set ylabel 'success rate'
+set yrange [0:1.05]
+set xtics 1
+set key right bottom
+set grid
+plot '$curve' using 1:2:3:4 with yerrorlines lw 2 title 'policy: IQM, 95 % CI', \
+     '' using 1:5 with linespoints lw 2 dt 2 title 'worst seed', \
+     '' using 1:6 with linespoints lw 2 title 'APF'$plots
+GP
+  # Success against wall time: each seed's learner evaluations (metrics.csv).
+  for seed in $SEEDS; do
+    awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) c[$i] = i; next }
+      $c["eval_success_rate"] != "" { print $c["wall_s"] / 60, $c["eval_success_rate"] }' \
+      "$RUNS/any-s$seed/metrics.csv" >"$out/wall_s$seed.dat"
+  done
+  plots=""
+  for seed in $SEEDS; do plots="$plots${plots:+, }'$out/wall_s$seed.dat' using 1:2 with lines lw 2 title 'seed $seed'"; done
+  gnuplot <<GP
+set terminal pngcairo size 960,600 enhanced font 'DejaVu Sans,11'
+set output '$out/success_vs_time.png'
+set title 'Learner evaluations during training (the K = 2-8 training mix, 700 episodes each)'
+set xlabel 'wall time (min)'
+set ylabel 'success rate'
+set yrange [0:1.05]
+set key right bottom
+set grid
+plot $plots
+GP
+  cat "$table"
+  log "done in $(((SECONDS - started) / 60)) min: $out ($table, success_vs_k.png, success_vs_time.png)"
+}
+
 # libFuzzer on every parser of outside input (tests/fuzz/), each target for SECONDS, in
 # build-fuzz/ (clang-14, ASan + UBSan, every library instrumented). Corpora grow in
 # build-fuzz/corpus/TARGET, seeded from deploy/configs/ (text), make_fuzz_seeds (binary
@@ -493,13 +591,14 @@ case "${1:-}" in
   train) setup; build; train "${2:-2usv}" ;;
   paper) setup; build; paper ;;
   fleet) setup; build; fleet ;;
+  any-fleet) setup; build; any_fleet ;;
   fuzz) setup; fuzz "${2:-600}" ;;
   test-asan) setup; test_asan ;;
   test-tsan) setup; test_tsan ;;
   soak) setup; build; soak "${2:-15}" ;;
   bench) setup; build; bench ;;
   *)
-    sed -n '2,36p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
+    sed -n '2,40p' "${BASH_SOURCE[0]}" | sed 's/^# \{0,1\}//'
     [ -n "${1:-}" ] && { log "unknown verb '$1'"; exit 2; }
     exit 2
     ;;

@@ -32,7 +32,8 @@ Result<std::unique_ptr<Learner>> Learner::Create(const dds::Domain& domain,
                                                  const sim::ScenarioConfig& scenario,
                                                  const ExperimentConfig& experiment,
                                                  const LearnerOptions& options,
-                                                 ProgressLogger* progress) {
+                                                 ProgressLogger* progress,
+                                                 const sim::ScenarioConfig* validation) {
   std::unique_ptr<Learner> l(new Learner(scenario, experiment, options, progress));
   const LearnerSettings& s = experiment.learner;
   const bool on_policy = s.trainer.algorithm == TrainerSettings::Algorithm::kReinforce;
@@ -116,7 +117,8 @@ Result<std::unique_ptr<Learner>> Learner::Create(const dds::Domain& domain,
         TrainingLoop::Parts{l->replay_.get(), l->limiter_.get(), maddpg, publish}, s.publish_every,
         l->before_.policy_version);
   }
-  l->evaluator_ = std::make_unique<Evaluator>(scenario, s.eval_episodes, s.eval_seed);
+  l->evaluator_ = std::make_unique<Evaluator>(validation != nullptr ? *validation : scenario,
+                                              s.eval_episodes, s.eval_seed);
   auto best = BestPolicy::Open(options.run_dir + "/best_policy.pb", options.resume);
   if (!best.ok()) return best.status();
   l->best_ = std::move(best).value();
@@ -232,7 +234,13 @@ policy::PolicyMeta Learner::Meta() const {
 }
 
 Status Learner::ExportPolicy(const PolicyParams& params) {
-  return policy::SavePolicy(options_.run_dir + "/policy.pb", params, Meta());
+  if (Status s = policy::SavePolicy(options_.run_dir + "/policy.pb", params, Meta()); !s.ok()) {
+    return s;
+  }
+  const auto* replay = dynamic_cast<const ReplayTrainer*>(trainer_.get());
+  const PolicyParams target = replay != nullptr ? replay->TargetPolicy() : PolicyParams{};
+  if (target.agents.empty()) return Status::Ok();
+  return policy::SavePolicy(options_.run_dir + "/target_policy.pb", target, Meta());
 }
 
 Status Learner::TakeEval(EvalResult e) {

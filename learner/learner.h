@@ -58,12 +58,15 @@ struct LearnerOptions {
 // journal), and the actors write the rest again.
 class Learner {
  public:
-  // `progress` receives the console/--json records and must outlive the Learner.
+  // `progress` receives the console/--json records and must outlive the Learner, as must
+  // `validation` when given: the scenario evaluations run on instead of `scenario`
+  // (learner.validation_scenario_file).
   static Result<std::unique_ptr<Learner>> Create(const dds::Domain& domain,
                                                  const sim::ScenarioConfig& scenario,
                                                  const ExperimentConfig& experiment,
                                                  const LearnerOptions& options,
-                                                 ProgressLogger* progress);
+                                                 ProgressLogger* progress,
+                                                 const sim::ScenarioConfig* validation = nullptr);
   // Trains until `stop`, max_updates or max_minutes; writes the final policy and summary.
   Status Run(const std::atomic<bool>& stop);
   // Stops the ingest thread before any member it writes goes away.

@@ -156,9 +156,31 @@ std::shared_ptr<ActorNet> MakeActor(const TrainerSettings& c, const EnvSpec& s,
   return std::make_shared<MlpImpl>(w, true, c.seed, 0);
 }
 
-// Q_i = head(relu(e_s(x_i)), mean over present j != i of relu(e_o(x_j))), x = (o, a).
+// The USV rows of a [n][K][...] batch share, packed: a mix pads every transition to the
+// largest K, so the networks run on the present rows only (a mix of K = 2..8 padded to 8
+// leaves 3 rows in 8 empty) and padded rows cost nothing.
+struct Rows {
+  explicit Rows(const torch::Tensor& mask)  // [n][K], 1 = a USV
+      : n(mask.size(0)), k(mask.size(1)), index(mask.reshape({-1}).nonzero().squeeze(1)) {}
+  // [n][K][F] -> [N][F]
+  torch::Tensor Pack(const torch::Tensor& t) const {
+    return t.reshape({n * k, -1}).index_select(0, index);
+  }
+  // [N][F] -> [n][K][F], padded rows 0
+  torch::Tensor Unpack(const torch::Tensor& t) const {
+    return torch::zeros({n * k, t.size(1)}).index_copy(0, index, t).view({n, k, t.size(1)});
+  }
+  int64_t n, k;
+  torch::Tensor index;
+};
+
+// Q_i = head(relu(e_s(x_i)), mean over present j != i of relu(e_o(x_j))), x = (o, a); every
+// input and output is packed (Rows).
 struct CriticImpl : torch::nn::Module {
-  CriticImpl(int64_t in, const std::vector<int64_t>& hidden, uint64_t seed) {
+  // pooled false: independent DDPG, the other agents' pool is 0 (the critic sees its own
+  // observation and action only).
+  CriticImpl(int64_t in, const std::vector<int64_t>& hidden, uint64_t seed, bool pooled = true)
+      : pooled(pooled) {
     const int64_t h = hidden.empty() ? 64 : hidden[0];
     std::vector<int64_t> head_widths = {2 * h};
     head_widths.insert(head_widths.end(), hidden.begin() + (hidden.empty() ? 0 : 1), hidden.end());
@@ -170,19 +192,22 @@ struct CriticImpl : torch::nn::Module {
     head = register_module("head", Mlp(head_widths, false, seed, 2));
   }
   torch::Tensor Self(const torch::Tensor& x) { return torch::relu(self_encoder->forward(x)); }
-  // The mean of the other present agents' encodings for each agent: [B][K][h]. mask [B][K].
-  torch::Tensor Pool(const torch::Tensor& x, const torch::Tensor& mask) {
-    const torch::Tensor m = mask.unsqueeze(-1);
-    const torch::Tensor e = torch::relu(other_encoder->forward(x)) * m;
+  // For each present agent, the mean of the other present agents' encodings: [N][h].
+  torch::Tensor Pool(const torch::Tensor& x, const Rows& rows) {
+    const int64_t h = self_encoder->layers[0]->weight.size(0);
+    if (!pooled) return torch::zeros({x.size(0), h});
+    const torch::Tensor e = rows.Unpack(torch::relu(other_encoder->forward(x)));  // 0 if padded
+    const torch::Tensor m = rows.Unpack(torch::ones({x.size(0), 1}));
     const torch::Tensor others = m.sum(1, /*keepdim=*/true) - m;
-    return (e.sum(1, /*keepdim=*/true) - e) / others.clamp_min(1.0);
+    return rows.Pack((e.sum(1, /*keepdim=*/true) - e) / others.clamp_min(1.0));
   }
   torch::Tensor Head(const torch::Tensor& self, const torch::Tensor& pool) {
     return head->forward(torch::cat({self, pool}, -1)).squeeze(-1);
   }
-  torch::Tensor forward(const torch::Tensor& x, const torch::Tensor& mask) {
-    return Head(Self(x), Pool(x, mask));
+  torch::Tensor forward(const torch::Tensor& x, const Rows& rows) {
+    return Head(Self(x), Pool(x, rows));
   }
+  bool pooled;
   Mlp self_encoder{nullptr}, other_encoder{nullptr}, head{nullptr};
 };
 TORCH_MODULE(Critic);
@@ -214,10 +239,16 @@ struct SharedMaddpgTrainer::Impl {
         layout(l),
         actor(MakeActor(c, s, l)),
         target_actor(MakeActor(c, s, l)),
-        critic(s.obs_dim + s.action_dim, c.critic_hidden, ~c.seed),
-        target_critic(s.obs_dim + s.action_dim, c.critic_hidden, ~c.seed),
+        critic(s.obs_dim + s.action_dim, c.critic_hidden, ~c.seed, c.centralised),
+        target_critic(s.obs_dim + s.action_dim, c.critic_hidden, ~c.seed, c.centralised),
+        critic2(c.twin_critics ? Critic(s.obs_dim + s.action_dim, c.critic_hidden, ~c.seed ^ 0x9e37,
+                                        c.centralised)
+                               : Critic(nullptr)),
+        target_critic2(c.twin_critics ? Critic(s.obs_dim + s.action_dim, c.critic_hidden,
+                                               ~c.seed ^ 0x9e37, c.centralised)
+                                      : Critic(nullptr)),
         actor_opt(actor->parameters(), torch::optim::AdamOptions(c.actor_lr)),
-        critic_opt(critic->parameters(), torch::optim::AdamOptions(c.critic_lr)),
+        critic_opt(CriticParameters(), torch::optim::AdamOptions(c.critic_lr)),
         workers(std::max(1, std::min(c.threads, c.batch_size))),
         pool(workers) {
     const size_t b = static_cast<size_t>(c.batch_size), k = static_cast<size_t>(s.num_agents);
@@ -226,7 +257,15 @@ struct SharedMaddpgTrainer::Impl {
     actions.resize(b * k * s.action_dim);
     rewards.resize(b * k);
     terminal.resize(b * k);
+    if (c.target_noise > 0) noise.resize(actions.size());
     versions.resize(b);
+  }
+  std::vector<torch::Tensor> CriticParameters() const {
+    std::vector<torch::Tensor> p = critic->parameters();
+    if (critic2) {
+      for (const torch::Tensor& t : critic2->parameters()) p.push_back(t);
+    }
+    return p;
   }
   // Checkpoint names; a set-based actor's differ, so neither kind loads into the other.
   const char* ActorName(bool target) const {
@@ -242,10 +281,13 @@ struct SharedMaddpgTrainer::Impl {
   EntityLayout layout;
   std::shared_ptr<ActorNet> actor, target_actor;
   Critic critic, target_critic;
-  torch::optim::Adam actor_opt, critic_opt;
+  Critic critic2, target_critic2;            // twin_critics only
+  torch::optim::Adam actor_opt, critic_opt;  // critic_opt: both critics
   std::vector<float> obs, next_obs, actions, rewards, terminal;
   std::vector<uint64_t> versions;
+  std::vector<float> noise;  // target_noise: [B][K][action_dim] standard normal draws
   int64_t updates = 0;
+  double last_actor_loss = 0;  // reported on the updates that policy_delay skips
   int workers;
   ParallelFor pool;
 
@@ -286,6 +328,7 @@ SharedMaddpgTrainer::SharedMaddpgTrainer(const TrainerSettings& settings, const 
     : impl_(std::make_unique<Impl>(settings, spec, entities)) {
   SoftUpdate(*impl_->target_actor, *impl_->actor, 1.0);
   SoftUpdate(*impl_->target_critic, *impl_->critic, 1.0);
+  if (impl_->critic2) SoftUpdate(*impl_->target_critic2, *impl_->critic2, 1.0);
 }
 
 SharedMaddpgTrainer::~SharedMaddpgTrainer() = default;
@@ -318,50 +361,79 @@ UpdateStats SharedMaddpgTrainer::Update(ReplayTable& table, uint64_t version) {
     return t.narrow(0, begin, n);
   };
 
-  stats.critic_loss = m.Step(m.critic->parameters(), m.critic_opt, [&](int64_t b, int64_t n) {
-    const torch::Tensor mk = rows(mask, b, n);
+  // TD3's smoothing noise, drawn for the whole batch before the workers split it, from a
+  // stream of this update's own.
+  torch::Tensor smoothing;
+  if (!m.noise.empty()) {
+    Rng rng(m.config.seed, rng_stream::TargetNoise(static_cast<uint64_t>(m.updates)));
+    const float c = m.config.target_noise_clip;
+    for (float& x : m.noise) x = std::clamp(m.config.target_noise * rng.Normal(), -c, c);
+    smoothing = m.Batch(m.noise, m.shape.action_dim);
+  }
+  stats.critic_loss = m.Step(m.CriticParameters(), m.critic_opt, [&](int64_t b, int64_t n) {
+    const Rows usv(rows(mask, b, n));  // the same rows in the next observation
     torch::Tensor y;
     {
       torch::NoGradGuard no_grad;
-      const torch::Tensor next = rows(o2, b, n);
-      const torch::Tensor a2 = m.target_actor->forward(next);
-      const torch::Tensor q2 = m.target_critic->forward(torch::cat({next, a2}, -1), Present(next));
-      y = TdTarget(rows(r, b, n), rows(done, b, n), q2, m.config.gamma);
+      const torch::Tensor next = usv.Pack(rows(o2, b, n));
+      torch::Tensor a2 = m.target_actor->forward(next);
+      if (smoothing.defined()) a2 = (a2 + usv.Pack(rows(smoothing, b, n))).clamp(-1.0, 1.0);
+      const torch::Tensor x2 = torch::cat({next, a2}, -1);
+      torch::Tensor q2 = m.target_critic->forward(x2, usv);
+      if (m.critic2) q2 = torch::min(q2, m.target_critic2->forward(x2, usv));
+      y = TdTarget(usv.Pack(rows(r, b, n).unsqueeze(-1)).squeeze(-1),
+                   usv.Pack(rows(done, b, n).unsqueeze(-1)).squeeze(-1), q2, m.config.gamma);
     }
-    const torch::Tensor q = m.critic->forward(torch::cat({rows(o, b, n), rows(a, b, n)}, -1), mk);
-    return ((q - y).pow(2) * mk).sum() / present;
+    const torch::Tensor x = torch::cat({usv.Pack(rows(o, b, n)), usv.Pack(rows(a, b, n))}, -1);
+    torch::Tensor loss = (m.critic->forward(x, usv) - y).pow(2).sum();
+    if (m.critic2) loss = loss + (m.critic2->forward(x, usv) - y).pow(2).sum();
+    return loss / present;
   });
 
-  // Each agent's own action comes from the actor; the others' stay as sampled (MADDPG), so
-  // their pooled encoding is a constant of the actor step.
-  stats.actor_loss = m.Step(m.actor->parameters(), m.actor_opt, [&](int64_t b, int64_t n) {
-    const torch::Tensor ob = rows(o, b, n), mk = rows(mask, b, n);
-    torch::Tensor pool;
-    {
-      torch::NoGradGuard no_grad;
-      pool = m.critic->Pool(torch::cat({ob, rows(a, b, n)}, -1), mk);
-    }
-    const torch::Tensor mu = m.actor->forward(ob);
-    const torch::Tensor q_mu = m.critic->Head(m.critic->Self(torch::cat({ob, mu}, -1)), pool);
-    return (-(q_mu * mk).sum() + m.config.action_l2 * (mu.pow(2).mean(-1) * mk).sum()) / present;
-  });
-
-  SoftUpdate(*m.target_actor, *m.actor, m.config.tau);
-  SoftUpdate(*m.target_critic, *m.critic, m.config.tau);
+  // TD3 updates the actor and the targets on every policy_delay-th critic update only.
+  if (m.updates % std::max(1, m.config.policy_delay) == 0) {
+    // Each agent's own action comes from the actor; the others' stay as sampled (MADDPG), so
+    // their pooled encoding is a constant of the actor step.
+    m.last_actor_loss = m.Step(m.actor->parameters(), m.actor_opt, [&](int64_t b, int64_t n) {
+      const Rows usv(rows(mask, b, n));
+      const torch::Tensor ob = usv.Pack(rows(o, b, n));
+      torch::Tensor pool;
+      {
+        torch::NoGradGuard no_grad;
+        pool = m.critic->Pool(torch::cat({ob, usv.Pack(rows(a, b, n))}, -1), usv);
+      }
+      const torch::Tensor mu = m.actor->forward(ob);
+      const torch::Tensor q_mu = m.critic->Head(m.critic->Self(torch::cat({ob, mu}, -1)), pool);
+      return (-q_mu.sum() + m.config.action_l2 * mu.pow(2).mean(-1).sum()) / present;
+    });
+    SoftUpdate(*m.target_actor, *m.actor, m.config.tau);
+    SoftUpdate(*m.target_critic, *m.critic, m.config.tau);
+    if (m.critic2) SoftUpdate(*m.target_critic2, *m.critic2, m.config.tau);
+  }
+  stats.actor_loss = m.last_actor_loss;
   ++m.updates;
   return stats;
 }
 
-PolicyParams SharedMaddpgTrainer::Policy() const {
+namespace {
+
+PolicyParams Exported(const ActorNet& actor, const EnvSpec& shape) {
   torch::NoGradGuard no_grad;
   PolicyParams p;
-  p.obs_dim = static_cast<uint32_t>(impl_->shape.obs_dim);
-  p.action_dim = static_cast<uint32_t>(impl_->shape.action_dim);
+  p.obs_dim = static_cast<uint32_t>(shape.obs_dim);
+  p.action_dim = static_cast<uint32_t>(shape.action_dim);
   p.hidden_activation = "relu";
   p.output_activation = "tanh";
-  std::vector<DenseLayer> layers = impl_->actor->Export();
-  p.agents.push_back(std::move(layers));
+  p.agents.push_back(actor.Export());
   return p;
+}
+
+}  // namespace
+
+PolicyParams SharedMaddpgTrainer::Policy() const { return Exported(*impl_->actor, impl_->shape); }
+
+PolicyParams SharedMaddpgTrainer::TargetPolicy() const {
+  return Exported(*impl_->target_actor, impl_->shape);
 }
 
 std::vector<float> SharedMaddpgTrainer::Act(const std::vector<float>& obs, int n, int rows) const {
@@ -380,9 +452,10 @@ std::vector<float> SharedMaddpgTrainer::Q(const std::vector<float>& obs,
       torch::from_blob(const_cast<float*>(obs.data()), {n, rows, impl_->shape.obs_dim});
   const torch::Tensor a =
       torch::from_blob(const_cast<float*>(actions.data()), {n, rows, impl_->shape.action_dim});
-  const torch::Tensor mask = Present(o);
-  const torch::Tensor q =
-      (impl_->critic->forward(torch::cat({o, a}, -1), mask) * mask).contiguous();
+  const Rows usv(Present(o));
+  const torch::Tensor q_packed =
+      impl_->critic->forward(torch::cat({usv.Pack(o), usv.Pack(a)}, -1), usv);
+  const torch::Tensor q = usv.Unpack(q_packed.unsqueeze(-1)).squeeze(-1).contiguous();
   return std::vector<float>(q.data_ptr<float>(), q.data_ptr<float>() + q.numel());
 }
 
@@ -394,8 +467,11 @@ Status SharedMaddpgTrainer::Save(const std::string& path, FileDigest* digest) co
         {m.ActorName(false), m.actor.get()},
         {m.ActorName(true), m.target_actor.get()},
         {"pooled_critic", m.critic.get()},
-        {"target_pooled_critic", m.target_critic.get()}};
+        {"target_pooled_critic", m.target_critic.get()},
+        {"pooled_critic2", m.critic2 ? m.critic2.get() : nullptr},
+        {"target_pooled_critic2", m.critic2 ? m.target_critic2.get() : nullptr}};
     for (const auto& [name, net] : nets) {
+      if (net == nullptr) continue;
       torch::serialize::OutputArchive a;
       net->save(a);
       ar.write(name, a);
@@ -423,14 +499,17 @@ Status SharedMaddpgTrainer::Load(const std::string& path, bool weights_only) {
         {fresh->ActorName(false), fresh->actor.get()},
         {fresh->ActorName(true), fresh->target_actor.get()},
         {"pooled_critic", fresh->critic.get()},
-        {"target_pooled_critic", fresh->target_critic.get()}};
+        {"target_pooled_critic", fresh->target_critic.get()},
+        {"pooled_critic2", fresh->critic2 ? fresh->critic2.get() : nullptr},
+        {"target_pooled_critic2", fresh->critic2 ? fresh->target_critic2.get() : nullptr}};
     for (const auto& [name, net] : nets) {
+      if (net == nullptr) continue;
       const auto expected = Shapes(*net);
       torch::serialize::InputArchive a;
       if (!ar.try_read(name, a)) {
         return Status::BadInput(path + ": no network '" + name +
                                 "': not a shared-actor trainer checkpoint of this run's kind ("
-                                "policy.shared, policy.attention)");
+                                "policy.shared, policy.attention, twin_critics)");
       }
       net->load(a);
       if (Shapes(*net) != expected) {

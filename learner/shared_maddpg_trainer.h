@@ -22,6 +22,9 @@ namespace flotilla::learner {
 // The mean makes it invariant to the others' order and defined for any K. Rows padded beyond
 // a scenario's K (agent_slots) have observation feature 0 = 0; they are left out of the mean
 // and of every loss, so transitions of fleets of different K share one replay table.
+// With centralised false the pool is 0 (independent DDPG with the shared actor). The TD3
+// options (twin_critics, target_noise, policy_delay) make it MATD3: two critics fitted to the
+// smaller of their targets, smoothed target actions, and a delayed actor and target update.
 // Data path of Update(): ReplayTable.Sample -> tensors [B][K][...] -> target actions and TD
 // targets -> critic loss, clipped Adam step -> actor loss through the critic with each agent's
 // own action replaced by the actor's, clipped Adam step -> soft target updates. Autograd does
@@ -42,6 +45,8 @@ class SharedMaddpgTrainer : public ReplayTrainer {
   UpdateStats Update(ReplayTable& table, uint64_t version) override;
   // The one shared actor (PolicyParams with one network).
   PolicyParams Policy() const override;
+  // Its target network, the Polyak average of its past versions.
+  PolicyParams TargetPolicy() const override;
   // Deterministic actions for obs [n][rows][obs_dim], any number of rows (tests).
   std::vector<float> Act(const std::vector<float>& obs, int n, int rows) const;
   // Q of every agent for obs [n][rows][obs_dim] and actions [n][rows][action_dim] (tests):

@@ -32,6 +32,9 @@ class ReplayTrainer : public Trainer {
  public:
   // `version` is the current policy version, for the policy lag of the sampled data.
   virtual UpdateStats Update(ReplayTable& table, uint64_t version) = 0;
+  // The target (Polyak-averaged) actors as plain arrays, where the trainer exports them
+  // (RUN_DIR/target_policy.pb beside policy.pb); empty otherwise.
+  virtual PolicyParams TargetPolicy() const { return {}; }
 };
 
 }  // namespace flotilla::learner

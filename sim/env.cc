@@ -81,8 +81,8 @@ void Env::PlaceStaticObstacles() {
         worst = std::min(worst, Distance(c, t) - (r + cfg_.target_size));
       }
       for (size_t o = 0; o < i; ++o) {
-        worst = std::min(worst, Distance(c, world_.obstacles[o].pos) -
-                                    (r + world_.obstacles[o].radius));
+        worst = std::min(worst,
+                         Distance(c, world_.obstacles[o].pos) - (r + world_.obstacles[o].radius));
       }
       return worst;
     };
@@ -185,8 +185,8 @@ void Env::PlaceDynamicObstacles(bool avoid_usvs) {
 
 void Env::Reset(float* obs) {
   const Region& s = cfg_.start_region;
-  world_.start = s.set ? Vec2{rng_.Uniform(s.min.x, s.max.x), rng_.Uniform(s.min.y, s.max.y)}
-                       : cfg_.start;
+  world_.start =
+      s.set ? Vec2{rng_.Uniform(s.min.x, s.max.x), rng_.Uniform(s.min.y, s.max.y)} : cfg_.start;
   if (cfg_.random_targets) PlaceTargets();
   if (cfg_.obstacle_region.set) PlaceStaticObstacles();
   PlaceUsvs();

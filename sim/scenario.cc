@@ -87,7 +87,8 @@ Result<ScenarioConfig> Validate(const proto::Scenario& p, const TextProtoFile& w
                      p.has_target_region();
   c.target_spacing = p.has_target_spacing() ? p.target_spacing() : 2.0f * c.target_size;
   check.Require(c.target_spacing >= 2.0f * c.target_size && std::isfinite(c.target_spacing),
-                "target_spacing", "must be at least 2 * target_size (target areas must not overlap)");
+                "target_spacing",
+                "must be at least 2 * target_size (target areas must not overlap)");
   if (p.has_target_region()) {
     check.Require(p.targets_size() == 0 && !p.random_targets(), "target_region",
                   "draws the targets every episode; remove targets and random_targets");

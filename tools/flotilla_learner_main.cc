@@ -89,9 +89,11 @@ int Main(int argc, char** argv) {
     o.resume = std::filesystem::exists(o.run_dir + "/checkpoint/manifest.textproto");
   }
   if (dry_run) {
-    std::printf("flotilla-learner: would %s run '%s' (%s, scenario %s) in %s on DDS domain %u\n",
+    const std::string validation =
+        run.value().validation ? ", validation scenario " + run.value().validation->name : "";
+    std::printf("flotilla-learner: would %s run '%s' (%s, scenario %s%s) in %s on DDS domain %u\n",
                 o.resume ? "resume" : "start", o.run.c_str(), config.c_str(),
-                run.value().scenario.name.c_str(), o.run_dir.c_str(),
+                run.value().scenario.name.c_str(), validation.c_str(), o.run_dir.c_str(),
                 run.value().experiment.domain);
     return flotilla::kExitOk;
   }
@@ -110,8 +112,13 @@ int Main(int argc, char** argv) {
     tee = std::make_unique<MetricsTee>(progress.get(), o.run, metrics.value().get());
   }
   flotilla::learner::ProgressLogger* out = tee ? tee.get() : progress.get();
+  const std::optional<flotilla::sim::ScenarioConfig>& validation = run.value().validation;
+  if (validation) {
+    flotilla::log::Info("evaluations run on the validation scenario '{}'", validation->name);
+  }
   auto learner = flotilla::learner::Learner::Create(domain.value(), run.value().scenario,
-                                                    run.value().experiment, o, out);
+                                                    run.value().experiment, o, out,
+                                                    validation ? &*validation : nullptr);
   if (!learner.ok()) return Fail(learner.status());
   if (flotilla::Status s = learner.value()->Run(stop.flag()); !s.ok()) return Fail(s);
   // The checkpoint and policy are written; only the DDS teardown is left, which can hang

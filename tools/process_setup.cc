@@ -1,9 +1,11 @@
 #include "tools/process_setup.h"
 
 #include <cstdlib>
+#include <filesystem>
 
 #include "common/log.h"
 #include "common/subprocess.h"
+#include "sim/env_spec.h"
 
 namespace flotilla::tools {
 
@@ -19,6 +21,7 @@ Result<LoadedRun> LoadRun(const std::string& experiment_path, const SettingOverr
     run.experiment.learner.seed = *overrides.learner_seed;
     run.experiment.learner.trainer.seed = *overrides.learner_seed;
   }
+  const std::string exp_scenario_path = run.experiment.scenario_path;
   if (overrides.scenario) run.experiment.scenario_path = *overrides.scenario;
   if (overrides.security_dir) run.experiment.security_dir = *overrides.security_dir;
   Result<sim::ScenarioConfig> scenario = sim::LoadScenario(run.experiment.scenario_path);
@@ -27,6 +30,25 @@ Result<LoadedRun> LoadRun(const std::string& experiment_path, const SettingOverr
                                                          : experiment_path + ": scenario_file: ");
   }
   run.scenario = std::move(scenario).value();
+  const std::string& validation = run.experiment.learner.validation_path;
+  std::error_code ec;
+  const bool own_scenario = !overrides.scenario ||
+                            std::filesystem::equivalent(*overrides.scenario, exp_scenario_path, ec);
+  if (!validation.empty() && own_scenario) {
+    const std::string field = experiment_path + ": learner.validation_scenario_file: ";
+    Result<sim::ScenarioConfig> v = sim::LoadScenario(validation);
+    if (!v.ok()) return v.status().Prefixed(field);
+    const EnvSpec a = sim::MakeEnvSpec(run.scenario), b = sim::MakeEnvSpec(v.value());
+    if (a.obs_dim != b.obs_dim || a.action_dim != b.action_dim ||
+        sim::MakeEntityLayout(run.scenario).groups != sim::MakeEntityLayout(v.value()).groups) {
+      return Status::BadInput(field + validation + " gives observations of " +
+                              std::to_string(b.obs_dim) + " values, the training scenario " +
+                              std::to_string(a.obs_dim) +
+                              ": observe it the same way (observation, observed_neighbours, "
+                              "observed_obstacles)");
+    }
+    run.validation = std::move(v).value();
+  }
   return run;
 }
 

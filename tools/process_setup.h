@@ -36,6 +36,9 @@ struct SettingOverrides {
 struct LoadedRun {
   ExperimentConfig experiment;
   sim::ScenarioConfig scenario;
+  // learner.validation_scenario_file, loaded when `scenario` is the experiment's own
+  // scenario_file (a curriculum stage evaluates on its own scenario).
+  std::optional<sim::ScenarioConfig> validation;
 };
 
 // Errors (bad input) name the file, line and field.

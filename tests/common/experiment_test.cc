@@ -103,8 +103,15 @@ TEST(ExperimentTest, ABadFieldIsNamedWithItsLine) {
       {"actor {\n  exploration { warmup_steps: 0 sigma_start: 0.3 sigma_end: 0.1 }\n}\n"
        "learner { trainer { algorithm: REINFORCE } }\n",
        ":4: actor.exploration.sigma_end"},
-      {"policy {\n  shared: true\n}\nlearner { trainer { centralised: false } }\n",
-       ":4: policy.shared"},
+      {"actor { exploration { warmup_steps: 0 sigma_start: 0.1 sigma_end: 0.1 } }\n"
+       "policy {\n  shared: true\n}\nlearner { trainer { algorithm: REINFORCE } }\n",
+       ":5: policy.shared"},
+      {"learner {\n  trainer { twin_critics: true }\n}\n", ":4: learner.trainer.twin_critics"},
+      {"policy { shared: true }\nlearner {\n  trainer { policy_delay: 0 }\n}\n",
+       ":5: learner.trainer.policy_delay"},
+      {"policy { shared: true }\nlearner {\n  trainer { target_noise: -1 }\n}\n",
+       ":5: learner.trainer.target_noise"},
+      {"policy {\n  attention: 16\n}\n", ":4: policy.attention"},
   };
   for (const auto& c : cases) {
     Result<ExperimentConfig> e = LoadExperiment(Write(dir, c.text));

@@ -284,7 +284,8 @@ TEST(CheckpointTest, TheSchemaMarksExactlyTheOperationalFields) {
             (std::set<std::string>{"name", "scenario_file", "actor", "dds", "learner.publish_every",
                                    "learner.eval_every", "learner.eval_episodes",
                                    "learner.metrics_period_s", "learner.threads",
-                                   "learner.checkpoint_every", "learner.checkpoint_replay"}));
+                                   "learner.checkpoint_every", "learner.checkpoint_replay",
+                                   "learner.validation_scenario_file"}));
   EXPECT_EQ(scenario, (std::set<std::string>{"name"}));
 }
 

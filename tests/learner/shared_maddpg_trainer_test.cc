@@ -184,5 +184,91 @@ TEST(SharedMaddpgTrainerTest, ACheckpointRestoresItAndAPerAgentOneIsRefused) {
   std::remove(other_path.c_str());
 }
 
+TEST(SharedMaddpgTrainerTest, WithoutTheCentralisedCriticAnAgentsQIgnoresTheOthers) {
+  TrainerSettings s = Settings();
+  s.centralised = false;  // independent DDPG with the shared actor
+  SharedMaddpgTrainer trainer(s, kSpec);
+  Rng rng(3, 0);
+  std::vector<float> obs(kRows * kObs), act(kRows * kAct);
+  FillRows(rng, 4, 0.0f, obs.data());
+  for (float& a : act) a = rng.Uniform(-1, 1);
+  const std::vector<float> q = trainer.Q(obs, act, 1, kRows);
+  std::vector<float> other = act, other_obs = obs;
+  other[kAct] = -other[kAct];
+  other_obs[kObs + 1] += 0.5f;
+  EXPECT_EQ(trainer.Q(other_obs, other, 1, kRows)[0], q[0]);
+  other[0] = -other[0];  // its own action does count
+  EXPECT_NE(trainer.Q(obs, other, 1, kRows)[0], q[0]);
+}
+
+// Actor weights after `updates` updates on the same data.
+std::vector<float> ActorAfter(const TrainerSettings& s, int updates) {
+  ReplayTable table(kSpec, 1000, 5);
+  Fill(table, 300, 0.0f);
+  SharedMaddpgTrainer trainer(s, kSpec);
+  for (int u = 0; u < updates; ++u) {
+    const UpdateStats st = trainer.Update(table, 1);
+    EXPECT_TRUE(std::isfinite(st.critic_loss) && std::isfinite(st.actor_loss));
+  }
+  return trainer.Policy().agents[0][0].weight;
+}
+
+TEST(SharedMaddpgTrainerTest, TheTd3OptionsDelayTheActorAndChangeTheCriticTarget) {
+  TrainerSettings td3 = Settings();
+  td3.twin_critics = true;
+  td3.target_noise = 0.2f;
+  td3.target_noise_clip = 0.5f;
+  td3.policy_delay = 2;
+  // The actor moves on updates 0, 2, 4, ...: after 2 updates it is where it was after 1.
+  EXPECT_EQ(ActorAfter(td3, 2), ActorAfter(td3, 1));
+  EXPECT_NE(ActorAfter(td3, 3), ActorAfter(td3, 2));
+  // Seeded: the same settings train the same networks.
+  EXPECT_EQ(ActorAfter(td3, 5), ActorAfter(td3, 5));
+  // Each option changes what the critic learns, so the actor's later steps differ.
+  TrainerSettings plain = Settings();
+  plain.policy_delay = 2;
+  TrainerSettings twin = plain, noisy = plain;
+  twin.twin_critics = true;
+  noisy.target_noise = 0.2f;
+  noisy.target_noise_clip = 0.5f;
+  const std::vector<float> base = ActorAfter(plain, 5);
+  EXPECT_NE(ActorAfter(twin, 5), base);
+  EXPECT_NE(ActorAfter(noisy, 5), base);
+}
+
+TEST(SharedMaddpgTrainerTest, ATwinCriticCheckpointRestoresBothAndIsRefusedByASingleOne) {
+  ReplayTable table(kSpec, 1000, 5);
+  Fill(table, 100, 0.0f);
+  TrainerSettings twin = Settings();
+  twin.twin_critics = true;
+  SharedMaddpgTrainer trainer(twin, kSpec);
+  for (int u = 0; u < 3; ++u) trainer.Update(table, 1);
+  const std::string path = ::testing::TempDir() + "/twin_trainer.pt";
+  ASSERT_TRUE(trainer.Save(path, nullptr).ok());
+  SharedMaddpgTrainer restored(twin, kSpec);
+  ASSERT_TRUE(restored.Load(path, false).ok());
+  ReplayTable t1(kSpec, 1000, 9), t2(kSpec, 1000, 9);
+  Fill(t1, 100, 0.0f);
+  Fill(t2, 100, 0.0f);
+  EXPECT_EQ(trainer.Update(t1, 1).critic_loss, restored.Update(t2, 1).critic_loss);
+  SharedMaddpgTrainer single(Settings(), kSpec);
+  ASSERT_TRUE(single.Save(path, nullptr).ok());
+  const Status st = restored.Load(path, false);
+  EXPECT_FALSE(st.ok());
+  EXPECT_NE(st.message().find("pooled_critic2"), std::string::npos) << st.message();
+  std::remove(path.c_str());
+}
+
+TEST(SharedMaddpgTrainerTest, TheTargetActorIsExportedAndLagsTheActor) {
+  ReplayTable table(kSpec, 1000, 5);
+  Fill(table, 300, 0.0f);
+  SharedMaddpgTrainer trainer(Settings(), kSpec);
+  EXPECT_EQ(trainer.TargetPolicy().agents[0][0].weight, trainer.Policy().agents[0][0].weight);
+  for (int u = 0; u < 5; ++u) trainer.Update(table, 1);
+  const PolicyParams target = trainer.TargetPolicy();
+  ASSERT_EQ(target.agents.size(), 1u);
+  EXPECT_NE(target.agents[0][0].weight, trainer.Policy().agents[0][0].weight);
+}
+
 }  // namespace
 }  // namespace flotilla::learner

@@ -89,6 +89,49 @@ TEST(CliTest, AMissingConfigOrUnknownControllerExitsTwo) {
   EXPECT_EQ(Flotilla("eval --episodes 3").exit_code, 2);  // --config is required
 }
 
+RunResult Learner(const std::string& args) {
+  const std::string cmd =
+      std::string(FLOTILLA_BINARY_DIR) + "/bin/flotilla-learner " + args + " 2>&1";
+  FILE* p = popen(cmd.c_str(), "r");
+  RunResult r{-1, ""};
+  if (p == nullptr) return r;
+  char buf[4096];
+  size_t n;
+  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) r.out.append(buf, n);
+  const int status = pclose(p);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  return r;
+}
+
+TEST(CliTest, AValidationScenarioIsEvaluatedOnlyWhenItIsObservedAsTheTrainingOneIs) {
+  TempDir dir;
+  const std::string exp = dir.path() + "/exp.textproto";
+  auto write = [&](const std::string& validation) {
+    std::ofstream(exp) << "scenario_file: \"" << Config("any_fleet/train_mix.textproto")
+                       << "\"\npolicy { shared: true attention: 16 }\n"
+                       << "learner { validation_scenario_file: \"" << validation << "\" }\n";
+  };
+  write(Config("any_fleet/corner_8usv.textproto"));
+  RunResult r = Learner("--config " + exp + " --run v --run-dir " + dir.path() + "/run --dry-run");
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_NE(r.out.find("validation scenario any_fleet_corner_8usv"), std::string::npos) << r.out;
+  // A curriculum stage (another --scenario) evaluates on its own scenario.
+  r = Learner("--config " + exp + " --run v --run-dir " + dir.path() +
+              "/run --dry-run --scenario " + Config("any_fleet/paper_4usv.textproto"));
+  EXPECT_EQ(r.exit_code, 0) << r.out;
+  EXPECT_EQ(r.out.find("validation"), std::string::npos) << r.out;
+  // Observed with other slots: refused, naming the field and the fix.
+  write(Config("fleet_size/slots_8usv.textproto"));
+  r = Learner("--config " + exp + " --run v --run-dir " + dir.path() + "/run --dry-run");
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("learner.validation_scenario_file:"), std::string::npos) << r.out;
+  EXPECT_NE(r.out.find("observe it the same way"), std::string::npos) << r.out;
+  write(dir.path() + "/missing.textproto");
+  r = Learner("--config " + exp + " --run v --run-dir " + dir.path() + "/run --dry-run");
+  EXPECT_EQ(r.exit_code, 2) << r.out;
+  EXPECT_NE(r.out.find("missing.textproto"), std::string::npos) << r.out;
+}
+
 TEST(CliTest, HelpExitsZero) {
   for (const char* args : {"--help", "eval --help", "render --help", "bench sim --help"}) {
     const RunResult r = Flotilla(args);
