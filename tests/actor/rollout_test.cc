@@ -3,10 +3,13 @@
 
 #include <gtest/gtest.h>
 
+#include <string>
+#include <tuple>
 #include <vector>
 
 #include "common/experiment.h"
 #include "policy/random_policy.h"
+#include "sim/scenario.h"
 #include "tests/support/shipped_scenario.h"
 
 namespace flotilla::actor {
@@ -81,6 +84,62 @@ TEST(RolloutTest, NextObservationIsTheFollowingObservationWithinAnEpisode) {
     EXPECT_TRUE(std::equal(next.begin() + t * row, next.begin() + (t + 1) * row,
                            obs.begin() + (t + 1) * row))
         << "step " << t;
+  }
+}
+
+// A fleet padded to more agent rows sends what the unpadded fleet sends in its real rows,
+// and zeros in the others: padding must not change what the learner learns from.
+TEST(RolloutTest, APaddedFleetSendsTheUnpaddedFleetsTransitionsInItsRealRows) {
+  auto mix = [](int slots) {
+    const std::string text =
+        "observation: SLOTS observed_neighbours: 2 observed_obstacles: 3" +
+        std::string(slots > 0 ? " agent_slots: " + std::to_string(slots) : "") +
+        " mix_scenario_files: \"" + FLOTILLA_SOURCE_DIR + "/deploy/configs/paper_2usv.textproto\"";
+    Result<sim::ScenarioConfig> c = sim::ScenarioFromText(text, "mix.textproto");
+    EXPECT_TRUE(c.ok()) << c.status().message();
+    return c.value();
+  };
+  const sim::ScenarioConfig plain = mix(0), padded = mix(5);
+  std::vector<dds::OwnedBatch> a, b;
+  ActorSettings settings = Settings(/*warmup=*/0);
+  settings.exploration.sigma_start = settings.exploration.sigma_end = 0.0f;
+  Rollout ra(plain, settings, 1, [&](dds::OwnedBatch x) { a.push_back(std::move(x)); });
+  Rollout rb(padded, settings, 1, [&](dds::OwnedBatch x) { b.push_back(std::move(x)); });
+  ASSERT_EQ(ra.spec().num_agents, 2);
+  ASSERT_EQ(rb.spec().num_agents, 5);
+  const PolicyParams p = policy::RandomPolicy({ra.spec(), {16}, /*shared=*/true}, 3);
+  ra.SetPolicy(std::make_shared<policy::PolicyRuntime>(p, 1, 4, 2));
+  rb.SetPolicy(std::make_shared<policy::PolicyRuntime>(p, 1, 4, 5));
+  for (int i = 0; i < 30; ++i) {
+    ra.Step();
+    rb.Step();
+  }
+  ra.Flush();
+  rb.Flush();
+  auto rows = [](const std::vector<dds::OwnedBatch>& batches, int k, int dim) {
+    std::vector<std::vector<float>> obs, act, rew;
+    for (const dds::OwnedBatch& x : batches) {
+      for (uint32_t t = 0; t < x.count; ++t) {
+        obs.emplace_back(x.obs.begin() + t * k * dim, x.obs.begin() + (t + 1) * k * dim);
+        act.emplace_back(x.actions.begin() + t * k * 2, x.actions.begin() + (t + 1) * k * 2);
+        rew.emplace_back(x.rewards.begin() + t * k, x.rewards.begin() + (t + 1) * k);
+      }
+    }
+    return std::make_tuple(obs, act, rew);
+  };
+  const int dim = ra.spec().obs_dim;
+  const auto [oa, aa, wa] = rows(a, 2, dim);
+  const auto [ob, ab, wb] = rows(b, 5, dim);
+  ASSERT_EQ(oa.size(), 120u);
+  ASSERT_EQ(ob.size(), oa.size());
+  // The runtime's products over 2 and 5 rows per env round differently in the last bit, and
+  // the worlds drift apart by that much.
+  for (size_t t = 0; t < oa.size(); ++t) {
+    for (int i = 0; i < 2 * dim; ++i) ASSERT_NEAR(ob[t][i], oa[t][i], 1e-3) << t << " " << i;
+    for (int i = 2 * dim; i < 5 * dim; ++i) ASSERT_EQ(ob[t][i], 0.0f) << t << " " << i;
+    for (int i = 0; i < 4; ++i) ASSERT_NEAR(ab[t][i], aa[t][i], 1e-3) << t << " " << i;
+    for (int i = 0; i < 2; ++i) ASSERT_NEAR(wb[t][i], wa[t][i], 1e-3) << t << " " << i;
+    for (int i = 2; i < 5; ++i) ASSERT_EQ(wb[t][i], 0.0f) << t << " " << i;
   }
 }
 

@@ -466,6 +466,63 @@ TEST(LearnerProcessTest, TrainPromotesTwoCurriculumStagesAndEveryLearnerEndsClea
 
 // Fleets of 2, 3 and 4 USVs in one run (mixed_2_4usv, padded to 4 rows) train one shared
 // actor through the real processes; its policy.pb then acts in a fleet of 2 and one of 8.
+// The set-based actor end to end: flotilla train with policy.attention on the drawn-layout
+// mix, the learner's export (last weights and target actor) run by flotilla eval at K = 3 and
+// K = 7 (a fleet it never trained on), and a scenario whose slots differ refused.
+TEST(LearnerProcessTest, AnAttentionPolicyTrainedOnAMixActsInFleetsOfAnySize) {
+  testing::TempDir dir;
+  const std::string configs = std::string(FLOTILLA_SOURCE_DIR) + "/deploy/configs/";
+  const std::string exp = dir.path() + "/experiment.textproto";
+  std::ofstream(exp) << "name: \"attention\"\n"
+                     << "scenario_file: \"" << configs
+                     << "any_fleet/stage1_2_4usv_open.textproto\"\n"
+                     << "actor { envs: 6 max_env_steps_per_s: 3000 "
+                     << "exploration { warmup_steps: 300 } }\n"
+                     << "policy { hidden: 16 shared: true attention: 8 }\n"
+                     << "learner { min_size_to_sample: 500 trainer { batch_size: 32 "
+                     << "twin_critics: true target_noise: 0.2 policy_delay: 2 } "
+                     << "eval_every: 50 eval_episodes: 6 publish_every: 10 "
+                     << "validation_scenario_file: \"" << configs
+                     << "any_fleet/corner_4usv.textproto\" }\n";
+  const std::string run_dir = dir.path() + "/run";
+  // The learner's log lines are on stderr.
+  auto train = Subprocess::Spawn({"/bin/sh", "-c",
+                                  testing::FlotillaBinary() + " train --config " + exp +
+                                      " --max-updates 100 --run-dir " + run_dir + " 2>&1"},
+                                 true);
+  ASSERT_TRUE(train.ok());
+  const std::string out = train.value().ReadAll();
+  ASSERT_EQ(train.value().Wait(), 0) << out;
+  EXPECT_NE(out.find("validation scenario 'any_fleet_corner_4usv'"), std::string::npos) << out;
+  for (const char* file : {"/policy.pb", "/target_policy.pb"}) {
+    auto policy = policy::LoadPolicy(run_dir + file, nullptr);
+    ASSERT_TRUE(policy.ok()) << policy.status().message();
+    ASSERT_EQ(policy.value().agents.size(), 1u);
+    EXPECT_EQ(policy.value().agents[0][0].kind, DenseLayer::kSelf) << file;
+    for (const char* fleet : {"paper_3usv", "paper_7usv"}) {
+      auto eval = Subprocess::Spawn(
+          {testing::FlotillaBinary(), "eval", "--policy", run_dir + file, "--config",
+           configs + "any_fleet/" + fleet + ".textproto", "--episodes", "2", "--json"},
+          true);
+      ASSERT_TRUE(eval.ok());
+      const std::string result = eval.value().ReadAll();
+      EXPECT_EQ(eval.value().Wait(), 0) << fleet << ": " << result;
+      EXPECT_NE(result.find("\"success_rate\""), std::string::npos) << result;
+    }
+  }
+  // Same observation size, other slots (2 neighbours, 3 obstacles is 43 values: not 88, so
+  // take a file with its own slot counts): refused, naming both.
+  auto refused = Subprocess::Spawn(
+      {"/bin/sh", "-c",
+       testing::FlotillaBinary() + " eval --policy " + run_dir + "/policy.pb --config " + configs +
+           "fleet_size/slots_3usv.textproto --episodes 1 2>&1"},
+      true);
+  ASSERT_TRUE(refused.ok());
+  const std::string why = refused.value().ReadAll();
+  EXPECT_EQ(refused.value().Wait(), 2) << why;
+  EXPECT_NE(why.find("does not fit"), std::string::npos) << why;
+}
+
 TEST(LearnerProcessTest, AMixedFleetRunTrainsOneSharedPolicyThatActsInAnyFleet) {
   testing::TempDir dir;
   const std::string exp = dir.path() + "/experiment.textproto";

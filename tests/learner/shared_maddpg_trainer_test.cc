@@ -130,8 +130,8 @@ TEST(SharedMaddpgTrainerTest, TwoWorkersMakeTheUpdateOfOne) {
     EXPECT_NEAR(sa.critic_loss, sb.critic_loss, 1e-5);
     EXPECT_NEAR(sa.actor_loss, sb.actor_loss, 1e-5);
   }
-  const std::vector<float>& wa = a.Policy().agents[0][1].weight;
-  const std::vector<float>& wb = b.Policy().agents[0][1].weight;
+  const std::vector<float> wa = a.Policy().agents[0][1].weight;
+  const std::vector<float> wb = b.Policy().agents[0][1].weight;
   for (size_t i = 0; i < wa.size(); ++i) ASSERT_NEAR(wa[i], wb[i], 1e-5) << i;
 }
 
@@ -268,6 +268,38 @@ TEST(SharedMaddpgTrainerTest, TheTargetActorIsExportedAndLagsTheActor) {
   const PolicyParams target = trainer.TargetPolicy();
   ASSERT_EQ(target.agents.size(), 1u);
   EXPECT_NE(target.agents[0][0].weight, trainer.Policy().agents[0][0].weight);
+}
+
+TEST(SharedMaddpgTrainerTest, PaddingAFleetToMoreRowsChangesNoUpdate) {
+  // The same 2-USV transitions, once as 2 rows and once padded to 4 (all-zero rows).
+  const EnvSpec two{2, kObs, kAct};
+  ReplayTable narrow(two, 1000, 5), padded(kSpec, 1000, 5);
+  Rng data(11, 0);
+  for (int t = 0; t < 300; ++t) {
+    std::vector<float> o(kRows * kObs, 0.0f), next(kRows * kObs, 0.0f), a(kRows * kAct, 0.0f),
+        r(kRows, 0.0f);
+    std::vector<uint8_t> term(kRows, 0);
+    FillRows(data, 2, 0.0f, o.data());
+    FillRows(data, 2, 0.0f, next.data());
+    for (int i = 0; i < 2; ++i) {
+      for (int j = 0; j < kAct; ++j) a[i * kAct + j] = data.Uniform(-1, 1);
+      r[i] = data.Uniform(-1, 1);
+      term[i] = t % 7 == 0;
+    }
+    padded.Insert({o.data(), a.data(), r.data(), next.data(), term.data(), 1, 0, 0});
+    narrow.Insert({o.data(), a.data(), r.data(), next.data(), term.data(), 1, 0, 0});
+  }
+  TrainerSettings two_workers = Settings();
+  two_workers.threads = 2;
+  SharedMaddpgTrainer a(two_workers, two), b(two_workers, kSpec);
+  for (int u = 0; u < 5; ++u) {
+    const UpdateStats sa = a.Update(narrow, 1), sb = b.Update(padded, 1);
+    EXPECT_NEAR(sa.critic_loss, sb.critic_loss, 1e-5) << u;
+    EXPECT_NEAR(sa.actor_loss, sb.actor_loss, 1e-5) << u;
+  }
+  const std::vector<float> wa = a.Policy().agents[0][0].weight;
+  const std::vector<float> wb = b.Policy().agents[0][0].weight;
+  for (size_t i = 0; i < wa.size(); ++i) ASSERT_NEAR(wa[i], wb[i], 1e-5) << i;
 }
 
 }  // namespace
