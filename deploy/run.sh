@@ -358,7 +358,7 @@ any_fleet() {
   {
     echo "# One set-based policy for K = 2 to 8 ($(date -u +%Y-%m-%d), seeds: $SEEDS, $minutes min each)"
     echo
-    echo "Trained on paper_Kusv and on drawn layouts (layouts/random_Kusv) for K = 2..8 at once; 500" \
+    echo "Trained over a curriculum (K = 2-4 in open water, 2-6, then 2-8) on paper_Kusv and on drawn layouts (layouts/random_Kusv); 500" \
       "episodes from seed 1 per scenario, APF on the same episodes. Rows: each seed's last weights" \
       "(policy.pb), their IQM [95 % CI], then the IQM of the target actors (target_policy.pb) and of" \
       "the best evaluated versions (best_policy.pb); 'worst' is the worst seed's success (last weights)."

@@ -20,8 +20,10 @@ struct RunResult {
   std::string out;  // stdout and stderr together
 };
 
-RunResult Flotilla(const std::string& args) {
-  const std::string cmd = std::string(FLOTILLA_BINARY_DIR) + "/bin/flotilla " + args + " 2>&1";
+// Runs build/bin/<binary> with args, stderr into stdout.
+RunResult Run(const std::string& binary, const std::string& args) {
+  const std::string cmd =
+      std::string(FLOTILLA_BINARY_DIR) + "/bin/" + binary + " " + args + " 2>&1";
   FILE* p = popen(cmd.c_str(), "r");
   RunResult r{-1, ""};
   if (p == nullptr) return r;
@@ -32,6 +34,9 @@ RunResult Flotilla(const std::string& args) {
   r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
   return r;
 }
+
+RunResult Flotilla(const std::string& args) { return Run("flotilla", args); }
+RunResult Learner(const std::string& args) { return Run("flotilla-learner", args); }
 
 std::string Config(const std::string& name) {
   return std::string(FLOTILLA_SOURCE_DIR) + "/deploy/configs/" + name;
@@ -87,20 +92,6 @@ TEST(CliTest, AMissingConfigOrUnknownControllerExitsTwo) {
   EXPECT_EQ(r.exit_code, 2);
   EXPECT_NE(r.out.find("--controller"), std::string::npos) << r.out;
   EXPECT_EQ(Flotilla("eval --episodes 3").exit_code, 2);  // --config is required
-}
-
-RunResult Learner(const std::string& args) {
-  const std::string cmd =
-      std::string(FLOTILLA_BINARY_DIR) + "/bin/flotilla-learner " + args + " 2>&1";
-  FILE* p = popen(cmd.c_str(), "r");
-  RunResult r{-1, ""};
-  if (p == nullptr) return r;
-  char buf[4096];
-  size_t n;
-  while ((n = fread(buf, 1, sizeof(buf), p)) > 0) r.out.append(buf, n);
-  const int status = pclose(p);
-  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
-  return r;
 }
 
 TEST(CliTest, AValidationScenarioIsEvaluatedOnlyWhenItIsObservedAsTheTrainingOneIs) {
