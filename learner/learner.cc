@@ -237,8 +237,7 @@ Status Learner::ExportPolicy(const PolicyParams& params) {
   if (Status s = policy::SavePolicy(options_.run_dir + "/policy.pb", params, Meta()); !s.ok()) {
     return s;
   }
-  const auto* replay = dynamic_cast<const ReplayTrainer*>(trainer_.get());
-  const PolicyParams target = replay != nullptr ? replay->TargetPolicy() : PolicyParams{};
+  const PolicyParams target = trainer_->TargetPolicy();
   if (target.agents.empty()) return Status::Ok();
   return policy::SavePolicy(options_.run_dir + "/target_policy.pb", target, Meta());
 }

@@ -17,6 +17,9 @@ class Trainer : public Saveable {
  public:
   // The actors as plain arrays, for PolicyWeights and policy.pb.
   virtual PolicyParams Policy() const = 0;
+  // The target (Polyak-averaged) actors as plain arrays, where the trainer exports them
+  // (RUN_DIR/target_policy.pb beside policy.pb); empty otherwise.
+  virtual PolicyParams TargetPolicy() const { return {}; }
   virtual int64_t updates() const = 0;
   // Restores what Save() wrote, or leaves the trainer as it was and says why not.
   // weights_only: the networks only, with fresh optimiser states and 0 updates.
@@ -32,9 +35,6 @@ class ReplayTrainer : public Trainer {
  public:
   // `version` is the current policy version, for the policy lag of the sampled data.
   virtual UpdateStats Update(ReplayTable& table, uint64_t version) = 0;
-  // The target (Polyak-averaged) actors as plain arrays, where the trainer exports them
-  // (RUN_DIR/target_policy.pb beside policy.pb); empty otherwise.
-  virtual PolicyParams TargetPolicy() const { return {}; }
 };
 
 }  // namespace flotilla::learner
