@@ -40,7 +40,7 @@ find_package(yaml-cpp REQUIRED)
 
 # Warnings apply to our own code; imported targets' headers are SYSTEM includes.
 set(FLOTILLA_WARNINGS -Wall -Wextra -Wpedantic)
-option(FLOTILLA_FUZZ "libFuzzer targets in tests/fuzz (clang; see deploy/run.sh fuzz)" OFF)
+option(FLOTILLA_FUZZ "link the tests/fuzz targets with libFuzzer (clang; see deploy/run.sh fuzz)" OFF)
 # No fused multiply-add contraction anywhere: the golden-hash determinism tests compare the
 # simulator's results bit for bit across builds and machines.
 add_compile_options(-ffp-contract=off)

@@ -53,6 +53,7 @@ PACKAGES=(
   libprotobuf-dev protobuf-compiler
   libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev
+  libclang-rt-14-dev  # fuzzer/FuzzedDataProvider.h: every build compiles the fuzz targets
   libssl-dev openssl
   libcairo2-dev
   nlohmann-json3-dev libspdlog-dev
@@ -409,11 +410,13 @@ plot '$curve' using 1:2:3:4 with yerrorlines lw 2 title 'policy: IQM, 95 % CI', 
      '' using 1:5 with linespoints lw 2 dt 2 title 'worst seed', \
      '' using 1:6 with linespoints lw 2 title 'APF'$plots
 GP
-  # Success against wall time: each seed's learner evaluations (metrics.csv).
+  # Success against wall time: each seed's learner evaluations over every stage (each stage's
+  # metrics.csv starts its clock at 0, so a stage starts where the one before it ended).
   for seed in $SEEDS; do
-    awk -F, 'NR == 1 { for (i = 1; i <= NF; ++i) c[$i] = i; next }
-      $c["eval_success_rate"] != "" { print $c["wall_s"] / 60, $c["eval_success_rate"] }' \
-      "$RUNS/any-s$seed/metrics.csv" >"$out/wall_s$seed.dat"
+    awk -F, 'FNR == 1 { base += last; last = 0; delete c; for (i = 1; i <= NF; ++i) c[$i] = i; next }
+      { last = $c["wall_s"] }
+      $c["eval_success_rate"] != "" { print (base + $c["wall_s"]) / 60, $c["eval_success_rate"] }' \
+      "$RUNS/any-s$seed"/stage-*/metrics.csv "$RUNS/any-s$seed/metrics.csv" >"$out/wall_s$seed.dat"
   done
   plots=""
   for seed in $SEEDS; do plots="$plots${plots:+, }'$out/wall_s$seed.dat' using 1:2 with lines lw 2 title 'seed $seed'"; done
@@ -576,7 +579,7 @@ bench() {
   rm -rf "$out"
 }
 
-# The chaos soak: `flotilla soak` (tools/soak_command.cc) on paper_2usv with 3 actors.
+# The chaos soak: `flotilla soak` (tools/chaos/soak_command.cc) on paper_2usv with 3 actors.
 soak() {
   local minutes="${1:-15}" out="${SOAK_DIR:-$ROOT/runs/soak-$(date +%Y%m%d-%H%M%S)}"
   [ "$(id -u)" -eq 0 ] || { log "soak: needs root (network namespaces for the cut link)"; exit 1; }

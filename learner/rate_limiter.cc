@@ -52,8 +52,16 @@ void RateLimiter::Inserted(int64_t n) {
 
 bool RateLimiter::AwaitSample(std::chrono::milliseconds timeout) {
   std::unique_lock<std::mutex> lock(mu_);
-  return cv_.wait_for(lock, timeout, [this] { return cancelled_ || CanSampleLocked(); }) &&
-         !cancelled_;
+  ++waiting_;
+  const bool ready =
+      cv_.wait_for(lock, timeout, [this] { return cancelled_ || CanSampleLocked(); });
+  --waiting_;
+  return ready && !cancelled_;
+}
+
+int RateLimiter::waiting() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return waiting_;
 }
 
 void RateLimiter::Sampled() {

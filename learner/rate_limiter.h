@@ -40,6 +40,8 @@ class RateLimiter : public ManifestPart {
 
   int64_t inserted() const;
   int64_t sampled() const;
+  // Threads inside AwaitSample now: lets a caller (and the tests) act once a sampler waits.
+  int waiting() const;
 
  private:
   bool CanSampleLocked() const;
@@ -52,6 +54,7 @@ class RateLimiter : public ManifestPart {
   int64_t inserted_ = 0;  // guarded by mu_
   int64_t sampled_ = 0;   // guarded by mu_ (items)
   bool cancelled_ = false;
+  int waiting_ = 0;  // guarded by mu_
 };
 
 }  // namespace flotilla::learner

@@ -56,9 +56,15 @@ void Env::PlaceTargets() {
     for (int attempt = 0; attempt < kPlacementTries; ++attempt) {
       c = {rng_.Uniform(box.min.x, box.max.x), rng_.Uniform(box.min.y, box.max.y)};
       bool clear = Distance(c, world_.start) >= ts + cfg_.start_jitter + cfg_.usv_size;
+      // Each target within rho_c of one drawn before it: a fleet on its targets can keep
+      // radio contact, so the task (and the reward's cut-off penalty) can be met at once.
+      bool linked = i == 0;
       for (int j = 0; j < i && clear; ++j) {
-        clear = Distance(c, world_.targets[j]) >= cfg_.target_spacing;
+        const float d = Distance(c, world_.targets[j]);
+        clear = d >= cfg_.target_spacing;
+        linked = linked || d <= cfg_.rho_c;
       }
+      clear = clear && linked;
       for (size_t o = 0; fixed_obstacles && o < cfg_.static_obstacles.size(); ++o) {
         const Circle& ob = cfg_.static_obstacles[o];
         clear = clear && Distance(c, ob.center) >= ob.radius + ts;

@@ -21,16 +21,16 @@ bool Inside(Vec2 c, float radius, float half_width) {
   return std::fabs(c.x) + radius <= half_width && std::fabs(c.y) + radius <= half_width;
 }
 
+Region ToRegion(const proto::Region& r) { return {ToVec(r.min()), ToVec(r.max()), true}; }
+
 // A per-episode region whose points, grown by `margin`, must lie in the arena.
-Region ToRegion(const proto::Region& r, const std::string& field, float margin, float half_width,
-                FieldChecker& check) {
-  Region out{ToVec(r.min()), ToVec(r.max()), true};
-  check.Require(out.min.x <= out.max.x && out.min.y <= out.max.y, field,
+void CheckRegion(const Region& r, const std::string& field, float margin, float half_width,
+                 FieldChecker& check) {
+  check.Require(r.min.x <= r.max.x && r.min.y <= r.max.y, field,
                 "min must not exceed max in x or y");
-  check.Require(Inside(out.min, margin, half_width) && Inside(out.max, margin, half_width), field,
+  check.Require(Inside(r.min, margin, half_width) && Inside(r.max, margin, half_width), field,
                 "must lie inside the arena with " + FieldChecker::Str(margin) +
                     " m to spare (what is placed at its points has that radius)");
-  return out;
 }
 
 // Distance from c to the nearest point of the box r.
@@ -39,39 +39,23 @@ float DistanceToRegion(Vec2 c, const Region& r) {
   return Distance(c, nearest);
 }
 
-Result<ScenarioConfig> Validate(const proto::Scenario& p, const TextProtoFile& where) {
-  FieldChecker check(where);
+// The file's values, the .proto's defaults for the fields it leaves out, and what follows
+// from them (target_spacing, observed_obstacles -1, the start of a start_region): no checks.
+// This is the one place a field is read, so the defaults live in idl/scenario.proto only.
+ScenarioConfig FromProto(const proto::Scenario& p) {
   ScenarioConfig c;
   c.name = p.name();
   google::protobuf::TextFormat::PrintToString(p, &c.text);
   c.kind = p.kind() == proto::Scenario::MPE_SIMPLE_SPREAD ? ScenarioConfig::Kind::kMpeSimpleSpread
                                                           : ScenarioConfig::Kind::kUsvNavigation;
-  check.Require(p.num_usvs() >= 1 && p.num_usvs() <= static_cast<uint32_t>(kMaxUsvs), "num_usvs",
-                "must be between 1 and " + std::to_string(kMaxUsvs) + " (got " +
-                    std::to_string(p.num_usvs()) + ")");
-  c.num_usvs = static_cast<int>(p.num_usvs());
-  check.Positive(p.arena_half_width(), "arena_half_width");
+  c.num_usvs = static_cast<int>(std::min<uint32_t>(p.num_usvs(), kMaxUsvs + 1));
   c.arena_half_width = p.arena_half_width();
   c.start = ToVec(p.start());
-  check.NonNegative(p.start_jitter(), "start_jitter");
   c.start_jitter = p.start_jitter();
   if (p.has_start_region()) {
-    check.Require(!p.has_start(), "start",
-                  "start_region draws the start every episode; remove start");
-    check.Positive(p.usv_size(), "usv_size");
-    c.start_region = ToRegion(p.start_region(), "start_region", c.start_jitter + p.usv_size(),
-                              c.arena_half_width, check);
+    c.start_region = ToRegion(p.start_region());
     c.start = 0.5f * (c.start_region.min + c.start_region.max);
   }
-  check.Positive(p.usv_size(), "usv_size");
-  check.Positive(p.usv_mass(), "usv_mass");
-  check.Require(std::isfinite(p.damping()) && p.damping() >= 0.0f && p.damping() < 1.0f, "damping",
-                "must be in [0, 1) (got " + FieldChecker::Str(p.damping()) + ")");
-  check.NonNegative(p.max_speed(), "max_speed");
-  check.Positive(p.force_scale(), "force_scale");
-  check.Positive(p.dt(), "dt");
-  check.NonNegative(p.contact_force(), "contact_force");
-  check.Positive(p.contact_margin(), "contact_margin");
   c.usv_size = p.usv_size();
   c.usv_mass = p.usv_mass();
   c.damping = p.damping();
@@ -80,22 +64,86 @@ Result<ScenarioConfig> Validate(const proto::Scenario& p, const TextProtoFile& w
   c.dt = p.dt();
   c.contact_force = p.contact_force();
   c.contact_margin = p.contact_margin();
-
-  check.Positive(p.target_size(), "target_size");
+  for (const proto::Point& t : p.targets()) c.targets.push_back(ToVec(t));
   c.target_size = p.target_size();
   c.random_targets = p.random_targets() || c.kind == ScenarioConfig::Kind::kMpeSimpleSpread ||
                      p.has_target_region();
+  if (p.has_target_region()) c.target_region = ToRegion(p.target_region());
   c.target_spacing = p.has_target_spacing() ? p.target_spacing() : 2.0f * c.target_size;
+  c.obstacle_size = p.obstacle_size();
+  if (p.has_obstacle_region()) c.obstacle_region = ToRegion(p.obstacle_region());
+  for (const proto::StaticObstacle& o : p.static_obstacles()) {
+    const float radius = o.has_radius() ? o.radius() : c.obstacle_size;
+    // Drawn centres are placed every episode (Env::PlaceStaticObstacles).
+    c.static_obstacles.push_back({c.obstacle_region.set ? Vec2{} : ToVec(o.center()), radius});
+  }
+  c.num_dynamic_obstacles =
+      static_cast<int>(std::min<uint32_t>(p.num_dynamic_obstacles(), kMaxObstacles + 1));
+  c.relocate_every = static_cast<int>(p.relocate_every());
+  c.drift_speed = p.drift_speed();
+  c.rho_c = p.rho_c();
+  c.sigma = p.sigma();
+  const proto::Reward& r = p.reward();
+  c.reward = {r.leave_penalty(), r.collision_penalty(), r.threat_penalty(),
+              r.k_dis(),         r.distance_floor(),    r.shared(),
+              r.local_ratio()};
+  switch (p.observation()) {
+    case proto::Scenario::LOCAL:
+      c.observation = ScenarioConfig::Observation::kLocal;
+      break;
+    case proto::Scenario::PAPER:
+      c.observation = ScenarioConfig::Observation::kPaper;
+      break;
+    case proto::Scenario::MPE:
+      c.observation = ScenarioConfig::Observation::kMpe;
+      break;
+    case proto::Scenario::SLOTS:
+      c.observation = ScenarioConfig::Observation::kSlots;
+      break;
+  }
+  c.observed_obstacles =
+      p.observed_obstacles() < 0 ? std::min(4, c.num_obstacles()) : p.observed_obstacles();
+  c.observed_neighbours = static_cast<int>(p.observed_neighbours());
+  c.agent_slots = static_cast<int>(std::min<uint32_t>(p.agent_slots(), kMaxUsvs + 1));
+  c.max_steps = static_cast<int>(p.max_steps());
+  c.end_on_success = p.end_on_success();
+  return c;
+}
+
+Result<ScenarioConfig> Validate(const proto::Scenario& p, const TextProtoFile& where) {
+  FieldChecker check(where);
+  ScenarioConfig c = FromProto(p);
+  check.Require(p.num_usvs() >= 1 && p.num_usvs() <= static_cast<uint32_t>(kMaxUsvs), "num_usvs",
+                "must be between 1 and " + std::to_string(kMaxUsvs) + " (got " +
+                    std::to_string(p.num_usvs()) + ")");
+  check.Positive(p.arena_half_width(), "arena_half_width");
+  check.NonNegative(p.start_jitter(), "start_jitter");
+  check.Positive(p.usv_size(), "usv_size");
+  if (c.start_region.set) {
+    check.Require(!p.has_start(), "start",
+                  "start_region draws the start every episode; remove start");
+    CheckRegion(c.start_region, "start_region", c.start_jitter + c.usv_size, c.arena_half_width,
+                check);
+  }
+  check.Positive(p.usv_mass(), "usv_mass");
+  check.Require(std::isfinite(p.damping()) && p.damping() >= 0.0f && p.damping() < 1.0f, "damping",
+                "must be in [0, 1) (got " + FieldChecker::Str(p.damping()) + ")");
+  check.NonNegative(p.max_speed(), "max_speed");
+  check.Positive(p.force_scale(), "force_scale");
+  check.Positive(p.dt(), "dt");
+  check.NonNegative(p.contact_force(), "contact_force");
+  check.Positive(p.contact_margin(), "contact_margin");
+
+  check.Positive(p.target_size(), "target_size");
   check.Require(c.target_spacing >= 2.0f * c.target_size && std::isfinite(c.target_spacing),
                 "target_spacing",
                 "must be at least 2 * target_size (target areas must not overlap)");
-  if (p.has_target_region()) {
+  if (c.target_region.set) {
     check.Require(p.targets_size() == 0 && !p.random_targets(), "target_region",
                   "draws the targets every episode; remove targets and random_targets");
     check.Require(c.kind == ScenarioConfig::Kind::kUsvNavigation, "target_region",
                   "needs kind: USV_NAVIGATION");
-    c.target_region =
-        ToRegion(p.target_region(), "target_region", c.target_size, c.arena_half_width, check);
+    CheckRegion(c.target_region, "target_region", c.target_size, c.arena_half_width, check);
     // Spaced points of a box: a grid of (w/s + 1)(h/s + 1); half of it keeps rejection
     // sampling quick.
     const float s = c.target_spacing;
@@ -118,59 +166,51 @@ Result<ScenarioConfig> Validate(const proto::Scenario& p, const TextProtoFile& w
     check.Require(p.targets_size() == 0, "targets",
                   "random_targets is set, so fixed targets would be ignored; remove one of them");
   }
-  for (int i = 0; i < p.targets_size() && check.ok(); ++i) {
-    const Vec2 t = ToVec(p.targets(i));
+  for (size_t i = 0; i < c.targets.size() && check.ok(); ++i) {
+    const Vec2 t = c.targets[i];
     const std::string field = "targets[" + std::to_string(i) + "]";
     check.Require(Inside(t, c.target_size, c.arena_half_width), field,
                   "target area (radius target_size) does not fit inside the arena");
-    for (int j = 0; j < i; ++j) {
-      check.Require(Distance(t, ToVec(p.targets(j))) >= 2.0f * c.target_size, field,
+    for (size_t j = 0; j < i; ++j) {
+      check.Require(Distance(t, c.targets[j]) >= 2.0f * c.target_size, field,
                     "overlaps targets[" + std::to_string(j) +
                         "]; centres must be at least 2*target_size apart");
     }
-    c.targets.push_back(t);
   }
 
   check.Positive(p.obstacle_size(), "obstacle_size");
-  c.obstacle_size = p.obstacle_size();
-  if (p.has_obstacle_region()) {
+  if (c.obstacle_region.set) {
     check.Require(p.static_obstacles_size() > 0, "obstacle_region",
                   "places the static obstacles; give their radii in static_obstacles");
-    c.obstacle_region =
-        ToRegion(p.obstacle_region(), "obstacle_region", 0.0f, c.arena_half_width, check);
+    CheckRegion(c.obstacle_region, "obstacle_region", 0.0f, c.arena_half_width, check);
   }
   for (int i = 0; i < p.static_obstacles_size() && check.ok(); ++i) {
     const std::string field = "static_obstacles[" + std::to_string(i) + "]";
-    const proto::StaticObstacle& o = p.static_obstacles(i);
-    const float radius = o.has_radius() ? o.radius() : c.obstacle_size;
-    check.Positive(radius, field + ".radius");
+    const Circle& circle = c.static_obstacles[i];
+    check.Positive(circle.radius, field + ".radius");
     if (c.obstacle_region.set) {
-      check.Require(!o.has_center(), field,
+      check.Require(!p.static_obstacles(i).has_center(), field,
                     "obstacle_region draws the centres every episode; remove its center");
-      c.static_obstacles.push_back({{}, radius});
       continue;
     }
-    const Circle circle{ToVec(o.center()), radius};
     check.Require(Inside(circle.center, 0.0f, c.arena_half_width), field,
                   "centre lies outside the arena");
     for (size_t t = 0; t < c.targets.size(); ++t) {
-      check.Require(Distance(circle.center, c.targets[t]) >= radius + c.target_size, field,
+      check.Require(Distance(circle.center, c.targets[t]) >= circle.radius + c.target_size, field,
                     "overlaps targets[" + std::to_string(t) + "]; a target must be reachable");
     }
     const float to_start = c.start_region.set ? DistanceToRegion(circle.center, c.start_region)
                                               : Distance(circle.center, c.start);
-    check.Require(to_start >= radius + c.start_jitter + c.usv_size, field,
+    check.Require(to_start >= circle.radius + c.start_jitter + c.usv_size, field,
                   "overlaps the start area (start or start_region, +- start_jitter)");
-    c.static_obstacles.push_back(circle);
   }
-  c.num_dynamic_obstacles = static_cast<int>(p.num_dynamic_obstacles());
-  check.Require(c.num_obstacles() <= kMaxObstacles,
-                c.num_dynamic_obstacles > 0 ? "num_dynamic_obstacles" : "static_obstacles",
-                "at most " + std::to_string(kMaxObstacles) + " obstacles in all (got " +
-                    std::to_string(c.num_obstacles()) + ")");
-  c.relocate_every = static_cast<int>(p.relocate_every());
+  check.Require(
+      static_cast<uint64_t>(p.num_dynamic_obstacles()) + p.static_obstacles_size() <=
+          static_cast<uint64_t>(kMaxObstacles),
+      c.num_dynamic_obstacles > 0 ? "num_dynamic_obstacles" : "static_obstacles",
+      "at most " + std::to_string(kMaxObstacles) + " obstacles in all (got " +
+          std::to_string(uint64_t{p.num_dynamic_obstacles()} + p.static_obstacles_size()) + ")");
   check.NonNegative(p.drift_speed(), "drift_speed");
-  c.drift_speed = p.drift_speed();
 
   check.Require(Inside(c.start, c.start_jitter + c.usv_size, c.arena_half_width), "start",
                 "the start area (start +- start_jitter) must lie inside the arena");
@@ -209,8 +249,6 @@ Result<ScenarioConfig> Validate(const proto::Scenario& p, const TextProtoFile& w
 
   check.Positive(p.rho_c(), "rho_c");
   check.NonNegative(p.sigma(), "sigma");
-  c.rho_c = p.rho_c();
-  c.sigma = p.sigma();
 
   const proto::Reward& r = p.reward();
   check.NonNegative(r.leave_penalty(), "reward.leave_penalty");
@@ -221,24 +259,7 @@ Result<ScenarioConfig> Validate(const proto::Scenario& p, const TextProtoFile& w
   check.Require(
       std::isfinite(r.local_ratio()) && r.local_ratio() >= 0.0f && r.local_ratio() <= 1.0f,
       "reward.local_ratio", "must be in [0, 1]");
-  c.reward = {r.leave_penalty(), r.collision_penalty(), r.threat_penalty(),
-              r.k_dis(),         r.distance_floor(),    r.shared(),
-              r.local_ratio()};
 
-  switch (p.observation()) {
-    case proto::Scenario::LOCAL:
-      c.observation = ScenarioConfig::Observation::kLocal;
-      break;
-    case proto::Scenario::PAPER:
-      c.observation = ScenarioConfig::Observation::kPaper;
-      break;
-    case proto::Scenario::MPE:
-      c.observation = ScenarioConfig::Observation::kMpe;
-      break;
-    case proto::Scenario::SLOTS:
-      c.observation = ScenarioConfig::Observation::kSlots;
-      break;
-  }
   check.Require(c.observation != ScenarioConfig::Observation::kMpe ||
                     c.kind == ScenarioConfig::Kind::kMpeSimpleSpread,
                 "observation", "MPE observations need kind: MPE_SIMPLE_SPREAD");
@@ -247,13 +268,8 @@ Result<ScenarioConfig> Validate(const proto::Scenario& p, const TextProtoFile& w
   check.Require(p.observed_obstacles() >= -1 && p.observed_obstacles() <= kMaxObstacles,
                 "observed_obstacles",
                 "must be -1 (automatic) or between 0 and " + std::to_string(kMaxObstacles));
-  c.observed_obstacles =
-      p.observed_obstacles() < 0 ? std::min(4, c.num_obstacles()) : p.observed_obstacles();
-
   check.Require(p.observed_neighbours() >= 1 && p.observed_neighbours() < kMaxUsvs,
                 "observed_neighbours", "must be between 1 and " + std::to_string(kMaxUsvs - 1));
-  c.observed_neighbours = static_cast<int>(p.observed_neighbours());
-  c.agent_slots = static_cast<int>(p.agent_slots());
   check.Require(p.agent_slots() == 0 || (c.agent_slots >= c.num_usvs && c.agent_slots <= kMaxUsvs),
                 "agent_slots",
                 "must be 0 or between num_usvs (" + std::to_string(c.num_usvs) + ") and " +
@@ -262,15 +278,16 @@ Result<ScenarioConfig> Validate(const proto::Scenario& p, const TextProtoFile& w
       c.agent_rows() == c.num_usvs || c.observation == ScenarioConfig::Observation::kSlots,
       "agent_slots", "padding needs observation: SLOTS (its first feature marks the real USVs)");
 
-  check.Require(p.max_steps() >= 1, "max_steps", "must be >= 1");
-  c.max_steps = static_cast<int>(p.max_steps());
-  c.end_on_success = p.end_on_success();
+  check.Require(p.max_steps() >= 1 && p.max_steps() <= 1000000, "max_steps",
+                "must be between 1 and 1000000");
 
   if (!check.ok()) return Status::BadInput(check.error());
   return c;
 }
 
 }  // namespace
+
+ScenarioConfig DefaultScenario() { return FromProto(proto::Scenario::default_instance()); }
 
 const char* ObservationName(ScenarioConfig::Observation observation) {
   switch (observation) {
@@ -302,10 +319,11 @@ Result<ScenarioConfig> ValidateMix(const proto::Scenario& p, const TextProtoFile
                       n == proto::Scenario::kObservedNeighboursFieldNumber ||
                       n == proto::Scenario::kObservedObstaclesFieldNumber ||
                       n == proto::Scenario::kAgentSlotsFieldNumber ||
+                      n == proto::Scenario::kRewardFieldNumber ||
                       n == proto::Scenario::kMixScenarioFilesFieldNumber,
                   f->name(),
                   "a mix takes its world from its members: it may set only name, observation, "
-                  "observed_neighbours, observed_obstacles and agent_slots");
+                  "observed_neighbours, observed_obstacles, agent_slots and reward");
   }
   if (!check.ok()) return Status::BadInput(check.error());
   const size_t slash = source.find_last_of('/');
@@ -332,6 +350,8 @@ Result<ScenarioConfig> ValidateMix(const proto::Scenario& p, const TextProtoFile
     if (p.has_observation()) m.set_observation(p.observation());
     if (p.has_observed_neighbours()) m.set_observed_neighbours(p.observed_neighbours());
     if (p.has_observed_obstacles()) m.set_observed_obstacles(p.observed_obstacles());
+    // Field by field: what the mix's reward sets replaces the member's, the rest stays.
+    if (p.has_reward()) m.mutable_reward()->MergeFrom(p.reward());
     m.clear_agent_slots();
     Result<ScenarioConfig> c = Validate(m, member_file);
     if (!c.ok()) return c.status();

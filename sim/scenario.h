@@ -36,44 +36,46 @@ struct Region {
   float height() const { return max.y - min.y; }
 };
 
-// A validated scenario (idl/scenario.proto documents every field with unit and default).
+// A validated scenario. idl/scenario.proto documents every field with its unit and holds
+// every default: LoadScenario() and DefaultScenario() fill all members from it (scenario.cc,
+// FromProto), so the members below start zeroed, not with numbers of their own.
 struct ScenarioConfig {
   enum class Kind { kUsvNavigation, kMpeSimpleSpread };
   enum class Observation { kLocal, kPaper, kMpe, kSlots };
 
   std::string name;
   Kind kind = Kind::kUsvNavigation;
-  int num_usvs = 2;
-  float arena_half_width = 1.0f;
+  int num_usvs = 0;
+  float arena_half_width = 0;
   Vec2 start;
-  float start_jitter = 0.15f;
-  float usv_size = 0.04f;
-  float usv_mass = 1.0f;
-  float damping = 0.25f;
-  float max_speed = 1.0f;
-  float force_scale = 2.0f;
-  float dt = 0.1f;
-  float contact_force = 0.0f;
-  float contact_margin = 0.001f;
+  float start_jitter = 0;
+  float usv_size = 0;
+  float usv_mass = 0;
+  float damping = 0;
+  float max_speed = 0;
+  float force_scale = 0;
+  float dt = 0;
+  float contact_force = 0;
+  float contact_margin = 0;
   std::vector<Vec2> targets;
-  float target_size = 0.2f;
+  float target_size = 0;
   bool random_targets = false;
   std::vector<Circle> static_obstacles;
   // Per-episode layouts (scenario.proto): drawn when set, else the fixed points above.
   Region start_region, target_region, obstacle_region;
-  float target_spacing = 0.0f;  // resolved: >= 2 * target_size
+  float target_spacing = 0;  // resolved: >= 2 * target_size
   int num_dynamic_obstacles = 0;
-  float obstacle_size = 0.25f;
+  float obstacle_size = 0;
   int relocate_every = 0;
-  float drift_speed = 0.0f;
-  float rho_c = 0.9f;
-  float sigma = 0.1f;
-  RewardConfig reward{5.0f, 1.0f, 0.5f, 0.1f, 0.1f, false, 0.5f};
+  float drift_speed = 0;
+  float rho_c = 0;
+  float sigma = 0;
+  RewardConfig reward{};
   Observation observation = Observation::kLocal;
   int observed_obstacles = 0;   // resolved: LOCAL and SLOTS obstacle slots
-  int observed_neighbours = 3;  // SLOTS: other-USV and other-target slots
+  int observed_neighbours = 0;  // SLOTS: other-USV and other-target slots
   int agent_slots = 0;          // agent rows per transition beyond num_usvs; 0 = none
-  int max_steps = 50;
+  int max_steps = 0;
   bool end_on_success = false;
   std::string text;  // the parsed file in canonical text format (checkpoints compare it)
   // A mixed fleet (mix_scenario_files): the members, each resolved with the mix's observation
@@ -96,6 +98,11 @@ struct ScenarioConfig {
 
 // The observation's name in scenario files (LOCAL, PAPER, MPE, SLOTS).
 const char* ObservationName(ScenarioConfig::Observation observation);
+
+// What a scenario file that sets nothing means: scenario.proto's defaults (two USVs at the
+// origin, no targets). Not a valid scenario by itself; code that builds worlds by hand (the
+// tests, tools) starts from it and sets what it needs.
+ScenarioConfig DefaultScenario();
 
 // Reads a `.textproto` scenario. Errors are one line, `file:line: field: what is wrong`.
 Result<ScenarioConfig> LoadScenario(const std::string& path);

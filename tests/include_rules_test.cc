@@ -38,7 +38,30 @@ const std::vector<Part>& Parts() {
        {"common/dds/", "idl/messages.h"}},
       {"actor/", {"actor/", "policy/", "sim/", "common/", "idl/"}, {"torch/", "ATen/", "c10/"}, {}},
       {"learner/", {"learner/", "policy/", "sim/", "common/", "idl/"}, {}, {}},
-      {"tools/", {""}, {}, {}},
+      // tools/ by role. Only the benchmarks may use LibTorch (bench learner times the
+      // trainer's step); a process main reaches the learner only through learner/. Chaos code
+      // (tools/chaos/) is reached only by `flotilla soak` itself and the tests.
+      {"tools/process/",
+       {"tools/process/", "actor/", "learner/", "policy/", "sim/", "common/", "idl/"},
+       {"torch/", "ATen/", "c10/"},
+       {}},
+      {"tools/netns/", {"tools/netns/", "common/", "idl/"}, {"torch/", "ATen/", "c10/"}, {}},
+      {"tools/chaos/",
+       {"tools/chaos/", "tools/cli/commands.h", "tools/process/", "tools/netns/", "actor/",
+        "learner/", "policy/", "sim/", "common/", "idl/"},
+       {"torch/", "ATen/", "c10/"},
+       {}},
+      {"tools/bench/",
+       {"tools/bench/", "tools/cli/commands.h", "tools/process/", "tools/netns/", "actor/",
+        "learner/", "policy/", "sim/", "common/", "idl/"},
+       {},
+       {}},
+      {"tools/cli/",
+       {"tools/cli/", "tools/process/", "actor/", "learner/", "policy/", "sim/", "common/", "idl/"},
+       {"torch/", "ATen/", "c10/"},
+       {}},
+      // Every tools file lives in a role folder: one at the top may include nothing of ours.
+      {"tools/", {}, {"torch/", "ATen/", "c10/"}, {}},
   };
   return parts;
 }

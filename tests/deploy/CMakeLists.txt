@@ -1,4 +1,4 @@
-# Multi-host tests in network namespaces this test makes (tools/netns_hosts.h: root and
+# Multi-host tests in network namespaces this test makes (tools/netns/netns_hosts.h: root and
 # `ip`; skipped otherwise), and the cluster files of deploy/.
 
 flotilla_test(cluster_test

@@ -14,7 +14,7 @@
 
 #include "tests/support/dds_test_support.h"
 #include "tests/support/json_support.h"
-#include "tools/netns_hosts.h"
+#include "tools/netns/netns_hosts.h"
 
 namespace flotilla {
 namespace {

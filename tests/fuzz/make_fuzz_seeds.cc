@@ -7,6 +7,7 @@
 #include <cstring>
 #include <filesystem>
 #include <string>
+#include <system_error>
 #include <vector>
 
 #include "common/experiment.h"
@@ -26,6 +27,16 @@ int main(int argc, char** argv) {
     return 2;
   }
   const std::string dir = argv[1];
+  for (const char* target : {"replay_file_fuzz", "ingest_journal_fuzz", "policy_file_fuzz",
+                             "checkpoint_manifest_fuzz"}) {
+    std::error_code ec;
+    std::filesystem::create_directories(dir + "/" + target, ec);
+    if (ec) {
+      std::fprintf(stderr, "make_fuzz_seeds: cannot create %s/%s: %s\n", dir.c_str(), target,
+                   ec.message().c_str());
+      return 1;
+    }
+  }
   learner::ReplayTable table(EnvSpec{2, 6, 2}, 64, 1);
   std::vector<float> obs(3 * 2 * 6, 0.5f), actions(3 * 2 * 2, -0.25f), rewards(3 * 2, 1.0f);
   std::vector<uint8_t> terminal(3 * 2, 0);

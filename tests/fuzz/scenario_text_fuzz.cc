@@ -14,7 +14,7 @@ extern "C" int LLVMFuzzerTestOneInput(const uint8_t* data, size_t size) {
   if (!cfg.ok()) return 0;
   sim::VecEnv env(cfg.value(), 2, 1);
   env.Reset();
-  std::vector<float> actions(2 * env.num_usvs() * env.action_dim(), 0.5f);
+  std::vector<float> actions(2 * env.num_agents() * env.action_dim(), 0.5f);
   for (int t = 0; t < 4; ++t) env.Step(actions.data());
   return 0;
 }

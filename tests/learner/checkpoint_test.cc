@@ -43,7 +43,7 @@ ExperimentConfig Experiment(const std::string& learner_text) {
 }
 
 sim::ScenarioConfig Scenario(int usvs = 2) {
-  sim::ScenarioConfig s;
+  sim::ScenarioConfig s = sim::DefaultScenario();
   s.text = "name: \"s\"\nnum_usvs: " + std::to_string(usvs) + "\n";
   return s;
 }

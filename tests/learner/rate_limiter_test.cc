@@ -45,30 +45,48 @@ TEST(RateLimiterTest, AsksInsertersToSlowDownWhenFarAhead) {
 }
 
 // Both waits below have a 10 s deadline; ending within a fraction of it shows the wake-up
-// came from Inserted()/Cancel(), not from the timeout (which gives the same answer).
+// came from Inserted()/Cancel(), not from the timeout (which gives the same answer). The other
+// thread acts only once the sampler is inside AwaitSample's wait, so the wake-up path runs.
 constexpr auto kDeadline = std::chrono::seconds(10);
 constexpr auto kWellBefore = std::chrono::seconds(5);
 
+// Returns once a thread waits in r.AwaitSample, or false after the deadline.
+bool UntilASamplerWaits(const RateLimiter& r) {
+  const auto until = std::chrono::steady_clock::now() + kDeadline;
+  while (r.waiting() == 0) {
+    if (std::chrono::steady_clock::now() > until) return false;
+    std::this_thread::yield();
+  }
+  return true;
+}
+
 TEST(RateLimiterTest, WakesAWaitingSamplerWhenDataArrives) {
   RateLimiter r({1, 10, 16}, 8);
+  bool saw_waiter = false;
   std::thread inserter([&] {
-    // Insert only once the sampler is (very likely) waiting; correctness holds either way.
-    std::this_thread::yield();
+    saw_waiter = UntilASamplerWaits(r);
     r.Inserted(20);
   });
   const auto start = std::chrono::steady_clock::now();
   EXPECT_TRUE(r.AwaitSample(std::chrono::duration_cast<milliseconds>(kDeadline)));
   EXPECT_LT(std::chrono::steady_clock::now() - start, kWellBefore);
   inserter.join();
+  EXPECT_TRUE(saw_waiter);
+  EXPECT_EQ(r.waiting(), 0);
 }
 
 TEST(RateLimiterTest, CancelReleasesAWaitingSampler) {
   RateLimiter r({1, 10, 16}, 8);
-  std::thread canceller([&] { r.Cancel(); });
+  bool saw_waiter = false;
+  std::thread canceller([&] {
+    saw_waiter = UntilASamplerWaits(r);
+    r.Cancel();
+  });
   const auto start = std::chrono::steady_clock::now();
   EXPECT_FALSE(r.AwaitSample(std::chrono::duration_cast<milliseconds>(kDeadline)));
   EXPECT_LT(std::chrono::steady_clock::now() - start, kWellBefore);
   canceller.join();
+  EXPECT_TRUE(saw_waiter);
 }
 
 TEST(RateLimiterTest, RejectsAConfigurationThatCanDeadlock) {

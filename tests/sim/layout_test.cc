@@ -2,9 +2,11 @@
 // that they change between episodes and repeat for a seed, and how bad settings are named.
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <string>
 #include <vector>
 
+#include "sim/comm_graph.h"
 #include "sim/env.h"
 #include "sim/scenario.h"
 
@@ -68,6 +70,35 @@ TEST(LayoutTest, EveryEpisodeDrawsItsStartTargetsAndObstaclesInTheirRegionsAndAp
     b.Reset(obs_b.data());
     EXPECT_EQ(obs, obs_b);
     EXPECT_EQ(a.state().obstacles[1].pos.y, b.state().obstacles[1].pos.y);
+  }
+}
+
+// In a target region much wider than rho_c, independent draws would often put targets out of
+// radio range of all the others (two points of a 1.5 m square are further apart than 0.9 m
+// about a third of the time); every drawn set must be connected at rho_c.
+TEST(LayoutTest, DrawnTargetsAreConnectedAtTheCommunicationRange) {
+  for (int k : {2, 4, 8}) {
+    const ScenarioConfig cfg = Load(
+        "num_usvs: " + std::to_string(k) +
+        "\nstart_jitter: 0.3\ntarget_size: 0.1\ntarget_spacing: 0.22\n"
+        "start_region { min { x: -0.5 y: -0.5 } max { x: 0.5 y: 0.5 } }\n"
+        "target_region { min { x: -0.85 y: -0.85 } max { x: 0.85 y: 0.85 } }\n");
+    Env env(cfg, 11, 0);
+    std::vector<float> obs(static_cast<size_t>(cfg.num_usvs) * env.obs_dim());
+    float widest = 0.0f;
+    for (int episode = 0; episode < 300; ++episode) {
+      env.Reset(obs.data());
+      const WorldState& w = env.state();
+      CommGraph g;
+      g.Build(w.targets.data(), k, cfg.rho_c);
+      ASSERT_TRUE(g.connected()) << "K = " << k << ", episode " << episode;
+      for (int i = 0; i < k; ++i) {
+        for (int j = 0; j < i; ++j) widest = std::max(widest, Distance(w.targets[i], w.targets[j]));
+      }
+    }
+    // Connected, not bunched: larger sets still spread beyond one radio range (two targets
+    // are within it by the rule).
+    EXPECT_GT(widest, k > 2 ? cfg.rho_c : 0.8f * cfg.rho_c) << "K = " << k;
   }
 }
 

@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "idl/scenario.pb.h"
 #include "sim/vec_env.h"
 #include "tests/sim/test_worlds.h"
 
@@ -47,16 +48,23 @@ TEST(ScenarioTest, DefaultsAreThePapersValues) {
   EXPECT_FLOAT_EQ(c.arena_half_width, 1.0f);
 }
 
-// ScenarioConfig's member defaults (used by tests that build worlds by hand) are the
-// schema's: a file that sets only K, start and targets loads to the same values.
-TEST(ScenarioTest, StructDefaultsAreTheSchemasDefaults) {
+// DefaultScenario() is what a file means that sets nothing: a file that sets only K, start
+// and targets loads to the same values in every other field. Both come from scenario.proto
+// (FromProto); the field counts make a new field fail here until it is added to both.
+TEST(ScenarioTest, DefaultScenarioIsAFileThatSetsNothingElse) {
+  EXPECT_EQ(proto::Scenario::descriptor()->field_count(), 36)
+      << "a new scenario field: read it in FromProto (sim/scenario.cc) and compare it here";
+  EXPECT_EQ(proto::Reward::descriptor()->field_count(), 7);
   Result<ScenarioConfig> r = ScenarioFromText(kValid, "s.textproto");
   ASSERT_TRUE(r.ok()) << r.status().message();
   const ScenarioConfig& f = r.value();
-  const ScenarioConfig d;
+  const ScenarioConfig d = DefaultScenario();
+  EXPECT_TRUE(d.name.empty());
   EXPECT_EQ(d.kind, f.kind);
   EXPECT_EQ(d.num_usvs, f.num_usvs);
   EXPECT_EQ(d.arena_half_width, f.arena_half_width);
+  EXPECT_EQ(d.start.x, 0.0f);
+  EXPECT_EQ(d.start.y, 0.0f);
   EXPECT_EQ(d.start_jitter, f.start_jitter);
   EXPECT_EQ(d.usv_size, f.usv_size);
   EXPECT_EQ(d.usv_mass, f.usv_mass);
@@ -66,8 +74,15 @@ TEST(ScenarioTest, StructDefaultsAreTheSchemasDefaults) {
   EXPECT_EQ(d.dt, f.dt);
   EXPECT_EQ(d.contact_force, f.contact_force);
   EXPECT_EQ(d.contact_margin, f.contact_margin);
+  EXPECT_TRUE(d.targets.empty());
   EXPECT_EQ(d.target_size, f.target_size);
   EXPECT_EQ(d.random_targets, f.random_targets);
+  EXPECT_EQ(d.static_obstacles.size(), f.static_obstacles.size());
+  EXPECT_EQ(d.start_region.set, f.start_region.set);
+  EXPECT_EQ(d.target_region.set, f.target_region.set);
+  EXPECT_EQ(d.obstacle_region.set, f.obstacle_region.set);
+  EXPECT_EQ(d.target_spacing, f.target_spacing);
+  EXPECT_EQ(d.target_spacing, 2.0f * d.target_size);
   EXPECT_EQ(d.num_dynamic_obstacles, f.num_dynamic_obstacles);
   EXPECT_EQ(d.obstacle_size, f.obstacle_size);
   EXPECT_EQ(d.relocate_every, f.relocate_every);
@@ -82,8 +97,14 @@ TEST(ScenarioTest, StructDefaultsAreTheSchemasDefaults) {
   EXPECT_EQ(d.reward.shared, f.reward.shared);
   EXPECT_EQ(d.reward.local_ratio, f.reward.local_ratio);
   EXPECT_EQ(d.observation, f.observation);
+  EXPECT_EQ(d.observed_obstacles, f.observed_obstacles);
+  EXPECT_EQ(d.observed_neighbours, f.observed_neighbours);
+  EXPECT_EQ(d.observed_neighbours, 3);
+  EXPECT_EQ(d.agent_slots, f.agent_slots);
   EXPECT_EQ(d.max_steps, f.max_steps);
   EXPECT_EQ(d.end_on_success, f.end_on_success);
+  EXPECT_TRUE(d.mix.empty());
+  EXPECT_TRUE(f.mix.empty());
 }
 
 TEST(ScenarioTest, UnknownFieldNamesFileLineAndField) {
@@ -160,11 +181,11 @@ TEST(ScenarioTest, MissingFileIsAnErrorNotACrash) {
   EXPECT_NE(r.status().message().find("cannot open file"), std::string::npos);
 }
 
-// Every scenario file shipped (deploy/configs/ and its fleet/ folder) loads and steps:
+// Every scenario file shipped (deploy/configs/ and its scenario folders) loads and steps:
 // a malformed or unplaceable layout fails here, not in a user's run.
 TEST(ScenarioTest, EveryShippedScenarioLoadsAndSteps) {
   int found = 0;
-  for (const char* sub : {"", "/fleet", "/fleet_size"}) {
+  for (const char* sub : {"", "/fleet", "/fleet_size", "/layouts", "/any_fleet"}) {
     const std::string dir = std::string(FLOTILLA_SOURCE_DIR) + "/deploy/configs" + sub;
     for (const auto& entry : std::filesystem::directory_iterator(dir)) {
       const std::string name = entry.path().filename().string();
@@ -233,6 +254,30 @@ TEST(ScenarioTest, AMixRefusesWorldFieldsMismatchedObservationsAndTooFewSlots) {
   EXPECT_NE(device.status().message().find("/dev/zero is not a scenario file"), std::string::npos)
       << device.status().message();
   EXPECT_TRUE(Mix(members + "observation: SLOTS\nobserved_obstacles: 3\n").ok());
+}
+
+// A training mix weighs the reward its own way: each reward field it sets replaces the
+// members', the fields it leaves out stay the members' own.
+TEST(ScenarioTest, AMixsRewardFieldsReplaceTheMembersFieldByField) {
+  const std::string members =
+      "observation: SLOTS\nobserved_obstacles: 3\n"
+      "mix_scenario_files: \"../paper_2usv.textproto\"\n"
+      "mix_scenario_files: \"../paper_4usv.textproto\"\n";
+  Result<ScenarioConfig> plain = Mix(members);
+  Result<ScenarioConfig> weighed = Mix(members + "reward { leave_penalty: 1 }\n");
+  ASSERT_TRUE(plain.ok()) << plain.status().message();
+  ASSERT_TRUE(weighed.ok()) << weighed.status().message();
+  for (int m = 0; m < 2; ++m) {
+    const RewardConfig& a = plain.value().Member(m).reward;
+    const RewardConfig& b = weighed.value().Member(m).reward;
+    EXPECT_EQ(a.leave_penalty, 5.0f);
+    EXPECT_EQ(b.leave_penalty, 1.0f);
+    EXPECT_EQ(b.collision_penalty, a.collision_penalty);
+    EXPECT_EQ(b.collision_penalty, 10.0f);  // the members' files set it
+    EXPECT_EQ(b.threat_penalty, a.threat_penalty);
+    EXPECT_EQ(b.k_dis, a.k_dis);
+  }
+  EXPECT_FALSE(Mix(members + "reward { leave_penalty: -1 }\n").ok());
 }
 
 TEST(ScenarioTest, PaddingNeedsTheSlotsObservationAndAtLeastTheFleet) {

@@ -15,7 +15,7 @@ ScenarioConfig LoadDeployConfig(const std::string& name) {
 }
 
 ScenarioConfig SimpleScenario(int k) {
-  ScenarioConfig c;
+  ScenarioConfig c = DefaultScenario();
   c.name = "simple";
   c.num_usvs = k;
   c.start = {0.0f, -0.6f};
