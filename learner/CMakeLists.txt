@@ -1,6 +1,7 @@
 # The learner process; the only folder that includes <torch/torch.h> (in few files).
 add_library(flotilla_learner STATIC
-  best_policy.cc checkpoint.cc compute_threads.cc episode_assembler.cc evaluator.cc ingest_journal.cc learner.cc
+  best_policy.cc checkpoint.cc compute_threads.cc durable_ingest.cc episode_assembler.cc
+  evaluator.cc ingest_journal.cc learner.cc learner_builder.cc learner_reporter.cc
   maddpg_trainer.cc mlp_pass.cc networks.cc on_policy_loop.cc progress.cc rate_limiter.cc
   reinforce_trainer.cc replay_table.cc shared_maddpg_trainer.cc training_loop.cc)
 target_link_libraries(flotilla_learner PUBLIC flotilla_policy flotilla_sim flotilla_dds

@@ -1,5 +1,6 @@
 flotilla_test(learner_test
-  SOURCES best_policy_test.cc compute_threads_test.cc maddpg_trainer_test.cc rate_limiter_test.cc
+  SOURCES best_policy_test.cc compute_threads_test.cc learner_test.cc maddpg_trainer_test.cc
+          rate_limiter_test.cc
           replay_table_test.cc checkpoint_test.cc training_loop_test.cc progress_test.cc
           evaluator_test.cc episode_assembler_test.cc reinforce_trainer_test.cc
           ingest_journal_test.cc mlp_pass_test.cc shared_maddpg_trainer_test.cc set_actor_test.cc
