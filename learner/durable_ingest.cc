@@ -20,9 +20,12 @@ DurableIngest::DurableIngest(ReplayTable* replay, RateLimiter* limiter, EpisodeA
 Status DurableIngest::StartFresh() {
   if (!journaling()) return Status::Ok();
   state_.journal = "journal-start.bin";
-  const std::string path = journal_dir_ + "/" + state_.journal;
-  std::remove(path.c_str());
-  auto journal = IngestJournal::Open(path, spec_);
+  std::remove((journal_dir_ + "/" + state_.journal).c_str());
+  return OpenJournal();
+}
+
+Status DurableIngest::OpenJournal() {
+  auto journal = IngestJournal::Open(journal_dir_ + "/" + state_.journal, spec_);
   if (!journal.ok()) return journal.status();
   journal_ = std::move(journal).value();
   return Status::Ok();
@@ -57,10 +60,7 @@ Status DurableIngest::Resume(IngestState restored, const std::string& run,
             r.value().torn_bytes > 0
                 ? " (a torn tail of " + std::to_string(r.value().torn_bytes) + " bytes cut off)"
                 : std::string());
-  auto journal = IngestJournal::Open(path, spec_);
-  if (!journal.ok()) return journal.status();
-  journal_ = std::move(journal).value();
-  return Status::Ok();
+  return OpenJournal();  // appends continue after the last good record
 }
 
 void DurableIngest::Accept(const flotilla_msg_TransitionBatch& b) {

@@ -56,6 +56,8 @@ class DurableIngest {
   const IngestState& state() const { return state_; }
 
  private:
+  // Opens state_.journal in the journal folder for appending.
+  Status OpenJournal();
   // A validated batch into the replay table and the limiter's count, or the assembler.
   void Insert(const flotilla_msg_TransitionBatch& b);
 
