@@ -253,7 +253,7 @@ Status MaddpgTrainer::Load(const std::string& path, bool weights_only) {
                                                         {"critic", &fresh->critics},
                                                         {"target_critic", &fresh->target_critics}};
     for (const auto& [name, net] : nets) {
-      if (Status s = LoadShapeChecked(ar, name, *net, path); !s.ok()) return s;
+      if (Status s = LoadShapeChecked(ar, name, **net, path); !s.ok()) return s;
     }
     if (!weights_only) {
       torch::serialize::InputArchive ao, co;

@@ -33,7 +33,7 @@ StackedMlpImpl::StackedMlpImpl(const MlpOptions& o, uint64_t seed)
   }
   // Linear's default: weights and biases uniform in +-1/sqrt(fan_in), agent by agent.
   for (int64_t k = 0; k < o.agents; ++k) {
-    Rng rng(seed, rng_stream::NetworkInit(static_cast<uint64_t>(k)));
+    Rng rng(seed, rng_stream::NetworkInit(o.init_stream + static_cast<uint64_t>(k)));
     for (size_t l = 0; l < w.size(); ++l) {
       const float bound = 1.0f / std::sqrt(static_cast<float>(w[l].size(1)));
       const torch::Tensor wt = w[l][k], bt = b[l][k];
@@ -62,6 +62,14 @@ torch::Tensor StackedMlpImpl::forward(torch::Tensor x) {
     }
   }
   return x;
+}
+
+torch::Tensor StackedMlpImpl::Shared(const torch::Tensor& x) {
+  if (options.agents != 1)
+    throw std::logic_error("StackedMlp::Shared: a stack of one network only");
+  std::vector<int64_t> shape = x.sizes().vec();
+  shape.back() = options.out;
+  return forward(x.reshape({1, -1, options.in})).view(shape);
 }
 
 std::vector<DenseLayer> ToDense(const StackedMlp& mlp, int64_t agent) {
@@ -163,14 +171,33 @@ void ClippedAdamStep(torch::optim::Adam& opt, const torch::Tensor& params,
   }
 }
 
-void SoftUpdate(StackedMlpImpl& target, const StackedMlpImpl& source, double tau) {
+namespace {
+
+// source's parameters into target's: y <- blend(y, x), one op for a stack's one tensor.
+template <class Blend>
+void Blend2(torch::nn::Module& target, const torch::nn::Module& source, Blend blend) {
   torch::NoGradGuard no_grad;
-  target.flat.mul_(1.0 - tau).add_(source.flat, tau);
+  auto* t = dynamic_cast<StackedMlpImpl*>(&target);
+  const auto* s = dynamic_cast<const StackedMlpImpl*>(&source);
+  if (t != nullptr && s != nullptr) {
+    blend(t->flat, s->flat);
+    return;
+  }
+  std::vector<torch::Tensor> tp = target.parameters();
+  const std::vector<torch::Tensor> sp = source.parameters();
+  if (tp.size() != sp.size()) throw std::logic_error("target update: modules of other shapes");
+  for (size_t i = 0; i < tp.size(); ++i) blend(tp[i], sp[i]);
 }
 
-void HardUpdate(StackedMlpImpl& target, const StackedMlpImpl& source) {
-  torch::NoGradGuard no_grad;
-  target.flat.copy_(source.flat);
+}  // namespace
+
+void SoftUpdate(torch::nn::Module& target, const torch::nn::Module& source, double tau) {
+  Blend2(target, source,
+         [tau](torch::Tensor& y, const torch::Tensor& x) { y.mul_(1.0 - tau).add_(x, tau); });
+}
+
+void HardUpdate(torch::nn::Module& target, const torch::nn::Module& source) {
+  Blend2(target, source, [](torch::Tensor& y, const torch::Tensor& x) { y.copy_(x); });
 }
 
 torch::Tensor TdTarget(const torch::Tensor& reward, const torch::Tensor& terminal,
@@ -204,20 +231,40 @@ Status SaveArchive(torch::serialize::OutputArchive& archive, const std::string& 
   }
 }
 
-Status LoadShapeChecked(torch::serialize::InputArchive& archive, const std::string& name,
-                        StackedMlp& net, const std::string& path) {
-  torch::serialize::InputArchive a;
-  archive.read(name, a);
-  std::vector<std::pair<torch::Tensor, torch::Tensor>> loaded;  // (parameter, its value)
-  for (const auto& p : net->named_parameters(/*recurse=*/false)) {
+namespace {
+
+// Pairs every parameter of m with its value in archive a (Module::save's layout); false at the
+// first one of another shape.
+bool ReadParameters(torch::serialize::InputArchive& a, torch::nn::Module& m,
+                    std::vector<std::pair<torch::Tensor, torch::Tensor>>& out) {
+  for (const auto& p : m.named_parameters(/*recurse=*/false)) {
     torch::Tensor value;
     a.read(p.key(), value);
-    if (value.sizes() != p.value().sizes()) {
-      return Status::BadInput(path + ": " + name +
-                              " has other layer sizes or agent count than this run's "
-                              "configuration");
-    }
-    loaded.emplace_back(p.value(), value);
+    if (value.sizes() != p.value().sizes()) return false;
+    out.emplace_back(p.value(), value);
+  }
+  for (const auto& child : m.named_children()) {
+    torch::serialize::InputArchive sub;
+    a.read(child.key(), sub);
+    if (!ReadParameters(sub, *child.value(), out)) return false;
+  }
+  return true;
+}
+
+}  // namespace
+
+Status LoadShapeChecked(torch::serialize::InputArchive& archive, const std::string& name,
+                        torch::nn::Module& net, const std::string& path) {
+  torch::serialize::InputArchive a;
+  if (!archive.try_read(name, a)) {
+    return Status::BadInput(path + ": no network '" + name +
+                            "': a checkpoint of another kind of run");
+  }
+  std::vector<std::pair<torch::Tensor, torch::Tensor>> loaded;  // (parameter, its value)
+  if (!ReadParameters(a, net, loaded)) {
+    return Status::BadInput(path + ": " + name +
+                            " has other layer sizes or agent count than this run's "
+                            "configuration");
   }
   torch::NoGradGuard no_grad;
   for (auto& [param, value] : loaded) param.copy_(value);

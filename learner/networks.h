@@ -21,20 +21,26 @@ struct MlpOptions {
   int64_t out = 0;
   std::vector<int64_t> hidden;
   bool tanh_output = false;  // actors squash to the action range [-1, 1]
+  // Agent k draws its initial weights from Rng(seed, NetworkInit(init_stream + k)), so the
+  // parts of one run that share a seed start apart.
+  uint64_t init_stream = 0;
 };
 
-// K same-shaped MLPs (the paper's actor obs -> 64 -> 64 -> action with tanh, critic joint
-// obs+actions -> 64 -> 52 -> 30 -> 1) whose layers are stacked along a leading agent axis,
-// so one batched matmul runs a layer of all K agents: one op where K modules need K,
-// the same arithmetic. Parameters weight<l> [K, in, out] and bias<l> [K, 1, out]; agent k
+// The one network stack of every trainer. K same-shaped MLPs (the paper's actor obs -> 64 -> 64 ->
+// action with tanh, critic joint obs+actions -> 64 -> 52 -> 30 -> 1) whose layers are stacked along
+// a leading agent axis, so one batched matmul runs a layer of all K agents: one op where K modules
+// need K, the same arithmetic. Parameters weight<l> [K, in, out] and bias<l> [K, 1, out]; agent k
 // starts from PyTorch's Linear initialisation drawn from Rng(seed, rng_stream::NetworkInit(k)), so
-// it does not depend on K. forward: [K, B, in] (or [B, in], shared by all agents) -> [K, B, out].
+// it does not depend on K. forward: [K, B, in] (or [B, in], shared by all agents) -> [K, B, out];
+// Shared: one network (K = 1) on rows of any leading shape, [..., in] -> [..., out]. A fleet's
+// shared actor, its set-based layers and its pooled critic are built of K = 1 stacks.
 // All parameters live in one array `flat` [K, layout.per_agent] (the MlpPass layout); the
 // parameters are views into it, so an optimiser or a target update can treat a whole network
 // as one tensor.
 struct StackedMlpImpl : torch::nn::Module {
   StackedMlpImpl(const MlpOptions& options, uint64_t seed);
   torch::Tensor forward(torch::Tensor x);
+  torch::Tensor Shared(const torch::Tensor& x);
 
   MlpOptions options;
   MlpLayout layout;
@@ -53,11 +59,13 @@ PolicyParams ActorsAsPolicy(const StackedMlp& actors, const EnvSpec& spec);
 // A trainer file: `archive` written to `path` atomically; errors name the file.
 Status SaveArchive(torch::serialize::OutputArchive& archive, const std::string& path,
                    FileDigest* digest);
-// Reads network `name` of a trainer file into `net`'s parameters, refusing other layer shapes
-// or agent counts (Module::load would adopt whatever the file has, and would detach the
-// parameters from `flat`). Torch's own errors propagate.
+// Reads network `name` of a trainer file (as Module::save wrote it: parameters by name, each
+// submodule in an archive of its own) into `net`'s parameters, refusing a missing network
+// and other layer shapes or agent counts, and changing nothing then (Module::load would adopt
+// whatever the file has, and would detach a stack's parameters from `flat`). Torch's own
+// errors propagate.
 Status LoadShapeChecked(torch::serialize::InputArchive& archive, const std::string& name,
-                        StackedMlp& net, const std::string& path);
+                        torch::nn::Module& net, const std::string& path);
 
 // Scales each agent's gradients so that their norm over all of its network's parameters
 // is at most max_norm (torch's clip_grad_norm_, per agent). grads[i] is [K, ...].
@@ -71,11 +79,11 @@ void ClipGradNormPerAgent(std::vector<torch::Tensor>& grads, double max_norm);
 void ClippedAdamStep(torch::optim::Adam& opt, const torch::Tensor& params,
                      const std::vector<const float*>& grads, double max_norm);
 
-// theta' <- tau * theta + (1 - tau) * theta' for every parameter (the paper's text; its
-// Algorithm 1 prints it the wrong way round).
-void SoftUpdate(StackedMlpImpl& target, const StackedMlpImpl& source, double tau);
+// theta' <- tau * theta + (1 - tau) * theta' for every parameter of two modules of one shape
+// (the paper's text; its Algorithm 1 prints it the wrong way round). A stack is one tensor op.
+void SoftUpdate(torch::nn::Module& target, const torch::nn::Module& source, double tau);
 // Copies every parameter of source into target (target networks start as copies).
-void HardUpdate(StackedMlpImpl& target, const StackedMlpImpl& source);
+void HardUpdate(torch::nn::Module& target, const torch::nn::Module& source);
 
 // The critic's target y = r + gamma * (1 - terminal) * Q'(s', a'): it bootstraps through a
 // truncation (time limit) but not through a terminal state.

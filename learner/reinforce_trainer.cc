@@ -101,11 +101,11 @@ Status ReinforceTrainer::Load(const std::string& path, bool weights_only) {
   try {
     torch::serialize::InputArchive ar;
     ar.load_from(path);
-    if (Status s = LoadShapeChecked(ar, "actor", fresh->actors, path); !s.ok()) return s;
+    if (Status s = LoadShapeChecked(ar, "actor", *fresh->actors, path); !s.ok()) return s;
     // A MADDPG checkpoint has no value network: a warm start from it keeps a fresh one.
     torch::serialize::InputArchive probe;
     if (!weights_only || ar.try_read("value", probe)) {
-      if (Status s = LoadShapeChecked(ar, "value", fresh->values, path); !s.ok()) return s;
+      if (Status s = LoadShapeChecked(ar, "value", *fresh->values, path); !s.ok()) return s;
     }
     if (!weights_only) {
       torch::serialize::InputArchive ao, vo;

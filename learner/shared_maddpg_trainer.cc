@@ -15,27 +15,21 @@
 namespace flotilla::learner {
 namespace {
 
-// Linear's default range, +-1/sqrt(fan_in), drawn from rng, so a run's networks depend on
-// its seed only.
-torch::nn::Linear InitLinear(int64_t in, int64_t out, Rng& rng) {
-  torch::nn::Linear layer(in, out);
-  torch::NoGradGuard no_grad;
-  const float bound = 1.0f / std::sqrt(static_cast<float>(in));
-  for (torch::Tensor* t : {&layer->weight, &layer->bias}) {
-    float* p = t->data_ptr<float>();
-    for (int64_t i = 0; i < t->numel(); ++i) p[i] = rng.Uniform(-bound, bound);
-  }
-  return layer;
+// One network (a stack of K = 1, networks.h) of `widths`: ReLU between layers and, for an
+// actor, tanh at the end; its weights drawn from Rng(seed, NetworkInit(stream)).
+StackedMlp Net(const std::vector<int64_t>& widths, bool tanh, uint64_t seed, uint64_t stream) {
+  MlpOptions o;
+  o.in = widths.front();
+  o.out = widths.back();
+  o.hidden.assign(widths.begin() + 1, widths.end() - 1);
+  o.tanh_output = tanh;
+  o.init_stream = stream;
+  return StackedMlp(o, seed);
 }
 
-DenseLayer ToDense(const torch::nn::Linear& l, uint32_t kind = DenseLayer::kDense,
-                   uint32_t offset = 0, uint32_t count = 0) {
-  const torch::Tensor w = l->weight.contiguous();  // [out, in], row-major
-  DenseLayer d;
-  d.rows = static_cast<uint32_t>(w.size(0));
-  d.cols = static_cast<uint32_t>(w.size(1));
-  d.weight.assign(w.data_ptr<float>(), w.data_ptr<float>() + w.numel());
-  d.bias.assign(l->bias.data_ptr<float>(), l->bias.data_ptr<float>() + l->bias.numel());
+// The single layer of `net` as the Eigen runtime runs it: a set-based actor's layer kinds.
+DenseLayer Layer(const StackedMlp& net, uint32_t kind, uint32_t offset = 0, uint32_t count = 0) {
+  DenseLayer d = ToDense(net, 0).at(0);
   d.kind = kind;
   d.offset = offset;
   d.count = count;
@@ -49,37 +43,14 @@ struct ActorNet : torch::nn::Module {
   virtual std::vector<DenseLayer> Export() const = 0;
 };
 
-// Linear layers with ReLU between them and, for the actor, tanh at the end. Each layer starts
-// from Rng(seed, NetworkInit(stream)).
-struct MlpImpl : ActorNet {
-  MlpImpl(const std::vector<int64_t>& widths, bool tanh, uint64_t seed, uint64_t stream)
-      : tanh_output(tanh) {
-    Rng rng(seed, rng_stream::NetworkInit(stream));
-    for (size_t l = 0; l + 1 < widths.size(); ++l) {
-      layers.push_back(
-          register_module("layer" + std::to_string(l), InitLinear(widths[l], widths[l + 1], rng)));
-    }
-  }
-  std::vector<DenseLayer> Export() const override {
-    std::vector<DenseLayer> out;
-    for (const torch::nn::Linear& l : layers) out.push_back(ToDense(l));
-    return out;
-  }
-  torch::Tensor forward(torch::Tensor x) override {
-    for (size_t l = 0; l < layers.size(); ++l) {
-      x = layers[l]->forward(x);
-      if (l + 1 < layers.size()) {
-        x = torch::relu(x);
-      } else if (tanh_output) {
-        x = torch::tanh(x);
-      }
-    }
-    return x;
-  }
-  bool tanh_output;
-  std::vector<torch::nn::Linear> layers;
+// The shared MLP actor: obs -> hidden... -> action, tanh at the end.
+struct MlpActorImpl : ActorNet {
+  MlpActorImpl(const std::vector<int64_t>& widths, uint64_t seed)
+      : net(register_module("mlp", Net(widths, true, seed, 0))) {}
+  torch::Tensor forward(torch::Tensor x) override { return net->Shared(x); }
+  std::vector<DenseLayer> Export() const override { return ToDense(net, 0); }
+  StackedMlp net;
 };
-TORCH_MODULE(Mlp);
 
 // The set-based actor (policy.attention; the program it exports is in common/policy_params.h):
 // s = relu(own(x_self)); per entity kind g, e_j = relu(embed_g(x_j)), q = query_g(s), pool_g =
@@ -88,22 +59,23 @@ struct SetActorImpl : ActorNet {
   SetActorImpl(const EntityLayout& l, int64_t h, const std::vector<int64_t>& hidden,
                int64_t actions, uint64_t seed)
       : layout(l), width(h) {
-    Rng rng(seed, rng_stream::NetworkInit(100));
-    own = register_module("own", InitLinear(layout.self_dim, h, rng));
+    own = register_module("own", Net({layout.self_dim, h}, false, seed, 100));
     for (size_t g = 0; g < layout.groups.size(); ++g) {
-      embed.push_back(
-          register_module("embed" + std::to_string(g), InitLinear(layout.groups[g].width, h, rng)));
-      query.push_back(register_module("query" + std::to_string(g), InitLinear(h, h, rng)));
+      const uint64_t stream = 102 + 2 * g;
+      embed.push_back(register_module("embed" + std::to_string(g),
+                                      Net({layout.groups[g].width, h}, false, seed, stream)));
+      query.push_back(
+          register_module("query" + std::to_string(g), Net({h, h}, false, seed, stream + 1)));
     }
     std::vector<int64_t> widths = {h * static_cast<int64_t>(1 + layout.groups.size())};
     widths.insert(widths.end(), hidden.begin(), hidden.end());
     widths.push_back(actions);
-    head = register_module("head", Mlp(widths, true, seed, 101));
+    head = register_module("head", Net(widths, true, seed, 101));
   }
   torch::Tensor forward(torch::Tensor x) override {
     std::vector<int64_t> lead = x.sizes().vec();
     lead.pop_back();
-    const torch::Tensor s = torch::relu(own->forward(x.narrow(-1, 0, layout.self_dim)));
+    const torch::Tensor s = torch::relu(own->Shared(x.narrow(-1, 0, layout.self_dim)));
     std::vector<torch::Tensor> parts = {s};
     const double scale = 1.0 / std::sqrt(static_cast<double>(width));
     for (size_t g = 0; g < layout.groups.size(); ++g) {
@@ -114,30 +86,30 @@ struct SetActorImpl : ActorNet {
       const torch::Tensor ents =
           x.narrow(-1, gr.offset, int64_t{gr.count} * gr.width).reshape(shape);
       const torch::Tensor present = ents.select(-1, gr.width - 1) > 0.5f;
-      const torch::Tensor e = torch::relu(embed[g]->forward(ents));
-      const torch::Tensor q = query[g]->forward(s).unsqueeze(-2);
+      const torch::Tensor e = torch::relu(embed[g]->Shared(ents));
+      const torch::Tensor q = query[g]->Shared(s).unsqueeze(-2);
       // Absent slots get no weight; with none present the pool is 0 (the runtime's rule).
       const torch::Tensor score = ((e * q).sum(-1) * scale).masked_fill(~present, -1e9);
       const torch::Tensor a = torch::softmax(score, -1) * present.to(torch::kFloat);
       parts.push_back((a.unsqueeze(-1) * e).sum(-2));
     }
-    return head->forward(torch::cat(parts, -1));
+    return head->Shared(torch::cat(parts, -1));
   }
   std::vector<DenseLayer> Export() const override {
-    std::vector<DenseLayer> out = {ToDense(own, DenseLayer::kSelf, 0)};
+    std::vector<DenseLayer> out = {Layer(own, DenseLayer::kSelf)};
     for (size_t g = 0; g < layout.groups.size(); ++g) {
-      out.push_back(ToDense(embed[g], DenseLayer::kEntities, layout.groups[g].offset,
-                            layout.groups[g].count));
-      out.push_back(ToDense(query[g], DenseLayer::kQuery));
+      out.push_back(
+          Layer(embed[g], DenseLayer::kEntities, layout.groups[g].offset, layout.groups[g].count));
+      out.push_back(Layer(query[g], DenseLayer::kQuery));
     }
-    for (DenseLayer& d : head->Export()) out.push_back(std::move(d));
+    for (DenseLayer& d : ToDense(head, 0)) out.push_back(std::move(d));
     return out;
   }
   EntityLayout layout;
   int64_t width;
-  torch::nn::Linear own{nullptr};
-  std::vector<torch::nn::Linear> embed, query;
-  Mlp head{nullptr};
+  StackedMlp own{nullptr};
+  std::vector<StackedMlp> embed, query;
+  StackedMlp head{nullptr};
 };
 
 // The actor of settings: set-based when policy.attention is set, else an MLP.
@@ -153,7 +125,7 @@ std::shared_ptr<ActorNet> MakeActor(const TrainerSettings& c, const EnvSpec& s,
   std::vector<int64_t> w = {s.obs_dim};
   w.insert(w.end(), c.actor_hidden.begin(), c.actor_hidden.end());
   w.push_back(s.action_dim);
-  return std::make_shared<MlpImpl>(w, true, c.seed, 0);
+  return std::make_shared<MlpActorImpl>(w, c.seed);
 }
 
 // The USV rows of a [n][K][...] batch share, packed: a mix pads every transition to the
@@ -185,49 +157,34 @@ struct CriticImpl : torch::nn::Module {
     std::vector<int64_t> head_widths = {2 * h};
     head_widths.insert(head_widths.end(), hidden.begin() + (hidden.empty() ? 0 : 1), hidden.end());
     head_widths.push_back(1);
-    self_encoder =
-        register_module("self_encoder", Mlp(std::vector<int64_t>{in, h}, false, seed, 0));
-    other_encoder =
-        register_module("other_encoder", Mlp(std::vector<int64_t>{in, h}, false, seed, 1));
-    head = register_module("head", Mlp(head_widths, false, seed, 2));
+    self_encoder = register_module("self_encoder", Net({in, h}, false, seed, 0));
+    other_encoder = register_module("other_encoder", Net({in, h}, false, seed, 1));
+    head = register_module("head", Net(head_widths, false, seed, 2));
   }
-  torch::Tensor Self(const torch::Tensor& x) { return torch::relu(self_encoder->forward(x)); }
+  torch::Tensor Self(const torch::Tensor& x) { return torch::relu(self_encoder->Shared(x)); }
   // For each present agent, the mean of the other present agents' encodings: [N][h].
   torch::Tensor Pool(const torch::Tensor& x, const Rows& rows) {
-    const int64_t h = self_encoder->layers[0]->weight.size(0);
-    if (!pooled) return torch::zeros({x.size(0), h});
-    const torch::Tensor e = rows.Unpack(torch::relu(other_encoder->forward(x)));  // 0 if padded
+    if (!pooled) return torch::zeros({x.size(0), self_encoder->options.out});
+    const torch::Tensor e = rows.Unpack(torch::relu(other_encoder->Shared(x)));  // 0 if padded
     const torch::Tensor m = rows.Unpack(torch::ones({x.size(0), 1}));
     const torch::Tensor others = m.sum(1, /*keepdim=*/true) - m;
     return rows.Pack((e.sum(1, /*keepdim=*/true) - e) / others.clamp_min(1.0));
   }
   torch::Tensor Head(const torch::Tensor& self, const torch::Tensor& pool) {
-    return head->forward(torch::cat({self, pool}, -1)).squeeze(-1);
+    return head->Shared(torch::cat({self, pool}, -1)).squeeze(-1);
   }
   torch::Tensor forward(const torch::Tensor& x, const Rows& rows) {
     return Head(Self(x), Pool(x, rows));
   }
   bool pooled;
-  Mlp self_encoder{nullptr}, other_encoder{nullptr}, head{nullptr};
+  StackedMlp self_encoder{nullptr}, other_encoder{nullptr}, head{nullptr};
 };
 TORCH_MODULE(Critic);
-
-void SoftUpdate(torch::nn::Module& target, const torch::nn::Module& source, double tau) {
-  torch::NoGradGuard no_grad;
-  const std::vector<torch::Tensor> t = target.parameters(), s = source.parameters();
-  for (size_t i = 0; i < t.size(); ++i) t[i].mul_(1.0 - tau).add_(s[i], tau);
-}
 
 // The rows of a [.., K, ..] batch that hold a USV: observation feature 0 (SLOTS) is 1 there
 // and 0 in padded rows.
 torch::Tensor Present(const torch::Tensor& obs) {
   return (obs.select(2, 0) > 0.5f).to(torch::kFloat);
-}
-
-std::vector<std::vector<int64_t>> Shapes(const torch::nn::Module& m) {
-  std::vector<std::vector<int64_t>> out;
-  for (const torch::Tensor& p : m.parameters()) out.push_back(p.sizes().vec());
-  return out;
 }
 
 }  // namespace
@@ -326,9 +283,9 @@ struct SharedMaddpgTrainer::Impl {
 SharedMaddpgTrainer::SharedMaddpgTrainer(const TrainerSettings& settings, const EnvSpec& spec,
                                          const EntityLayout& entities)
     : impl_(std::make_unique<Impl>(settings, spec, entities)) {
-  SoftUpdate(*impl_->target_actor, *impl_->actor, 1.0);
-  SoftUpdate(*impl_->target_critic, *impl_->critic, 1.0);
-  if (impl_->critic2) SoftUpdate(*impl_->target_critic2, *impl_->critic2, 1.0);
+  HardUpdate(*impl_->target_actor, *impl_->actor);
+  HardUpdate(*impl_->target_critic, *impl_->critic);
+  if (impl_->critic2) HardUpdate(*impl_->target_critic2, *impl_->critic2);
 }
 
 SharedMaddpgTrainer::~SharedMaddpgTrainer() = default;
@@ -504,18 +461,13 @@ Status SharedMaddpgTrainer::Load(const std::string& path, bool weights_only) {
         {"target_pooled_critic2", fresh->critic2 ? fresh->target_critic2.get() : nullptr}};
     for (const auto& [name, net] : nets) {
       if (net == nullptr) continue;
-      const auto expected = Shapes(*net);
-      torch::serialize::InputArchive a;
-      if (!ar.try_read(name, a)) {
+      torch::serialize::InputArchive probe;
+      if (!ar.try_read(name, probe)) {
         return Status::BadInput(path + ": no network '" + name +
                                 "': not a shared-actor trainer checkpoint of this run's kind ("
                                 "policy.shared, policy.attention, twin_critics)");
       }
-      net->load(a);
-      if (Shapes(*net) != expected) {
-        return Status::BadInput(path + ": network '" + name +
-                                "' has other layer sizes than this run's");
-      }
+      if (Status s = LoadShapeChecked(ar, name, *net, path); !s.ok()) return s;
     }
     if (!weights_only) {
       torch::serialize::InputArchive ao, co;

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <cstdlib>
 #include <sstream>
+#include <string>
 #include <vector>
 
 #include "common/experiment.h"
@@ -32,6 +33,50 @@ TEST(NetworksTest, SoftUpdateMovesTargetsByTau) {
   EXPECT_TRUE(torch::allclose(target->weights[0], want, 1e-6, 1e-7));
   HardUpdate(*target, *source);
   EXPECT_TRUE(torch::equal(target->biases[1], source->biases[1]));
+}
+
+// A module built of stacks, as the shared trainer's networks are.
+struct TwoStacksImpl : torch::nn::Module {
+  explicit TwoStacksImpl(uint64_t seed)
+      : first(register_module("first", StackedMlp(MlpOptions{1, 3, 4, {5}, false, 0}, seed))),
+        second(register_module("second", StackedMlp(MlpOptions{1, 4, 2, {}, true, 1}, seed))) {}
+  StackedMlp first, second;
+};
+
+TEST(NetworksTest, AStackOfOneRunsRowsOfAnyShapeAndModulesOfStacksSaveAndLoad) {
+  StackedMlp one(MlpOptions{1, 3, 2, {4}, true}, 5);
+  const torch::Tensor x = torch::randn({2, 3, 3});
+  const torch::Tensor y = one->Shared(x);
+  ASSERT_EQ(y.sizes(), (std::vector<int64_t>{2, 3, 2}));
+  EXPECT_TRUE(torch::allclose(y.reshape({6, 2}), one->forward(x.reshape({6, 3}))[0]));
+  // Streams apart: two stacks of one seed start apart.
+  TwoStacksImpl a(7), b(8);
+  EXPECT_FALSE(torch::equal(a.first->flat.narrow(1, 0, 3), a.second->flat.narrow(1, 0, 3)));
+  SoftUpdate(b, a, 0.5);
+  HardUpdate(b, a);
+  EXPECT_TRUE(torch::equal(b.second->flat, a.second->flat));
+
+  TwoStacksImpl saved(3), loaded(4);
+  torch::serialize::OutputArchive out, net;
+  saved.save(net);
+  out.write("net", net);
+  const std::string path = ::testing::TempDir() + "/two_stacks.pt";
+  ASSERT_TRUE(SaveArchive(out, path, nullptr).ok());
+  torch::serialize::InputArchive in;
+  in.load_from(path);
+  ASSERT_TRUE(LoadShapeChecked(in, "net", loaded, path).ok());
+  EXPECT_TRUE(torch::equal(loaded.first->flat, saved.first->flat));
+  EXPECT_TRUE(torch::equal(loaded.second->flat, saved.second->flat));
+  // Loaded in place: the parameters are still views of the stack's one array.
+  {
+    torch::NoGradGuard no_grad;
+    loaded.first->flat.add_(1.0);
+  }
+  EXPECT_TRUE(torch::allclose(loaded.first->weights[0], saved.first->weights[0] + 1.0));
+  const Status missing = LoadShapeChecked(in, "other", loaded, path);
+  ASSERT_FALSE(missing.ok());
+  EXPECT_NE(missing.message().find("no network 'other'"), std::string::npos) << missing.message();
+  std::remove(path.c_str());
 }
 
 TEST(NetworksTest, TdTargetBootstrapsThroughTruncationButNotTermination) {
