@@ -5,7 +5,11 @@
 #include <google/protobuf/io/zero_copy_stream_impl_lite.h>
 
 #include <fstream>
+#include <memory>
 #include <sstream>
+
+#include "idl/experiment.pb.h"
+#include "idl/scenario.pb.h"
 
 namespace flotilla {
 namespace {
@@ -27,6 +31,42 @@ class FirstError : public google::protobuf::io::ErrorCollector {
   int column_ = 0;
   std::string message_;
 };
+
+// The project's two kinds of config file, for the hint when one is given for the other.
+struct FileKind {
+  const google::protobuf::Descriptor* type;
+  const char* noun;
+  const char* example;
+};
+
+// When `text`, refused as `expected`, parses cleanly as the other kind of config file: the
+// hint that names both ("; this is a scenario file, and an experiment file is expected here
+// (...)"); else empty.
+std::string WrongKindHint(const std::string& text, const google::protobuf::Descriptor* expected) {
+  const FileKind kinds[] = {
+      {proto::Experiment::descriptor(), "an experiment",
+       "deploy/configs/experiment_*.textproto, whose scenario_file names the scenario"},
+      {proto::Scenario::descriptor(), "a scenario",
+       "deploy/configs/paper_*.textproto, or the scenario_file an experiment names"}};
+  const FileKind* wanted = nullptr;
+  for (const FileKind& k : kinds) {
+    if (k.type == expected) wanted = &k;
+  }
+  if (wanted == nullptr) return "";
+  for (const FileKind& k : kinds) {
+    if (&k == wanted) continue;
+    std::unique_ptr<google::protobuf::Message> other(
+        google::protobuf::MessageFactory::generated_factory()->GetPrototype(k.type)->New());
+    google::protobuf::TextFormat::Parser parser;
+    FirstError quiet;
+    parser.RecordErrorsTo(&quiet);
+    if (parser.ParseFromString(text, other.get()) && !quiet.has_error_) {
+      return std::string("; this is ") + k.noun + " file, and " + wanted->noun +
+             " file is expected here (" + wanted->example + ")";
+    }
+  }
+  return "";
+}
 
 }  // namespace
 
@@ -51,7 +91,8 @@ Status TextProtoFile::ParseText(const std::string& text, const std::string& sour
   google::protobuf::io::ArrayInputStream stream(text.data(), static_cast<int>(text.size()));
   if (!parser.Parse(&stream, message) || errors.has_error_) {
     return Status::BadInput(path + ":" + std::to_string(errors.line_) + ":" +
-                            std::to_string(errors.column_) + ": " + errors.message_);
+                            std::to_string(errors.column_) + ": " + errors.message_ +
+                            WrongKindHint(text, message->GetDescriptor()));
   }
   return Status::Ok();
 }

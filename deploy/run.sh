@@ -518,7 +518,7 @@ test_tsan() {
       ctest --output-on-failure -j "$JOBS" ${TSAN_CTEST_ARGS--E MpeGoldenTest|SigtermEndsAnActorWithin -LE long} ${CTEST_ARGS:-})
 }
 
-# Every benchmark of issue 12 in one sitting, two tables (and, with BENCH_JSON set, the
+# Every benchmark in one sitting, two tables (and, with BENCH_JSON set, the
 # benchmarks' own --json lines): learner updates/s next to the GEMM limit measured in the
 # same run, transport beside ddsperf at the same sample size (each run the median second
 # after the first, as ddsperf reports), simulator and actor env-steps/s, each the median of

@@ -27,6 +27,7 @@ add_subdirectory(actor)
 add_subdirectory(learner)
 add_subdirectory(tools)
 add_subdirectory(deploy)
+add_subdirectory(docs)
 add_subdirectory(fuzz)
 
 # The layering of ../shared/design.md, held against every #include line.
