@@ -92,10 +92,23 @@ void Env::PlaceStaticObstacles() {
       }
       return worst;
     };
+    auto draw = [&]() -> Vec2 {
+      if (!cfg_.obstacles_on_path) {
+        return {rng_.Uniform(box.min.x, box.max.x), rng_.Uniform(box.min.y, box.max.y)};
+      }
+      const Vec2 t = world_.targets[static_cast<size_t>(
+          std::min(cfg_.num_usvs - 1, static_cast<int>(rng_.Uniform(0.0f, 1.0f) * cfg_.num_usvs)))];
+      const Vec2 d = t - world_.start;
+      const float len = std::max(1e-6f, Norm(d));
+      const float along = rng_.Uniform(0.4f, 0.6f), side = rng_.Uniform(-r, r);
+      // Kept inside the region, as a uniform draw is.
+      return {std::clamp(world_.start.x + along * d.x - side * d.y / len, box.min.x, box.max.x),
+              std::clamp(world_.start.y + along * d.y + side * d.x / len, box.min.y, box.max.y)};
+    };
     // Crowded: the clearest draw rather than the last one.
     float best = -INFINITY;
     for (int attempt = 0; attempt < kPlacementTries && best < 0.0f; ++attempt) {
-      const Vec2 c{rng_.Uniform(box.min.x, box.max.x), rng_.Uniform(box.min.y, box.max.y)};
+      const Vec2 c = draw();
       const float cl = clearance(c);
       if (cl > best) {
         best = cl;

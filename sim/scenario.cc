@@ -72,6 +72,7 @@ ScenarioConfig FromProto(const proto::Scenario& p) {
   c.target_spacing = p.has_target_spacing() ? p.target_spacing() : 2.0f * c.target_size;
   c.obstacle_size = p.obstacle_size();
   if (p.has_obstacle_region()) c.obstacle_region = ToRegion(p.obstacle_region());
+  c.obstacles_on_path = p.obstacles_on_path();
   for (const proto::StaticObstacle& o : p.static_obstacles()) {
     const float radius = o.has_radius() ? o.radius() : c.obstacle_size;
     // Drawn centres are placed every episode (Env::PlaceStaticObstacles).
@@ -184,6 +185,8 @@ Result<ScenarioConfig> Validate(const proto::Scenario& p, const TextProtoFile& w
                   "places the static obstacles; give their radii in static_obstacles");
     CheckRegion(c.obstacle_region, "obstacle_region", 0.0f, c.arena_half_width, check);
   }
+  check.Require(!c.obstacles_on_path || c.obstacle_region.set, "obstacles_on_path",
+                "draws obstacles per episode: it needs obstacle_region");
   for (int i = 0; i < p.static_obstacles_size() && check.ok(); ++i) {
     const std::string field = "static_obstacles[" + std::to_string(i) + "]";
     const Circle& circle = c.static_obstacles[i];

@@ -63,7 +63,8 @@ struct ScenarioConfig {
   std::vector<Circle> static_obstacles;
   // Per-episode layouts (scenario.proto): drawn when set, else the fixed points above.
   Region start_region, target_region, obstacle_region;
-  float target_spacing = 0;  // resolved: >= 2 * target_size
+  bool obstacles_on_path = false;  // drawn obstacles lie between the start and a target
+  float target_spacing = 0;        // resolved: >= 2 * target_size
   int num_dynamic_obstacles = 0;
   float obstacle_size = 0;
   int relocate_every = 0;

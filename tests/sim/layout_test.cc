@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 
 #include <algorithm>
+#include <cmath>
 #include <string>
 #include <vector>
 
@@ -73,16 +74,68 @@ TEST(LayoutTest, EveryEpisodeDrawsItsStartTargetsAndObstaclesInTheirRegionsAndAp
   }
 }
 
+// obstacles_on_path puts each drawn obstacle between the start and one of the targets, so a
+// drawn layout has something to go around; without it, obstacles anywhere in the region
+// rarely do.
+TEST(LayoutTest, ObstaclesOnThePathLieBetweenTheStartAndATarget) {
+  const std::string open =
+      "num_usvs: 4\nstart_jitter: 0.2\ntarget_size: 0.12\n"
+      "start_region { min { x: -0.6 y: -0.6 } max { x: 0.6 y: 0.6 } }\n"
+      "target_region { min { x: -0.85 y: -0.85 } max { x: 0.85 y: 0.85 } }\n"
+      "obstacle_region { min { x: -0.8 y: -0.8 } max { x: 0.8 y: 0.8 } }\n"
+      "static_obstacles { radius: 0.15 }\nstatic_obstacles { radius: 0.15 }\n";
+  // Whether c is 40-60 % of the way from the start to some target, within r of the line.
+  auto on_a_path = [](const WorldState& w, Vec2 c, float r) {
+    for (const Vec2& t : w.targets) {
+      const Vec2 d = t - w.start, e = c - w.start;
+      const float len2 = Norm2(d);
+      const float along = (e.x * d.x + e.y * d.y) / len2;
+      const float side = std::abs(e.x * d.y - e.y * d.x) / std::sqrt(len2);
+      if (along >= 0.4f - 1e-4f && along <= 0.6f + 1e-4f && side <= r + 1e-4f) return true;
+    }
+    return false;
+  };
+  for (const bool on_path : {false, true}) {
+    const ScenarioConfig cfg = Load(open + (on_path ? "obstacles_on_path: true\n" : ""));
+    Env env(cfg, 5, 0);
+    std::vector<float> obs(static_cast<size_t>(cfg.num_usvs) * env.obs_dim());
+    int between = 0;
+    for (int episode = 0; episode < 200; ++episode) {
+      env.Reset(obs.data());
+      const WorldState& w = env.state();
+      for (int o = 0; o < 2; ++o) {
+        const Obstacle& ob = w.obstacles[o];
+        ASSERT_TRUE(InBox(ob.pos, {-0.8f, -0.8f}, {0.8f, 0.8f})) << episode;
+        between += on_a_path(w, ob.pos, ob.radius) ? 1 : 0;
+      }
+    }
+    if (on_path) {
+      EXPECT_GT(between, 360) << "of 400 drawn obstacles";
+    } else {
+      EXPECT_LT(between, 200) << "of 400 drawn obstacles";
+    }
+  }
+  // It draws obstacles per episode only.
+  Result<ScenarioConfig> r = ScenarioFromText(
+      "num_usvs: 2\ntargets { x: 0.5 y: 0.5 }\ntargets { x: -0.5 y: 0.5 }\n"
+      "obstacles_on_path: true\n",
+      "s.textproto");
+  ASSERT_FALSE(r.ok());
+  EXPECT_NE(r.status().message().find("obstacles_on_path: draws obstacles per episode"),
+            std::string::npos)
+      << r.status().message();
+}
+
 // In a target region much wider than rho_c, independent draws would often put targets out of
 // radio range of all the others (two points of a 1.5 m square are further apart than 0.9 m
 // about a third of the time); every drawn set must be connected at rho_c.
 TEST(LayoutTest, DrawnTargetsAreConnectedAtTheCommunicationRange) {
   for (int k : {2, 4, 8}) {
-    const ScenarioConfig cfg = Load(
-        "num_usvs: " + std::to_string(k) +
-        "\nstart_jitter: 0.3\ntarget_size: 0.1\ntarget_spacing: 0.22\n"
-        "start_region { min { x: -0.5 y: -0.5 } max { x: 0.5 y: 0.5 } }\n"
-        "target_region { min { x: -0.85 y: -0.85 } max { x: 0.85 y: 0.85 } }\n");
+    const ScenarioConfig cfg =
+        Load("num_usvs: " + std::to_string(k) +
+             "\nstart_jitter: 0.3\ntarget_size: 0.1\ntarget_spacing: 0.22\n"
+             "start_region { min { x: -0.5 y: -0.5 } max { x: 0.5 y: 0.5 } }\n"
+             "target_region { min { x: -0.85 y: -0.85 } max { x: 0.85 y: 0.85 } }\n");
     Env env(cfg, 11, 0);
     std::vector<float> obs(static_cast<size_t>(cfg.num_usvs) * env.obs_dim());
     float widest = 0.0f;
