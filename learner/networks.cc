@@ -254,11 +254,11 @@ bool ReadParameters(torch::serialize::InputArchive& a, torch::nn::Module& m,
 }  // namespace
 
 Status LoadShapeChecked(torch::serialize::InputArchive& archive, const std::string& name,
-                        torch::nn::Module& net, const std::string& path) {
+                        torch::nn::Module& net, const std::string& path,
+                        const std::string& missing) {
   torch::serialize::InputArchive a;
   if (!archive.try_read(name, a)) {
-    return Status::BadInput(path + ": no network '" + name +
-                            "': a checkpoint of another kind of run");
+    return Status::BadInput(path + ": no network '" + name + "': " + missing);
   }
   std::vector<std::pair<torch::Tensor, torch::Tensor>> loaded;  // (parameter, its value)
   if (!ReadParameters(a, net, loaded)) {

@@ -64,8 +64,10 @@ Status SaveArchive(torch::serialize::OutputArchive& archive, const std::string& 
 // and other layer shapes or agent counts, and changing nothing then (Module::load would adopt
 // whatever the file has, and would detach a stack's parameters from `flat`). Torch's own
 // errors propagate.
+// `missing` says what a file without the network is.
 Status LoadShapeChecked(torch::serialize::InputArchive& archive, const std::string& name,
-                        torch::nn::Module& net, const std::string& path);
+                        torch::nn::Module& net, const std::string& path,
+                        const std::string& missing = "a checkpoint of another kind of run");
 
 // Scales each agent's gradients so that their norm over all of its network's parameters
 // is at most max_norm (torch's clip_grad_norm_, per agent). grads[i] is [K, ...].

@@ -461,13 +461,10 @@ Status SharedMaddpgTrainer::Load(const std::string& path, bool weights_only) {
         {"target_pooled_critic2", fresh->critic2 ? fresh->target_critic2.get() : nullptr}};
     for (const auto& [name, net] : nets) {
       if (net == nullptr) continue;
-      torch::serialize::InputArchive probe;
-      if (!ar.try_read(name, probe)) {
-        return Status::BadInput(path + ": no network '" + name +
-                                "': not a shared-actor trainer checkpoint of this run's kind ("
-                                "policy.shared, policy.attention, twin_critics)");
-      }
-      if (Status s = LoadShapeChecked(ar, name, *net, path); !s.ok()) return s;
+      const Status s = LoadShapeChecked(ar, name, *net, path,
+                                        "not a shared-actor trainer checkpoint of this run's kind "
+                                        "(policy.shared, policy.attention, twin_critics)");
+      if (!s.ok()) return s;
     }
     if (!weights_only) {
       torch::serialize::InputArchive ao, co;

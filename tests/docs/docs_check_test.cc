@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <regex>
 #include <set>
 #include <sstream>
@@ -130,22 +131,24 @@ TEST(DocsCheck, EveryRelativeLinkAndImageExists) {
 // lists must appear in the row.
 TEST(DocsCheck, CliDocsNameEveryCommandAndFlagOfHelpAndNoOther) {
   const std::vector<std::string> doc = Lines(Read(fs::path(FLOTILLA_SOURCE_DIR) / "docs/cli.md"));
-  std::vector<std::string> commands;
+  // Each command's --help, run once: a subcommand-less command's is the one its row needs.
+  std::map<std::string, std::string> commands;
   for (const std::string& c : SectionWords(Help("flotilla", ""), "Subcommands:")) {
-    const std::vector<std::string> subs = SectionWords(Help("flotilla", c), "Subcommands:");
-    if (subs.empty()) commands.push_back(c);
-    for (const std::string& s : subs) commands.push_back(c + " " + s);
+    const std::string help = Help("flotilla", c);
+    const std::vector<std::string> subs = SectionWords(help, "Subcommands:");
+    if (subs.empty()) commands[c] = help;
+    for (const std::string& s : subs) commands[c + " " + s] = Help("flotilla", c + " " + s);
   }
   ASSERT_GE(commands.size(), 12u);
   std::set<std::string> documented;
   for (const std::string& line : doc) {
     if (line.rfind("| `flotilla ", 0) != 0) continue;
     const std::string usage = line.substr(2, line.find(" | ") - 2);
-    for (const std::string& c : commands) {
+    for (const auto& [c, help_text] : commands) {
       const std::string head = "`flotilla " + c;
       if (usage.rfind(head, 0) == 0 && (usage[head.size()] == ' ' || usage[head.size()] == '`')) {
         documented.insert(c);
-        const std::set<std::string> help = HelpFlags(Help("flotilla", c));
+        const std::set<std::string> help = HelpFlags(help_text);
         EXPECT_EQ(Joined(Minus(Flags(usage), help)), "")
             << "docs/cli.md names flags that `flotilla " << c << " --help` does not have";
         EXPECT_EQ(Joined(Minus(help, Flags(line))), "")
@@ -153,7 +156,7 @@ TEST(DocsCheck, CliDocsNameEveryCommandAndFlagOfHelpAndNoOther) {
       }
     }
   }
-  for (const std::string& c : commands) {
+  for (const auto& [c, help_text] : commands) {
     EXPECT_EQ(documented.count(c), 1u) << "`flotilla " << c << "` has no row in docs/cli.md";
   }
 }
