@@ -1,5 +1,6 @@
-# Protobuf schemas: scenario and experiment configs, exported policies, checkpoint manifests.
-add_library(flotilla_idl STATIC options.proto scenario.proto experiment.proto policy.proto checkpoint.proto)
+# Protobuf schemas: scenario, experiment and job files, exported policies, checkpoint manifests.
+add_library(flotilla_idl STATIC options.proto scenario.proto experiment.proto policy.proto checkpoint.proto
+  job.proto)
 protobuf_generate(TARGET flotilla_idl LANGUAGE cpp)
 target_include_directories(flotilla_idl PUBLIC ${CMAKE_CURRENT_BINARY_DIR}/..)
 target_link_libraries(flotilla_idl PUBLIC protobuf::libprotobuf)

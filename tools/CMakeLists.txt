@@ -3,6 +3,7 @@
 #   cli/      `flotilla` and its user commands (train supervisor, eval, render, plot, top);
 #   bench/    `flotilla bench ...` (the only tools code that may use LibTorch);
 #   chaos/    `flotilla soak`, its fault schedule and its books;
+#   job/      `flotilla job`: job files, their runner and the results it writes;
 #   netns/    network-namespace hosts (the cluster tests, `flotilla soak`, `flotilla bench scale`).
 # `flotilla` is the only target that links every part.
 add_library(flotilla_process STATIC process/metrics_exporter.cc process/process_setup.cc)
@@ -30,7 +31,8 @@ add_library(flotilla_tools STATIC
   cli/train_command.cc cli/train_supervisor.cc cli/trajectory.cc
   bench/bench_actor_command.cc bench/bench_command.cc bench/bench_learner_command.cc
   bench/bench_scale_command.cc bench/bench_transport_command.cc bench/per_second_rate.cc
-  chaos/chaos_schedule.cc chaos/soak_account.cc chaos/soak_command.cc)
+  chaos/chaos_schedule.cc chaos/soak_account.cc chaos/soak_command.cc
+  job/job_command.cc job/job_report.cc job/job_runner.cc job/job_spec.cc)
 target_link_libraries(flotilla_tools PUBLIC flotilla_actor flotilla_learner flotilla_netns
                       flotilla_process nlohmann_json::nlohmann_json PkgConfig::CAIRO)
 target_compile_options(flotilla_tools PRIVATE ${FLOTILLA_WARNINGS})

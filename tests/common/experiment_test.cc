@@ -141,5 +141,33 @@ TEST(ExperimentTest, EveryShippedExperimentLoadsAndNamesAnExistingScenario) {
   EXPECT_GE(found, 4);
 }
 
+// A derived experiment is its base with its own fields: what runs and what a checkpoint
+// compares (`text`) is the merged configuration, and a bad field is named in the file that
+// writes it.
+TEST(ExperimentTest, ADerivedExperimentIsTheMergedConfiguration) {
+  testing::TempDir dir;
+  const std::string base = Write(dir, "learner {\n  trainer { batch_size: 64 }\n}\n");
+  std::filesystem::rename(base, dir.path() + "/base.textproto");
+  const std::string child = dir.path() + "/child.textproto";
+  std::ofstream(child) << "base_file: \"base.textproto\"\nname: \"c\"\n"
+                       << "learner { trainer { gamma: 0.9 } }\n";
+  Result<ExperimentConfig> e = LoadExperiment(child);
+  ASSERT_TRUE(e.ok()) << e.status().message();
+  EXPECT_EQ(e.value().name, "c");
+  EXPECT_EQ(e.value().learner.trainer.batch_size, 64);
+  EXPECT_DOUBLE_EQ(e.value().learner.trainer.gamma, 0.9);
+  EXPECT_NE(e.value().text.find("batch_size: 64"), std::string::npos) << e.value().text;
+  EXPECT_EQ(e.value().text.find("base_file"), std::string::npos) << e.value().text;
+  // The base's scenario_file (absolute here) is the scenario of the derived experiment.
+  EXPECT_EQ(e.value().scenario_path,
+            std::string(FLOTILLA_SOURCE_DIR) + "/deploy/configs/paper_2usv.textproto");
+  std::ofstream(dir.path() + "/base.textproto", std::ios::app) << "actor {\n  envs: 0\n}\n";
+  Result<ExperimentConfig> bad = LoadExperiment(child);
+  ASSERT_FALSE(bad.ok());
+  EXPECT_NE(bad.status().message().find(dir.path() + "/base.textproto:7: actor.envs"),
+            std::string::npos)
+      << bad.status().message();
+}
+
 }  // namespace
 }  // namespace flotilla

@@ -52,7 +52,8 @@ TEST(ScenarioTest, DefaultsAreThePapersValues) {
 // and targets loads to the same values in every other field. Both come from scenario.proto
 // (FromProto); the field counts make a new field fail here until it is added to both.
 TEST(ScenarioTest, DefaultScenarioIsAFileThatSetsNothingElse) {
-  EXPECT_EQ(proto::Scenario::descriptor()->field_count(), 37)
+  // 38 with base_file, which the file reader merges away (common/textproto.h).
+  EXPECT_EQ(proto::Scenario::descriptor()->field_count(), 38)
       << "a new scenario field: read it in FromProto (sim/scenario.cc) and compare it here";
   EXPECT_EQ(proto::Reward::descriptor()->field_count(), 7);
   Result<ScenarioConfig> r = ScenarioFromText(kValid, "s.textproto");

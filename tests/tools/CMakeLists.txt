@@ -21,3 +21,10 @@ flotilla_test(soak_books_test
 flotilla_test(train_supervisor_test
   SOURCES cli/train_supervisor_test.cc ${PROJECT_SOURCE_DIR}/tools/cli/train_supervisor.cc
   LIBS flotilla_learner)
+flotilla_test(job_test
+  SOURCES job/job_spec_test.cc job/job_report_test.cc
+          ${PROJECT_SOURCE_DIR}/tools/job/job_spec.cc ${PROJECT_SOURCE_DIR}/tools/job/job_report.cc
+  LIBS flotilla_common flotilla_idl flotilla_test_support nlohmann_json::nlohmann_json)
+flotilla_test(job_command_test SOURCES job/job_command_test.cc
+  LIBS flotilla_common flotilla_test_support nlohmann_json::nlohmann_json LABELS dds)
+add_dependencies(job_command_test flotilla flotilla-learner flotilla-actor)

@@ -17,6 +17,8 @@ void AddPlotCommand(CLI::App& app, int* exit_code);
 void AddTopCommand(CLI::App& app, int* exit_code);
 // `flotilla dds-config`: the cluster template filled for one host.
 void AddDdsConfigCommand(CLI::App& app, int* exit_code);
+// `flotilla job`: an experiment pipeline from a job file (tools/job/).
+void AddJobCommand(CLI::App& app, int* exit_code);
 // `flotilla soak`: a training run under chaos (kills, a cut link) and its books.
 void AddSoakCommand(CLI::App& app, int* exit_code);
 // `flotilla bench`; the benchmarks below register under it.

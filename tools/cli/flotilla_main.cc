@@ -23,6 +23,7 @@ int Run(int argc, char** argv) {
   flotilla::tools::AddPlotCommand(app, &exit_code);
   flotilla::tools::AddTopCommand(app, &exit_code);
   flotilla::tools::AddDdsConfigCommand(app, &exit_code);
+  flotilla::tools::AddJobCommand(app, &exit_code);
   flotilla::tools::AddSoakCommand(app, &exit_code);
   CLI::App* bench = flotilla::tools::AddBenchCommand(app, &exit_code);
   flotilla::tools::AddBenchActorCommand(*bench, &exit_code);
