@@ -30,7 +30,7 @@ bool IsAggregate(const nlohmann::json& line) { return line.value("aggregate", ""
 
 std::string Number(double v) {
   char buf[64];
-  if (std::fabs(v) >= 1e6) {
+  if (std::fabs(v) >= 1e5) {
     std::snprintf(buf, sizeof(buf), "%.2f M", v / 1e6);
   } else if (std::fabs(v) >= 100) {
     std::snprintf(buf, sizeof(buf), "%.0f", v);

@@ -398,9 +398,12 @@ Status JobRunner::WriteResults() const {
   md << "# " << spec_.title << "\n\n";
   if (!spec_.text.empty()) md << spec_.text << "\n\n";
   md << "Written by `flotilla job " << fs::path(spec_.path).filename().string() << "` on " << date
-     << (commit.empty() ? "" : " at commit " + commit) << "; " << spec_.episodes
-     << " evaluation episodes from seed " << spec_.eval_seed
-     << " per row, every controller of a scenario on the same episodes.\n";
+     << (commit.empty() ? "" : " at commit " + commit);
+  if (!spec_.tables.empty()) {
+    md << "; " << spec_.episodes << " evaluation episodes from seed " << spec_.eval_seed
+       << " per row, every controller of a scenario on the same episodes";
+  }
+  md << ".\n";
   all["date"] = date;
   all["commit"] = commit;
   all["tables"] = nlohmann::ordered_json::array();

@@ -55,6 +55,8 @@ TEST(JobReportTest, BenchRowsGiveTheMedianEveryRunAndShares) {
             "| learner | share | 50 % | 75, 25, 50 |");
   EXPECT_EQ(BenchRow("sim", "steps", {{{"env_steps_per_s", 6.78e6}}}, "env_steps_per_s", ""),
             "| sim | steps | 6.78 M | 6.78 M |");
+  EXPECT_EQ(BenchRow("actor", "steps", {{{"env_steps_per_s", 755767.0}}}, "env_steps_per_s", ""),
+            "| actor | steps | 0.76 M | 0.76 M |");
   EXPECT_NE(BenchRow("sim", "steps", runs, "missing", "").find("no run reported missing"),
             std::string::npos);
 }
