@@ -96,10 +96,11 @@ SweepValue SweepOf(const std::vector<nlohmann::json>& lines, const std::string& 
       aggregate = &l;
     } else {
       worst = std::min(worst, l.value(metric, worst));
-      if (lines.size() == 1) v.value = l.value(metric, 0.0);
     }
   }
   if (aggregate == nullptr) {
+    // One controller's line: it is its own value, interval and worst seed.
+    v.value = lines.empty() ? 0.0 : lines[0].value(metric, 0.0);
     v.low = v.high = v.worst = v.value;
     return v;
   }

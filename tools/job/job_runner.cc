@@ -276,7 +276,8 @@ Status JobRunner::Train(const JobRunSpec& r, uint64_t seed) {
 }
 
 Status JobRunner::Evaluate(const JobEvalSpec& e) const {
-  for (const std::string& p : PolicyPaths(e)) {
+  const std::vector<std::string> policy_paths = PolicyPaths(e);
+  for (const std::string& p : policy_paths) {
     if (!fs::exists(p)) {
       return Status::BadInput(p + ": no such policy (did run '" + e.run +
                               "' end? its train.log says why not)");
@@ -286,7 +287,7 @@ Status JobRunner::Evaluate(const JobEvalSpec& e) const {
   Result<std::string> out = Capture(args);
   if (!out.ok()) return out.status();
   // One line per policy, and the aggregate after several.
-  const size_t policies = e.run.empty() ? 1 : PolicyPaths(e).size();
+  const size_t policies = e.run.empty() ? 1 : policy_paths.size();
   const size_t expected = policies + (policies > 1 ? 1 : 0);
   size_t lines = 0;
   std::istringstream in(out.value());
@@ -372,9 +373,11 @@ Status JobRunner::Run() {
       ++other_steps_;
     }
   }
-  if (Status st = WriteResults(); !st.ok()) return st;
+  Result<EvalLines> evals = ReadEvaluations();
+  if (!evals.ok()) return evals.status();
+  if (Status st = WriteResults(evals.value()); !st.ok()) return st;
   for (const JobSweepSpec& s : spec_.sweeps) {
-    if (Status st = WriteSweep(s); !st.ok()) return st;
+    if (Status st = WriteSweep(s, evals.value()); !st.ok()) return st;
   }
   for (const JobCurveSpec& c : spec_.curves) {
     if (Status st = WriteCurve(c); !st.ok()) return st;
@@ -388,7 +391,23 @@ Status JobRunner::Run() {
   return Status::Ok();
 }
 
-Status JobRunner::WriteResults() const {
+Result<JobRunner::EvalLines> JobRunner::ReadEvaluations() const {
+  EvalLines all;
+  for (const JobTableSpec& t : spec_.tables) {
+    for (const JobBlockSpec& b : t.blocks) {
+      for (const JobEvalSpec& e : b.evals) {
+        const std::string cache = EvalCache(e);
+        if (all.count(cache) != 0) continue;
+        Result<std::vector<nlohmann::json>> lines = ReadLines(cache);
+        if (!lines.ok()) return lines.status();
+        all[cache] = std::move(lines).value();
+      }
+    }
+  }
+  return all;
+}
+
+Status JobRunner::WriteResults(const EvalLines& evals) const {
   std::ostringstream md;
   nlohmann::ordered_json all = {{"job", spec_.name}, {"file", spec_.path}};
   const std::time_t now = std::time(nullptr);
@@ -414,15 +433,14 @@ Status JobRunner::WriteResults() const {
     nlohmann::ordered_json jt = {{"title", t.title}, {"rows", nlohmann::ordered_json::array()}};
     for (const JobBlockSpec& b : t.blocks) {
       for (const JobEvalSpec& e : b.evals) {
-        Result<std::vector<nlohmann::json>> lines = ReadLines(EvalCache(e));
-        if (!lines.ok()) return lines.status();
+        const std::vector<nlohmann::json>& lines = evals.at(EvalCache(e));
         std::vector<std::string> names;
         if (const JobRunSpec* run = spec_.FindRun(e.run)) {
           for (uint64_t seed : run->seeds) {
             names.push_back(e.run + "-s" + std::to_string(seed) + " (" + e.policy_file + ")");
           }
         }
-        for (const std::string& row : EvalRows(e.label, names, lines.value(), e.seed_rows)) {
+        for (const std::string& row : EvalRows(e.label, names, lines, e.seed_rows)) {
           md << row << "\n";
         }
         jt["rows"].push_back({{"each", b.each},
@@ -430,7 +448,7 @@ Status JobRunner::WriteResults() const {
                               {"run", e.run},
                               {"policy_file", e.policy_file},
                               {"scenario_file", e.scenario},
-                              {"evaluations", Ordered(lines.value())}});
+                              {"evaluations", Ordered(lines)}});
       }
     }
     all["tables"].push_back(std::move(jt));
@@ -462,7 +480,7 @@ Status JobRunner::WriteResults() const {
   return WriteFileAtomically(out_ + "/results.json", all.dump(1) + "\n");
 }
 
-Status JobRunner::WriteSweep(const JobSweepSpec& s) const {
+Status JobRunner::WriteSweep(const JobSweepSpec& s, const EvalLines& evals) const {
   const JobTableSpec& t = spec_.tables.at(s.table);
   const std::string stem = out_ + "/" + Stem(s.out);
   std::ostringstream dat, gp;
@@ -470,9 +488,7 @@ Status JobRunner::WriteSweep(const JobSweepSpec& s) const {
   for (const JobBlockSpec& b : t.blocks) {
     dat << b.each;
     for (const JobEvalSpec& e : b.evals) {
-      Result<std::vector<nlohmann::json>> lines = ReadLines(EvalCache(e));
-      if (!lines.ok()) return lines.status();
-      const SweepValue v = SweepOf(lines.value(), s.metric);
+      const SweepValue v = SweepOf(evals.at(EvalCache(e)), s.metric);
       dat << " " << v.value << " " << v.low << " " << v.high << " " << v.worst;
     }
     dat << "\n";
@@ -490,18 +506,18 @@ Status JobRunner::WriteSweep(const JobSweepSpec& s) const {
              ? "set yrange [0:1.05]\n"
              : "")
      << "plot ";
-  const std::vector<JobEvalSpec>& evals = t.blocks.at(0).evals;
-  for (size_t i = 0; i < evals.size(); ++i) {
+  const std::vector<JobEvalSpec>& controllers = t.blocks.at(0).evals;
+  for (size_t i = 0; i < controllers.size(); ++i) {
     const size_t col = 2 + 4 * i;
     gp << (i ? ", \\\n     " : "") << data << " ";
-    if (evals[i].run.empty()) {
+    if (controllers[i].run.empty()) {
       gp << "using 1:" << col << " with linespoints lw 2 lc " << i + 1 << " title "
-         << GnuplotQuote(evals[i].label);
+         << GnuplotQuote(controllers[i].label);
     } else {
       gp << "using 1:" << col << ":" << col + 1 << ":" << col + 2 << " with yerrorlines lw 2 lc "
-         << i + 1 << " title " << GnuplotQuote(evals[i].label + " (IQM, 95 % CI)") << ", " << data
-         << " using 1:" << col + 3 << " with linespoints dt 2 lc " << i + 1 << " title "
-         << GnuplotQuote(evals[i].label + " (worst seed)");
+         << i + 1 << " title " << GnuplotQuote(controllers[i].label + " (IQM, 95 % CI)") << ", "
+         << data << " using 1:" << col + 3 << " with linespoints dt 2 lc " << i + 1 << " title "
+         << GnuplotQuote(controllers[i].label + " (worst seed)");
     }
   }
   gp << "\n";

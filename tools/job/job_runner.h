@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdio>
 #include <functional>
+#include <map>
 #include <string>
 #include <vector>
 
@@ -48,9 +49,12 @@ class JobRunner {
   Status Train(const JobRunSpec& r, uint64_t seed);
   Status Evaluate(const JobEvalSpec& e) const;
   Status Bench(const JobBenchSpec& b) const;
+  // Every evaluation's cached lines, by cache file, read once for the results and the sweeps.
+  using EvalLines = std::map<std::string, std::vector<nlohmann::json>>;
   Result<std::vector<nlohmann::json>> ReadLines(const std::string& path) const;
-  Status WriteResults() const;
-  Status WriteSweep(const JobSweepSpec& s) const;
+  Result<EvalLines> ReadEvaluations() const;
+  Status WriteResults(const EvalLines& evals) const;
+  Status WriteSweep(const JobSweepSpec& s, const EvalLines& evals) const;
   Status WriteCurve(const JobCurveSpec& c) const;
   Status WriteRender(const JobRenderSpec& r) const;
   double MinutesLeft(size_t from) const;
