@@ -40,6 +40,7 @@ PACKAGES=(
   cyclonedds-dev cyclonedds-tools
   libeigen3-dev
   libtorch-dev libopenblas0-pthread libblas-dev
+  libgloo-dev  # the headers of c10d's Gloo process group (data-parallel learners)
   libprotobuf-dev protobuf-compiler
   libcli11-dev
   libgtest-dev libgmock-dev libbenchmark-dev

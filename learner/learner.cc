@@ -115,10 +115,14 @@ Status Learner::Run(const std::atomic<bool>& stop) {
     checkpointed_at = trainer.updates();
   }
   auto last_status = start, last_metrics = start, last_flip = start;
-  while (!stop) {
+  while (true) {
     const double wall = since_start();
-    if (options_.max_updates > 0 && trainer.updates() >= options_.max_updates) break;
-    if (options_.max_minutes > 0 && wall >= options_.max_minutes * 60) break;
+    // In a data-parallel group the loop stops every rank at the same update.
+    if (stop || (options_.max_updates > 0 && trainer.updates() >= options_.max_updates) ||
+        (options_.max_minutes > 0 && wall >= options_.max_minutes * 60)) {
+      loop.RequestStop();
+    }
+    if (loop.stopped()) break;
     Result<bool> stepped = loop.Step(std::chrono::milliseconds(100));
     if (!stepped.ok()) return stepped.status();
     if (stepped.value()) {

@@ -42,7 +42,7 @@ struct WorkerState {
 }  // namespace
 
 struct MaddpgTrainer::Impl {
-  Impl(const TrainerSettings& c, const EnvSpec& s)
+  Impl(const TrainerSettings& c, const EnvSpec& s, GradientReducer* g)
       : config(c),
         shape(s),
         k(s.num_agents),
@@ -56,7 +56,9 @@ struct MaddpgTrainer::Impl {
         actor_opt({actors->flat}, torch::optim::AdamOptions(c.actor_lr)),
         critic_opt({critics->flat}, torch::optim::AdamOptions(c.critic_lr)),
         workers(std::max(1, std::min(c.threads, c.batch_size))),
-        pool(workers) {
+        pool(workers),
+        group(g),
+        global_batch(static_cast<double>(c.batch_size) * (g != nullptr ? g->world_size() : 1)) {
     HardUpdate(*target_actors, *actors);
     HardUpdate(*target_critics, *critics);
     const int64_t b = c.batch_size;
@@ -127,7 +129,7 @@ struct MaddpgTrainer::Impl {
                     {actions.data() + w.begin * ActRow(), act, ActRow()}, n, w.critic_in.data());
     const AgentRows& in = w.critic_rows;
     const float* q = w.critic_pass.Forward(critics->flat.data_ptr<float>(), in);
-    const double b = static_cast<double>(config.batch_size);
+    const double b = global_batch;
     w.loss = 0;
     for (int64_t j = 0; j < k; ++j) {
       for (int64_t i = 0; i < n; ++i) {
@@ -162,7 +164,7 @@ struct MaddpgTrainer::Impl {
     const MlpPass::FirstLayerExtra own{{w.delta.data(), n * act, act}, act, own_action_offset};
     const AgentRows& in = w.critic_rows;
     const float* q = w.critic_pass.Forward(critics->flat.data_ptr<float>(), in, &own);
-    const double b = static_cast<double>(config.batch_size);
+    const double b = global_batch;
     const double l2 = config.action_l2 / (b * static_cast<double>(act));
     w.loss = 0;
     for (int64_t at = 0; at < k * n; ++at) {
@@ -194,6 +196,17 @@ struct MaddpgTrainer::Impl {
       worker_grads.push_back(((*w).*grad).data_ptr<float>());
       loss += w->loss;
     }
+    if (group != nullptr) {
+      // The ranks' shares summed: every rank then takes the same step. On a failure the
+      // networks stay as they are and the loop stops on the group's status.
+      const size_t n = static_cast<size_t>(params.numel());
+      reduced.assign(n, 0.0f);
+      for (const float* g : worker_grads) {
+        for (size_t i = 0; i < n; ++i) reduced[i] += g[i];
+      }
+      if (!group->AllReduceSum(reduced.data(), n).ok()) return loss;
+      worker_grads.assign(1, reduced.data());
+    }
     ClippedAdamStep(opt, params, worker_grads, config.grad_clip);
     return loss;
   }
@@ -208,14 +221,18 @@ struct MaddpgTrainer::Impl {
   ParallelFor pool;
   std::vector<std::unique_ptr<WorkerState>> state;
   std::vector<const float*> worker_grads;  // Step's: each worker's gradient, in worker order
+  GradientReducer* group;                  // the data-parallel group, or none
+  double global_batch;                     // the rows of one update over every rank
+  std::vector<float> reduced;              // Step's: the gradient summed over the ranks
   std::vector<int64_t> own_action_offset;  // where agent i's action sits in critic i's input
   std::vector<float> obs, actions, rewards, next_obs, terminal;  // the sampled batch
   std::vector<uint64_t> versions;
   int64_t updates = 0;
 };
 
-MaddpgTrainer::MaddpgTrainer(const TrainerSettings& settings, const EnvSpec& spec)
-    : impl_(std::make_unique<Impl>(settings, spec)) {}
+MaddpgTrainer::MaddpgTrainer(const TrainerSettings& settings, const EnvSpec& spec,
+                             GradientReducer* group)
+    : impl_(std::make_unique<Impl>(settings, spec, group)) {}
 
 Status MaddpgTrainer::Save(const std::string& path, FileDigest* digest) const {
   torch::serialize::OutputArchive ar;
@@ -244,7 +261,7 @@ Status MaddpgTrainer::Save(const std::string& path, FileDigest* digest) const {
 
 Status MaddpgTrainer::Load(const std::string& path, bool weights_only) {
   // Load into a fresh trainer state and swap it in only when everything fitted.
-  auto fresh = std::make_unique<Impl>(impl_->config, impl_->shape);
+  auto fresh = std::make_unique<Impl>(impl_->config, impl_->shape, impl_->group);
   try {
     torch::serialize::InputArchive ar;
     ar.load_from(path);
@@ -297,6 +314,7 @@ UpdateStats MaddpgTrainer::Update(ReplayTable& table, uint64_t version) {
       m.Step(&Impl::CriticGrads, &WorkerState::critic_grad, m.critics->flat, m.critic_opt) / k;
   stats.actor_loss =
       m.Step(&Impl::ActorGrads, &WorkerState::actor_grad, m.actors->flat, m.actor_opt) / k;
+  if (m.group != nullptr && !m.group->status().ok()) return stats;  // the group failed
   SoftUpdate(*m.target_actors, *m.actors, m.config.tau);
   SoftUpdate(*m.target_critics, *m.critics, m.config.tau);
   ++m.updates;

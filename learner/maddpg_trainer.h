@@ -9,6 +9,7 @@
 #include "common/experiment.h"
 #include "common/policy_params.h"
 #include "common/status.h"
+#include "learner/gradient_reducer.h"
 #include "learner/replay_table.h"
 #include "learner/trainer.h"
 #include "learner/update_loop.h"
@@ -21,11 +22,15 @@ namespace flotilla::learner {
 // path of Update(): ReplayTable.Sample -> preallocated tensors -> per worker, on its rows:
 // target actions -> TD targets -> critic gradients ; summed, clipped per agent, Adam step
 // -> per worker: actor gradients through the updated critics ; the same -> soft target
-// updates.
+// updates. In a data-parallel group each rank samples batch_size rows of its own shard and
+// the gradients are summed over the ranks (GradientReducer) before the Adam step.
 class MaddpgTrainer : public ReplayTrainer {
  public:
   // Settings as learner.trainer (idl/experiment.proto); networks start from settings.seed.
-  MaddpgTrainer(const TrainerSettings& settings, const EnvSpec& spec);
+  // `group`, when given, must outlive the trainer; settings.batch_size is then one rank's
+  // share of the update's rows.
+  MaddpgTrainer(const TrainerSettings& settings, const EnvSpec& spec,
+                GradientReducer* group = nullptr);
   ~MaddpgTrainer() override;
   MaddpgTrainer(const MaddpgTrainer&) = delete;
   MaddpgTrainer& operator=(const MaddpgTrainer&) = delete;

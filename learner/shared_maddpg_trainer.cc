@@ -190,7 +190,7 @@ torch::Tensor Present(const torch::Tensor& obs) {
 }  // namespace
 
 struct SharedMaddpgTrainer::Impl {
-  Impl(const TrainerSettings& c, const EnvSpec& s, const EntityLayout& l)
+  Impl(const TrainerSettings& c, const EnvSpec& s, const EntityLayout& l, GradientReducer* g)
       : config(c),
         shape(s),
         layout(l),
@@ -207,7 +207,8 @@ struct SharedMaddpgTrainer::Impl {
         actor_opt(actor->parameters(), torch::optim::AdamOptions(c.actor_lr)),
         critic_opt(CriticParameters(), torch::optim::AdamOptions(c.critic_lr)),
         workers(std::max(1, std::min(c.threads, c.batch_size))),
-        pool(workers) {
+        pool(workers),
+        group(g) {
     const size_t b = static_cast<size_t>(c.batch_size), k = static_cast<size_t>(s.num_agents);
     obs.resize(b * k * s.obs_dim);
     next_obs.resize(obs.size());
@@ -247,11 +248,14 @@ struct SharedMaddpgTrainer::Impl {
   double last_actor_loss = 0;  // reported on the updates that policy_delay skips
   int workers;
   ParallelFor pool;
+  GradientReducer* group;      // the data-parallel group, or none
+  std::vector<float> reduced;  // Step's: the gradients of every parameter, one flat buffer
 
   // Each worker takes rows [B w / W, B (w + 1) / W) of the batch; loss(w, begin, n) is its
   // share of a loss already divided by the whole batch's count. Their gradients of `params`
   // are summed in worker order (so the result does not depend on timing), clipped and
-  // stepped. Returns the summed loss.
+  // stepped. In a group the ranks' sums are summed too, as one buffer per network group;
+  // on a failure nothing steps. Returns the summed loss.
   template <class Loss>
   double Step(const std::vector<torch::Tensor>& params, torch::optim::Adam& opt, Loss loss) {
     std::vector<std::vector<torch::Tensor>> grads(static_cast<size_t>(workers));
@@ -273,16 +277,38 @@ struct SharedMaddpgTrainer::Impl {
       if (w == 0) continue;
       for (size_t i = 0; i < params.size(); ++i) grads[0][i].add_(grads[w][i]);
     }
+    if (group != nullptr && !SumOverRanks(grads[0])) return total;
     for (size_t i = 0; i < params.size(); ++i) params[i].mutable_grad() = grads[0][i];
     torch::nn::utils::clip_grad_norm_(params, config.grad_clip);
     opt.step();
     return total;
   }
+
+  // grads (contiguous, as autograd returns them) summed over the ranks in place, through
+  // one buffer; false if the group failed.
+  bool SumOverRanks(std::vector<torch::Tensor>& grads) {
+    size_t n = 0;
+    for (const torch::Tensor& g : grads) n += static_cast<size_t>(g.numel());
+    reduced.resize(n);
+    size_t at = 0;
+    for (const torch::Tensor& g : grads) {
+      const torch::Tensor c = g.contiguous();
+      std::copy_n(c.data_ptr<float>(), c.numel(), reduced.data() + at);
+      at += static_cast<size_t>(c.numel());
+    }
+    if (!group->AllReduceSum(reduced.data(), n).ok()) return false;
+    at = 0;
+    for (torch::Tensor& g : grads) {
+      g = torch::from_blob(reduced.data() + at, g.sizes(), torch::kFloat32).clone();
+      at += static_cast<size_t>(g.numel());
+    }
+    return true;
+  }
 };
 
 SharedMaddpgTrainer::SharedMaddpgTrainer(const TrainerSettings& settings, const EnvSpec& spec,
-                                         const EntityLayout& entities)
-    : impl_(std::make_unique<Impl>(settings, spec, entities)) {
+                                         const EntityLayout& entities, GradientReducer* group)
+    : impl_(std::make_unique<Impl>(settings, spec, entities, group)) {
   HardUpdate(*impl_->target_actor, *impl_->actor);
   HardUpdate(*impl_->target_critic, *impl_->critic);
   if (impl_->critic2) HardUpdate(*impl_->target_critic2, *impl_->critic2);
@@ -312,8 +338,11 @@ UpdateStats SharedMaddpgTrainer::Update(ReplayTable& table, uint64_t version) {
   const torch::Tensor r = m.Batch(m.rewards, 1).squeeze(-1);
   const torch::Tensor done = m.Batch(m.terminal, 1).squeeze(-1);
   const torch::Tensor mask = Present(o);
-  // Losses are means over the whole batch's USV rows, whichever worker computes a share.
-  const double present = std::max(1.0, mask.sum().item<double>());
+  // Losses are means over the whole batch's USV rows (every rank's, in a group), whichever
+  // worker computes a share.
+  float rows_present = mask.sum().item<float>();
+  if (m.group != nullptr && !m.group->AllReduceSum(&rows_present, 1).ok()) return stats;
+  const double present = std::max(1.0, static_cast<double>(rows_present));
   auto rows = [](const torch::Tensor& t, int64_t begin, int64_t n) {
     return t.narrow(0, begin, n);
   };
@@ -363,11 +392,13 @@ UpdateStats SharedMaddpgTrainer::Update(ReplayTable& table, uint64_t version) {
       const torch::Tensor q_mu = m.critic->Head(m.critic->Self(torch::cat({ob, mu}, -1)), pool);
       return (-q_mu.sum() + m.config.action_l2 * mu.pow(2).mean(-1).sum()) / present;
     });
+    if (m.group != nullptr && !m.group->status().ok()) return stats;
     SoftUpdate(*m.target_actor, *m.actor, m.config.tau);
     SoftUpdate(*m.target_critic, *m.critic, m.config.tau);
     if (m.critic2) SoftUpdate(*m.target_critic2, *m.critic2, m.config.tau);
   }
   stats.actor_loss = m.last_actor_loss;
+  if (m.group != nullptr && !m.group->status().ok()) return stats;  // nothing stepped after it
   ++m.updates;
   return stats;
 }
@@ -448,7 +479,7 @@ Status SharedMaddpgTrainer::Save(const std::string& path, FileDigest* digest) co
 Status SharedMaddpgTrainer::Load(const std::string& path, bool weights_only) {
   // Load into a fresh state and swap it in only when every network has this run's shapes
   // (Module::load adopts whatever sizes the file has).
-  auto fresh = std::make_unique<Impl>(impl_->config, impl_->shape, impl_->layout);
+  auto fresh = std::make_unique<Impl>(impl_->config, impl_->shape, impl_->layout, impl_->group);
   try {
     torch::serialize::InputArchive ar;
     ar.load_from(path);

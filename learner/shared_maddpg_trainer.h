@@ -9,6 +9,7 @@
 #include "common/experiment.h"
 #include "common/policy_params.h"
 #include "common/status.h"
+#include "learner/gradient_reducer.h"
 #include "learner/replay_table.h"
 #include "learner/trainer.h"
 
@@ -29,15 +30,17 @@ namespace flotilla::learner {
 // targets -> critic loss, clipped Adam step -> actor loss through the critic with each agent's
 // own action replaced by the actor's, clipped Adam step -> soft target updates. Autograd does
 // the gradients (the per-agent trainer's hand-written passes assume a fixed K); settings.threads
-// workers each take a share of the batch, their gradients summed in worker order.
+// workers each take a share of the batch, their gradients summed in worker order; in a
+// data-parallel group each rank samples batch_size rows of its own shard and the gradients
+// are summed over the ranks (GradientReducer) before each Adam step.
 class SharedMaddpgTrainer : public ReplayTrainer {
  public:
   // Settings as learner.trainer (idl/experiment.proto); critic_hidden's first width is the
   // encoders', the rest the head's. Networks start from settings.seed. With
   // settings.attention > 0 the actor is set-based over `entities` (policy.attention), which
-  // must then be non-empty.
+  // must then be non-empty. `group`, when given, must outlive the trainer.
   SharedMaddpgTrainer(const TrainerSettings& settings, const EnvSpec& spec,
-                      const EntityLayout& entities = {});
+                      const EntityLayout& entities = {}, GradientReducer* group = nullptr);
   ~SharedMaddpgTrainer() override;
   SharedMaddpgTrainer(const SharedMaddpgTrainer&) = delete;
   SharedMaddpgTrainer& operator=(const SharedMaddpgTrainer&) = delete;

@@ -6,6 +6,7 @@
 
 #include "common/policy_params.h"
 #include "common/status.h"
+#include "learner/gradient_reducer.h"
 #include "learner/rate_limiter.h"
 #include "learner/replay_table.h"
 #include "learner/trainer.h"
@@ -17,7 +18,10 @@ namespace flotilla::learner {
 // the rate limiter allows a sample, sample and update, and every publish_every updates
 // publish the actors as version = update count. Data path of Step(): RateLimiter.AwaitSample
 // -> ReplayTrainer.Update(ReplayTable) -> RateLimiter.Sampled -> PublishPolicy. Its parts
-// come in through the constructor and must outlive it; it runs on one thread.
+// come in through the constructor and must outlive it; it runs on one thread. In a
+// data-parallel group every rank's loop updates in lockstep: each Step first sums the ranks'
+// votes (not ready to sample, stop asked), so all update or none, and all stop at the same
+// update; every check_every updates the ranks prove they hold the same actors.
 class TrainingLoop : public UpdateLoop {
  public:
   struct Parts {
@@ -25,6 +29,8 @@ class TrainingLoop : public UpdateLoop {
     RateLimiter* limiter;
     ReplayTrainer* trainer;
     PublishPolicy publish;
+    GradientReducer* group = nullptr;  // the trainer's data-parallel group, or none
+    int64_t check_every = 1000;        // updates between the group's agreement checks
   };
 
   // `version`: the policy version in force (a resumed run's).
@@ -35,6 +41,9 @@ class TrainingLoop : public UpdateLoop {
   Result<bool> Step(std::chrono::milliseconds timeout) override;
   // Publishes the current actors as version = update count (at start and at the end).
   Status PublishNow() override;
+  bool stopped() const override {
+    return parts_.group == nullptr ? stop_requested_ : group_stopped_;
+  }
 
   int64_t updates() const override { return parts_.trainer->updates(); }
   uint64_t version() const override { return version_; }
@@ -45,6 +54,7 @@ class TrainingLoop : public UpdateLoop {
   const int publish_every_;
   uint64_t version_;
   UpdateStats stats_;
+  bool group_stopped_ = false;  // the group agreed to stop
 };
 
 }  // namespace flotilla::learner

@@ -33,6 +33,13 @@ class UpdateLoop {
   virtual int64_t updates() const = 0;
   virtual uint64_t version() const = 0;
   virtual const UpdateStats& last_stats() const = 0;
+  // Asks the loop to stop. A lone learner's stops at once; in a data-parallel group the ask
+  // travels with the next Step, after which every rank's loop has stopped at one update.
+  virtual void RequestStop() { stop_requested_ = true; }
+  virtual bool stopped() const { return stop_requested_; }
+
+ protected:
+  bool stop_requested_ = false;
 };
 
 }  // namespace flotilla::learner

@@ -5,6 +5,10 @@ flotilla_test(learner_test
           evaluator_test.cc episode_assembler_test.cc reinforce_trainer_test.cc
           ingest_journal_test.cc mlp_pass_test.cc shared_maddpg_trainer_test.cc set_actor_test.cc
   LIBS flotilla_learner flotilla_test_support)
+# Two real processes (the test and a forked peer) in one Gloo group on loopback.
+flotilla_test(learner_group_test
+  SOURCES learner_group_test.cc
+  LIBS flotilla_learner flotilla_test_support)
 flotilla_test(learner_process_test
   SOURCES learner_process_test.cc
   LIBS flotilla_dds flotilla_policy flotilla_test_support

@@ -1,0 +1,30 @@
+#pragma once
+
+#include <cstddef>
+#include <cstdint>
+
+#include "common/status.h"
+
+namespace flotilla::learner {
+
+// What a trainer needs of a data-parallel group of learners: each rank computes its share of
+// the global batch's loss gradient on the rows it sampled from its own replay shard, and
+// every rank then steps with their sum, so the networks stay identical. Without a group (one
+// learner) a trainer has none. A failure stays: every later call returns it at once, and the
+// trainer leaves its networks as they are, for the loop to stop on status().
+class GradientReducer {
+ public:
+  virtual ~GradientReducer() = default;
+  virtual int rank() const = 0;
+  virtual int world_size() const = 0;
+  // Replaces data[0, n) on every rank by its sum over the ranks, the same bits on each. A
+  // rank gone or silent past the group's timeout is an error naming it; the run must stop.
+  virtual Status AllReduceSum(float* data, size_t n) = 0;
+  // Whether every rank holds the same `digest` (of its parameters, after `updates`
+  // updates); an error names the first rank whose digest differs from rank 0's.
+  virtual Status CheckAgreement(uint64_t digest, int64_t updates) = 0;
+  // The first failure of any call, or ok.
+  virtual Status status() const = 0;
+};
+
+}  // namespace flotilla::learner
