@@ -80,8 +80,10 @@ void ApfController::Act(const Env& env, const float* /*obs*/, float* actions) {
     // Scale (not clip per axis) into the action box, so the force keeps its direction.
     const float over = std::max({std::fabs(a.x), std::fabs(a.y), 1.0f});
     a = (1.0f / over) * a;
-    actions[2 * i] = a.x;
-    actions[2 * i + 1] = a.y;
+    // The env takes actions in its episode's frame (canonical_frame); APF plans in the world's.
+    const Vec2 f = env.frame().ToFrame(a);
+    actions[2 * i] = f.x;
+    actions[2 * i + 1] = f.y;
   }
 }
 

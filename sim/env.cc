@@ -38,6 +38,7 @@ Env::Env(const ScenarioConfig& cfg, uint64_t seed, uint64_t index)
   for (int i = 0; i < cfg.num_dynamic_obstacles; ++i) {
     world_.obstacles.push_back({{}, cfg.obstacle_size, {}, true});
   }
+  if (cfg.canonical_frame) framed_ = world_;
 }
 
 void Env::PlaceTargets() {
@@ -215,7 +216,45 @@ void Env::Reset(float* obs) {
   metrics_.Clear();
   info_ = StepInfo();
   UpdateAssignmentAndGraph(FixedCount<0>{});
-  obs_.Write(world_, obs);
+  ChooseFrame();
+  Observe(obs);
+}
+
+void Env::ChooseFrame() {
+  frame_ = SquareFrame();
+  if (!cfg_.canonical_frame) return;
+  Vec2 centroid;
+  for (const Vec2& t : world_.targets) centroid += t;
+  centroid = (1.0f / static_cast<float>(world_.targets.size())) * centroid;
+  frame_ = SquareFrame::Facing(centroid - world_.start);
+}
+
+void Env::Observe(float* obs) {
+  if (!cfg_.canonical_frame) {
+    obs_.Write(world_, obs);
+    return;
+  }
+  // The assignment and the links depend on distances only, which the frame keeps.
+  const WorldState& w = world_;
+  WorldState& f = framed_;
+  f.pos.resize(w.pos.size());
+  f.vel.resize(w.vel.size());
+  f.targets.resize(w.targets.size());
+  f.obstacles = w.obstacles;
+  for (size_t i = 0; i < w.pos.size(); ++i) {
+    f.pos[i] = frame_.ToFrame(w.pos[i]);
+    f.vel[i] = frame_.ToFrame(w.vel[i]);
+  }
+  for (size_t t = 0; t < w.targets.size(); ++t) f.targets[t] = frame_.ToFrame(w.targets[t]);
+  for (Obstacle& o : f.obstacles) {
+    o.pos = frame_.ToFrame(o.pos);
+    o.vel = frame_.ToFrame(o.vel);
+  }
+  f.assigned = w.assigned;
+  f.graph = w.graph;
+  f.step = w.step;
+  f.start = frame_.ToFrame(w.start);
+  obs_.Write(f, obs);
 }
 
 void Env::ResetTo(const std::vector<Vec2>& usv_pos, const std::vector<Vec2>& targets, float* obs) {
@@ -227,15 +266,16 @@ void Env::ResetTo(const std::vector<Vec2>& usv_pos, const std::vector<Vec2>& tar
                 world_.targets.begin());
   }
   UpdateAssignmentAndGraph(FixedCount<0>{});
-  obs_.Write(world_, obs);
+  ChooseFrame();
+  Observe(obs);
 }
 
 template <class N>
 void Env::ApplyForces(N fixed, const float* actions) {
   const int k = Count(fixed, cfg_.num_usvs);
   for (int i = 0; i < k; ++i) {
-    force_[i] = {cfg_.force_scale * Clip(actions[2 * i]),
-                 cfg_.force_scale * Clip(actions[2 * i + 1])};
+    const Vec2 a{Clip(actions[2 * i]), Clip(actions[2 * i + 1])};
+    force_[i] = cfg_.force_scale * (cfg_.canonical_frame ? frame_.ToWorld(a) : a);
   }
   if (cfg_.contact_force <= 0.0f) return;
   // MPE's soft contact: f = c * (pa - pb)/|pa - pb| * logaddexp(0, -(d - dmin)/k) * k.
@@ -382,7 +422,7 @@ StepResult Env::StepFixed(N fixed, const float* actions, float* obs, float* rewa
   result.truncated = !result.terminal && world_.step >= cfg_.max_steps;
   // An episode succeeds when it ends with the targets taken (or ended because of it).
   if (result.done()) metrics_.success = success;
-  obs_.Write(world_, obs);
+  Observe(obs);
   return result;
 }
 

@@ -7,6 +7,7 @@
 #include "sim/assignment.h"
 #include "sim/observation.h"
 #include "sim/scenario.h"
+#include "sim/square_frame.h"
 #include "sim/step_info.h"
 #include "sim/world_state.h"
 
@@ -21,6 +22,8 @@ struct StepResult {
 // One simulated world of K USVs. Data path per step:
 // actions -> forces (+ contact) -> integrate (old velocity moves, then damping, force, cap)
 // -> obstacles drift/relocate -> assignment + comm graph -> rewards -> metrics -> observations.
+// With canonical_frame the actions come in, and the observations go out, in the episode's
+// frame (frame()); everything else is in the world's.
 // Owns its RNG, seeded from (seed, index); all buffers are sized in the constructor, so
 // Reset() and Step() never allocate.
 class Env {
@@ -45,6 +48,10 @@ class Env {
   const ScenarioConfig& config() const { return cfg_; }
   const WorldState& state() const { return world_; }
   const StepInfo& last_info() const { return info_; }
+  // The frame observations and actions are in this episode: the identity, or with
+  // canonical_frame the one facing from the start to the targets' centroid. A controller
+  // that reads the world maps its actions into it (ToFrame).
+  const SquareFrame& frame() const { return frame_; }
   // The current episode so far (complete once Step() reported done).
   const EpisodeMetrics& metrics() const { return metrics_; }
 
@@ -63,6 +70,10 @@ class Env {
   void MoveObstacles();
   template <class N>
   void UpdateAssignmentAndGraph(N fixed);
+  // frame_ for this episode's start and targets (the identity without canonical_frame).
+  void ChooseFrame();
+  // Writes the observations of the world as seen in frame_.
+  void Observe(float* obs);
 
   const ScenarioConfig& cfg_;
   Rng rng_;
@@ -72,6 +83,8 @@ class Env {
   std::vector<float> cost_;
   StepInfo info_;
   EpisodeMetrics metrics_;
+  SquareFrame frame_;
+  WorldState framed_;  // canonical_frame: the world mapped into frame_, for the observer
 };
 
 }  // namespace flotilla::sim

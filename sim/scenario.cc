@@ -73,6 +73,7 @@ ScenarioConfig FromProto(const proto::Scenario& p) {
   c.obstacle_size = p.obstacle_size();
   if (p.has_obstacle_region()) c.obstacle_region = ToRegion(p.obstacle_region());
   c.obstacles_on_path = p.obstacles_on_path();
+  c.canonical_frame = p.canonical_frame();
   for (const proto::StaticObstacle& o : p.static_obstacles()) {
     const float radius = o.has_radius() ? o.radius() : c.obstacle_size;
     // Drawn centres are placed every episode (Env::PlaceStaticObstacles).
@@ -187,6 +188,8 @@ Result<ScenarioConfig> Validate(const proto::Scenario& p, const TextProtoFile& w
   }
   check.Require(!c.obstacles_on_path || c.obstacle_region.set, "obstacles_on_path",
                 "draws obstacles per episode: it needs obstacle_region");
+  check.Require(!c.canonical_frame || c.observation == ScenarioConfig::Observation::kSlots,
+                "canonical_frame", "maps the SLOTS observation: set observation: SLOTS");
   for (int i = 0; i < p.static_obstacles_size() && check.ok(); ++i) {
     const std::string field = "static_obstacles[" + std::to_string(i) + "]";
     const Circle& circle = c.static_obstacles[i];
@@ -323,10 +326,12 @@ Result<ScenarioConfig> ValidateMix(const proto::Scenario& p, const TextProtoFile
                       n == proto::Scenario::kObservedObstaclesFieldNumber ||
                       n == proto::Scenario::kAgentSlotsFieldNumber ||
                       n == proto::Scenario::kRewardFieldNumber ||
+                      n == proto::Scenario::kCanonicalFrameFieldNumber ||
                       n == proto::Scenario::kMixScenarioFilesFieldNumber,
                   f->name(),
                   "a mix takes its world from its members: it may set only name, observation, "
-                  "observed_neighbours, observed_obstacles, agent_slots and reward");
+                  "observed_neighbours, observed_obstacles, agent_slots, canonical_frame and "
+                  "reward");
   }
   if (!check.ok()) return Status::BadInput(check.error());
   const size_t slash = source.find_last_of('/');
@@ -353,6 +358,7 @@ Result<ScenarioConfig> ValidateMix(const proto::Scenario& p, const TextProtoFile
     if (p.has_observation()) m.set_observation(p.observation());
     if (p.has_observed_neighbours()) m.set_observed_neighbours(p.observed_neighbours());
     if (p.has_observed_obstacles()) m.set_observed_obstacles(p.observed_obstacles());
+    if (p.has_canonical_frame()) m.set_canonical_frame(p.canonical_frame());
     // Field by field: what the mix's reward sets replaces the member's, the rest stays.
     if (p.has_reward()) m.mutable_reward()->MergeFrom(p.reward());
     m.clear_agent_slots();
