@@ -291,15 +291,15 @@ struct SharedMaddpgTrainer::Impl {
     for (const torch::Tensor& g : grads) n += static_cast<size_t>(g.numel());
     reduced.resize(n);
     size_t at = 0;
-    for (const torch::Tensor& g : grads) {
-      const torch::Tensor c = g.contiguous();
-      std::copy_n(c.data_ptr<float>(), c.numel(), reduced.data() + at);
-      at += static_cast<size_t>(c.numel());
+    for (torch::Tensor& g : grads) {
+      g = g.contiguous();
+      std::copy_n(g.data_ptr<float>(), g.numel(), reduced.data() + at);
+      at += static_cast<size_t>(g.numel());
     }
     if (!group->AllReduceSum(reduced.data(), n).ok()) return false;
     at = 0;
-    for (torch::Tensor& g : grads) {
-      g = torch::from_blob(reduced.data() + at, g.sizes(), torch::kFloat32).clone();
+    for (torch::Tensor& g : grads) {  // back into the same tensors: no new ones per update
+      std::copy_n(reduced.data() + at, g.numel(), g.data_ptr<float>());
       at += static_cast<size_t>(g.numel());
     }
     return true;
