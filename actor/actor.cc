@@ -2,10 +2,12 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cstring>
 #include <thread>
 
+#include "common/dds/topics.h"
 #include "common/log.h"
 #include "sim/env_spec.h"
 
@@ -24,8 +26,11 @@ Result<std::unique_ptr<Actor>> Actor::Create(const dds::Domain& domain,
       scenario, settings, options.actor_id,
       [self](dds::OwnedBatch b) { self->sender_->Enqueue(std::move(b)); });
   const EnvSpec& spec = a->rollout_->spec();
+  const int shards = std::max(options.learner_replicas, 1);
+  const std::string shard = dds::ShardPartition(
+      options.run, static_cast<int>(options.actor_id % static_cast<uint32_t>(shards)), shards);
   auto sender = dds::TransitionSender::Create(
-      domain, options.run, options.actor_id, spec, static_cast<int>(settings.write_timeout_ms),
+      domain, shard, options.actor_id, spec, static_cast<int>(settings.write_timeout_ms),
       static_cast<size_t>(settings.memory_cap_mb) << 20, options.incarnation, /*retain=*/true);
   if (!sender.ok()) return sender.status();
   a->sender_ = std::move(sender).value();
@@ -42,7 +47,7 @@ Result<std::unique_ptr<Actor>> Actor::Create(const dds::Domain& domain,
   if (!status.ok()) return status.status();
   a->status_ = std::move(status).value();
   // The learner publishes its status every second: three missed ones mean it is gone.
-  auto learner = dds::LearnerStatusReader::Open(domain, options.run, std::chrono::seconds(3),
+  auto learner = dds::LearnerStatusReader::Open(domain, shard, std::chrono::seconds(3),
                                                 options.actor_id, options.incarnation);
   if (!learner.ok()) return learner.status();
   a->learner_status_ = std::move(learner).value();

@@ -24,6 +24,9 @@ struct ActorOptions {
   std::string host;       // reported in ActorStatus
   // This life's id, stamped on every TransitionBatch (the main draws it at start; nonzero).
   uint64_t incarnation = 0;
+  // The learner group's size (learner.replicas): the transitions go to, and the
+  // acknowledgements and pacing come from, rank actor_id mod learner_replicas.
+  int learner_replicas = 1;
 };
 
 // One flotilla-actor process: Rollout (envs + policy + exploration + batching) feeding a

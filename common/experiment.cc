@@ -78,6 +78,7 @@ ExperimentConfig FromProto(const proto::Experiment& p, const std::string& source
   s.trainer.target_noise = t.target_noise();
   s.trainer.target_noise_clip = t.target_noise_clip();
   s.trainer.policy_delay = static_cast<int>(t.policy_delay());
+  s.trainer.preactivation_l2 = t.preactivation_l2();
   s.trainer.threads = static_cast<int>(l.threads());
   s.trainer.seed = l.seed();
   s.publish_every = static_cast<int>(l.publish_every());
@@ -89,6 +90,7 @@ ExperimentConfig FromProto(const proto::Experiment& p, const std::string& source
   s.checkpoint_every = l.checkpoint_every();
   s.checkpoint_replay = l.checkpoint_replay();
   s.validation_path = resolve(l.validation_scenario_file());
+  s.replicas = static_cast<int>(l.replicas());
   google::protobuf::TextFormat::PrintToString(p, &c.text);
   return c;
 }
@@ -154,6 +156,11 @@ void Validate(const proto::Experiment& p, FieldChecker& check) {
                 "learner.trainer.target_noise", "must be a finite number >= 0");
   check.Require(t.target_noise_clip() > 0 && std::isfinite(t.target_noise_clip()),
                 "learner.trainer.target_noise_clip", "must be a finite number > 0");
+  check.Require(t.preactivation_l2() >= 0 && std::isfinite(t.preactivation_l2()),
+                "learner.trainer.preactivation_l2", "must be a finite number >= 0");
+  check.Require(t.preactivation_l2() == 0 || p.policy().shared(),
+                "learner.trainer.preactivation_l2",
+                "needs policy.shared: true (the shared-actor trainer has it)");
   check.Require(t.policy_delay() >= 1 && t.policy_delay() <= 1000, "learner.trainer.policy_delay",
                 "must be in 1..1000");
   check.Require(!(l.publish_every() < 1), "learner.publish_every", "must be >= 1");
@@ -161,6 +168,14 @@ void Validate(const proto::Experiment& p, FieldChecker& check) {
   check.Require(!(l.eval_episodes() < 1), "learner.eval_episodes", "must be >= 1");
   check.Require(l.metrics_period_s() > 0, "learner.metrics_period_s", "must be > 0");
   check.Require(!(l.threads() < 1 || l.threads() > 64), "learner.threads", "must be in 1..64");
+  check.Require(!(l.replicas() < 1 || l.replicas() > 64), "learner.replicas", "must be in 1..64");
+  check.Require(l.replicas() < 1 || t.batch_size() % l.replicas() == 0, "learner.replicas",
+                "must divide learner.trainer.batch_size (" + std::to_string(t.batch_size()) +
+                    "): each rank samples batch_size / replicas rows per update");
+  check.Require(l.replicas() == 1 || t.algorithm() != proto::TrainerProto::REINFORCE,
+                "learner.replicas",
+                "must be 1 for REINFORCE (it learns from whole episodes "
+                "of one learner's actors)");
   if (t.algorithm() == proto::TrainerProto::REINFORCE) {
     check.Require(x.warmup_steps() == 0, "actor.exploration.warmup_steps",
                   "must be 0 for REINFORCE: it learns only from its own policy's actions");

@@ -61,6 +61,7 @@ struct TrainerSettings {
   bool twin_critics = false;          // TD3 options (shared actor only)
   float target_noise = 0, target_noise_clip = 0;
   int policy_delay = 0;
+  double preactivation_l2 = 0;  // shared actor only
   int threads = 0;    // learner.threads
   uint64_t seed = 0;  // learner.seed
 };
@@ -80,6 +81,7 @@ struct LearnerSettings {
   bool checkpoint_replay = false;
   // learner.validation_scenario_file, resolved against the experiment file's folder; "" = none
   std::string validation_path;
+  int replicas = 1;  // learner processes in the data-parallel group
 };
 
 // One entry of curriculum.

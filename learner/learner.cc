@@ -1,6 +1,7 @@
 #include "learner/learner.h"
 
 #include <chrono>
+#include <optional>
 #include <utility>
 
 #include "common/log.h"
@@ -20,8 +21,8 @@ Learner::Learner(const sim::ScenarioConfig& scenario, const ExperimentConfig& ex
       reporter_(
           {parts_.trainer.get(), parts_.loop.get(), parts_.replay.get(), parts_.limiter.get(),
            parts_.episodes.get(), parts_.io.batches.get(), parts_.durable.get(), &parts_.before},
-          {options.run, options.incarnation, options.host}, parts_.io.publish_status,
-          parts_.io.take_actor_status) {}
+          {options.run, options.incarnation, options.host, options.rank, options.world_size},
+          parts_.io.publish_status, parts_.io.take_actor_status) {}
 
 Learner::~Learner() {
   // A batch still arriving must find every part it is written into.
@@ -47,6 +48,7 @@ Status Learner::ExportPolicy(const PolicyParams& params) {
 }
 
 Status Learner::TakeEval(EvalResult e) {
+  if (!parts_.best) return Status::Ok();
   Result<bool> kept = parts_.best->Offer(e, Meta());
   if (!kept.ok()) return kept.status();
   e.params = {};  // the records need the score only
@@ -127,7 +129,7 @@ Status Learner::Run(const std::atomic<bool>& stop) {
     if (!stepped.ok()) return stepped.status();
     if (stepped.value()) {
       const int64_t u = trainer.updates();
-      if (u % s.eval_every == 0) {
+      if (u % s.eval_every == 0 && parts_.evaluator) {
         PolicyParams policy = trainer.Policy();
         if (Status e = ExportPolicy(policy); !e.ok()) return e;
         parts_.evaluator->Request(std::move(policy), loop.version());
@@ -136,7 +138,8 @@ Status Learner::Run(const std::atomic<bool>& stop) {
         PeriodicCheckpoint(wall, &checkpointed_at);
       }
     }
-    if (std::optional<EvalResult> e = parts_.evaluator->TakeResult()) {
+    if (std::optional<EvalResult> e =
+            parts_.evaluator ? parts_.evaluator->TakeResult() : std::nullopt) {
       if (Status t = TakeEval(std::move(*e)); !t.ok()) return t;
       progress_->Write(reporter_.Record("eval", since_start()));
     }
@@ -165,14 +168,16 @@ Status Learner::Run(const std::atomic<bool>& stop) {
     }
   }
   if (Status p = loop.PublishNow(); !p.ok()) return p;
-  // The final evaluation judges the final policy; an older one still running is dropped.
-  if (Status t = TakeEval(parts_.evaluator->EvaluateNow(trainer.Policy(), loop.version()));
-      !t.ok()) {
-    return t;
+  if (parts_.evaluator) {
+    // The final evaluation judges the final policy; an older one still running is dropped.
+    if (Status t = TakeEval(parts_.evaluator->EvaluateNow(trainer.Policy(), loop.version()));
+        !t.ok()) {
+      return t;
+    }
+    const BestPolicy& best = *parts_.best;
+    log::Info("best evaluated policy: version {} (success {:.3f}, USV collisions {:.3f}) in {}",
+              best.version(), best.success_rate(), best.usv_collision_rate(), best.path());
   }
-  const BestPolicy& best = *parts_.best;
-  log::Info("best evaluated policy: version {} (success {:.3f}, USV collisions {:.3f}) in {}",
-            best.version(), best.success_rate(), best.usv_collision_rate(), best.path());
   const double wall = since_start();
   if (checkpointed_at != trainer.updates()) {
     if (Status c = Checkpoint(wall); !c.ok()) return c;

@@ -13,6 +13,7 @@
 #include "learner/durable_ingest.h"
 #include "learner/episode_assembler.h"
 #include "learner/evaluator.h"
+#include "learner/gradient_reducer.h"
 #include "learner/learner_io.h"
 #include "learner/learner_reporter.h"
 #include "learner/progress.h"
@@ -38,6 +39,9 @@ struct LearnerOptions {
   // This life's id, sent with every PolicyWeights version (the main draws it at start).
   uint64_t incarnation = 0;
   std::string host;  // reported in LearnerStatus
+  // Where this process stands in its data-parallel group (the builder sets them from it).
+  int rank = 0;
+  int world_size = 1;
 };
 
 // The parts of a learner: made from the experiment by Learner::Create (learner_builder.cc),
@@ -51,8 +55,8 @@ struct LearnerParts {
   std::unique_ptr<UpdateLoop> loop;  // publishes through io.publish_policy
   std::unique_ptr<Checkpointer> checkpoints;
   std::unique_ptr<DurableIngest> durable;  // io.batches' sink
-  std::unique_ptr<Evaluator> evaluator;
-  std::optional<BestPolicy> best;  // RUN_DIR/best_policy.pb
+  std::unique_ptr<Evaluator> evaluator;    // none on ranks > 0 of a group
+  std::optional<BestPolicy> best;          // RUN_DIR/best_policy.pb (with the evaluator)
   std::unique_ptr<CsvLogger> metrics;
   RunCounters before;  // what the run did before this process resumed it (zeros if fresh)
   LearnerIo io;
@@ -72,13 +76,14 @@ class Learner {
  public:
   // Builds the parts from the experiment over `domain` (learner_builder.cc). `progress`
   // receives the console/--json records and must outlive the Learner, as must `validation`
-  // when given: the scenario evaluations run on instead of `scenario`.
-  static Result<std::unique_ptr<Learner>> Create(const dds::Domain& domain,
-                                                 const sim::ScenarioConfig& scenario,
-                                                 const ExperimentConfig& experiment,
-                                                 const LearnerOptions& options,
-                                                 ProgressLogger* progress,
-                                                 const sim::ScenarioConfig* validation = nullptr);
+  // when given (the scenario evaluations run on instead of `scenario`) and `group`, this
+  // process's data-parallel group of learner.replicas ranks when there are more than one:
+  // each rank trains on its shard, rank 0 alone publishes weights, evaluates and writes
+  // RUN_DIR's policy files, and rank r > 0 keeps its checkpoint in RUN_DIR/rank-r.
+  static Result<std::unique_ptr<Learner>> Create(
+      const dds::Domain& domain, const sim::ScenarioConfig& scenario,
+      const ExperimentConfig& experiment, const LearnerOptions& options, ProgressLogger* progress,
+      const sim::ScenarioConfig* validation = nullptr, GradientReducer* group = nullptr);
   // `scenario` and `progress` must outlive the Learner.
   Learner(const sim::ScenarioConfig& scenario, const ExperimentConfig& experiment,
           const LearnerOptions& options, ProgressLogger* progress, LearnerParts parts);

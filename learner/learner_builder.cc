@@ -5,10 +5,12 @@
 #include <cerrno>
 #include <cstring>
 #include <memory>
+#include <string>
 #include <utility>
 
 #include "common/dds/actor_status.h"
 #include "common/dds/learner_status.h"
+#include "common/dds/topics.h"
 #include "common/dds/transition_ingest.h"
 #include "common/dds/weights_publisher.h"
 #include "common/log.h"
@@ -77,16 +79,26 @@ Status StartFrom(const LearnerOptions& options, LearnerParts* p, IngestState* re
 
 }  // namespace
 
-Result<std::unique_ptr<Learner>> Learner::Create(const dds::Domain& domain,
-                                                 const sim::ScenarioConfig& scenario,
-                                                 const ExperimentConfig& experiment,
-                                                 const LearnerOptions& options,
-                                                 ProgressLogger* progress,
-                                                 const sim::ScenarioConfig* validation) {
+Result<std::unique_ptr<Learner>> Learner::Create(
+    const dds::Domain& domain, const sim::ScenarioConfig& scenario,
+    const ExperimentConfig& experiment, const LearnerOptions& given, ProgressLogger* progress,
+    const sim::ScenarioConfig* validation, GradientReducer* group) {
   const LearnerSettings& s = experiment.learner;
+  const int world = group != nullptr ? group->world_size() : 1;
+  if (world != s.replicas) {
+    return Status::BadInput("learner.replicas is " + std::to_string(s.replicas) +
+                            " but this learner's group has " + std::to_string(world) +
+                            " rank(s): start learner.replicas ranks with the same experiment");
+  }
+  LearnerOptions options = given;
+  options.rank = group != nullptr ? group->rank() : 0;
+  options.world_size = world;
+  // Each rank samples its share of the global batch from its own shard.
+  TrainerSettings trainer_settings = s.trainer;
+  trainer_settings.batch_size = s.trainer.batch_size / world;
   const bool on_policy = s.trainer.algorithm == TrainerSettings::Algorithm::kReinforce;
   if (!on_policy) {  // REINFORCE has no rate limiter
-    if (Status v = RateLimiter::Validate(s.limiter, s.trainer.batch_size); !v.ok()) {
+    if (Status v = RateLimiter::Validate(s.limiter, trainer_settings.batch_size); !v.ok()) {
       return v.Prefixed("learner.");
     }
   }
@@ -96,6 +108,13 @@ Result<std::unique_ptr<Learner>> Learner::Create(const dds::Domain& domain,
   }
   ConfigureComputeThreads(1);  // per op; learner.threads workers split each batch
   if (Status d = MakeDirectory(options.run_dir, "run directory"); !d.ok()) return d;
+  if (options.rank > 0) {
+    // The same networks as rank 0's, with this rank's shard: its own checkpoint and journal.
+    options.run_dir += "/rank-" + std::to_string(options.rank);
+    if (Status d = MakeDirectory(options.run_dir, "rank directory"); !d.ok()) return d;
+  }
+  // This rank's actors and its acknowledgements to them travel in its shard's partition.
+  const std::string shard = dds::ShardPartition(options.run, options.rank, world);
   const EnvSpec spec = sim::MakeEnvSpec(scenario);
   if ((spec.num_agents != scenario.num_usvs || !scenario.mix.empty()) && !s.trainer.shared) {
     return Status::BadInput("scenario '" + scenario.name +
@@ -113,17 +132,19 @@ Result<std::unique_ptr<Learner>> Learner::Create(const dds::Domain& domain,
   ReinforceTrainer* reinforce = nullptr;
   if (on_policy) {
     p.episodes = std::make_unique<EpisodeAssembler>(spec, s.trainer.gamma);
-    auto t = std::make_unique<ReinforceTrainer>(s.trainer, spec);
+    auto t = std::make_unique<ReinforceTrainer>(trainer_settings, spec);
     reinforce = t.get();
     p.trainer = std::move(t);
   } else {
     p.replay = std::make_unique<ReplayTable>(spec, s.replay_capacity, s.seed);
-    p.limiter = std::make_unique<RateLimiter>(s.limiter, s.trainer.batch_size);
+    // Per shard: with batch_size / R samples per update, each rank's ratio of samples to
+    // its inserts is the run's, and the lockstep updates let the slowest shard pace them all.
+    p.limiter = std::make_unique<RateLimiter>(s.limiter, trainer_settings.batch_size);
     std::unique_ptr<ReplayTrainer> t;
     if (s.trainer.shared) {
-      t = std::make_unique<SharedMaddpgTrainer>(s.trainer, spec, entities);
+      t = std::make_unique<SharedMaddpgTrainer>(trainer_settings, spec, entities, group);
     } else {
-      t = std::make_unique<MaddpgTrainer>(s.trainer, spec);
+      t = std::make_unique<MaddpgTrainer>(trainer_settings, spec, group);
     }
     replay_trainer = t.get();
     p.trainer = std::move(t);
@@ -142,9 +163,8 @@ Result<std::unique_ptr<Learner>> Learner::Create(const dds::Domain& domain,
     if (Status d = MakeDirectory(checkpoint_dir, "checkpoint folder"); !d.ok()) return d;
   }
   if (options.resume) {
-    if (Status st =
-            p.durable->Resume(std::move(restored), options.run, p.checkpoints->manifest_path(),
-                              &ledger, &p.before.transitions_received);
+    if (Status st = p.durable->Resume(std::move(restored), shard, p.checkpoints->manifest_path(),
+                                      &ledger, &p.before.transitions_received);
         !st.ok()) {
       return st;
     }
@@ -152,13 +172,18 @@ Result<std::unique_ptr<Learner>> Learner::Create(const dds::Domain& domain,
     return st;
   }
 
-  auto weights = dds::WeightsPublisher::Create(domain, options.run, options.incarnation);
-  if (!weights.ok()) return weights.status();
-  std::shared_ptr<dds::WeightsPublisher> publisher = std::move(weights).value();
-  p.io.publish_policy = [publisher](const PolicyParams& params, uint64_t version) {
-    return publisher->Publish(params, version);
-  };
-  auto status = dds::LearnerStatusWriter::Create(domain, options.run);
+  if (options.rank == 0) {
+    auto weights = dds::WeightsPublisher::Create(domain, options.run, options.incarnation);
+    if (!weights.ok()) return weights.status();
+    std::shared_ptr<dds::WeightsPublisher> publisher = std::move(weights).value();
+    p.io.publish_policy = [publisher](const PolicyParams& params, uint64_t version) {
+      return publisher->Publish(params, version);
+    };
+  } else {
+    // Rank 0 publishes the group's weights (every rank holds the same).
+    p.io.publish_policy = [](const PolicyParams&, uint64_t) { return Status::Ok(); };
+  }
+  auto status = dds::LearnerStatusWriter::Create(domain, shard);
   if (!status.ok()) return status.status();
   std::shared_ptr<dds::LearnerStatusWriter> status_writer = std::move(status).value();
   p.io.publish_status = [status_writer](const flotilla_msg_LearnerStatus& st) {
@@ -177,14 +202,17 @@ Result<std::unique_ptr<Learner>> Learner::Create(const dds::Domain& domain,
                                             s.trainer.episodes_per_update, p.before.policy_version);
   } else {
     p.loop = std::make_unique<TrainingLoop>(
-        TrainingLoop::Parts{p.replay.get(), p.limiter.get(), replay_trainer, p.io.publish_policy},
+        TrainingLoop::Parts{p.replay.get(), p.limiter.get(), replay_trainer, p.io.publish_policy,
+                            group},
         s.publish_every, p.before.policy_version);
   }
-  p.evaluator = std::make_unique<Evaluator>(validation != nullptr ? *validation : scenario,
-                                            s.eval_episodes, s.eval_seed);
-  auto best = BestPolicy::Open(options.run_dir + "/best_policy.pb", options.resume);
-  if (!best.ok()) return best.status();
-  p.best = std::move(best).value();
+  if (options.rank == 0) {
+    p.evaluator = std::make_unique<Evaluator>(validation != nullptr ? *validation : scenario,
+                                              s.eval_episodes, s.eval_seed);
+    auto best = BestPolicy::Open(options.run_dir + "/best_policy.pb", options.resume);
+    if (!best.ok()) return best.status();
+    p.best = std::move(best).value();
+  }
   auto metrics = CsvLogger::Open(options.run_dir + "/metrics.csv", options.resume);
   if (!metrics.ok()) return metrics.status();
   p.metrics = std::move(metrics).value();
@@ -192,8 +220,8 @@ Result<std::unique_ptr<Learner>> Learner::Create(const dds::Domain& domain,
   // Last: from here on batches arrive, into parts that all exist.
   DurableIngest* durable = p.durable.get();
   auto ingest = dds::TransitionIngest::Start(
-      domain, options.run, spec,
-      [durable](const flotilla_msg_TransitionBatch& b) { durable->Accept(b); }, std::move(ledger));
+      domain, shard, spec, [durable](const flotilla_msg_TransitionBatch& b) { durable->Accept(b); },
+      std::move(ledger));
   if (!ingest.ok()) return ingest.status();
   p.io.batches = std::make_unique<DdsBatchSource>(std::move(ingest).value());
   return std::make_unique<Learner>(scenario, experiment, options, progress, std::move(p));

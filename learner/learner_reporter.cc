@@ -63,6 +63,8 @@ ProgressRecord LearnerReporter::Record(const std::string& event, double wall_s) 
   ProgressRecord r;
   r.event = event;
   r.incarnation = id_.incarnation;
+  r.rank = id_.rank;
+  r.world_size = id_.world_size;
   r.wall_s = s_.before->training_s + wall_s;
   r.updates = s_.trainer->updates();
   r.policy_version = s_.loop->version();
@@ -120,6 +122,8 @@ void LearnerReporter::PublishStatus() {
   st.incarnation = id_.incarnation;
   st.host = const_cast<char*>(id_.host.c_str());
   st.pid = static_cast<int32_t>(getpid());
+  st.rank = static_cast<uint32_t>(id_.rank);
+  st.world_size = static_cast<uint32_t>(id_.world_size);
   st.updates = static_cast<uint64_t>(s_.trainer->updates());
   st.policy_version = s_.loop->version();
   st.transitions_received = TransitionsReceived();

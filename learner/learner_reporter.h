@@ -25,6 +25,8 @@ struct LearnerIdentity {
   std::string run;
   uint64_t incarnation = 0;
   std::string host;
+  int rank = 0;  // in its data-parallel group
+  int world_size = 1;
 };
 
 // The learner's reports. Data path: the parts it reads (trainer, loop, replay table, limiter

@@ -89,6 +89,11 @@ std::string ProgressRecord::ToJson() const {
   nlohmann::ordered_json j;  // in this order on the line: the event first
   j["event"] = event;
   j["incarnation"] = incarnation;
+  if (world_size > 1 || event == "group") {
+    j["rank"] = rank;
+    j["world_size"] = world_size;
+  }
+  if (event == "group") j["store_port"] = group_store_port;
   j["wall_s"] = wall_s;
   j["updates"] = updates;
   j["policy_version"] = policy_version;
@@ -151,6 +156,9 @@ Result<ProgressRecord> ProgressRecord::FromJson(const std::string& line) {
   try {
     Get(j, "event", &r.event);
     Get(j, "incarnation", &r.incarnation);
+    Get(j, "rank", &r.rank);
+    Get(j, "world_size", &r.world_size);
+    Get(j, "store_port", &r.group_store_port);
     Get(j, "wall_s", &r.wall_s);
     Get(j, "updates", &r.updates);
     Get(j, "policy_version", &r.policy_version);
@@ -215,7 +223,12 @@ void JsonLinesLogger::Write(const ProgressRecord& r) { out_ << r.ToJson() << std
 
 void ConsoleLogger::Write(const ProgressRecord& r) {
   char line[512];
-  if (r.event == "checkpoint_failed") {
+  if (r.event == "group") {
+    std::snprintf(line, sizeof(line),
+                  "[group] rank %d of %d: the group's store listens on port %d; the other ranks "
+                  "join it with --group-store HOST:%d",
+                  r.rank, r.world_size, r.group_store_port, r.group_store_port);
+  } else if (r.event == "checkpoint_failed") {
     std::snprintf(line, sizeof(line),
                   "[checkpoint FAILED] at %lld updates: %s; training goes on, the checkpoint of "
                   "update %lld stays the one to resume from",

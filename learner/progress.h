@@ -17,8 +17,13 @@ namespace flotilla::learner {
 // metrics.csv row are all written from. The --json form is the schema `flotilla train`
 // reads back (ToJson/FromJson), so writer and reader share one definition.
 struct ProgressRecord {
-  // start | resumed | status | eval | checkpoint | checkpoint_failed | final
+  // group | start | resumed | status | eval | checkpoint | checkpoint_failed | final
   std::string event;
+  // The learner's rank in its data-parallel group of world_size (0 of 1 alone).
+  int rank = 0;
+  int world_size = 1;
+  // "group" events (rank 0, before the others can join): the port its store listens on.
+  int group_store_port = 0;
   uint64_t incarnation = 0;  // the learner life's id (PolicyWeights.incarnation)
   double wall_s = 0;         // training seconds over the whole run
   int64_t updates = 0;

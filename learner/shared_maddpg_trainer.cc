@@ -15,14 +15,13 @@
 namespace flotilla::learner {
 namespace {
 
-// One network (a stack of K = 1, networks.h) of `widths`: ReLU between layers and, for an
-// actor, tanh at the end; its weights drawn from Rng(seed, NetworkInit(stream)).
-StackedMlp Net(const std::vector<int64_t>& widths, bool tanh, uint64_t seed, uint64_t stream) {
+// One network (a stack of K = 1, networks.h) of `widths` with ReLU between layers (an
+// actor applies its tanh itself); its weights drawn from Rng(seed, NetworkInit(stream)).
+StackedMlp Net(const std::vector<int64_t>& widths, uint64_t seed, uint64_t stream) {
   MlpOptions o;
   o.in = widths.front();
   o.out = widths.back();
   o.hidden.assign(widths.begin() + 1, widths.end() - 1);
-  o.tanh_output = tanh;
   o.init_stream = stream;
   return StackedMlp(o, seed);
 }
@@ -39,15 +38,17 @@ DenseLayer Layer(const StackedMlp& net, uint32_t kind, uint32_t offset = 0, uint
 // What the trainer needs of an actor network: its forward pass on [.., obs_dim] rows and its
 // layers as the Eigen runtime runs them.
 struct ActorNet : torch::nn::Module {
-  virtual torch::Tensor forward(torch::Tensor x) = 0;
+  // The action before its tanh (what preactivation_l2 penalises).
+  virtual torch::Tensor Preactivation(torch::Tensor x) = 0;
   virtual std::vector<DenseLayer> Export() const = 0;
+  torch::Tensor forward(torch::Tensor x) { return torch::tanh(Preactivation(x)); }
 };
 
 // The shared MLP actor: obs -> hidden... -> action, tanh at the end.
 struct MlpActorImpl : ActorNet {
   MlpActorImpl(const std::vector<int64_t>& widths, uint64_t seed)
-      : net(register_module("mlp", Net(widths, true, seed, 0))) {}
-  torch::Tensor forward(torch::Tensor x) override { return net->Shared(x); }
+      : net(register_module("mlp", Net(widths, seed, 0))) {}
+  torch::Tensor Preactivation(torch::Tensor x) override { return net->Shared(x); }
   std::vector<DenseLayer> Export() const override { return ToDense(net, 0); }
   StackedMlp net;
 };
@@ -59,20 +60,19 @@ struct SetActorImpl : ActorNet {
   SetActorImpl(const EntityLayout& l, int64_t h, const std::vector<int64_t>& hidden,
                int64_t actions, uint64_t seed)
       : layout(l), width(h) {
-    own = register_module("own", Net({layout.self_dim, h}, false, seed, 100));
+    own = register_module("own", Net({layout.self_dim, h}, seed, 100));
     for (size_t g = 0; g < layout.groups.size(); ++g) {
       const uint64_t stream = 102 + 2 * g;
       embed.push_back(register_module("embed" + std::to_string(g),
-                                      Net({layout.groups[g].width, h}, false, seed, stream)));
-      query.push_back(
-          register_module("query" + std::to_string(g), Net({h, h}, false, seed, stream + 1)));
+                                      Net({layout.groups[g].width, h}, seed, stream)));
+      query.push_back(register_module("query" + std::to_string(g), Net({h, h}, seed, stream + 1)));
     }
     std::vector<int64_t> widths = {h * static_cast<int64_t>(1 + layout.groups.size())};
     widths.insert(widths.end(), hidden.begin(), hidden.end());
     widths.push_back(actions);
-    head = register_module("head", Net(widths, true, seed, 101));
+    head = register_module("head", Net(widths, seed, 101));
   }
-  torch::Tensor forward(torch::Tensor x) override {
+  torch::Tensor Preactivation(torch::Tensor x) override {
     std::vector<int64_t> lead = x.sizes().vec();
     lead.pop_back();
     const torch::Tensor s = torch::relu(own->Shared(x.narrow(-1, 0, layout.self_dim)));
@@ -157,9 +157,9 @@ struct CriticImpl : torch::nn::Module {
     std::vector<int64_t> head_widths = {2 * h};
     head_widths.insert(head_widths.end(), hidden.begin() + (hidden.empty() ? 0 : 1), hidden.end());
     head_widths.push_back(1);
-    self_encoder = register_module("self_encoder", Net({in, h}, false, seed, 0));
-    other_encoder = register_module("other_encoder", Net({in, h}, false, seed, 1));
-    head = register_module("head", Net(head_widths, false, seed, 2));
+    self_encoder = register_module("self_encoder", Net({in, h}, seed, 0));
+    other_encoder = register_module("other_encoder", Net({in, h}, seed, 1));
+    head = register_module("head", Net(head_widths, seed, 2));
   }
   torch::Tensor Self(const torch::Tensor& x) { return torch::relu(self_encoder->Shared(x)); }
   // For each present agent, the mean of the other present agents' encodings: [N][h].
@@ -388,9 +388,14 @@ UpdateStats SharedMaddpgTrainer::Update(ReplayTable& table, uint64_t version) {
         torch::NoGradGuard no_grad;
         pool = m.critic->Pool(torch::cat({ob, usv.Pack(rows(a, b, n))}, -1), usv);
       }
-      const torch::Tensor mu = m.actor->forward(ob);
+      const torch::Tensor pre = m.actor->Preactivation(ob);
+      const torch::Tensor mu = torch::tanh(pre);
       const torch::Tensor q_mu = m.critic->Head(m.critic->Self(torch::cat({ob, mu}, -1)), pool);
-      return (-q_mu.sum() + m.config.action_l2 * mu.pow(2).mean(-1).sum()) / present;
+      torch::Tensor loss = -q_mu.sum() + m.config.action_l2 * mu.pow(2).mean(-1).sum();
+      if (m.config.preactivation_l2 > 0) {
+        loss = loss + m.config.preactivation_l2 * pre.pow(2).mean(-1).sum();
+      }
+      return loss / present;
     });
     if (m.group != nullptr && !m.group->status().ok()) return stats;
     SoftUpdate(*m.target_actor, *m.actor, m.config.tau);

@@ -5,9 +5,10 @@
 namespace flotilla::learner {
 namespace {
 
-// A digest of every actor weight, bit for bit.
-uint64_t ActorDigest(const PolicyParams& p) {
+// A digest of the update count and every actor weight, bit for bit.
+uint64_t ActorDigest(const PolicyParams& p, int64_t updates) {
   Checksum c;
+  c.Add(&updates, sizeof(updates));
   for (const auto& agent : p.agents) {
     for (const DenseLayer& l : agent) {
       c.Add(l.weight.data(), l.weight.size() * sizeof(float));
@@ -37,11 +38,22 @@ Result<bool> TrainingLoop::Step(std::chrono::milliseconds timeout) {
     ready = votes[0] == 0;
   }
   if (!ready) return false;
+  if (group != nullptr && !checked_start_) {
+    // Ranks resumed from checkpoints of different updates, or started from different
+    // networks, stop before the first update.
+    if (Status s =
+            group->CheckAgreement(ActorDigest(parts_.trainer->Policy(), updates()), updates());
+        !s.ok()) {
+      return s;
+    }
+    checked_start_ = true;
+  }
   stats_ = parts_.trainer->Update(*parts_.replay, version_);
   if (group != nullptr) {
     if (!group->status().ok()) return group->status();
     if (updates() % parts_.check_every == 0) {
-      if (Status s = group->CheckAgreement(ActorDigest(parts_.trainer->Policy()), updates());
+      if (Status s =
+              group->CheckAgreement(ActorDigest(parts_.trainer->Policy(), updates()), updates());
           !s.ok()) {
         return s;
       }

@@ -55,6 +55,7 @@ class TrainingLoop : public UpdateLoop {
   uint64_t version_;
   UpdateStats stats_;
   bool group_stopped_ = false;  // the group agreed to stop
+  bool checked_start_ = false;  // the ranks agreed before their first update here
 };
 
 }  // namespace flotilla::learner

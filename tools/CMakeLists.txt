@@ -6,7 +6,8 @@
 #   job/      `flotilla job`: job files, their runner and the results it writes;
 #   netns/    network-namespace hosts (the cluster tests, `flotilla soak`, `flotilla bench scale`).
 # `flotilla` is the only target that links every part.
-add_library(flotilla_process STATIC process/metrics_exporter.cc process/process_setup.cc)
+add_library(flotilla_process STATIC process/group_flags.cc process/metrics_exporter.cc
+            process/process_setup.cc)
 target_link_libraries(flotilla_process PUBLIC flotilla_sim flotilla_dds CLI11::CLI11
                       prometheus-cpp::core)
 target_compile_options(flotilla_process PRIVATE ${FLOTILLA_WARNINGS})

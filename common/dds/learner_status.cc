@@ -84,8 +84,9 @@ bool LearnerStatusReader::WentSilent(Clock::time_point now) const {
 Result<std::unique_ptr<LearnerStatusFeed>> LearnerStatusFeed::Open(const Domain& domain,
                                                                    const std::string& run) {
   std::unique_ptr<LearnerStatusFeed> f(new LearnerStatusFeed());
-  auto reader =
-      OpenReader(domain, run, &flotilla_msg_LearnerStatus_desc, kLearnerStatusTopic, StatusQos());
+  // Every rank of a data-parallel group writes in its shard's partition.
+  auto reader = OpenReader(domain, std::vector<std::string>{run, AllShardsPattern(run)},
+                           &flotilla_msg_LearnerStatus_desc, kLearnerStatusTopic, StatusQos());
   if (!reader.ok()) return reader.status();
   f->reader_ = std::move(reader).value();
   return f;

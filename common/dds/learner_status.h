@@ -75,8 +75,9 @@ class LearnerStatusReader {
   Endpoint reader_;                   // last member: the listener goes first
 };
 
-// Every LearnerStatus sample as it comes, for watchers (`flotilla top`). `run` may be a
-// partition pattern: "*" follows every run on the domain.
+// Every LearnerStatus sample as it comes, for watchers (`flotilla top`), from every rank of
+// the run's learner group. `run` may be a partition pattern: "*" follows every run on the
+// domain.
 class LearnerStatusFeed {
  public:
   static Result<std::unique_ptr<LearnerStatusFeed>> Open(const Domain& domain,

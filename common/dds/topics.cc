@@ -15,6 +15,8 @@ dds_qos_t* PartitionQos(const std::string& run) {
   return q;
 }
 
+std::string AllShardsPrefix(const std::string& run) { return run + "/shard-"; }
+
 }  // namespace
 
 dds_qos_t* TransitionQos(int max_blocking_ms) {
@@ -45,12 +47,11 @@ Result<Entity> RunPublisher(const Domain& domain, const std::string& run) {
   return Make(e, "dds_create_publisher");
 }
 
-Result<Entity> RunSubscriber(const Domain& domain, const std::string& run) {
-  dds_qos_t* q = PartitionQos(run);
-  const dds_entity_t e = dds_create_subscriber(domain.participant(), q, nullptr);
-  dds_delete_qos(q);
-  return Make(e, "dds_create_subscriber");
+std::string ShardPartition(const std::string& run, int shard, int shards) {
+  return shards <= 1 ? run : AllShardsPrefix(run) + std::to_string(shard);
 }
+
+std::string AllShardsPattern(const std::string& run) { return AllShardsPrefix(run) + "*"; }
 
 Result<Entity> MakeTopic(const Domain& domain, const dds_topic_descriptor_t* desc,
                          const char* name) {
@@ -90,8 +91,20 @@ Result<Endpoint> OpenWriter(const Domain& domain, const std::string& run,
 Result<Endpoint> OpenReader(const Domain& domain, const std::string& run,
                             const dds_topic_descriptor_t* desc, const char* topic, dds_qos_t* qos,
                             const dds_listener_t* listener) {
+  return OpenReader(domain, std::vector<std::string>{run}, desc, topic, qos, listener);
+}
+
+Result<Endpoint> OpenReader(const Domain& domain, const std::vector<std::string>& partitions,
+                            const dds_topic_descriptor_t* desc, const char* topic, dds_qos_t* qos,
+                            const dds_listener_t* listener) {
   Endpoint e;
-  auto sub = RunSubscriber(domain, run);
+  std::vector<const char*> names;
+  for (const std::string& p : partitions) names.push_back(p.c_str());
+  dds_qos_t* pq = dds_create_qos();
+  dds_qset_partition(pq, static_cast<uint32_t>(names.size()), names.data());
+  auto sub =
+      Make(dds_create_subscriber(domain.participant(), pq, nullptr), "dds_create_subscriber");
+  dds_delete_qos(pq);
   auto t = MakeTopic(domain, desc, topic);
   if (!sub.ok() || !t.ok()) {
     dds_delete_qos(qos);

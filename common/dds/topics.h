@@ -2,6 +2,7 @@
 
 #include <string>
 #include <utility>
+#include <vector>
 
 #include "common/dds/domain.h"
 #include "idl/messages.h"
@@ -23,9 +24,17 @@ dds_qos_t* WeightsQos();
 dds_qos_t* StatusQos();
 
 // The readers and writers of one run live in the partition named after it, so two runs on
-// one domain never see each other's data. Each returns a publisher/subscriber in it.
+// one domain never see each other's data. RunPublisher returns a publisher in it (OpenReader
+// makes the subscribers).
 Result<Entity> RunPublisher(const Domain& domain, const std::string& run);
-Result<Entity> RunSubscriber(const Domain& domain, const std::string& run);
+
+// With a data-parallel group of `shards` learners, the transitions and the learner status of
+// shard s travel in the partition "RUN/shard-s" (with one learner, the run's own): each rank
+// hears only its actors, and they only its acknowledgements and pacing. The weights and the
+// actors' statuses stay in the run's partition.
+std::string ShardPartition(const std::string& run, int shard, int shards);
+// The partition pattern that matches every shard of `run`.
+std::string AllShardsPattern(const std::string& run);
 
 // Finds or creates the topic `name` of type `desc` on the domain's participant.
 Result<Entity> MakeTopic(const Domain& domain, const dds_topic_descriptor_t* desc,
@@ -74,6 +83,10 @@ Result<Endpoint> OpenWriter(const Domain& domain, const std::string& run,
                             const dds_topic_descriptor_t* desc, const char* topic, dds_qos_t* qos);
 // The reader of `topic` in run `run`, with `qos` (taken over) and an optional listener.
 Result<Endpoint> OpenReader(const Domain& domain, const std::string& run,
+                            const dds_topic_descriptor_t* desc, const char* topic, dds_qos_t* qos,
+                            const dds_listener_t* listener = nullptr);
+// The same over several partitions (names or patterns), e.g. a run's and its shards'.
+Result<Endpoint> OpenReader(const Domain& domain, const std::vector<std::string>& partitions,
                             const dds_topic_descriptor_t* desc, const char* topic, dds_qos_t* qos,
                             const dds_listener_t* listener = nullptr);
 

@@ -1,6 +1,8 @@
-# The learner: one pod with a stable name (flotilla-learner-0) and a persistent volume for
-# its run folder (metrics.csv, policy.pb, checkpoint/). After a restart it continues from
-# the checkpoint (--resume-if-present); the actors keep their data meanwhile.
+# The learner: pods with stable names (flotilla-learner-0, -1, ...) and a persistent volume
+# each for its run folder (metrics.csv, policy.pb, checkpoint/). After a restart a pod
+# continues from its checkpoint (--resume-if-present); the actors keep their data meanwhile.
+# With learner.replicas: R in the experiment, set `replicas: R` below: pod N is rank N (its
+# ordinal), and rank 0 hosts the group's store on port 29500 (FLOTILLA_GROUP_STORE).
 apiVersion: v1
 kind: Service
 metadata:
@@ -16,6 +18,9 @@ spec:
   ports:
     - name: metrics
       port: 9464
+      protocol: TCP
+    - name: group
+      port: 29500
       protocol: TCP
 ---
 apiVersion: apps/v1
@@ -71,9 +76,18 @@ spec:
             - name: FLOTILLA_EXPERIMENT
               valueFrom:
                 configMapKeyRef: {name: flotilla-config, key: FLOTILLA_EXPERIMENT}
+            # Read only with learner.replicas > 1: where rank 0's store is, and the address
+            # this pod's gradient all-reduces use.
+            - name: FLOTILLA_GROUP_STORE
+              value: flotilla-learner-0.flotilla-learner:29500
+            - name: FLOTILLA_GROUP_BIND
+              valueFrom:
+                fieldRef: {fieldPath: status.podIP}
           ports:
             - name: metrics
               containerPort: 9464
+            - name: group
+              containerPort: 29500
           resources:
             requests: {cpu: "2", memory: 4Gi}
             limits: {memory: 8Gi}

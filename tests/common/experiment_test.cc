@@ -52,6 +52,7 @@ TEST(ExperimentTest, DefaultSettingsAreTheSchemasDefaults) {
   EXPECT_EQ(d.learner.trainer.critic_lr, t.critic_lr());
   EXPECT_EQ(d.learner.trainer.grad_clip, t.grad_clip());
   EXPECT_EQ(d.learner.trainer.action_l2, t.action_l2());
+  EXPECT_EQ(d.learner.trainer.preactivation_l2, t.preactivation_l2());
   EXPECT_EQ(d.learner.trainer.batch_size, static_cast<int>(t.batch_size()));
   EXPECT_EQ(d.learner.trainer.threads, static_cast<int>(l.threads()));
   EXPECT_EQ(d.learner.trainer.seed, l.seed());
@@ -63,6 +64,7 @@ TEST(ExperimentTest, DefaultSettingsAreTheSchemasDefaults) {
   EXPECT_EQ(d.learner.seed, l.seed());
   EXPECT_EQ(d.learner.checkpoint_every, static_cast<int64_t>(l.checkpoint_every()));
   EXPECT_EQ(d.learner.checkpoint_replay, l.checkpoint_replay());
+  EXPECT_EQ(d.learner.replicas, static_cast<int>(l.replicas()));
   // Repeated fields have no schema default; their comments name it.
   EXPECT_EQ(d.actor.policy_hidden, (std::vector<uint32_t>{64, 64}));
   EXPECT_EQ(d.learner.trainer.actor_hidden, (std::vector<int64_t>{64, 64}));
@@ -112,6 +114,13 @@ TEST(ExperimentTest, ABadFieldIsNamedWithItsLine) {
       {"policy { shared: true }\nlearner {\n  trainer { target_noise: -1 }\n}\n",
        ":5: learner.trainer.target_noise"},
       {"policy {\n  attention: 16\n}\n", ":4: policy.attention"},
+      {"learner {\n  trainer { preactivation_l2: 0.001 }\n}\n",
+       ":4: learner.trainer.preactivation_l2: needs policy.shared"},
+      {"learner {\n  replicas: 0\n}\n", ":4: learner.replicas: must be in 1..64"},
+      {"learner {\n  replicas: 3\n}\n", ":4: learner.replicas: must divide"},
+      {"actor { exploration { warmup_steps: 0 sigma_start: 0.1 sigma_end: 0.1 } }\n"
+       "learner {\n  replicas: 2 trainer { algorithm: REINFORCE } }\n",
+       ":5: learner.replicas: must be 1 for REINFORCE"},
   };
   for (const auto& c : cases) {
     Result<ExperimentConfig> e = LoadExperiment(Write(dir, c.text));

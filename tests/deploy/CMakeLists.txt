@@ -7,6 +7,12 @@ flotilla_test(cluster_test
   LABELS netns TIMEOUT 400)
 add_dependencies(cluster_test flotilla-learner flotilla-actor)
 
+flotilla_test(learner_group_netns_test
+  SOURCES learner_group_netns_test.cc
+  LIBS flotilla_netns flotilla_test_support nlohmann_json::nlohmann_json
+  LABELS netns TIMEOUT 300)
+add_dependencies(learner_group_netns_test flotilla-learner flotilla-actor)
+
 flotilla_test(manifests_test
   SOURCES manifests_test.cc
   LIBS flotilla_netns flotilla_test_support yaml-cpp

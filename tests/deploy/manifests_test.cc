@@ -81,7 +81,9 @@ TEST(ManifestsTest, EveryContainerCommandIsARealBinaryWithFlagsItAccepts) {
       for (const YAML::Node& e : c["env"]) {
         const std::string name = e["name"].as<std::string>();
         if (e["value"]) env[name] = e["value"].as<std::string>();
-        if (e["valueFrom"]) {
+        if (e["valueFrom"] && e["valueFrom"]["fieldRef"]) {
+          env[name] = "127.0.0.1";  // the pod's own address (status.podIP)
+        } else if (e["valueFrom"]) {
           const std::string key = e["valueFrom"]["configMapKeyRef"]["key"].as<std::string>();
           ASSERT_TRUE(config.count(key)) << name << " names ConfigMap key " << key;
           env[name] = config.at(key);
@@ -101,6 +103,22 @@ TEST(ManifestsTest, EveryContainerCommandIsARealBinaryWithFlagsItAccepts) {
       auto [code, out] = DryRun(argv);
       EXPECT_EQ(code, 0) << out;
       EXPECT_NE(out.find("would"), std::string::npos) << out;
+      if (kind == "StatefulSet") {
+        // As pod 1 of a StatefulSet of 2 learners: its environment places it in the group
+        // (FLOTILLA_RANK stands for the ordinal its host name would end in).
+        std::vector<std::string> ranked = {"env", "FLOTILLA_RANK=1"};
+        for (const char* name : {"FLOTILLA_GROUP_STORE", "FLOTILLA_GROUP_BIND"}) {
+          ASSERT_TRUE(env.count(name)) << "the learner's container sets no " << name;
+          ranked.push_back(std::string(name) + "=" + env[name]);
+        }
+        ranked.insert(ranked.end(), argv.begin(), argv.end());
+        ranked.insert(ranked.end(), {"--learner-replicas", "2"});
+        auto [rcode, rout] = DryRun(ranked);
+        EXPECT_EQ(rcode, 0) << rout;
+        EXPECT_NE(rout.find("as rank 1 of 2 (store flotilla-learner-0.flotilla-learner:29500)"),
+                  std::string::npos)
+            << rout;
+      }
     }
   }
   EXPECT_EQ(containers, 2);

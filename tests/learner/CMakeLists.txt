@@ -10,7 +10,7 @@ flotilla_test(learner_group_test
   SOURCES learner_group_test.cc
   LIBS flotilla_learner flotilla_test_support)
 flotilla_test(learner_process_test
-  SOURCES learner_process_test.cc
+  SOURCES learner_process_test.cc learner_group_process_test.cc
   LIBS flotilla_dds flotilla_policy flotilla_test_support
   LABELS dds)
 add_dependencies(learner_process_test flotilla-learner flotilla-actor)

@@ -73,6 +73,29 @@ TEST(ProgressTest, TheJsonFormReadsBackAsTheSameRecord) {
   EXPECT_DOUBLE_EQ(b.value().ingest_latency.sum_s, a.ingest_latency.sum_s);
 }
 
+TEST(ProgressTest, ARanksRecordsCarryItsPlaceAndTheGroupRecordItsStore) {
+  ProgressRecord alone = Sample();
+  EXPECT_EQ(alone.ToJson().find("\"rank\""), std::string::npos) << "one learner: no rank";
+  ProgressRecord ranked = Sample();
+  ranked.rank = 1;
+  ranked.world_size = 2;
+  Result<ProgressRecord> back = ProgressRecord::FromJson(ranked.ToJson());
+  ASSERT_TRUE(back.ok()) << back.status().message();
+  EXPECT_EQ(back.value().rank, 1);
+  EXPECT_EQ(back.value().world_size, 2);
+  ProgressRecord group;
+  group.event = "group";
+  group.world_size = 2;
+  group.group_store_port = 40123;
+  Result<ProgressRecord> g = ProgressRecord::FromJson(group.ToJson());
+  ASSERT_TRUE(g.ok()) << g.status().message();
+  EXPECT_EQ(g.value().group_store_port, 40123);
+  EXPECT_EQ(g.value().rank, 0);
+  std::ostringstream console;
+  ConsoleLogger(console).Write(group);
+  EXPECT_NE(console.str().find("--group-store HOST:40123"), std::string::npos) << console.str();
+}
+
 TEST(ProgressTest, NonFiniteLossesAreWrittenAsNullAndGarbageIsRefused) {
   ProgressRecord r = Sample();
   r.critic_loss = std::nan("");

@@ -236,6 +236,29 @@ TEST(SharedMaddpgTrainerTest, TheTd3OptionsDelayTheActorAndChangeTheCriticTarget
   EXPECT_NE(ActorAfter(noisy, 5), base);
 }
 
+// The pre-tanh penalty pulls every action towards 0.
+TEST(SharedMaddpgTrainerTest, ThePreactivationPenaltyPullsTheActionsTowardsZero) {
+  TrainerSettings plain = Settings();
+  plain.actor_lr = 0.01;
+  TrainerSettings penalised = plain;
+  penalised.preactivation_l2 = 10;
+  EXPECT_NE(ActorAfter(penalised, 3), ActorAfter(plain, 3));
+  auto mean_abs_action = [](const TrainerSettings& s) {
+    ReplayTable table(kSpec, 1000, 5);
+    Fill(table, 300, 0.0f);
+    SharedMaddpgTrainer trainer(s, kSpec);
+    for (int u = 0; u < 40; ++u) trainer.Update(table, 1);
+    Rng rng(3, 0);
+    std::vector<float> obs(16 * kRows * kObs);
+    for (int i = 0; i < 16; ++i) FillRows(rng, kRows, 0.0f, obs.data() + i * kRows * kObs);
+    double sum = 0;
+    const std::vector<float> a = trainer.Act(obs, 16, kRows);
+    for (float x : a) sum += std::fabs(x);
+    return sum / static_cast<double>(a.size());
+  };
+  EXPECT_LT(mean_abs_action(penalised), 0.5 * mean_abs_action(plain));
+}
+
 TEST(SharedMaddpgTrainerTest, ATwinCriticCheckpointRestoresBothAndIsRefusedByASingleOne) {
   ReplayTable table(kSpec, 1000, 5);
   Fill(table, 100, 0.0f);

@@ -6,6 +6,9 @@ flotilla_test(learning_curve_test
 flotilla_test(per_second_rate_test
   SOURCES bench/per_second_rate_test.cc ${PROJECT_SOURCE_DIR}/tools/bench/per_second_rate.cc
   LIBS flotilla_common)
+flotilla_test(group_flags_test
+  SOURCES process/group_flags_test.cc ${PROJECT_SOURCE_DIR}/tools/process/group_flags.cc
+  LIBS flotilla_common CLI11::CLI11)
 flotilla_test(promotion_watch_test SOURCES cli/promotion_watch_test.cc LIBS flotilla_common)
 flotilla_test(fleet_view_test
   SOURCES cli/fleet_view_test.cc ${PROJECT_SOURCE_DIR}/tools/cli/fleet_view.cc
@@ -20,7 +23,7 @@ flotilla_test(soak_books_test
   LIBS flotilla_common flotilla_test_support nlohmann_json::nlohmann_json)
 flotilla_test(train_supervisor_test
   SOURCES cli/train_supervisor_test.cc ${PROJECT_SOURCE_DIR}/tools/cli/train_supervisor.cc
-  LIBS flotilla_learner)
+  LIBS flotilla_learner flotilla_test_support)
 flotilla_test(job_test
   SOURCES job/job_spec_test.cc job/job_report_test.cc
           ${PROJECT_SOURCE_DIR}/tools/job/job_spec.cc ${PROJECT_SOURCE_DIR}/tools/job/job_report.cc

@@ -16,7 +16,9 @@
 #include "common/log.h"
 #include "common/rng.h"
 #include "common/rng_streams.h"
+#include "common/subprocess.h"
 #include "learner/compute_threads.h"
+#include "learner/learner_group.h"
 #include "learner/maddpg_trainer.h"
 #include "learner/shared_maddpg_trainer.h"
 #include "tools/cli/commands.h"
@@ -33,7 +35,70 @@ struct BenchLearnerFlags {
   std::optional<int> threads;  // overrides learner.threads
   double seconds = 5.0;
   bool json = false;
+  // A data-parallel group of this many bench processes on loopback (this one is rank 0 and
+  // starts the others with --rank and --group-store).
+  int world_size = 1;
+  int rank = 0;
+  std::string group_store;
 };
+
+// The group's all-reduces, timed: what an update spends in them and how many bytes it sums.
+class TimedReducer : public learner::GradientReducer {
+ public:
+  explicit TimedReducer(learner::GradientReducer* group) : group_(group) {}
+  int rank() const override { return group_->rank(); }
+  int world_size() const override { return group_->world_size(); }
+  Status AllReduceSum(float* data, size_t n) override {
+    const auto start = std::chrono::steady_clock::now();
+    Status s = group_->AllReduceSum(data, n);
+    seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    bytes_ += static_cast<double>(n * sizeof(float));
+    ++calls_;
+    return s;
+  }
+  Status CheckAgreement(uint64_t digest, int64_t updates) override {
+    return group_->CheckAgreement(digest, updates);
+  }
+  Status status() const override { return group_->status(); }
+  void Reset() {
+    seconds_ = 0;
+    bytes_ = 0;
+    calls_ = 0;
+  }
+  double seconds() const { return seconds_; }
+  double bytes() const { return bytes_; }
+  int64_t calls() const { return calls_; }
+
+ private:
+  learner::GradientReducer* group_;
+  double seconds_ = 0, bytes_ = 0;
+  int64_t calls_ = 0;
+};
+
+// This process's arguments for rank `rank` joining the store at `port`.
+std::vector<std::string> PeerArgs(const BenchLearnerFlags& f, int rank, uint16_t port) {
+  std::vector<std::string> a = {SelfExecutable(),
+                                "bench",
+                                "learner",
+                                "--agents",
+                                std::to_string(f.agents),
+                                "--obs",
+                                std::to_string(f.obs),
+                                "--actions",
+                                std::to_string(f.actions),
+                                "--seconds",
+                                std::to_string(f.seconds),
+                                "--world-size",
+                                std::to_string(f.world_size),
+                                "--rank",
+                                std::to_string(rank),
+                                "--group-store",
+                                "127.0.0.1:" + std::to_string(port)};
+  if (!f.config.empty()) a.insert(a.end(), {"--config", f.config});
+  if (f.batch) a.insert(a.end(), {"--batch", std::to_string(*f.batch)});
+  if (f.threads) a.insert(a.end(), {"--threads", std::to_string(*f.threads)});
+  return a;
+}
 
 // Multiply-adds of one MADDPG update as the trainer's passes do them (learner/mlp_pass.h),
 // 2 FLOP each. Per agent and sample, with A and C an actor's and a critic's forward and A1,
@@ -108,6 +173,46 @@ int RunBenchLearner(const BenchLearnerFlags& f) {
   }
   if (f.batch) c.batch_size = *f.batch;
   if (f.threads) c.threads = *f.threads;
+  const int global_batch = c.batch_size;
+  if (c.batch_size % f.world_size != 0) {
+    return log::Fail(Status::BadInput("--world-size " + std::to_string(f.world_size) +
+                                      " does not divide the batch size " +
+                                      std::to_string(c.batch_size)));
+  }
+  c.batch_size /= f.world_size;  // each rank's share of the global batch
+  // The group: rank 0 hosts the store and starts the other ranks once it listens.
+  std::unique_ptr<learner::LearnerGroup> group;
+  std::vector<std::unique_ptr<Subprocess>> peers;
+  std::unique_ptr<TimedReducer> timed;
+  if (f.world_size > 1) {
+    learner::GroupSettings g;
+    g.rank = f.rank;
+    g.world_size = f.world_size;
+    g.timeout = std::chrono::milliseconds(30000);
+    if (f.rank > 0) {
+      const size_t colon = f.group_store.find_last_of(':');
+      if (colon == std::string::npos) {
+        return log::Fail(Status::BadInput("--group-store: want HOST:PORT"));
+      }
+      g.store_host = f.group_store.substr(0, colon);
+      g.store_port = static_cast<uint16_t>(std::stoi(f.group_store.substr(colon + 1)));
+    }
+    Status spawned = Status::Ok();
+    auto joined = learner::LearnerGroup::Join(g, [&](uint16_t port) {
+      for (int r = 1; r < f.world_size && spawned.ok(); ++r) {
+        auto p = Subprocess::Spawn(PeerArgs(f, r, port), /*capture_stdout=*/true);
+        if (!p.ok()) {
+          spawned = p.status();
+          break;
+        }
+        peers.push_back(std::make_unique<Subprocess>(std::move(p).value()));
+      }
+    });
+    if (!spawned.ok()) return log::Fail(spawned);
+    if (!joined.ok()) return log::Fail(joined.status());
+    group = std::move(joined).value();
+    timed = std::make_unique<TimedReducer>(group.get());
+  }
   const EnvSpec shape{f.agents, f.obs, f.actions};
   const int64_t capacity = 100000;
   learner::ReplayTable table(shape, capacity, 1);
@@ -128,22 +233,71 @@ int RunBenchLearner(const BenchLearnerFlags& f) {
   // FLOPs this command does not count.
   std::unique_ptr<learner::ReplayTrainer> made;
   if (c.shared) {
-    made = std::make_unique<learner::SharedMaddpgTrainer>(c, shape);
+    made = std::make_unique<learner::SharedMaddpgTrainer>(c, shape, EntityLayout{}, timed.get());
   } else {
-    made = std::make_unique<learner::MaddpgTrainer>(c, shape);
+    made = std::make_unique<learner::MaddpgTrainer>(c, shape, timed.get());
   }
   learner::ReplayTrainer& trainer = *made;
   using Clock = std::chrono::steady_clock;
   for (int i = 0; i < 5; ++i) trainer.Update(table, 0);  // warm up allocator and caches
+  if (timed) timed->Reset();
   const auto start = Clock::now();
   int64_t updates = 0;
   double elapsed = 0;
-  do {
+  for (bool more = true; more;) {
     trainer.Update(table, 0);
     ++updates;
     elapsed = std::chrono::duration<double>(Clock::now() - start).count();
-  } while (elapsed < f.seconds);
+    more = elapsed < f.seconds;
+    if (timed) {
+      // As the training loop's vote: rank 0's clock ends every rank's loop at one update.
+      float go = f.rank == 0 && more ? 1.0f : 0.0f;
+      if (Status s = timed->AllReduceSum(&go, 1); !s.ok()) return log::Fail(s);
+      more = go > 0;
+    }
+  }
+  if (timed && !timed->status().ok()) return log::Fail(timed->status());
   const double rate = updates / elapsed;
+  for (auto& p : peers) {
+    p->ReadAll();
+    if (p->Wait() != 0) {
+      return log::Fail(Status::Error("a bench learner rank failed (exit " +
+                                     std::to_string(p->exit_code()) + ")"));
+    }
+  }
+  if (f.rank > 0) return 0;  // rank 0 reports the group
+  if (timed) {
+    const double per_update_ms = 1000.0 * timed->seconds() / static_cast<double>(updates);
+    const double bytes = timed->bytes() / static_cast<double>(updates);
+    const double calls = static_cast<double>(timed->calls()) / static_cast<double>(updates);
+    if (f.json) {
+      const nlohmann::ordered_json j = {{"bench", "learner"},
+                                        {"trainer", c.shared ? "shared" : "maddpg"},
+                                        {"agents", f.agents},
+                                        {"obs", f.obs},
+                                        {"world_size", f.world_size},
+                                        {"batch", global_batch},
+                                        {"rank_batch", c.batch_size},
+                                        {"threads", c.threads},
+                                        {"seconds", elapsed},
+                                        {"updates", updates},
+                                        {"updates_per_s", rate},
+                                        {"samples_per_s", rate * global_batch},
+                                        {"allreduce_ms_per_update", per_update_ms},
+                                        {"allreduce_bytes_per_update", bytes},
+                                        {"allreduces_per_update", calls}};
+      std::cout << j.dump() << "\n";
+    } else {
+      std::printf(
+          "%s K=%d obs %d, %d ranks on loopback, global batch %d (%d per rank), %d thread(s) "
+          "each: %.1f updates/s, %.0f samples/s; all-reduce %.3f ms and %.0f bytes per update "
+          "(%.1f calls)\n",
+          c.shared ? "shared actor, pooled critic" : "MADDPG", f.agents, f.obs, f.world_size,
+          global_batch, c.batch_size, c.threads, rate, rate * global_batch, per_update_ms, bytes,
+          calls);
+    }
+    return 0;
+  }
   if (c.shared) {
     if (f.json) {
       const nlohmann::ordered_json j = {
@@ -214,6 +368,17 @@ void AddBenchLearnerCommand(CLI::App& bench, int* exit_code) {
       ->capture_default_str()
       ->check(CLI::Range(0.1, 3600.0));
   cmd->add_flag("--json", f->json, "print one JSON object");
+  cmd->add_option("--world-size", f->world_size,
+                  "R processes of this bench as one data-parallel group on loopback (each "
+                  "batch / R rows, gradients all-reduced as in a learner group): reports "
+                  "updates/s, samples/s and the all-reduce time and bytes per update")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 64));
+  cmd->add_option("--rank", f->rank, "(set by rank 0 for the ranks it starts)")
+      ->group("")
+      ->check(CLI::Range(0, 63));
+  cmd->add_option("--group-store", f->group_store, "(set by rank 0 for the ranks it starts)")
+      ->group("");
   cmd->callback([f, exit_code] { *exit_code = RunBenchLearner(*f); });
 }
 

@@ -2,6 +2,7 @@
 
 #include <nlohmann/json.hpp>
 
+#include <algorithm>
 #include <cstdio>
 
 namespace flotilla::tools {
@@ -86,11 +87,15 @@ std::string FleetView::Table(Clock::time_point now) const {
   out += line;
   for (const auto& [key, l] : learners_) {
     const bool alive = Alive(l.seen, now);
-    char notes[256];
+    char notes[288];
+    char rank[48] = "";
+    if (l.s.world_size > 1) {
+      std::snprintf(rank, sizeof(rank), "rank %u of %u, ", l.s.rank, l.s.world_size);
+    }
     std::snprintf(notes, sizeof(notes),
-                  "%s upd/s, replay %s, %.2f samples/insert, rejected %llu, gaps %llu, "
+                  "%s%s upd/s, replay %s, %.2f samples/insert, rejected %llu, gaps %llu, "
                   "eval %s, ckpt %llu%s",
-                  Short(l.s.updates_per_s).c_str(), Short(double(l.s.replay_size)).c_str(),
+                  rank, Short(l.s.updates_per_s).c_str(), Short(double(l.s.replay_size)).c_str(),
                   l.s.samples_per_insert, static_cast<unsigned long long>(l.s.rejected),
                   static_cast<unsigned long long>(l.s.gaps),
                   l.s.eval_success_rate < 0
@@ -149,6 +154,8 @@ std::vector<std::string> FleetView::JsonLines(Clock::time_point now) const {
                     {"run", l.run},
                     {"host", l.host},
                     {"pid", l.pid},
+                    {"rank", l.s.rank},
+                    {"world_size", std::max<uint32_t>(l.s.world_size, 1)},
                     {"alive", Alive(l.seen, now)},
                     {"last_seen_s", Seconds(now - l.seen)},
                     {"incarnation", l.s.incarnation},

@@ -35,6 +35,7 @@ using Clock = std::chrono::steady_clock;
 struct TrainFlags {
   std::string config;
   int actors = 2;
+  int learners = 0;        // 0: the experiment's learner.replicas
   int envs_per_actor = 0;  // 0: the experiment's
   std::string run_dir;
   int64_t max_updates = 0;
@@ -202,6 +203,20 @@ int RunTrain(TrainFlags f) {
   StopSignal stop;
   Result<ExperimentConfig> exp = LoadExperiment(f.config);
   if (!exp.ok()) return log::Fail(exp.status());
+  const int learners = f.learners > 0 ? f.learners : exp.value().learner.replicas;
+  if (learners > 1 && exp.value().learner.trainer.batch_size % learners != 0) {
+    return log::Fail(Status::BadInput(
+        "--learners " + std::to_string(learners) + " does not divide " + f.config +
+        "'s learner.trainer.batch_size " + std::to_string(exp.value().learner.trainer.batch_size) +
+        ": each learner samples batch_size / learners rows per update"));
+  }
+  if (f.actors < learners) {
+    return log::Fail(Status::BadInput(
+        "--actors " + std::to_string(f.actors) + " is fewer than the " + std::to_string(learners) +
+        " learners: each learner trains on the shard of its own actors (actor i feeds learner "
+        "i mod " +
+        std::to_string(learners) + "); give --actors " + std::to_string(learners) + " or more"));
+  }
   if (f.resume && f.run_dir.empty()) {
     return log::Fail(
         Status::BadInput("--resume needs --run-dir: the run folder holding checkpoint/"));
@@ -225,8 +240,9 @@ int RunTrain(TrainFlags f) {
   if (!wraps.ok()) return log::Fail(wraps.status());
   TrainView view(f);
   const char* uri = std::getenv("CYCLONEDDS_URI");
-  std::printf("run %s: 1 learner + %d actors on DDS domain %s (%s), run dir %s\n", run.c_str(),
-              f.actors, domain.c_str(), uri && *uri ? uri : "loopback", f.run_dir.c_str());
+  std::printf("run %s: %d learner%s + %d actors on DDS domain %s (%s), run dir %s\n", run.c_str(),
+              learners, learners > 1 ? "s (one data-parallel group)" : "", f.actors, domain.c_str(),
+              uri && *uri ? uri : "loopback", f.run_dir.c_str());
   // Curriculum stages run as RUN-s1, RUN-s2...: the pattern follows them all.
   const std::string security = f.security_dir.empty() ? exp.value().security_dir : f.security_dir;
   std::printf("watch it: %s top --run '%s*' --domain %s%s\n", SelfExecutable().c_str(), run.c_str(),
@@ -259,12 +275,16 @@ int RunTrain(TrainFlags f) {
     const std::string stage_run = stage.final ? run : run + "-s" + std::to_string(i + 1);
     SupervisedRun processes;
     processes.actors = f.actors;
+    processes.learners = learners;
     // What both executables are told: the run, its stage and the seed.
     std::vector<std::string> shared = {"--config",          f.config, "--scenario",
                                        stage.scenario_path, "--run",  stage_run,
                                        "--domain",          domain,   "--json"};
     if (f.seed) shared.insert(shared.end(), {"--seed", std::to_string(*f.seed)});
     if (!f.security_dir.empty()) shared.insert(shared.end(), {"--security-dir", f.security_dir});
+    if (f.learners > 0) {
+      shared.insert(shared.end(), {"--learner-replicas", std::to_string(f.learners)});
+    }
     // The learner's arguments but its time and how it starts: a first start and a restart
     // (resumed, with the time that is left: its --minutes counts its own life) add those.
     std::vector<std::string> base = {SiblingExecutable("flotilla-learner"), "--run-dir",
@@ -272,8 +292,6 @@ int RunTrain(TrainFlags f) {
     base.insert(base.end(), shared.begin(), shared.end());
     const int64_t max_updates = stage.final ? f.max_updates : stage.promotion.max_updates;
     if (max_updates > 0) base.insert(base.end(), {"--max-updates", std::to_string(max_updates)});
-    if (f.metrics_port > 0)
-      base.insert(base.end(), {"--metrics-port", std::to_string(f.metrics_port)});
     auto learner_args = [&f, &init_from, base](bool resume_now, double minutes_left) {
       std::vector<std::string> args = base;
       if (f.minutes > 0) args.insert(args.end(), {"--minutes", std::to_string(minutes_left)});
@@ -300,7 +318,10 @@ int RunTrain(TrainFlags f) {
       processes.actor_args.insert(processes.actor_args.end(),
                                   {"--envs", std::to_string(f.envs_per_actor)});
     }
-    if (f.metrics_port > 0) processes.actor_metrics_base = f.metrics_port;
+    if (f.metrics_port > 0) {
+      processes.actor_metrics_base = f.metrics_port;
+      processes.learner_metrics_port = f.metrics_port;
+    }
     if (!stage.label.empty()) {
       std::printf("%s%s: %s\n", i > 0 ? "\n" : "", stage.label.c_str(), stage.run_dir.c_str());
     }
@@ -352,10 +373,16 @@ int RunTrain(TrainFlags f) {
 void AddTrainCommand(CLI::App& app, int* exit_code) {
   auto f = std::make_shared<TrainFlags>();
   CLI::App* cmd = app.add_subcommand(
-      "train", "Train on this box: one flotilla-learner and N flotilla-actor processes");
+      "train",
+      "Train on this box: one flotilla-learner (or a group of --learners) and N flotilla-actor "
+      "processes");
   cmd->add_option("--config", f->config, "experiment .textproto")->required();
   cmd->add_option("--actors", f->actors, "actor processes")
       ->capture_default_str()
+      ->check(CLI::Range(1, 64));
+  cmd->add_option("--learners", f->learners,
+                  "learner processes as one data-parallel group, each on the replay shard of "
+                  "its actors (overrides learner.replicas)")
       ->check(CLI::Range(1, 64));
   cmd->add_option("--envs-per-actor", f->envs_per_actor, "overrides actor.envs")
       ->check(CLI::Range(1, 65536));

@@ -7,6 +7,7 @@
 #include <cstdio>
 #include <iostream>
 #include <random>
+#include <string>
 
 #include "actor/actor.h"
 #include "common/exit_code.h"
@@ -106,12 +107,19 @@ int Main(int argc, char** argv) {
   if (id_from_host) options.actor_id = flotilla::tools::ActorIdFromHost(options.host, tag);
   auto run = flotilla::tools::LoadRun(config, overrides);
   if (!run.ok()) return Fail(run.status());
+  options.learner_replicas = run.value().experiment.learner.replicas;
   if (dry_run) {
+    const int shards = options.learner_replicas;
+    const std::string shard =
+        shards > 1
+            ? ", learner rank " + std::to_string(options.actor_id % static_cast<uint32_t>(shards)) +
+                  " of " + std::to_string(shards)
+            : "";
     std::printf(
-        "flotilla-actor: would run actor %u of run '%s' (%s, scenario %s, %d envs) on "
+        "flotilla-actor: would run actor %u of run '%s' (%s, scenario %s, %d envs%s) on "
         "DDS domain %u\n",
         options.actor_id, options.run.c_str(), config.c_str(), run.value().scenario.name.c_str(),
-        run.value().experiment.actor.envs, run.value().experiment.domain);
+        run.value().experiment.actor.envs, shard.c_str(), run.value().experiment.domain);
     return flotilla::kExitOk;
   }
   auto metrics = flotilla::tools::StartMetrics(metrics_flags);

@@ -7,6 +7,7 @@
 #include <iostream>
 #include <memory>
 #include <random>
+#include <string>
 
 #include "common/exit_code.h"
 #include "common/exit_deadline.h"
@@ -15,7 +16,9 @@
 #include "common/stop_signal.h"
 #include "common/subprocess.h"
 #include "learner/learner.h"
+#include "learner/learner_group.h"
 #include "learner/progress.h"
+#include "tools/process/group_flags.h"
 #include "tools/process/learner_metrics.h"
 #include "tools/process/process_setup.h"
 
@@ -73,6 +76,8 @@ int Main(int argc, char** argv) {
       ->excludes("--resume");
   flotilla::tools::MetricsFlags metrics_flags;
   flotilla::tools::AddMetricsFlags(app, &metrics_flags);
+  flotilla::tools::GroupFlags group_flags;
+  flotilla::tools::AddGroupFlags(app, &group_flags);
   bool dry_run = false;
   app.add_flag("--dry-run", dry_run,
                "load and check the flags and the experiment, say what would run, and exit "
@@ -85,16 +90,31 @@ int Main(int argc, char** argv) {
   o.incarnation = (static_cast<uint64_t>(entropy()) << 32) | entropy();
   auto run = flotilla::tools::LoadRun(config, overrides);
   if (!run.ok()) return Fail(run.status());
+  const int replicas = run.value().experiment.learner.replicas;
+  flotilla::tools::GroupPlace place;
+  if (replicas > 1) {
+    auto p = flotilla::tools::ResolveGroupPlace(group_flags, replicas, o.host);
+    if (!p.ok()) return Fail(p.status());
+    place = std::move(p).value();
+  }
+  // Each rank keeps its checkpoint in its own folder (rank 0's is the run's).
+  const std::string own_dir =
+      place.rank == 0 ? o.run_dir : o.run_dir + "/rank-" + std::to_string(place.rank);
   if (resume_if_present) {
-    o.resume = std::filesystem::exists(o.run_dir + "/checkpoint/manifest.textproto");
+    o.resume = std::filesystem::exists(own_dir + "/checkpoint/manifest.textproto");
   }
   if (dry_run) {
     const std::string validation =
         run.value().validation ? ", validation scenario " + run.value().validation->name : "";
-    std::printf("flotilla-learner: would %s run '%s' (%s, scenario %s%s) in %s on DDS domain %u\n",
-                o.resume ? "resume" : "start", o.run.c_str(), config.c_str(),
-                run.value().scenario.name.c_str(), validation.c_str(), o.run_dir.c_str(),
-                run.value().experiment.domain);
+    const std::string rank = replicas > 1 ? " as rank " + std::to_string(place.rank) + " of " +
+                                                std::to_string(replicas) + " (store " +
+                                                group_flags.store + ")"
+                                          : "";
+    std::printf(
+        "flotilla-learner: would %s run '%s' (%s, scenario %s%s) in %s%s on DDS domain %u\n",
+        o.resume ? "resume" : "start", o.run.c_str(), config.c_str(),
+        run.value().scenario.name.c_str(), validation.c_str(), o.run_dir.c_str(), rank.c_str(),
+        run.value().experiment.domain);
     return flotilla::kExitOk;
   }
   auto metrics = flotilla::tools::StartMetrics(metrics_flags);
@@ -112,13 +132,37 @@ int Main(int argc, char** argv) {
     tee = std::make_unique<MetricsTee>(progress.get(), o.run, metrics.value().get());
   }
   flotilla::learner::ProgressLogger* out = tee ? tee.get() : progress.get();
+  std::unique_ptr<flotilla::learner::LearnerGroup> group;
+  if (replicas > 1) {
+    flotilla::learner::GroupSettings g;
+    g.rank = place.rank;
+    g.world_size = replicas;
+    g.store_host = place.store_host;
+    g.store_port = place.store_port;
+    g.bind_host = group_flags.bind;
+    g.timeout = std::chrono::milliseconds(static_cast<int64_t>(group_flags.timeout_s * 1000));
+    // Rank 0 tells where its store listens before it waits for the others (who may need
+    // the port: `flotilla train --learners` reads it from this record).
+    auto joined = flotilla::learner::LearnerGroup::Join(g, [&](uint16_t port) {
+      flotilla::learner::ProgressRecord r;
+      r.event = "group";
+      r.rank = 0;
+      r.world_size = replicas;
+      r.group_store_port = port;
+      progress->Write(r);
+    });
+    if (!joined.ok()) return Fail(joined.status());
+    group = std::move(joined).value();
+    flotilla::log::Info("rank {} of {} joined the group through {}:{}", place.rank, replicas,
+                        place.store_host, group->store_port());
+  }
   const std::optional<flotilla::sim::ScenarioConfig>& validation = run.value().validation;
   if (validation) {
     flotilla::log::Info("evaluations run on the validation scenario '{}'", validation->name);
   }
-  auto learner = flotilla::learner::Learner::Create(domain.value(), run.value().scenario,
-                                                    run.value().experiment, o, out,
-                                                    validation ? &*validation : nullptr);
+  auto learner = flotilla::learner::Learner::Create(
+      domain.value(), run.value().scenario, run.value().experiment, o, out,
+      validation ? &*validation : nullptr, group.get());
   if (!learner.ok()) return Fail(learner.status());
   if (flotilla::Status s = learner.value()->Run(stop.flag()); !s.ok()) return Fail(s);
   // The checkpoint and policy are written; only the DDS teardown is left, which can hang

@@ -21,6 +21,20 @@ Result<LoadedRun> LoadRun(const std::string& experiment_path, const SettingOverr
     run.experiment.learner.seed = *overrides.learner_seed;
     run.experiment.learner.trainer.seed = *overrides.learner_seed;
   }
+  if (overrides.learner_replicas) {
+    const int r = *overrides.learner_replicas;
+    const LearnerSettings& l = run.experiment.learner;
+    if (l.trainer.batch_size % r != 0) {
+      return Status::BadInput("--learner-replicas: " + std::to_string(r) +
+                              " does not divide learner.trainer.batch_size " +
+                              std::to_string(l.trainer.batch_size) +
+                              ": each rank samples batch_size / replicas rows per update");
+    }
+    if (r > 1 && l.trainer.algorithm == TrainerSettings::Algorithm::kReinforce) {
+      return Status::BadInput("--learner-replicas: must be 1 for REINFORCE");
+    }
+    run.experiment.learner.replicas = r;
+  }
   const std::string exp_scenario_path = run.experiment.scenario_path;
   if (overrides.scenario) run.experiment.scenario_path = *overrides.scenario;
   if (overrides.security_dir) run.experiment.security_dir = *overrides.security_dir;
@@ -80,6 +94,10 @@ void AddRunFlags(CLI::App& app, const std::string& peer, std::string* config, st
   app.add_option("--security-dir", overrides->security_dir,
                  "DDS Security material from deploy/security/make-certs.sh (overrides "
                  "dds.security_dir)");
+  app.add_option("--learner-replicas", overrides->learner_replicas,
+                 "learner processes in the data-parallel group (overrides learner.replicas; "
+                 "flotilla train --learners passes it to all)")
+      ->check(CLI::Range(1, 64));
 }
 
 std::optional<int> ParseFlags(CLI::App& app, int argc, char** argv) {

@@ -30,6 +30,7 @@ struct SettingOverrides {
   // scenario_file (as given, not relative to the experiment): a curriculum stage's
   std::optional<std::string> scenario;
   std::optional<std::string> security_dir;  // dds.security_dir (as given)
+  std::optional<int> learner_replicas;      // learner.replicas (flotilla train --learners)
 };
 
 // A process's validated experiment with the overrides applied, and its scenario.

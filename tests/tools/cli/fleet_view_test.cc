@@ -65,6 +65,26 @@ TEST(FleetViewTest, ShowsEveryProcessWithItsLagAndTotals) {
   EXPECT_NE(table.find("2 of 2 actor(s) alive"), std::string::npos) << table;
 }
 
+TEST(FleetViewTest, EveryRankOfALearnerGroupHasItsOwnRow) {
+  FleetView view(seconds(3));
+  const Clock::time_point t0{};
+  for (uint32_t rank : {0u, 1u}) {
+    flotilla_msg_LearnerStatus s = LearnerSample(50);
+    s.pid = static_cast<int32_t>(100 + rank);
+    s.rank = rank;
+    s.world_size = 2;
+    view.Observe(s, t0);
+  }
+  const std::vector<std::string> lines = view.JsonLines(t0 + seconds(1));
+  ASSERT_EQ(lines.size(), 3u);  // two learners and the totals
+  EXPECT_EQ(nlohmann::json::parse(lines[0])["rank"], 0);
+  EXPECT_EQ(nlohmann::json::parse(lines[1])["rank"], 1);
+  EXPECT_EQ(nlohmann::json::parse(lines[1])["world_size"], 2);
+  const std::string table = view.Table(t0 + seconds(1));
+  EXPECT_NE(table.find("rank 1 of 2"), std::string::npos) << table;
+  EXPECT_NE(table.find("2 learner(s)"), std::string::npos) << table;
+}
+
 TEST(FleetViewTest, AProcessNotHeardFromIsShownGoneWithItsLastFigures) {
   FleetView view(seconds(3));
   const Clock::time_point t0{};

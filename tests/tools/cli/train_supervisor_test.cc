@@ -6,10 +6,15 @@
 #include <spdlog/sinks/ostream_sink.h>
 #include <spdlog/spdlog.h>
 
+#include <sys/stat.h>
+
+#include <fstream>
 #include <memory>
 #include <sstream>
 #include <string>
 #include <vector>
+
+#include "tests/support/dds_test_support.h"
 
 namespace flotilla::tools {
 namespace {
@@ -32,7 +37,7 @@ std::vector<std::string> Shell(const std::string& script) {
 }
 
 // Captures what the supervisor logs (spdlog's default logger) for the test to read.
-class TrainSupervisorTest : public testing::Test {
+class TrainSupervisorTest : public ::testing::Test {
  protected:
   void SetUp() override {
     previous_ = spdlog::default_logger();
@@ -44,8 +49,9 @@ class TrainSupervisorTest : public testing::Test {
 
   // Runs the supervisor on `first` (then `restart` for every restart), no actors.
   SupervisorResult RunOn(const std::string& first, const std::string& restart, int restarts,
-                         TrainSupervisor::OnRecord on_record) {
+                         TrainSupervisor::OnRecord on_record, int learners = 1) {
     SupervisedRun run;
+    run.learners = learners;
     run.learner_args = Shell(first);
     if (!restart.empty()) run.learner_restart_args = [restart] { return Shell(restart); };
     run.max_learner_restarts = restarts;
@@ -124,6 +130,52 @@ TEST_F(TrainSupervisorTest, ALearnerThatFailsWithAnExitCodeIsNotResumed) {
   EXPECT_EQ(r.learner_exit, 1);
   EXPECT_EQ(r.learner_restarts, 0);
   EXPECT_EQ(logged().find("died by"), std::string::npos) << logged();
+}
+
+// Stand-ins of a group of two: sh -c SCRIPT gets "--rank R --group-store ADDR" as $0..$3, so
+// $1 is the rank and $3 the store.
+std::string ByRank(const std::string& rank0, const std::string& rank1) {
+  return "if [ \"$1\" = 0 ]; then " + rank0 + "else " + rank1 + "fi";
+}
+std::string GroupRecord(int port) {
+  return "echo '{\"event\":\"group\",\"rank\":0,\"world_size\":2,\"store_port\":" +
+         std::to_string(port) + "}'; ";
+}
+
+TEST_F(TrainSupervisorTest, TheOtherRanksStartOnceRankZeroNamesItsStoreAndJoinIt) {
+  testing::TempDir dir;
+  const std::string seen = dir.path() + "/rank1_args";
+  int records = 0;
+  const SupervisorResult r = RunOn(
+      ByRank(GroupRecord(4321) + Record("start") + Record("final") + "exit 0; ",
+             "echo \"$0 $1 $2 $3\" > '" + seen + "'; exit 0; "),
+      "", 3, [&](const learner::ProgressRecord&) { return ++records, false; }, 2);
+  EXPECT_TRUE(r.learner_done);
+  EXPECT_EQ(r.group_store_port, 4321);
+  EXPECT_EQ(records, 2);  // the group record is the supervisor's, not a progress line
+  std::ifstream in(seen);
+  std::string args;
+  std::getline(in, args);
+  EXPECT_EQ(args, "--rank 1 --group-store 127.0.0.1:4321");
+}
+
+// Rank 1 dies by SIGKILL; rank 0 then fails on its next all-reduce (here: once rank 1 has
+// opened the fifo, so the order is fixed) with an exit code. The group is resumed as one.
+TEST_F(TrainSupervisorTest, ARankKilledBySignalResumesTheWholeGroup) {
+  testing::TempDir dir;
+  const std::string fifo = dir.path() + "/rank1_died";
+  ASSERT_EQ(mkfifo(fifo.c_str(), 0600), 0);
+  const SupervisorResult r = RunOn(
+      ByRank(GroupRecord(4321) + Record("start") + "read x < '" + fifo + "'; exit 1; ",
+             "echo > '" + fifo + "'; kill -KILL $$; "),
+      ByRank(GroupRecord(4322) + Record("resumed") + Record("final") + "exit 0; ", "exit 0; "), 3,
+      Never, 2);
+  EXPECT_TRUE(r.learner_done);
+  EXPECT_EQ(r.learner_restarts, 1);
+  EXPECT_EQ(r.group_store_port, 4322);
+  EXPECT_NE(logged().find("learner rank 1 died by SIGKILL"), std::string::npos) << logged();
+  EXPECT_NE(logged().find("resuming every rank from its checkpoint (1 of 3)"), std::string::npos)
+      << logged();
 }
 
 }  // namespace
