@@ -14,6 +14,7 @@
 
 #include "tests/support/dds_test_support.h"
 #include "tests/support/json_process.h"
+#include "tests/support/small_experiment.h"
 #include "tools/netns/netns_hosts.h"
 
 namespace flotilla {
@@ -37,16 +38,9 @@ TEST(LearnerGroupNetnsTest, TwoLearnerHostsKeepBitIdenticalNetworksOnActorsOfATh
   ASSERT_TRUE(cluster.ok()) << cluster.status().message();
   tools::NetnsHosts& hosts = *cluster.value();
   const std::string run = testing::UniqueRun("group_netns");
-  const std::string exp = dir.path() + "/experiment.textproto";
-  std::ofstream(exp) << "name: \"group_netns\"\n"
-                     << "scenario_file: \"" << FLOTILLA_SOURCE_DIR
-                     << "/deploy/configs/paper_2usv.textproto\"\n"
-                     << "actor { envs: 16 max_env_steps_per_s: 2000 "
-                     << "exploration { warmup_steps: 1000 } }\n"
-                     << "policy { hidden: 32 hidden: 32 }\n"
-                     << "learner { replicas: 2 min_size_to_sample: 1000 "
-                     << "trainer { batch_size: 64 } eval_every: 1000 eval_episodes: 10 "
-                     << "publish_every: 10 checkpoint_every: 100 }\n";
+  const std::string exp =
+      testing::WriteSmallExperiment(dir.path() + "/experiment.textproto", "group_netns",
+                                    "replicas: 2 eval_every: 1000 checkpoint_every: 100");
   // Rank r on host r + 1, each with its own run folder as on separate machines.
   auto start_rank = [&](int rank, const std::string& store) {
     const int host = rank + 1;

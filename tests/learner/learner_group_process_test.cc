@@ -16,6 +16,7 @@
 #include "tests/support/dds_test_support.h"
 #include "tests/support/json_process.h"
 #include "tests/support/json_support.h"
+#include "tests/support/small_experiment.h"
 
 namespace flotilla {
 namespace {
@@ -28,18 +29,10 @@ std::string ReadAll(const std::string& path) {
 // One run of a group: its experiment, names and the processes' common flags.
 class LearnerGroupRun {
  public:
-  LearnerGroupRun() : run_(testing::UniqueRun("group")) {
-    exp_ = dir_.path() + "/experiment.textproto";
-    std::ofstream(exp_) << "name: \"group\"\n"
-                        << "scenario_file: \"" << FLOTILLA_SOURCE_DIR
-                        << "/deploy/configs/paper_2usv.textproto\"\n"
-                        << "actor { envs: 16 max_env_steps_per_s: 2000 "
-                        << "exploration { warmup_steps: 1000 } }\n"
-                        << "policy { hidden: 32 hidden: 32 }\n"
-                        << "learner { replicas: 2 min_size_to_sample: 1000 "
-                        << "trainer { batch_size: 64 } eval_every: 100 eval_episodes: 10 "
-                        << "publish_every: 10 checkpoint_every: 100 }\n";
-  }
+  LearnerGroupRun()
+      : run_(testing::UniqueRun("group")),
+        exp_(testing::WriteSmallExperiment(dir_.path() + "/experiment.textproto", "group",
+                                           "replicas: 2 eval_every: 100 checkpoint_every: 100")) {}
 
   std::string run_dir() const { return dir_.path() + "/run"; }
 
@@ -205,16 +198,12 @@ pid_t FindRank(int rank, const std::string& run_dir) {
 // the final scenario from its networks, every rank ending with rank 0's networks.
 TEST(LearnerGroupProcessTest, TrainWithTwoLearnersRunsAStageThenTheFinalScenario) {
   testing::TempDir dir;
-  const std::string exp = dir.path() + "/experiment.textproto";
   const std::string paper =
       std::string(FLOTILLA_SOURCE_DIR) + "/deploy/configs/paper_2usv.textproto";
-  std::ofstream(exp) << "name: \"group_train\"\nscenario_file: \"" << paper << "\"\n"
-                     << "actor { envs: 16 max_env_steps_per_s: 2000 "
-                     << "exploration { warmup_steps: 1000 } }\n"
-                     << "policy { hidden: 32 hidden: 32 }\n"
-                     << "learner { min_size_to_sample: 1000 trainer { batch_size: 64 } "
-                     << "eval_every: 100 eval_episodes: 10 publish_every: 10 }\n"
-                     << "curriculum { scenario_file: \"" << paper << "\" max_updates: 120 }\n";
+  const std::string exp = testing::WriteSmallExperiment(dir.path() + "/experiment.textproto",
+                                                        "group_train", "eval_every: 100");
+  std::ofstream(exp, std::ios::app)
+      << "curriculum { scenario_file: \"" << paper << "\" max_updates: 120 }\n";
   const std::string run_dir = dir.path() + "/run";
   auto train = Subprocess::Spawn({testing::FlotillaBinary(), "train", "--config", exp, "--learners",
                                   "2", "--max-updates", "150", "--run-dir", run_dir},
@@ -236,15 +225,9 @@ TEST(LearnerGroupProcessTest, TrainWithTwoLearnersRunsAStageThenTheFinalScenario
 // checkpoints, and the run ends normally.
 TEST(LearnerGroupProcessTest, TrainResumesTheGroupWhenARankIsKilled) {
   testing::TempDir dir;
-  const std::string exp = dir.path() + "/experiment.textproto";
-  std::ofstream(exp) << "name: \"group_kill\"\nscenario_file: \"" << FLOTILLA_SOURCE_DIR
-                     << "/deploy/configs/paper_2usv.textproto\"\n"
-                     << "actor { envs: 16 max_env_steps_per_s: 2000 "
-                     << "exploration { warmup_steps: 1000 } }\n"
-                     << "policy { hidden: 32 hidden: 32 }\n"
-                     << "learner { replicas: 2 min_size_to_sample: 1000 "
-                     << "trainer { batch_size: 64 } eval_every: 100 eval_episodes: 10 "
-                     << "publish_every: 10 checkpoint_every: 0 }\n";
+  const std::string exp =
+      testing::WriteSmallExperiment(dir.path() + "/experiment.textproto", "group_kill",
+                                    "replicas: 2 eval_every: 100 checkpoint_every: 0");
   const std::string run_dir = dir.path() + "/run";
   // Its log lines (stderr) with its progress, for the restart's one line.
   auto train = Subprocess::Spawn({"/bin/sh", "-c",
