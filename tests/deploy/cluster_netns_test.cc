@@ -14,6 +14,7 @@
 
 #include "tests/support/dds_test_support.h"
 #include "tests/support/json_process.h"
+#include "tests/support/small_experiment.h"
 #include "tools/netns/netns_hosts.h"
 
 namespace flotilla {
@@ -36,16 +37,8 @@ class ClusterTest : public ::testing::Test {
     ASSERT_TRUE(c.ok()) << c.status().message();
     cluster_ = std::move(c).value();
     run_ = testing::UniqueRun("cluster");
-    experiment_ = dir_.path() + "/experiment.textproto";
-    std::ofstream(experiment_) << "name: \"cluster\"\n"
-                               << "scenario_file: \"" << FLOTILLA_SOURCE_DIR
-                               << "/deploy/configs/paper_2usv.textproto\"\n"
-                               << "actor { envs: 16 max_env_steps_per_s: 2000 "
-                               << "exploration { warmup_steps: 1000 } }\n"
-                               << "policy { hidden: 32 hidden: 32 }\n"
-                               << "learner { min_size_to_sample: 1000 trainer { batch_size: 64 } "
-                               << "eval_every: 1000 eval_episodes: 10 publish_every: 10 "
-                               << "checkpoint_every: 300 }\n";
+    experiment_ = testing::WriteSmallExperiment(dir_.path() + "/experiment.textproto", "cluster",
+                                                "eval_every: 1000 checkpoint_every: 300");
   }
 
   std::unique_ptr<JsonProcess> StartLearner(bool resume = false) {

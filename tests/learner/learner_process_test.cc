@@ -18,6 +18,7 @@
 #include "tests/support/dds_test_support.h"
 #include "tests/support/json_process.h"
 #include "tests/support/json_support.h"
+#include "tests/support/small_experiment.h"
 
 namespace flotilla {
 namespace {
@@ -27,17 +28,8 @@ using Clock = std::chrono::steady_clock;
 
 std::string WriteLearnerExperiment(const testing::TempDir& dir,
                                    const std::string& learner_fields = "") {
-  const std::string path = dir.path() + "/experiment.textproto";
-  std::ofstream(path) << "name: \"test\"\n"
-                      << "scenario_file: \"" << FLOTILLA_SOURCE_DIR
-                      << "/deploy/configs/paper_2usv.textproto\"\n"
-                      << "actor { envs: 16 max_env_steps_per_s: 2000 "
-                      << "exploration { warmup_steps: 1000 } }\n"
-                      << "policy { hidden: 32 hidden: 32 }\n"
-                      << "learner { min_size_to_sample: 1000 trainer { batch_size: 64 } "
-                      << "eval_every: 100 eval_episodes: 10 publish_every: 10 " << learner_fields
-                      << " }\n";
-  return path;
+  return testing::WriteSmallExperiment(dir.path() + "/experiment.textproto", "test",
+                                       "eval_every: 100 " + learner_fields);
 }
 
 TEST(LearnerProcessTest, TrainsOnTwoActorsWithEveryTransitionCountedOnBothSides) {
