@@ -169,13 +169,11 @@ void Validate(const proto::Experiment& p, FieldChecker& check) {
   check.Require(l.metrics_period_s() > 0, "learner.metrics_period_s", "must be > 0");
   check.Require(!(l.threads() < 1 || l.threads() > 64), "learner.threads", "must be in 1..64");
   check.Require(!(l.replicas() < 1 || l.replicas() > 64), "learner.replicas", "must be in 1..64");
-  check.Require(l.replicas() < 1 || t.batch_size() % l.replicas() == 0, "learner.replicas",
-                "must divide learner.trainer.batch_size (" + std::to_string(t.batch_size()) +
-                    "): each rank samples batch_size / replicas rows per update");
-  check.Require(l.replicas() == 1 || t.algorithm() != proto::TrainerProto::REINFORCE,
-                "learner.replicas",
-                "must be 1 for REINFORCE (it learns from whole episodes "
-                "of one learner's actors)");
+  if (l.replicas() >= 1) {
+    const std::string problem = ReplicasProblem(static_cast<int>(l.replicas()), t.batch_size(),
+                                                t.algorithm() == proto::TrainerProto::REINFORCE);
+    check.Require(problem.empty(), "learner.replicas", problem);
+  }
   if (t.algorithm() == proto::TrainerProto::REINFORCE) {
     check.Require(x.warmup_steps() == 0, "actor.exploration.warmup_steps",
                   "must be 0 for REINFORCE: it learns only from its own policy's actions");
@@ -204,6 +202,17 @@ void Validate(const proto::Experiment& p, FieldChecker& check) {
 }
 
 }  // namespace
+
+std::string ReplicasProblem(int replicas, int64_t batch_size, bool reinforce) {
+  if (batch_size % replicas != 0) {
+    return "must divide learner.trainer.batch_size (" + std::to_string(batch_size) +
+           "): each rank samples batch_size / replicas rows per update";
+  }
+  if (replicas > 1 && reinforce) {
+    return "must be 1 for REINFORCE (it learns from whole episodes of one learner's actors)";
+  }
+  return "";
+}
 
 Result<ExperimentConfig> LoadExperiment(const std::string& path) {
   proto::Experiment p;

@@ -62,8 +62,8 @@ struct TrainerSettings {
   float target_noise = 0, target_noise_clip = 0;
   int policy_delay = 0;
   double preactivation_l2 = 0;  // shared actor only
-  int threads = 0;    // learner.threads
-  uint64_t seed = 0;  // learner.seed
+  int threads = 0;              // learner.threads
+  uint64_t seed = 0;            // learner.seed
 };
 
 // learner
@@ -106,6 +106,9 @@ struct ExperimentConfig {
 
 // Reads an experiment `.textproto`; errors are `file:line: field: what is wrong`.
 Result<ExperimentConfig> LoadExperiment(const std::string& path);
+// What is wrong with `replicas` learners for a trainer of `batch_size` rows ("" if nothing):
+// the rule learner.replicas, --learner-replicas and flotilla train --learners share.
+std::string ReplicasProblem(int replicas, int64_t batch_size, bool reinforce);
 // What an experiment file without any setting means: the schema's defaults.
 ExperimentConfig DefaultExperiment();
 

@@ -79,6 +79,10 @@ Status StartFrom(const LearnerOptions& options, LearnerParts* p, IngestState* re
 
 }  // namespace
 
+std::string RankRunDir(const std::string& run_dir, int rank) {
+  return rank == 0 ? run_dir : run_dir + "/rank-" + std::to_string(rank);
+}
+
 Result<std::unique_ptr<Learner>> Learner::Create(
     const dds::Domain& domain, const sim::ScenarioConfig& scenario,
     const ExperimentConfig& experiment, const LearnerOptions& given, ProgressLogger* progress,
@@ -110,7 +114,7 @@ Result<std::unique_ptr<Learner>> Learner::Create(
   if (Status d = MakeDirectory(options.run_dir, "run directory"); !d.ok()) return d;
   if (options.rank > 0) {
     // The same networks as rank 0's, with this rank's shard: its own checkpoint and journal.
-    options.run_dir += "/rank-" + std::to_string(options.rank);
+    options.run_dir = RankRunDir(options.run_dir, options.rank);
     if (Status d = MakeDirectory(options.run_dir, "rank directory"); !d.ok()) return d;
   }
   // This rank's actors and its acknowledgements to them travel in its shard's partition.

@@ -22,6 +22,7 @@
 #include "learner/maddpg_trainer.h"
 #include "learner/shared_maddpg_trainer.h"
 #include "tools/cli/commands.h"
+#include "tools/process/group_flags.h"
 
 namespace flotilla::tools {
 namespace {
@@ -190,12 +191,13 @@ int RunBenchLearner(const BenchLearnerFlags& f) {
     g.world_size = f.world_size;
     g.timeout = std::chrono::milliseconds(30000);
     if (f.rank > 0) {
-      const size_t colon = f.group_store.find_last_of(':');
-      if (colon == std::string::npos) {
-        return log::Fail(Status::BadInput("--group-store: want HOST:PORT"));
+      GroupPlace store;
+      if (!ParseStore(f.group_store, &store)) {
+        return log::Fail(
+            Status::BadInput("--group-store: '" + f.group_store + "' is not HOST:PORT"));
       }
-      g.store_host = f.group_store.substr(0, colon);
-      g.store_port = static_cast<uint16_t>(std::stoi(f.group_store.substr(colon + 1)));
+      g.store_host = store.store_host;
+      g.store_port = store.store_port;
     }
     Status spawned = Status::Ok();
     auto joined = learner::LearnerGroup::Join(g, [&](uint16_t port) {

@@ -204,11 +204,13 @@ int RunTrain(TrainFlags f) {
   Result<ExperimentConfig> exp = LoadExperiment(f.config);
   if (!exp.ok()) return log::Fail(exp.status());
   const int learners = f.learners > 0 ? f.learners : exp.value().learner.replicas;
-  if (learners > 1 && exp.value().learner.trainer.batch_size % learners != 0) {
-    return log::Fail(Status::BadInput(
-        "--learners " + std::to_string(learners) + " does not divide " + f.config +
-        "'s learner.trainer.batch_size " + std::to_string(exp.value().learner.trainer.batch_size) +
-        ": each learner samples batch_size / learners rows per update"));
+  const TrainerSettings& trainer = exp.value().learner.trainer;
+  if (const std::string problem =
+          ReplicasProblem(learners, trainer.batch_size,
+                          trainer.algorithm == TrainerSettings::Algorithm::kReinforce);
+      !problem.empty()) {
+    return log::Fail(
+        Status::BadInput(f.config + ": --learners " + std::to_string(learners) + " " + problem));
   }
   if (f.actors < learners) {
     return log::Fail(Status::BadInput(

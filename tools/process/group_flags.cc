@@ -44,6 +44,18 @@ void AddGroupFlags(CLI::App& app, GroupFlags* flags) {
       ->check(CLI::PositiveNumber);
 }
 
+bool ParseStore(const std::string& text, GroupPlace* place) {
+  const size_t colon = text.find_last_of(':');
+  int port = -1;
+  if (colon == std::string::npos || colon == 0 || !ParseCount(text.substr(colon + 1), &port) ||
+      port > 65535) {
+    return false;
+  }
+  place->store_host = text.substr(0, colon);
+  place->store_port = static_cast<uint16_t>(port);
+  return true;
+}
+
 Result<GroupPlace> ResolveGroupPlace(const GroupFlags& flags, int replicas,
                                      const std::string& host) {
   GroupPlace place;
@@ -60,19 +72,14 @@ Result<GroupPlace> ResolveGroupPlace(const GroupFlags& flags, int replicas,
     return Status::BadInput("--rank: " + std::to_string(place.rank) +
                             " is not below learner.replicas " + std::to_string(replicas));
   }
-  const size_t colon = flags.store.find_last_of(':');
-  int port = -1;
-  if (colon == std::string::npos || colon == 0 ||
-      !ParseCount(flags.store.substr(colon + 1), &port) || port > 65535) {
+  if (!ParseStore(flags.store, &place)) {
     return Status::BadInput("--group-store: '" + flags.store +
                             "' is not HOST:PORT (e.g. learner-0.flotilla-learner:29500)");
   }
-  if (port == 0 && place.rank != 0) {
+  if (place.store_port == 0 && place.rank != 0) {
     return Status::BadInput("--group-store: rank " + std::to_string(place.rank) +
                             " needs the port rank 0 printed, not 0");
   }
-  place.store_host = flags.store.substr(0, colon);
-  place.store_port = static_cast<uint16_t>(port);
   return place;
 }
 

@@ -27,6 +27,9 @@ struct GroupPlace {
   uint16_t store_port = 0;
 };
 
+// "HOST:PORT" (port 0..65535) into place's store_host and store_port; false if it is not one.
+bool ParseStore(const std::string& text, GroupPlace* place);
+
 // Resolves the flags (a rank of -1 from the host name, as a StatefulSet's pods are named:
 // learner-0, learner-1, ...). Errors name the flag and the fix.
 Result<GroupPlace> ResolveGroupPlace(const GroupFlags& flags, int replicas,

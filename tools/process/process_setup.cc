@@ -23,15 +23,11 @@ Result<LoadedRun> LoadRun(const std::string& experiment_path, const SettingOverr
   }
   if (overrides.learner_replicas) {
     const int r = *overrides.learner_replicas;
-    const LearnerSettings& l = run.experiment.learner;
-    if (l.trainer.batch_size % r != 0) {
-      return Status::BadInput("--learner-replicas: " + std::to_string(r) +
-                              " does not divide learner.trainer.batch_size " +
-                              std::to_string(l.trainer.batch_size) +
-                              ": each rank samples batch_size / replicas rows per update");
-    }
-    if (r > 1 && l.trainer.algorithm == TrainerSettings::Algorithm::kReinforce) {
-      return Status::BadInput("--learner-replicas: must be 1 for REINFORCE");
+    const TrainerSettings& t = run.experiment.learner.trainer;
+    const std::string problem =
+        ReplicasProblem(r, t.batch_size, t.algorithm == TrainerSettings::Algorithm::kReinforce);
+    if (!problem.empty()) {
+      return Status::BadInput("--learner-replicas: " + std::to_string(r) + " " + problem);
     }
     run.experiment.learner.replicas = r;
   }
