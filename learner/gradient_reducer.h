@@ -2,6 +2,8 @@
 
 #include <cstddef>
 #include <cstdint>
+#include <string>
+#include <vector>
 
 #include "common/status.h"
 
@@ -23,6 +25,11 @@ class GradientReducer {
   // Whether every rank holds the same `digest` (of its parameters, after `updates`
   // updates); an error names the first rank whose digest differs from rank 0's.
   virtual Status CheckAgreement(uint64_t digest, int64_t updates) = 0;
+  // Every rank's `value`, in rank order.
+  virtual Result<std::vector<int64_t>> AllGather(int64_t value) = 0;
+  // Replaces `bytes` on every rank by rank 0's (e.g. its networks, for ranks that resumed
+  // from an older checkpoint).
+  virtual Status Broadcast(std::string* bytes) = 0;
   // The first failure of any call, or ok.
   virtual Status status() const = 0;
 };

@@ -205,10 +205,11 @@ Result<std::unique_ptr<Learner>> Learner::Create(
     p.loop = std::make_unique<OnPolicyLoop>(p.episodes.get(), reinforce, p.io.publish_policy,
                                             s.trainer.episodes_per_update, p.before.policy_version);
   } else {
-    p.loop = std::make_unique<TrainingLoop>(
-        TrainingLoop::Parts{p.replay.get(), p.limiter.get(), replay_trainer, p.io.publish_policy,
-                            group},
-        s.publish_every, p.before.policy_version);
+    TrainingLoop::Parts loop{p.replay.get(), p.limiter.get(), replay_trainer, p.io.publish_policy,
+                             group};
+    loop.align_file = options.run_dir + "/group-align.trainer";
+    p.loop =
+        std::make_unique<TrainingLoop>(std::move(loop), s.publish_every, p.before.policy_version);
   }
   if (options.rank == 0) {
     p.evaluator = std::make_unique<Evaluator>(validation != nullptr ? *validation : scenario,

@@ -117,25 +117,56 @@ Status LearnerGroup::AllReduceSum(float* data, size_t n) {
   return Status::Ok();
 }
 
-Status LearnerGroup::CheckAgreement(uint64_t digest, int64_t updates) {
+Result<std::vector<int64_t>> LearnerGroup::AllGather(int64_t value) {
   if (!impl_->failed.ok()) return impl_->failed;
   const int world = impl_->settings.world_size;
-  if (world == 1) return Status::Ok();
+  if (world == 1) return std::vector<int64_t>{value};
   std::vector<std::vector<at::Tensor>> all(1);
   try {
-    std::vector<at::Tensor> mine{
-        torch::full({1}, static_cast<int64_t>(digest), torch::dtype(torch::kInt64))};
+    std::vector<at::Tensor> mine{torch::full({1}, value, torch::dtype(torch::kInt64))};
     for (int r = 0; r < world; ++r) all[0].push_back(torch::zeros({1}, torch::kInt64));
     impl_->group->allgather(all, mine)->wait(impl_->settings.timeout);
   } catch (const std::exception& e) {
     return impl_->Fail(Status::Transport(impl_->Who() +
-                                         ": the parameter check failed (a rank stopped, or did "
-                                         "not answer within " +
+                                         ": an all-gather failed (a rank stopped, or did not "
+                                         "answer within " +
                                          Seconds(impl_->settings.timeout) + "): " + FirstLine(e)));
   }
-  const int64_t first = all[0][0].item<int64_t>();
-  for (int r = 1; r < world; ++r) {
-    if (all[0][static_cast<size_t>(r)].item<int64_t>() != first) {
+  std::vector<int64_t> values;
+  for (const at::Tensor& t : all[0]) values.push_back(t.item<int64_t>());
+  return values;
+}
+
+Status LearnerGroup::Broadcast(std::string* bytes) {
+  if (!impl_->failed.ok()) return impl_->failed;
+  if (impl_->settings.world_size == 1) return Status::Ok();
+  try {
+    std::vector<at::Tensor> size{
+        torch::full({1}, static_cast<int64_t>(bytes->size()), torch::dtype(torch::kInt64))};
+    impl_->group->broadcast(size)->wait(impl_->settings.timeout);
+    const int64_t n = size[0].item<int64_t>();
+    if (impl_->settings.rank != 0) bytes->assign(static_cast<size_t>(n), '\0');
+    if (n > 0) {
+      std::vector<at::Tensor> data{torch::from_blob(bytes->data(), {n}, torch::kUInt8)};
+      impl_->group->broadcast(data)->wait(impl_->settings.timeout);
+    }
+  } catch (const std::exception& e) {
+    return impl_->Fail(Status::Transport(impl_->Who() +
+                                         ": a broadcast from rank 0 failed (a rank stopped, or "
+                                         "did not answer within " +
+                                         Seconds(impl_->settings.timeout) + "): " + FirstLine(e)));
+  }
+  return Status::Ok();
+}
+
+Status LearnerGroup::CheckAgreement(uint64_t digest, int64_t updates) {
+  Result<std::vector<int64_t>> all = AllGather(static_cast<int64_t>(digest));
+  if (!all.ok()) {
+    return Status::Transport(all.status().message() + " (in the parameter check)");
+  }
+  const std::vector<int64_t>& digests = all.value();
+  for (size_t r = 1; r < digests.size(); ++r) {
+    if (digests[r] != digests[0]) {
       return impl_->Fail(Status::Error(
           impl_->Who() + ": after " + std::to_string(updates) + " updates rank " +
           std::to_string(r) +

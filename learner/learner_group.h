@@ -5,6 +5,7 @@
 #include <functional>
 #include <memory>
 #include <string>
+#include <vector>
 
 #include "common/status.h"
 #include "learner/gradient_reducer.h"
@@ -42,6 +43,8 @@ class LearnerGroup : public GradientReducer {
   int world_size() const override;
   Status AllReduceSum(float* data, size_t n) override;
   Status CheckAgreement(uint64_t digest, int64_t updates) override;
+  Result<std::vector<int64_t>> AllGather(int64_t value) override;
+  Status Broadcast(std::string* bytes) override;
   Status status() const override;
   // The store's port (the one chosen when settings.store_port was 0 on rank 0).
   uint16_t store_port() const;

@@ -1,6 +1,14 @@
 #include "learner/training_loop.h"
 
+#include <algorithm>
+#include <cstdio>
+#include <fstream>
+#include <iterator>
+#include <string>
+#include <vector>
+
 #include "common/checksum.h"
+#include "common/log.h"
 
 namespace flotilla::learner {
 namespace {
@@ -39,8 +47,8 @@ Result<bool> TrainingLoop::Step(std::chrono::milliseconds timeout) {
   }
   if (!ready) return false;
   if (group != nullptr && !checked_start_) {
-    // Ranks resumed from checkpoints of different updates, or started from different
-    // networks, stop before the first update.
+    if (Status s = AlignWithRankZero(); !s.ok()) return s;
+    // Ranks that started from different networks stop before the first update.
     if (Status s =
             group->CheckAgreement(ActorDigest(parts_.trainer->Policy(), updates()), updates());
         !s.ok()) {
@@ -64,6 +72,49 @@ Result<bool> TrainingLoop::Step(std::chrono::milliseconds timeout) {
     if (Status s = PublishNow(); !s.ok()) return s;
   }
   return true;
+}
+
+Status TrainingLoop::AlignWithRankZero() {
+  GradientReducer* group = parts_.group;
+  Result<std::vector<int64_t>> all = group->AllGather(updates());
+  if (!all.ok()) return all.status();
+  const std::vector<int64_t>& at = all.value();
+  if (std::all_of(at.begin(), at.end(), [&](int64_t u) { return u == at[0]; })) {
+    return Status::Ok();
+  }
+  const int rank = group->rank();
+  const std::string& file = parts_.align_file;
+  std::string state;  // stays empty on rank 0 if it cannot save: the others then stop too
+  Status saved = Status::Ok();
+  if (rank == 0) {
+    FileDigest digest;
+    saved = parts_.trainer->Save(file, &digest);
+    if (saved.ok()) {
+      std::ifstream in(file, std::ios::binary);
+      state.assign(std::istreambuf_iterator<char>(in), {});
+    }
+  }
+  if (Status s = group->Broadcast(&state); !s.ok()) return s;
+  if (!saved.ok()) return saved.Prefixed("learner group: sharing rank 0's networks: ");
+  if (state.empty()) {
+    return Status::Error("learner group: rank 0 could not share its networks (see its log)");
+  }
+  if (rank != 0 && at[static_cast<size_t>(rank)] != at[0]) {
+    {
+      std::ofstream out(file, std::ios::binary | std::ios::trunc);
+      out.write(state.data(), static_cast<std::streamsize>(state.size()));
+      if (!out) return Status::Io(file + ": cannot write rank 0's networks");
+    }
+    if (Status s = parts_.trainer->Load(file, /*weights_only=*/false); !s.ok()) {
+      return s.Prefixed("learner group: loading rank 0's networks: ");
+    }
+    log::Warn(
+        "learner group: rank {} resumed at update {}, rank 0 at {}: this rank continues from "
+        "rank 0's networks and optimiser state, with its own replay shard and journal",
+        rank, at[static_cast<size_t>(rank)], at[0]);
+  }
+  std::remove(file.c_str());
+  return Status::Ok();
 }
 
 Status TrainingLoop::PublishNow() {

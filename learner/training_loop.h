@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <string>
 
 #include "common/policy_params.h"
 #include "common/status.h"
@@ -21,7 +22,9 @@ namespace flotilla::learner {
 // come in through the constructor and must outlive it; it runs on one thread. In a
 // data-parallel group every rank's loop updates in lockstep: each Step first sums the ranks'
 // votes (not ready to sample, stop asked), so all update or none, and all stop at the same
-// update; every check_every updates the ranks prove they hold the same actors.
+// update; every check_every updates the ranks prove they hold the same actors. Before the
+// first update, ranks that resumed from checkpoints of different updates take rank 0's
+// networks and optimiser state (their replay shards and journals stay their own).
 class TrainingLoop : public UpdateLoop {
  public:
   struct Parts {
@@ -31,6 +34,9 @@ class TrainingLoop : public UpdateLoop {
     PublishPolicy publish;
     GradientReducer* group = nullptr;  // the trainer's data-parallel group, or none
     int64_t check_every = 1000;        // updates between the group's agreement checks
+    // Scratch file for the trainer's state when ranks resumed at different updates (a rank
+    // killed while the others finished a checkpoint): they take rank 0's, through it.
+    std::string align_file = {};
   };
 
   // `version`: the policy version in force (a resumed run's).
@@ -50,6 +56,8 @@ class TrainingLoop : public UpdateLoop {
   const UpdateStats& last_stats() const override { return stats_; }
 
  private:
+  Status AlignWithRankZero();
+
   Parts parts_;
   const int publish_every_;
   uint64_t version_;

@@ -261,5 +261,44 @@ TEST(LearnerGroupProcessTest, TrainResumesTheGroupWhenARankIsKilled) {
   EXPECT_TRUE(ReadAll(run_dir + "/policy.pb") == ReadAll(run_dir + "/rank-1/policy.pb"));
 }
 
+// Ranks that resume from checkpoints of different updates (rank 1 killed while rank 0
+// finished a checkpoint): rank 1 takes rank 0's networks and the group trains on.
+TEST(LearnerGroupProcessTest, ARankResumedFromAnOlderCheckpointTakesRankZerosNetworks) {
+  testing::TempDir dir;
+  const std::string exp =
+      testing::WriteSmallExperiment(dir.path() + "/experiment.textproto", "group_align",
+                                    "replicas: 2 eval_every: 100 checkpoint_every: 0");
+  const std::string run_dir = dir.path() + "/run";
+  // Its output with the ranks' log lines (stderr).
+  auto train = [&](int max_updates, bool resume) {
+    auto p =
+        Subprocess::Spawn({"/bin/sh", "-c",
+                           "exec '" + testing::FlotillaBinary() + "' train --config '" + exp +
+                               "' --max-updates " + std::to_string(max_updates) + " --run-dir '" +
+                               run_dir + "'" + (resume ? " --resume" : "") + " 2>&1"},
+                          true);
+    EXPECT_TRUE(p.ok());
+    if (!p.ok()) return std::string();
+    const std::string out = p.value().ReadAll();
+    EXPECT_EQ(p.value().Wait(), 0) << out;
+    return out;
+  };
+  train(100, false);
+  // Rank 1's folder (checkpoint and journal) as of update 100.
+  const std::string older = dir.path() + "/rank-1-at-100";
+  std::filesystem::copy(run_dir + "/rank-1", older, std::filesystem::copy_options::recursive);
+  train(200, true);
+  std::filesystem::remove_all(run_dir + "/rank-1");
+  std::filesystem::copy(older, run_dir + "/rank-1", std::filesystem::copy_options::recursive);
+  const std::string out = train(300, true);
+  EXPECT_NE(out.find("rank 1 resumed at update 100, rank 0 at 200"), std::string::npos) << out;
+  EXPECT_TRUE(ReadAll(run_dir + "/policy.pb") == ReadAll(run_dir + "/rank-1/policy.pb"))
+      << "the ranks' policies differ: " << out;
+  for (const std::string& d : {run_dir, run_dir + "/rank-1"}) {
+    const std::string m = ReadAll(d + "/checkpoint/manifest.textproto");
+    EXPECT_NE(m.find("updates: 300\n"), std::string::npos) << d << ": " << m;
+  }
+}
+
 }  // namespace
 }  // namespace flotilla

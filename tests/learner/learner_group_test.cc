@@ -125,6 +125,31 @@ TEST(LearnerGroupTest, AllReduceSumGivesBothRanksTheSameSumToTheBit) {
   EXPECT_EQ(theirs, Digest(mine));
 }
 
+// What ranks that resumed at different updates use to take rank 0's networks.
+TEST(LearnerGroupTest, BroadcastHandsRankZerosBytesToEveryRankAndAllGatherEveryRanksValue) {
+  Channel port;
+  const std::string state("rank 0's state\0and more", 23);
+  const int peer = WithPeer(
+      port,
+      [&](LearnerGroup& g) {
+        Result<std::vector<int64_t>> all = g.AllGather(11);
+        if (!all.ok() || all.value() != std::vector<int64_t>{5, 11}) return 91;
+        std::string bytes = "rank 1's own, longer than rank 0's";
+        if (!g.Broadcast(&bytes).ok()) return 92;
+        return bytes == state ? 0 : 93;
+      },
+      [&](LearnerGroup& g) {
+        Result<std::vector<int64_t>> all = g.AllGather(5);
+        ASSERT_TRUE(all.ok()) << all.status().message();
+        EXPECT_EQ(all.value(), (std::vector<int64_t>{5, 11}));
+        std::string bytes = state;
+        ASSERT_TRUE(g.Broadcast(&bytes).ok());
+        EXPECT_EQ(bytes, state);
+      },
+      milliseconds(20000));
+  EXPECT_EQ(peer, 0);
+}
+
 TEST(LearnerGroupTest, TheAgreementCheckNamesTheRankThatDiffers) {
   Channel port;
   const int peer = WithPeer(

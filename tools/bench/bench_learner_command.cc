@@ -1,8 +1,12 @@
 #include <cblas.h>
+#include <stdlib.h>
 
 #include <atomic>
+#include <cerrno>
 #include <chrono>
 #include <cstdio>
+#include <cstring>
+#include <filesystem>
 #include <iostream>
 #include <memory>
 #include <optional>
@@ -22,6 +26,7 @@
 #include "learner/maddpg_trainer.h"
 #include "learner/shared_maddpg_trainer.h"
 #include "tools/cli/commands.h"
+#include "tools/netns/netns_hosts.h"
 #include "tools/process/group_flags.h"
 
 namespace flotilla::tools {
@@ -41,6 +46,10 @@ struct BenchLearnerFlags {
   int world_size = 1;
   int rank = 0;
   std::string group_store;
+  std::string group_bind;  // this rank's all-reduce address (default 127.0.0.1)
+  // Each rank in a network namespace host of its own (root): the all-reduces cross veths
+  // and a bridge instead of loopback.
+  bool netns = false;
 };
 
 // The group's all-reduces, timed: what an update spends in them and how many bytes it sums.
@@ -60,6 +69,10 @@ class TimedReducer : public learner::GradientReducer {
   Status CheckAgreement(uint64_t digest, int64_t updates) override {
     return group_->CheckAgreement(digest, updates);
   }
+  Result<std::vector<int64_t>> AllGather(int64_t value) override {
+    return group_->AllGather(value);
+  }
+  Status Broadcast(std::string* bytes) override { return group_->Broadcast(bytes); }
   Status status() const override { return group_->status(); }
   void Reset() {
     seconds_ = 0;
@@ -76,8 +89,10 @@ class TimedReducer : public learner::GradientReducer {
   int64_t calls_ = 0;
 };
 
-// This process's arguments for rank `rank` joining the store at `port`.
-std::vector<std::string> PeerArgs(const BenchLearnerFlags& f, int rank, uint16_t port) {
+// This process's arguments for rank `rank` joining the store at `store` (HOST:PORT) and
+// binding its all-reduces to `bind`.
+std::vector<std::string> PeerArgs(const BenchLearnerFlags& f, int rank, const std::string& store,
+                                  const std::string& bind) {
   std::vector<std::string> a = {SelfExecutable(),
                                 "bench",
                                 "learner",
@@ -94,11 +109,51 @@ std::vector<std::string> PeerArgs(const BenchLearnerFlags& f, int rank, uint16_t
                                 "--rank",
                                 std::to_string(rank),
                                 "--group-store",
-                                "127.0.0.1:" + std::to_string(port)};
+                                store,
+                                "--group-bind",
+                                bind};
   if (!f.config.empty()) a.insert(a.end(), {"--config", f.config});
   if (f.batch) a.insert(a.end(), {"--batch", std::to_string(*f.batch)});
   if (f.threads) a.insert(a.end(), {"--threads", std::to_string(*f.threads)});
+  if (f.netns) a.push_back("--netns");
+  if (f.json) a.push_back("--json");
   return a;
+}
+
+// --netns: namespace hosts 1..R on a bridge, rank r started in host r + 1; rank 0 hosts the
+// store at a fixed port, which no other process can hold inside these private namespaces.
+// Prints rank 0's report.
+int RunInNamespaces(const BenchLearnerFlags& f) {
+  if (std::string why = NetnsHosts::Unavailable(); !why.empty()) {
+    return log::Fail(Status::BadInput("--netns needs network namespaces: " + why));
+  }
+  char dir[] = "/tmp/flotilla-bench-netns-XXXXXX";
+  if (mkdtemp(dir) == nullptr) {
+    return log::Fail(
+        Status::Io(std::string("cannot create a folder in /tmp: ") + std::strerror(errno)));
+  }
+  int exit = 0;
+  {
+    auto hosts = NetnsHosts::Create(f.world_size, dir);
+    if (!hosts.ok()) return log::Fail(hosts.status());
+    const std::string store = hosts.value()->Address(1) + ":29500";
+    std::vector<Subprocess> ranks;
+    for (int r = 0; r < f.world_size; ++r) {
+      auto p = hosts.value()->Spawn(r + 1, PeerArgs(f, r, store, hosts.value()->Address(r + 1)),
+                                    /*capture_stdout=*/r == 0);
+      if (!p.ok()) return log::Fail(p.status());
+      ranks.push_back(std::move(p).value());
+    }
+    const std::string report = ranks[0].ReadAll();
+    for (Subprocess& p : ranks) {
+      if (p.Wait() != 0) exit = kExitFailure;
+    }
+    std::cout << report << std::flush;
+    if (exit != 0) log::Error("a bench learner rank failed; see its error above");
+  }
+  std::error_code ec;
+  std::filesystem::remove_all(dir, ec);
+  return exit;
 }
 
 // Multiply-adds of one MADDPG update as the trainer's passes do them (learner/mlp_pass.h),
@@ -181,7 +236,9 @@ int RunBenchLearner(const BenchLearnerFlags& f) {
                                       std::to_string(c.batch_size)));
   }
   c.batch_size /= f.world_size;  // each rank's share of the global batch
-  // The group: rank 0 hosts the store and starts the other ranks once it listens.
+  if (f.netns && f.world_size > 1 && f.group_store.empty()) return RunInNamespaces(f);
+  // The group: rank 0 hosts the store and, unless they were started for it (--netns),
+  // starts the other ranks once it listens.
   std::unique_ptr<learner::LearnerGroup> group;
   std::vector<std::unique_ptr<Subprocess>> peers;
   std::unique_ptr<TimedReducer> timed;
@@ -190,7 +247,8 @@ int RunBenchLearner(const BenchLearnerFlags& f) {
     g.rank = f.rank;
     g.world_size = f.world_size;
     g.timeout = std::chrono::milliseconds(30000);
-    if (f.rank > 0) {
+    if (!f.group_bind.empty()) g.bind_host = f.group_bind;
+    if (!f.group_store.empty()) {
       GroupPlace store;
       if (!ParseStore(f.group_store, &store)) {
         return log::Fail(
@@ -201,8 +259,10 @@ int RunBenchLearner(const BenchLearnerFlags& f) {
     }
     Status spawned = Status::Ok();
     auto joined = learner::LearnerGroup::Join(g, [&](uint16_t port) {
+      if (!f.group_store.empty()) return;  // the ranks were started together
       for (int r = 1; r < f.world_size && spawned.ok(); ++r) {
-        auto p = Subprocess::Spawn(PeerArgs(f, r, port), /*capture_stdout=*/true);
+        auto p = Subprocess::Spawn(PeerArgs(f, r, "127.0.0.1:" + std::to_string(port), ""),
+                                   /*capture_stdout=*/true);
         if (!p.ok()) {
           spawned = p.status();
           break;
@@ -272,12 +332,14 @@ int RunBenchLearner(const BenchLearnerFlags& f) {
     const double per_update_ms = 1000.0 * timed->seconds() / static_cast<double>(updates);
     const double bytes = timed->bytes() / static_cast<double>(updates);
     const double calls = static_cast<double>(timed->calls()) / static_cast<double>(updates);
+    const char* network = f.netns ? "network namespaces" : "loopback";
     if (f.json) {
       const nlohmann::ordered_json j = {{"bench", "learner"},
                                         {"trainer", c.shared ? "shared" : "maddpg"},
                                         {"agents", f.agents},
                                         {"obs", f.obs},
                                         {"world_size", f.world_size},
+                                        {"network", network},
                                         {"batch", global_batch},
                                         {"rank_batch", c.batch_size},
                                         {"threads", c.threads},
@@ -291,12 +353,12 @@ int RunBenchLearner(const BenchLearnerFlags& f) {
       std::cout << j.dump() << "\n";
     } else {
       std::printf(
-          "%s K=%d obs %d, %d ranks on loopback, global batch %d (%d per rank), %d thread(s) "
+          "%s K=%d obs %d, %d ranks on %s, global batch %d (%d per rank), %d thread(s) "
           "each: %.1f updates/s, %.0f samples/s; all-reduce %.3f ms and %.0f bytes per update "
           "(%.1f calls)\n",
           c.shared ? "shared actor, pooled critic" : "MADDPG", f.agents, f.obs, f.world_size,
-          global_batch, c.batch_size, c.threads, rate, rate * global_batch, per_update_ms, bytes,
-          calls);
+          network, global_batch, c.batch_size, c.threads, rate, rate * global_batch, per_update_ms,
+          bytes, calls);
     }
     return 0;
   }
@@ -370,16 +432,22 @@ void AddBenchLearnerCommand(CLI::App& bench, int* exit_code) {
       ->capture_default_str()
       ->check(CLI::Range(0.1, 3600.0));
   cmd->add_flag("--json", f->json, "print one JSON object");
-  cmd->add_option("--world-size", f->world_size,
-                  "R processes of this bench as one data-parallel group on loopback (each "
-                  "batch / R rows, gradients all-reduced as in a learner group): reports "
-                  "updates/s, samples/s and the all-reduce time and bytes per update")
+  cmd->add_option(
+         "--world-size", f->world_size,
+         "R processes of this bench as one data-parallel group on loopback or --netns (each "
+         "batch / R rows, gradients all-reduced as in a learner group): reports "
+         "updates/s, samples/s and the all-reduce time and bytes per update")
       ->capture_default_str()
       ->check(CLI::Range(1, 64));
+  cmd->add_flag("--netns", f->netns,
+                "with --world-size: each rank in a network namespace host of its own (root), "
+                "the all-reduces over veths and a bridge instead of loopback");
   cmd->add_option("--rank", f->rank, "(set by rank 0 for the ranks it starts)")
       ->group("")
       ->check(CLI::Range(0, 63));
   cmd->add_option("--group-store", f->group_store, "(set by rank 0 for the ranks it starts)")
+      ->group("");
+  cmd->add_option("--group-bind", f->group_bind, "(set by rank 0 for the ranks it starts)")
       ->group("");
   cmd->callback([f, exit_code] { *exit_code = RunBenchLearner(*f); });
 }

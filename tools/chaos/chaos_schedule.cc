@@ -13,7 +13,11 @@ std::string ChaosEvent::Describe() const {
       std::snprintf(buf, sizeof(buf), "%7.1fs  SIGKILL actor %d", at_s, actor);
       break;
     case Kind::kKillLearner:
-      std::snprintf(buf, sizeof(buf), "%7.1fs  SIGKILL the learner", at_s);
+      if (rank == 0) {
+        std::snprintf(buf, sizeof(buf), "%7.1fs  SIGKILL the learner", at_s);
+      } else {
+        std::snprintf(buf, sizeof(buf), "%7.1fs  SIGKILL learner rank %d", at_s, rank);
+      }
       break;
     case Kind::kCutLink:
       std::snprintf(buf, sizeof(buf), "%7.1fs  cut the link of the actor host", at_s);
@@ -34,10 +38,11 @@ std::vector<ChaosEvent> PlanChaos(const ChaosPlan& plan) {
   for (double t = gap(rng); t < last; t += gap(rng)) {
     out.push_back({t, ChaosEvent::Kind::kKillActor, which(rng)});
   }
-  // The learner kills between 25 % and 75 % of the run, evenly spaced.
+  // The learner kills between 25 % and 75 % of the run, evenly spaced, taking the group's
+  // ranks in turn.
   for (int k = 0; k < plan.learner_kills; ++k) {
     const double t = plan.duration_s * (0.25 + 0.5 * (k + 0.5) / plan.learner_kills);
-    out.push_back({t, ChaosEvent::Kind::kKillLearner, 0});
+    out.push_back({t, ChaosEvent::Kind::kKillLearner, 0, k % std::max(plan.learners, 1)});
   }
   if (plan.cut_s > 0) {
     const double t = plan.duration_s * 0.5 - plan.cut_s / 2;

@@ -12,6 +12,7 @@ struct ChaosEvent {
   double at_s = 0;
   Kind kind = Kind::kKillActor;
   int actor = 0;  // kKillActor: which (1..actors)
+  int rank = 0;   // kKillLearner: which learner of the group (0 with one learner)
   std::string Describe() const;
 };
 
@@ -20,6 +21,7 @@ struct ChaosPlan {
   int actors = 3;
   double actor_kill_min_s = 20, actor_kill_max_s = 40;  // between actor kills
   int learner_kills = 2;
+  int learners = 1;   // the learner group's size: kill k hits rank k mod learners
   double cut_s = 10;  // one link cut of this length (0: none)
   uint64_t seed = 1;
 };

@@ -5,7 +5,9 @@
 #include <map>
 #include <nlohmann/json.hpp>
 #include <sstream>
+#include <string>
 #include <utility>
+#include <vector>
 
 #include "common/textproto.h"
 #include "idl/checkpoint.pb.h"
@@ -46,12 +48,22 @@ Status SumLearnerLives(const std::string& path, SoakAccount* out) {
     if (cells.size() != names.size()) continue;
     lives[cells[inc]] = {std::stoull(cells[rej]), std::stoull(cells[dup])};
   }
-  out->learner_lives = static_cast<int>(lives.size());
+  out->learner_lives += static_cast<int>(lives.size());
   for (const auto& [id, counts] : lives) {
     out->rejected += counts.first;
     out->duplicates += counts.second;
   }
   return Status::Ok();
+}
+
+// RUN_DIR, then RUN_DIR/rank-1, rank-2, ... as far as they exist (a learner group's other
+// ranks, docs/architecture.md).
+std::vector<std::string> LearnerFolders(const std::string& run_dir) {
+  std::vector<std::string> dirs{run_dir};
+  for (int r = 1; std::filesystem::is_directory(run_dir + "/rank-" + std::to_string(r)); ++r) {
+    dirs.push_back(run_dir + "/rank-" + std::to_string(r));
+  }
+  return dirs;
 }
 
 }  // namespace
@@ -83,19 +95,22 @@ Result<SoakAccount> AccountSoak(const std::string& run_dir) {
   if (ec) return Status::Io(run_dir + ": cannot list: " + ec.message());
   if (logs == 0)
     return Status::BadInput(run_dir + ": no actor-*.log (was it a flotilla train run?)");
-  const std::string manifest = run_dir + "/checkpoint/manifest.textproto";
-  proto::CheckpointManifest m;
-  if (Status s = TextProtoFile().ParseFile(manifest, &m); !s.ok()) return s;
-  for (const proto::IngestLife& life : m.ingest()) {
-    LifeAccount& l = lives[{life.actor_id(), life.incarnation()}];
-    l.actor_id = life.actor_id();
-    l.incarnation = life.incarnation();
-    l.in_learner = life.transitions();
-    l.gaps = life.gaps();
-    l.in_ledger = true;
-  }
   SoakAccount out;
-  if (Status st = SumLearnerLives(run_dir + "/metrics.csv", &out); !st.ok()) return st;
+  // Each rank of a learner group holds the shard of its actors in a folder of its own.
+  for (const std::string& dir : LearnerFolders(run_dir)) {
+    const std::string manifest = dir + "/checkpoint/manifest.textproto";
+    proto::CheckpointManifest m;
+    if (Status s = TextProtoFile().ParseFile(manifest, &m); !s.ok()) return s;
+    for (const proto::IngestLife& life : m.ingest()) {
+      LifeAccount& l = lives[{life.actor_id(), life.incarnation()}];
+      l.actor_id = life.actor_id();
+      l.incarnation = life.incarnation();
+      l.in_learner += life.transitions();
+      l.gaps += life.gaps();
+      l.in_ledger = true;
+    }
+    if (Status st = SumLearnerLives(dir + "/metrics.csv", &out); !st.ok()) return st;
+  }
   if (out.rejected > 0) {
     out.problems.push_back("the learner rejected " + std::to_string(out.rejected) +
                            " batches (validation)");

@@ -34,7 +34,7 @@ struct SoakAccount {
   std::vector<LifeAccount> lives;
   uint64_t acked = 0, in_learner = 0, unacked_at_kills = 0, unacked_at_end = 0;
   int killed_lives = 0;
-  int learner_lives = 0;
+  int learner_lives = 0;  // summed over a group's ranks
   // Summed over the learner's lives (RUN_DIR/metrics.csv): batches rejected by validation
   // (none may enter the replay table) and batches written again that it held already.
   uint64_t rejected = 0, duplicates = 0;
@@ -42,8 +42,9 @@ struct SoakAccount {
 };
 
 // Reads RUN_DIR/actor-*.log (the actors' --json status lines, as `flotilla train` keeps them),
-// RUN_DIR/checkpoint/manifest.textproto (the final ledger) and RUN_DIR/metrics.csv. Errors: missing
-// or unreadable files, named.
+// RUN_DIR/checkpoint/manifest.textproto (the final ledger) and RUN_DIR/metrics.csv, and the
+// same two files of every RUN_DIR/rank-r of a learner group (each rank's shard). Errors:
+// missing or unreadable files, named.
 Result<SoakAccount> AccountSoak(const std::string& run_dir);
 
 }  // namespace flotilla::tools

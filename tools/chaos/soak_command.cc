@@ -36,6 +36,7 @@ struct SoakFlags {
   uint64_t seed = 1;
   uint64_t chaos_seed = 1;
   int learner_kills = 2;
+  int learners = 1;
   double cut_s = 10;
   int eval_episodes = 500;
   bool require_target = true;
@@ -43,9 +44,9 @@ struct SoakFlags {
   bool json = false;
 };
 
-// The learner and the actors `flotilla train` (pid `train`) started, by /proc.
+// The learners (by rank) and the actors `flotilla train` (pid `train`) started, by /proc.
 struct Children {
-  pid_t learner = 0;
+  std::map<int, pid_t> learners;
   std::map<int, pid_t> actors;
 };
 
@@ -78,7 +79,13 @@ Children FindChildren(pid_t train) {
     const std::vector<std::string> words = CmdLine(entry.path().string());
     if (words.empty()) continue;
     const pid_t pid = static_cast<pid_t>(std::stol(name));
-    if (EndsWith(words[0], "flotilla-learner")) c.learner = pid;
+    if (EndsWith(words[0], "flotilla-learner")) {
+      int rank = 0;
+      for (size_t i = 0; i + 1 < words.size(); ++i) {
+        if (words[i] == "--rank") rank = std::stoi(words[i + 1]);
+      }
+      c.learners[rank] = pid;
+    }
     if (!EndsWith(words[0], "flotilla-actor")) continue;
     for (size_t i = 0; i + 1 < words.size(); ++i) {
       if (words[i] == "--actor-id") c.actors[std::stoi(words[i + 1])] = pid;
@@ -134,8 +141,9 @@ bool Soak::Apply(const ChaosEvent& e, pid_t train) {
     return true;
   }
   const Children c = FindChildren(train);
-  const pid_t pid =
-      e.kind == K::kKillLearner ? c.learner : (c.actors.count(e.actor) ? c.actors.at(e.actor) : 0);
+  const std::map<int, pid_t>& of = e.kind == K::kKillLearner ? c.learners : c.actors;
+  const int which = e.kind == K::kKillLearner ? e.rank : e.actor;
+  const pid_t pid = of.count(which) ? of.at(which) : 0;
   if (pid == 0) return false;  // (re)starting just now: try again shortly
   ::kill(pid, SIGKILL);
   done_.push_back(e.Describe() + " (pid " + std::to_string(pid) + ")");
@@ -160,20 +168,26 @@ int Soak::Run(const StopSignal& stop) {
   for (const std::string& w : hosts_->Wrapper(2)) wrap += w + " ";
   char minutes[32];
   std::snprintf(minutes, sizeof(minutes), "%.3f", f_.minutes);
-  const std::vector<std::string> train = {
-      SelfExecutable(), "train", "--config",  f_.config,  "--actors", std::to_string(f_.actors),
-      "--minutes",      minutes, "--run-dir", f_.run_dir, "--seed",   std::to_string(f_.seed),
-      "--actor-wrap",   wrap};
+  const std::vector<std::string> train = {SelfExecutable(), "train",
+                                          "--config",       f_.config,
+                                          "--actors",       std::to_string(f_.actors),
+                                          "--learners",     std::to_string(f_.learners),
+                                          "--minutes",      minutes,
+                                          "--run-dir",      f_.run_dir,
+                                          "--seed",         std::to_string(f_.seed),
+                                          "--actor-wrap",   wrap};
   ChaosPlan plan;
+  plan.learners = f_.learners;
   plan.duration_s = f_.minutes * 60;
   plan.actors = f_.actors;
   plan.learner_kills = f_.learner_kills;
   plan.cut_s = f_.cut_s;
   plan.seed = f_.chaos_seed;
   const std::vector<ChaosEvent> events = PlanChaos(plan);
-  Say("flotilla train of " + f_.config + " with " + std::to_string(f_.actors) + " actors for " +
-      minutes + " min in " + f_.run_dir + " (actor " + std::to_string(cut_actor) +
-      " on a second namespace host); " + std::to_string(events.size()) + " chaos events planned");
+  Say("flotilla train of " + f_.config + " with " + std::to_string(f_.learners) +
+      " learner(s) and " + std::to_string(f_.actors) + " actors for " + minutes + " min in " +
+      f_.run_dir + " (actor " + std::to_string(cut_actor) + " on a second namespace host); " +
+      std::to_string(events.size()) + " chaos events planned");
   auto proc = hosts_->Spawn(1, train, /*capture_stdout=*/true);
   if (!proc.ok()) return log::Fail(proc.status());
   Subprocess& t = proc.value();
@@ -260,6 +274,7 @@ int Soak::Run(const StopSignal& stop) {
                                 {"in_learner", a.in_learner},
                                 {"unacked_at_kills", a.unacked_at_kills},
                                 {"unacked_at_end", a.unacked_at_end},
+                                {"learners", f_.learners},
                                 {"learner_lives", a.learner_lives},
                                 {"rejected", a.rejected},
                                 {"duplicates", a.duplicates},
@@ -296,6 +311,11 @@ void AddSoakCommand(CLI::App& app, int* exit_code) {
   cmd->add_option("--learner-kills", f->learner_kills, "times the learner is SIGKILLed")
       ->capture_default_str()
       ->check(CLI::Range(0, 10));
+  cmd->add_option("--learners", f->learners,
+                  "learner processes as one data-parallel group (flotilla train --learners); "
+                  "the learner kills take the ranks in turn")
+      ->capture_default_str()
+      ->check(CLI::Range(1, 16));
   cmd->add_option("--cut-seconds", f->cut_s, "length of the one link cut (0: none)")
       ->capture_default_str()
       ->check(CLI::Range(0.0, 600.0));
@@ -311,6 +331,12 @@ void AddSoakCommand(CLI::App& app, int* exit_code) {
     if (std::filesystem::exists(f->run_dir + "/checkpoint")) {
       *exit_code = log::Fail(
           Status::BadInput(f->run_dir + " holds a run already: choose another --run-dir"));
+      return;
+    }
+    if (f->learners > f->actors) {
+      *exit_code = log::Fail(Status::BadInput(
+          "--learners " + std::to_string(f->learners) + " needs at least as many --actors (" +
+          std::to_string(f->actors) + "): each rank trains on its actors' shard"));
       return;
     }
     *exit_code = Soak(*f).Run(stop);

@@ -2,6 +2,9 @@
 
 #include <gtest/gtest.h>
 
+#include <string>
+#include <vector>
+
 namespace flotilla::tools {
 namespace {
 
@@ -37,6 +40,19 @@ TEST(ChaosScheduleTest, KillsActorsEveryTwentyToFortySecondsTheLearnerTwiceAndCu
   EXPECT_EQ(cuts, 1);
   EXPECT_EQ(restores, 1);
   for (size_t i = 1; i < events.size(); ++i) EXPECT_LE(events[i - 1].at_s, events[i].at_s);
+}
+
+TEST(ChaosScheduleTest, TheLearnerKillsTakeTheGroupsRanksInTurn) {
+  ChaosPlan plan;
+  plan.learners = 2;
+  plan.learner_kills = 3;
+  std::vector<int> ranks;
+  for (const ChaosEvent& e : PlanChaos(plan)) {
+    if (e.kind == K::kKillLearner) ranks.push_back(e.rank);
+  }
+  EXPECT_EQ(ranks, (std::vector<int>{0, 1, 0}));
+  ChaosEvent kill{100, K::kKillLearner, 0, 1};
+  EXPECT_NE(kill.Describe().find("SIGKILL learner rank 1"), std::string::npos) << kill.Describe();
 }
 
 TEST(ChaosScheduleTest, TheSameSeedGivesTheSameTimetableAndAnotherSeedAnother) {

@@ -82,6 +82,36 @@ TEST_F(SoakAccountTest, ARejectedBatchIsAProblem) {
   EXPECT_NE(a.value().problems[0].find("rejected 2 batches"), std::string::npos);
 }
 
+// A learner group: actor 1's shard in rank-1/, actor 2's in the run folder (rank 0).
+TEST_F(SoakAccountTest, AGroupsBooksAddEveryRanksShard) {
+  Log(1, StatusLine(1, 7, 100, 100, 0, true));
+  Log(2, StatusLine(2, 9, 80, 70, 0, false));  // killed
+  Metrics("1.0,11,0,1\n");
+  Ledger("ingest { actor_id: 2 incarnation: 9 transitions: 75 }\n");
+  const std::string rank1 = dir_.path() + "/rank-1";
+  mkdir(rank1.c_str(), 0755);
+  mkdir((rank1 + "/checkpoint").c_str(), 0755);
+  std::ofstream(rank1 + "/metrics.csv") << "wall_s,incarnation,rejected,duplicates\n"
+                                        << "1.0,31,0,2\n2.0,32,0,4\n";
+  std::ofstream(rank1 + "/checkpoint/manifest.textproto")
+      << "format: 1\nupdates: 10\ningest { actor_id: 1 incarnation: 7 transitions: 100 }\n";
+  auto a = AccountSoak(dir_.path());
+  ASSERT_TRUE(a.ok()) << a.status().message();
+  EXPECT_TRUE(a.value().problems.empty());
+  EXPECT_EQ(a.value().acked, 170u);
+  EXPECT_EQ(a.value().in_learner, 175u);
+  EXPECT_EQ(a.value().learner_lives, 3);
+  EXPECT_EQ(a.value().duplicates, 7u);  // 1 + 2 + 4, one count per life
+  // Rank 1's shard short of what it acknowledged is named.
+  std::ofstream(rank1 + "/checkpoint/manifest.textproto")
+      << "format: 1\nupdates: 10\ningest { actor_id: 1 incarnation: 7 transitions: 90 }\n";
+  auto b = AccountSoak(dir_.path());
+  ASSERT_TRUE(b.ok());
+  ASSERT_EQ(b.value().problems.size(), 1u);
+  EXPECT_NE(b.value().problems[0].find("100 transitions acknowledged, the learner holds 90"),
+            std::string::npos);
+}
+
 TEST_F(SoakAccountTest, AFolderWithoutActorLogsIsAnError) {
   Ledger("");
   auto a = AccountSoak(dir_.path());
