@@ -14,6 +14,8 @@
 #   deploy/run.sh any-fleet   = job any_fleet: the set-based policy on K = 2..8 and held-out
 #                         layouts (5 seeds)
 #   deploy/run.sh bench   = job bench: every benchmark in one sitting, and the fleet-size costs
+#   deploy/run.sh job figure3_4usv   Figure 3 on paper_4usv: pooled-critic MADDPG, MATD3,
+#                         shared-actor DDPG and REINFORCE (5 seeds)
 #   deploy/run.sh fuzz [SECONDS]   every libFuzzer target of tests/fuzz for SECONDS each
 #                         (default 600), in FUZZ_DIR (default build-fuzz/); fails on a finding
 #   deploy/run.sh test-asan   setup + the suite built with ASan + UBSan, in build-asan/

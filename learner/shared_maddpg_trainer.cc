@@ -266,7 +266,13 @@ struct SharedMaddpgTrainer::Impl {
         const int64_t begin = b * static_cast<int64_t>(w) / workers;
         const int64_t end = b * static_cast<int64_t>(w + 1) / workers;
         const torch::Tensor l = loss(begin, end - begin);
-        grads[w] = torch::autograd::grad({l}, params);
+        // allow_unused: independent DDPG's critic never uses its other-agent encoder, whose
+        // gradient is then 0.
+        grads[w] = torch::autograd::grad({l}, params, {}, c10::nullopt, false,
+                                         /*allow_unused=*/true);
+        for (size_t i = 0; i < params.size(); ++i) {
+          if (!grads[w][i].defined()) grads[w][i] = torch::zeros_like(params[i]);
+        }
         losses[w] = l.item<double>();
       }
     };

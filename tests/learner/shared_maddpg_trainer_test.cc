@@ -201,6 +201,26 @@ TEST(SharedMaddpgTrainerTest, WithoutTheCentralisedCriticAnAgentsQIgnoresTheOthe
   EXPECT_NE(trainer.Q(obs, other, 1, kRows)[0], q[0]);
 }
 
+// Independent DDPG trains: its critic's other-agent encoder takes no part (and gets no
+// gradient), with one worker and with two.
+TEST(SharedMaddpgTrainerTest, WithoutTheCentralisedCriticTheUpdateTrainsTheActor) {
+  for (int threads : {1, 2}) {
+    TrainerSettings s = Settings();
+    s.centralised = false;
+    s.threads = threads;
+    ReplayTable table(kSpec, 1000, 5);
+    Fill(table, 300, 0.0f);
+    SharedMaddpgTrainer trainer(s, kSpec);
+    const std::vector<float> before = trainer.Policy().agents[0][0].weight;
+    for (int u = 0; u < 3; ++u) {
+      const UpdateStats st = trainer.Update(table, 1);
+      EXPECT_TRUE(std::isfinite(st.critic_loss) && std::isfinite(st.actor_loss)) << threads;
+    }
+    EXPECT_EQ(trainer.updates(), 3) << threads;
+    EXPECT_NE(trainer.Policy().agents[0][0].weight, before) << threads;
+  }
+}
+
 // Actor weights after `updates` updates on the same data.
 std::vector<float> ActorAfter(const TrainerSettings& s, int updates) {
   ReplayTable table(kSpec, 1000, 5);
