@@ -181,9 +181,10 @@ struct CriticImpl : torch::nn::Module {
 };
 TORCH_MODULE(Critic);
 
-// The rows of a [.., K, ..] batch that hold a USV: observation feature 0 (SLOTS) is 1 there
-// and 0 in padded rows.
-torch::Tensor Present(const torch::Tensor& obs) {
+// The rows of a [.., K, ..] batch that hold a USV: with `flagged` (SLOTS) observation feature
+// 0 is 1 there and 0 in padded rows; otherwise every row.
+torch::Tensor Present(const torch::Tensor& obs, bool flagged) {
+  if (!flagged) return torch::ones({obs.size(0), obs.size(1)});
   return (obs.select(2, 0) > 0.5f).to(torch::kFloat);
 }
 
@@ -208,7 +209,8 @@ struct SharedMaddpgTrainer::Impl {
         critic_opt(CriticParameters(), torch::optim::AdamOptions(c.critic_lr)),
         workers(std::max(1, std::min(c.threads, c.batch_size))),
         pool(workers),
-        group(g) {
+        group(g),
+        flagged_rows(!l.empty()) {
     const size_t b = static_cast<size_t>(c.batch_size), k = static_cast<size_t>(s.num_agents);
     obs.resize(b * k * s.obs_dim);
     next_obs.resize(obs.size());
@@ -248,7 +250,10 @@ struct SharedMaddpgTrainer::Impl {
   double last_actor_loss = 0;  // reported on the updates that policy_delay skips
   int workers;
   ParallelFor pool;
-  GradientReducer* group;      // the data-parallel group, or none
+  GradientReducer* group;  // the data-parallel group, or none
+  // SLOTS rows (a layout given) say in feature 0 whether they hold a USV, and a padded row
+  // does not; other observations are never padded, and their feature 0 is a position.
+  bool flagged_rows;
   std::vector<float> reduced;  // Step's: the gradients of every parameter, one flat buffer
 
   // Each worker takes rows [B w / W, B (w + 1) / W) of the batch; loss(w, begin, n) is its
@@ -343,7 +348,7 @@ UpdateStats SharedMaddpgTrainer::Update(ReplayTable& table, uint64_t version) {
   const torch::Tensor a = m.Batch(m.actions, m.shape.action_dim);
   const torch::Tensor r = m.Batch(m.rewards, 1).squeeze(-1);
   const torch::Tensor done = m.Batch(m.terminal, 1).squeeze(-1);
-  const torch::Tensor mask = Present(o);
+  const torch::Tensor mask = Present(o, m.flagged_rows);
   // Losses are means over the whole batch's USV rows (every rank's, in a group), whichever
   // worker computes a share.
   float rows_present = mask.sum().item<float>();
@@ -451,7 +456,7 @@ std::vector<float> SharedMaddpgTrainer::Q(const std::vector<float>& obs,
       torch::from_blob(const_cast<float*>(obs.data()), {n, rows, impl_->shape.obs_dim});
   const torch::Tensor a =
       torch::from_blob(const_cast<float*>(actions.data()), {n, rows, impl_->shape.action_dim});
-  const Rows usv(Present(o));
+  const Rows usv(Present(o, impl_->flagged_rows));
   const torch::Tensor q_packed =
       impl_->critic->forward(torch::cat({usv.Pack(o), usv.Pack(a)}, -1), usv);
   const torch::Tensor q = usv.Unpack(q_packed.unsqueeze(-1)).squeeze(-1).contiguous();

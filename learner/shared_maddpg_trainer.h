@@ -38,7 +38,9 @@ class SharedMaddpgTrainer : public ReplayTrainer {
   // Settings as learner.trainer (idl/experiment.proto); critic_hidden's first width is the
   // encoders', the rest the head's. Networks start from settings.seed. With
   // settings.attention > 0 the actor is set-based over `entities` (policy.attention), which
-  // must then be non-empty. `group`, when given, must outlive the trainer.
+  // must then be non-empty. `entities` is the SLOTS row's layout (sim::MakeEntityLayout):
+  // given, a row whose feature 0 is 0 is padding; empty (other observations), every row is a
+  // USV. `group`, when given, must outlive the trainer.
   SharedMaddpgTrainer(const TrainerSettings& settings, const EnvSpec& spec,
                       const EntityLayout& entities = {}, GradientReducer* group = nullptr);
   ~SharedMaddpgTrainer() override;

@@ -17,6 +17,9 @@ namespace {
 
 constexpr int kRows = 4, kObs = 6, kAct = 2;
 const EnvSpec kSpec{kRows, kObs, kAct};
+// Rows as SLOTS writes them (feature 0 flags a USV; the layout's groups matter only to a
+// set-based actor, which these tests do not use).
+const EntityLayout kSlots{1, {{1, 1, kObs - 1}}};
 
 TrainerSettings Settings() {
   TrainerSettings c = DefaultExperiment().learner.trainer;
@@ -63,7 +66,7 @@ void Fill(ReplayTable& table, int n, float pad, bool learnable = false) {
 }
 
 TEST(SharedMaddpgTrainerTest, TheCriticIgnoresTheOthersOrderAndThePaddedRows) {
-  SharedMaddpgTrainer trainer(Settings(), kSpec);
+  SharedMaddpgTrainer trainer(Settings(), kSpec, kSlots);
   Rng rng(3, 0);
   std::vector<float> obs(kRows * kObs), act(kRows * kAct);
   FillRows(rng, 3, 0.0f, obs.data());
@@ -93,11 +96,27 @@ TEST(SharedMaddpgTrainerTest, TheCriticIgnoresTheOthersOrderAndThePaddedRows) {
   EXPECT_GT(std::fabs(trainer.Q(obs, act2, 1, kRows)[0] - q[0]), 1e-6);
 }
 
+// LOCAL and PAPER rows start with the USV's x position, which is no padding flag: without a
+// SLOTS layout every row is a USV, wherever it stands.
+TEST(SharedMaddpgTrainerTest, WithoutASlotsLayoutEveryRowIsAUsv) {
+  SharedMaddpgTrainer trainer(Settings(), kSpec);
+  Rng rng(5, 0);
+  std::vector<float> obs(kRows * kObs), act(kRows * kAct);
+  for (float& o : obs) o = rng.Uniform(-1, 1);
+  for (int r = 0; r < kRows; ++r) obs[r * kObs] = -0.3f;  // x = -0.3: left of centre
+  for (float& a : act) a = rng.Uniform(-1, 1);
+  const std::vector<float> q = trainer.Q(obs, act, 1, kRows);
+  for (int r = 0; r < kRows; ++r) EXPECT_NE(q[r], 0.0f) << "row " << r;
+  // With the layout the same rows read as padding (feature 0 is 0.5 or less).
+  SharedMaddpgTrainer slots(Settings(), kSpec, kSlots);
+  EXPECT_EQ(slots.Q(obs, act, 1, kRows)[0], 0.0f);
+}
+
 TEST(SharedMaddpgTrainerTest, WhatPaddedRowsHoldChangesNoUpdate) {
   ReplayTable clean(kSpec, 1000, 5), garbage(kSpec, 1000, 5);
   Fill(clean, 300, 0.0f);
   Fill(garbage, 300, 3.0f);
-  SharedMaddpgTrainer a(Settings(), kSpec), b(Settings(), kSpec);
+  SharedMaddpgTrainer a(Settings(), kSpec, kSlots), b(Settings(), kSpec, kSlots);
   for (int u = 0; u < 5; ++u) {
     const UpdateStats sa = a.Update(clean, 1);
     const UpdateStats sb = b.Update(garbage, 1);
@@ -112,7 +131,7 @@ TEST(SharedMaddpgTrainerTest, WhatPaddedRowsHoldChangesNoUpdate) {
   const std::vector<float>& wb = pb.agents[0][0].weight;
   for (size_t i = 0; i < wa.size(); ++i) ASSERT_NEAR(wa[i], wb[i], 1e-6) << i;
   // And the updates did move the actor.
-  const PolicyParams fresh = SharedMaddpgTrainer(Settings(), kSpec).Policy();
+  const PolicyParams fresh = SharedMaddpgTrainer(Settings(), kSpec, kSlots).Policy();
   double moved = 0;
   for (size_t i = 0; i < wa.size(); ++i) moved += std::fabs(wa[i] - fresh.agents[0][0].weight[i]);
   EXPECT_GT(moved, 1e-3);
@@ -124,7 +143,7 @@ TEST(SharedMaddpgTrainerTest, TwoWorkersMakeTheUpdateOfOne) {
   Fill(t2, 300, 0.0f);
   TrainerSettings two = Settings();
   two.threads = 2;
-  SharedMaddpgTrainer a(Settings(), kSpec), b(two, kSpec);
+  SharedMaddpgTrainer a(Settings(), kSpec, kSlots), b(two, kSpec, kSlots);
   for (int u = 0; u < 4; ++u) {
     const UpdateStats sa = a.Update(t1, 1), sb = b.Update(t2, 1);
     EXPECT_NEAR(sa.critic_loss, sb.critic_loss, 1e-5);
@@ -140,7 +159,7 @@ TEST(SharedMaddpgTrainerTest, TheCriticFitsAFixedBatch) {
   Fill(table, 200, 0.0f, /*learnable=*/true);
   TrainerSettings s = Settings();
   s.gamma = 0.0;  // Q regresses onto the reward itself
-  SharedMaddpgTrainer trainer(s, kSpec);
+  SharedMaddpgTrainer trainer(s, kSpec, kSlots);
   double first = 0, last = 0;
   for (int u = 0; u < 400; ++u) {
     const double loss = trainer.Update(table, 1).critic_loss;
@@ -153,11 +172,11 @@ TEST(SharedMaddpgTrainerTest, TheCriticFitsAFixedBatch) {
 TEST(SharedMaddpgTrainerTest, ACheckpointRestoresItAndAPerAgentOneIsRefused) {
   ReplayTable table(kSpec, 1000, 5);
   Fill(table, 100, 0.0f);
-  SharedMaddpgTrainer trainer(Settings(), kSpec);
+  SharedMaddpgTrainer trainer(Settings(), kSpec, kSlots);
   for (int u = 0; u < 3; ++u) trainer.Update(table, 1);
   const std::string path = ::testing::TempDir() + "/shared_trainer.pt";
   ASSERT_TRUE(trainer.Save(path, nullptr).ok());
-  SharedMaddpgTrainer restored(Settings(), kSpec);
+  SharedMaddpgTrainer restored(Settings(), kSpec, kSlots);
   ASSERT_TRUE(restored.Load(path, false).ok());
   EXPECT_EQ(restored.updates(), 3);
   Rng rng(1, 0);
@@ -187,7 +206,7 @@ TEST(SharedMaddpgTrainerTest, ACheckpointRestoresItAndAPerAgentOneIsRefused) {
 TEST(SharedMaddpgTrainerTest, WithoutTheCentralisedCriticAnAgentsQIgnoresTheOthers) {
   TrainerSettings s = Settings();
   s.centralised = false;  // independent DDPG with the shared actor
-  SharedMaddpgTrainer trainer(s, kSpec);
+  SharedMaddpgTrainer trainer(s, kSpec, kSlots);
   Rng rng(3, 0);
   std::vector<float> obs(kRows * kObs), act(kRows * kAct);
   FillRows(rng, 4, 0.0f, obs.data());
@@ -210,7 +229,7 @@ TEST(SharedMaddpgTrainerTest, WithoutTheCentralisedCriticTheUpdateTrainsTheActor
     s.threads = threads;
     ReplayTable table(kSpec, 1000, 5);
     Fill(table, 300, 0.0f);
-    SharedMaddpgTrainer trainer(s, kSpec);
+    SharedMaddpgTrainer trainer(s, kSpec, kSlots);
     const std::vector<float> before = trainer.Policy().agents[0][0].weight;
     for (int u = 0; u < 3; ++u) {
       const UpdateStats st = trainer.Update(table, 1);
@@ -225,7 +244,7 @@ TEST(SharedMaddpgTrainerTest, WithoutTheCentralisedCriticTheUpdateTrainsTheActor
 std::vector<float> ActorAfter(const TrainerSettings& s, int updates) {
   ReplayTable table(kSpec, 1000, 5);
   Fill(table, 300, 0.0f);
-  SharedMaddpgTrainer trainer(s, kSpec);
+  SharedMaddpgTrainer trainer(s, kSpec, kSlots);
   for (int u = 0; u < updates; ++u) {
     const UpdateStats st = trainer.Update(table, 1);
     EXPECT_TRUE(std::isfinite(st.critic_loss) && std::isfinite(st.actor_loss));
@@ -266,7 +285,7 @@ TEST(SharedMaddpgTrainerTest, ThePreactivationPenaltyPullsTheActionsTowardsZero)
   auto mean_abs_action = [](const TrainerSettings& s) {
     ReplayTable table(kSpec, 1000, 5);
     Fill(table, 300, 0.0f);
-    SharedMaddpgTrainer trainer(s, kSpec);
+    SharedMaddpgTrainer trainer(s, kSpec, kSlots);
     for (int u = 0; u < 40; ++u) trainer.Update(table, 1);
     Rng rng(3, 0);
     std::vector<float> obs(16 * kRows * kObs);
@@ -284,17 +303,17 @@ TEST(SharedMaddpgTrainerTest, ATwinCriticCheckpointRestoresBothAndIsRefusedByASi
   Fill(table, 100, 0.0f);
   TrainerSettings twin = Settings();
   twin.twin_critics = true;
-  SharedMaddpgTrainer trainer(twin, kSpec);
+  SharedMaddpgTrainer trainer(twin, kSpec, kSlots);
   for (int u = 0; u < 3; ++u) trainer.Update(table, 1);
   const std::string path = ::testing::TempDir() + "/twin_trainer.pt";
   ASSERT_TRUE(trainer.Save(path, nullptr).ok());
-  SharedMaddpgTrainer restored(twin, kSpec);
+  SharedMaddpgTrainer restored(twin, kSpec, kSlots);
   ASSERT_TRUE(restored.Load(path, false).ok());
   ReplayTable t1(kSpec, 1000, 9), t2(kSpec, 1000, 9);
   Fill(t1, 100, 0.0f);
   Fill(t2, 100, 0.0f);
   EXPECT_EQ(trainer.Update(t1, 1).critic_loss, restored.Update(t2, 1).critic_loss);
-  SharedMaddpgTrainer single(Settings(), kSpec);
+  SharedMaddpgTrainer single(Settings(), kSpec, kSlots);
   ASSERT_TRUE(single.Save(path, nullptr).ok());
   const Status st = restored.Load(path, false);
   EXPECT_FALSE(st.ok());
@@ -305,7 +324,7 @@ TEST(SharedMaddpgTrainerTest, ATwinCriticCheckpointRestoresBothAndIsRefusedByASi
 TEST(SharedMaddpgTrainerTest, TheTargetActorIsExportedAndLagsTheActor) {
   ReplayTable table(kSpec, 1000, 5);
   Fill(table, 300, 0.0f);
-  SharedMaddpgTrainer trainer(Settings(), kSpec);
+  SharedMaddpgTrainer trainer(Settings(), kSpec, kSlots);
   EXPECT_EQ(trainer.TargetPolicy().agents[0][0].weight, trainer.Policy().agents[0][0].weight);
   for (int u = 0; u < 5; ++u) trainer.Update(table, 1);
   const PolicyParams target = trainer.TargetPolicy();
@@ -334,7 +353,7 @@ TEST(SharedMaddpgTrainerTest, PaddingAFleetToMoreRowsChangesNoUpdate) {
   }
   TrainerSettings two_workers = Settings();
   two_workers.threads = 2;
-  SharedMaddpgTrainer a(two_workers, two), b(two_workers, kSpec);
+  SharedMaddpgTrainer a(two_workers, two, kSlots), b(two_workers, kSpec, kSlots);
   for (int u = 0; u < 5; ++u) {
     const UpdateStats sa = a.Update(narrow, 1), sb = b.Update(padded, 1);
     EXPECT_NEAR(sa.critic_loss, sb.critic_loss, 1e-5) << u;
