@@ -2,6 +2,7 @@
 
 #include <gtest/gtest.h>
 #include <poll.h>
+#include <signal.h>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -59,6 +60,8 @@ class Channel {
 // peer's exit code. Forked before rank 0 starts any thread, so the child is single-threaded.
 int WithPeer(Channel& port, const std::function<int(LearnerGroup&)>& peer,
              const std::function<void(LearnerGroup&)>& self, milliseconds timeout) {
+  // As flotilla-learner does: a write to a peer that exited fails with EPIPE instead.
+  ::signal(SIGPIPE, SIG_IGN);
   const pid_t pid = fork();
   if (pid == 0) {
     uint16_t p = 0;

@@ -1,4 +1,5 @@
 #include <cblas.h>
+#include <signal.h>
 #include <stdlib.h>
 
 #include <atomic>
@@ -243,6 +244,7 @@ int RunBenchLearner(const BenchLearnerFlags& f) {
   std::vector<std::unique_ptr<Subprocess>> peers;
   std::unique_ptr<TimedReducer> timed;
   if (f.world_size > 1) {
+    ::signal(SIGPIPE, SIG_IGN);  // a rank that died fails the next write with EPIPE
     learner::GroupSettings g;
     g.rank = f.rank;
     g.world_size = f.world_size;

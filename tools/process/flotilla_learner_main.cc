@@ -1,4 +1,6 @@
 // flotilla-learner: receives transitions over DDS, trains MADDPG, publishes policy weights.
+#include <signal.h>
+
 #include <CLI/CLI.hpp>
 
 #include <chrono>
@@ -44,6 +46,9 @@ class MetricsTee : public flotilla::learner::ProgressLogger {
 int Main(int argc, char** argv) {
   using flotilla::log::Fail;
   flotilla::StopSignal stop;  // first: catches SIGINT/SIGTERM before any thread starts
+  // A learner group's collectives write to peers' TCP sockets: a rank that died must fail
+  // the write with EPIPE (one clear line), not kill this rank by SIGPIPE.
+  ::signal(SIGPIPE, SIG_IGN);
   flotilla::log::Init("flotilla-learner");
   CLI::App app{"train MADDPG on transitions streamed by flotilla-actor", "flotilla-learner"};
   std::string config;
