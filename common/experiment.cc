@@ -203,6 +203,10 @@ void Validate(const proto::Experiment& p, FieldChecker& check) {
 
 }  // namespace
 
+std::string RankRunDir(const std::string& run_dir, int rank) {
+  return rank == 0 ? run_dir : run_dir + "/rank-" + std::to_string(rank);
+}
+
 std::string ReplicasProblem(int replicas, int64_t batch_size, bool reinforce) {
   if (batch_size % replicas != 0) {
     return "must divide learner.trainer.batch_size (" + std::to_string(batch_size) +

@@ -109,6 +109,9 @@ Result<ExperimentConfig> LoadExperiment(const std::string& path);
 // What is wrong with `replicas` learners for a trainer of `batch_size` rows ("" if nothing):
 // the rule learner.replicas, --learner-replicas and flotilla train --learners share.
 std::string ReplicasProblem(int replicas, int64_t batch_size, bool reinforce);
+// Where rank `rank` of a data-parallel group keeps its checkpoint, journal and files: the
+// run's own folder for rank 0, RUN_DIR/rank-N for the others.
+std::string RankRunDir(const std::string& run_dir, int rank);
 // What an experiment file without any setting means: the schema's defaults.
 ExperimentConfig DefaultExperiment();
 

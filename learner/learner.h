@@ -44,10 +44,6 @@ struct LearnerOptions {
   int world_size = 1;
 };
 
-// Where rank `rank` of a data-parallel group keeps its checkpoint, journal and files: the
-// run's own folder for rank 0, RUN_DIR/rank-N for the others.
-std::string RankRunDir(const std::string& run_dir, int rank);
-
 // The parts of a learner: made from the experiment by Learner::Create (learner_builder.cc),
 // or by a test. The checkpoint is restored into them already (trainer, replay table,
 // limiter, `before`, the durable ingest's journal).

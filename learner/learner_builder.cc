@@ -79,10 +79,6 @@ Status StartFrom(const LearnerOptions& options, LearnerParts* p, IngestState* re
 
 }  // namespace
 
-std::string RankRunDir(const std::string& run_dir, int rank) {
-  return rank == 0 ? run_dir : run_dir + "/rank-" + std::to_string(rank);
-}
-
 Result<std::unique_ptr<Learner>> Learner::Create(
     const dds::Domain& domain, const sim::ScenarioConfig& scenario,
     const ExperimentConfig& experiment, const LearnerOptions& given, ProgressLogger* progress,

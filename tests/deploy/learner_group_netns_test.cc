@@ -25,10 +25,7 @@ using std::chrono::seconds;
 using testing::JsonProcess;
 using testing::U;
 
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
+using testing::ReadFileBytes;
 
 TEST(LearnerGroupNetnsTest, TwoLearnerHostsKeepBitIdenticalNetworksOnActorsOfAThird) {
   const std::string why = tools::NetnsHosts::Unavailable();
@@ -89,9 +86,9 @@ TEST(LearnerGroupNetnsTest, TwoLearnerHostsKeepBitIdenticalNetworksOnActorsOfATh
   for (auto& a : actors) a->Signal(SIGTERM);
   for (auto& a : actors) EXPECT_EQ(a->Finish(), 0);
   // After the same updates on the two hosts the networks are the same, bit for bit.
-  const std::string p0 = ReadAll(dir.path() + "/host1/policy.pb");
+  const std::string p0 = ReadFileBytes(dir.path() + "/host1/policy.pb");
   ASSERT_FALSE(p0.empty());
-  EXPECT_TRUE(p0 == ReadAll(dir.path() + "/host2/rank-1/policy.pb"))
+  EXPECT_TRUE(p0 == ReadFileBytes(dir.path() + "/host2/rank-1/policy.pb"))
       << "the ranks' policies differ after " << updates << " updates";
 }
 

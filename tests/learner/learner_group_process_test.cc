@@ -21,10 +21,7 @@
 namespace flotilla {
 namespace {
 
-std::string ReadAll(const std::string& path) {
-  std::ifstream in(path, std::ios::binary);
-  return {std::istreambuf_iterator<char>(in), {}};
-}
+using testing::ReadFileBytes;
 
 // One run of a group: its experiment, names and the processes' common flags.
 class LearnerGroupRun {
@@ -59,7 +56,8 @@ class LearnerGroupRun {
     if (!rank0_) return false;
     if (!rank0_->WaitFor([](const nlohmann::json& l) { return l.value("event", "") == "group"; },
                          std::chrono::seconds(30))) {
-      ADD_FAILURE() << "rank 0 printed no group record: " << ReadAll(dir_.path() + "/rank0.err");
+      ADD_FAILURE() << "rank 0 printed no group record: "
+                    << ReadFileBytes(dir_.path() + "/rank0.err");
       return false;
     }
     const int port = rank0_->last().value("store_port", 0);
@@ -79,7 +77,7 @@ class LearnerGroupRun {
   }
 
   std::string err(int rank) const {
-    return ReadAll(dir_.path() + "/rank" + std::to_string(rank) + ".err");
+    return ReadFileBytes(dir_.path() + "/rank" + std::to_string(rank) + ".err");
   }
 
   testing::JsonProcess& rank(int r) { return r == 0 ? *rank0_ : *rank1_; }
@@ -132,13 +130,13 @@ TEST(LearnerGroupProcessTest, TwoRanksTrainOneSetOfNetworksEachOnItsOwnActorsSha
   EXPECT_EQ(g.rank(0).Finish(), 0) << g.err(0);
   EXPECT_EQ(g.rank(1).Finish(), 0) << g.err(1);
   // The same networks, bit for bit: rank 1's policy file equals rank 0's.
-  const std::string p0 = ReadAll(g.run_dir() + "/policy.pb");
+  const std::string p0 = ReadFileBytes(g.run_dir() + "/policy.pb");
   ASSERT_FALSE(p0.empty());
-  EXPECT_TRUE(p0 == ReadAll(g.run_dir() + "/rank-1/policy.pb"))
+  EXPECT_TRUE(p0 == ReadFileBytes(g.run_dir() + "/rank-1/policy.pb"))
       << "the ranks' policies differ after " << updates << " updates";
   // Each rank checkpointed its own shard at the same update count.
-  const std::string m0 = ReadAll(g.run_dir() + "/checkpoint/manifest.textproto");
-  const std::string m1 = ReadAll(g.run_dir() + "/rank-1/checkpoint/manifest.textproto");
+  const std::string m0 = ReadFileBytes(g.run_dir() + "/checkpoint/manifest.textproto");
+  const std::string m1 = ReadFileBytes(g.run_dir() + "/rank-1/checkpoint/manifest.textproto");
   const std::string at = "updates: " + std::to_string(static_cast<int64_t>(updates)) + "\n";
   EXPECT_NE(m0.find(at), std::string::npos) << m0;
   EXPECT_NE(m1.find(at), std::string::npos) << m1;
@@ -174,7 +172,7 @@ pid_t FindRank(int rank, const std::string& run_dir) {
   for (const auto& e : std::filesystem::directory_iterator("/proc")) {
     const std::string name = e.path().filename();
     if (name.find_first_not_of("0123456789") != std::string::npos) continue;
-    std::string cmd = ReadAll(e.path().string() + "/cmdline");
+    std::string cmd = ReadFileBytes(e.path().string() + "/cmdline");
     std::vector<std::string> args;
     for (size_t at = 0; at < cmd.size();) {
       const size_t end = cmd.find('\0', at);
@@ -214,10 +212,11 @@ TEST(LearnerGroupProcessTest, TrainWithTwoLearnersRunsAStageThenTheFinalScenario
   EXPECT_NE(out.find("2 learners (one data-parallel group)"), std::string::npos) << out;
   EXPECT_NE(out.find("promoted at update 120"), std::string::npos) << out;
   for (const std::string& d : {run_dir + "/stage-1-paper_2usv", run_dir}) {
-    const std::string p0 = ReadAll(d + "/policy.pb");
+    const std::string p0 = ReadFileBytes(d + "/policy.pb");
     ASSERT_FALSE(p0.empty()) << d;
-    EXPECT_TRUE(p0 == ReadAll(d + "/rank-1/policy.pb")) << d << ": the ranks' policies differ";
-    EXPECT_FALSE(ReadAll(d + "/learner-rank-1.log").empty()) << d;
+    EXPECT_TRUE(p0 == ReadFileBytes(d + "/rank-1/policy.pb"))
+        << d << ": the ranks' policies differ";
+    EXPECT_FALSE(ReadFileBytes(d + "/learner-rank-1.log").empty()) << d;
   }
 }
 
@@ -239,7 +238,7 @@ TEST(LearnerGroupProcessTest, TrainResumesTheGroupWhenARankIsKilled) {
   // checkpoint_every 0 every rank resumes from that one and its journal).
   const std::string log = run_dir + "/learner-rank-1.log";
   auto trained = [&] {
-    std::istringstream lines(ReadAll(log));
+    std::istringstream lines(ReadFileBytes(log));
     for (std::string line; std::getline(lines, line);) {
       const nlohmann::json j = nlohmann::json::parse(line, nullptr, false);
       if (j.is_object() && testing::JsonField(j, "updates") >= 50) return true;
@@ -250,7 +249,7 @@ TEST(LearnerGroupProcessTest, TrainResumesTheGroupWhenARankIsKilled) {
   while (!trained() && std::chrono::steady_clock::now() < deadline) {
     train.value().ReadLine(std::chrono::milliseconds(200));  // drains its progress meanwhile
   }
-  ASSERT_TRUE(trained()) << ReadAll(log);
+  ASSERT_TRUE(trained()) << ReadFileBytes(log);
   const pid_t rank1 = FindRank(1, run_dir);
   ASSERT_GT(rank1, 0) << "no rank 1 process found";
   ASSERT_EQ(kill(rank1, SIGKILL), 0);
@@ -258,7 +257,8 @@ TEST(LearnerGroupProcessTest, TrainResumesTheGroupWhenARankIsKilled) {
   ASSERT_EQ(train.value().Wait(), 0) << out;
   EXPECT_NE(out.find("a learner rank died by SIGKILL"), std::string::npos) << out;
   EXPECT_NE(out.find("learner restarts: 1"), std::string::npos) << out;
-  EXPECT_TRUE(ReadAll(run_dir + "/policy.pb") == ReadAll(run_dir + "/rank-1/policy.pb"));
+  EXPECT_TRUE(ReadFileBytes(run_dir + "/policy.pb") ==
+              ReadFileBytes(run_dir + "/rank-1/policy.pb"));
 }
 
 // Ranks that resume from checkpoints of different updates (rank 1 killed while rank 0
@@ -292,10 +292,10 @@ TEST(LearnerGroupProcessTest, ARankResumedFromAnOlderCheckpointTakesRankZerosNet
   std::filesystem::copy(older, run_dir + "/rank-1", std::filesystem::copy_options::recursive);
   const std::string out = train(300, true);
   EXPECT_NE(out.find("rank 1 resumed at update 100, rank 0 at 200"), std::string::npos) << out;
-  EXPECT_TRUE(ReadAll(run_dir + "/policy.pb") == ReadAll(run_dir + "/rank-1/policy.pb"))
+  EXPECT_TRUE(ReadFileBytes(run_dir + "/policy.pb") == ReadFileBytes(run_dir + "/rank-1/policy.pb"))
       << "the ranks' policies differ: " << out;
   for (const std::string& d : {run_dir, run_dir + "/rank-1"}) {
-    const std::string m = ReadAll(d + "/checkpoint/manifest.textproto");
+    const std::string m = ReadFileBytes(d + "/checkpoint/manifest.textproto");
     EXPECT_NE(m.find("updates: 300\n"), std::string::npos) << d << ": " << m;
   }
 }

@@ -4,6 +4,7 @@
 
 #include <cstdlib>
 #include <fstream>
+#include <iterator>
 
 namespace flotilla::testing {
 
@@ -27,6 +28,11 @@ std::string WriteExperiment(const TempDir& dir, const std::string& scenario,
                       << "actor { " << actor_fields << " }\n"
                       << "policy { hidden: 16 hidden: 16 }\n";
   return path;
+}
+
+std::string ReadFileBytes(const std::string& path) {
+  std::ifstream in(path, std::ios::binary);
+  return {std::istreambuf_iterator<char>(in), {}};
 }
 
 std::string ActorBinary() { return std::string(FLOTILLA_BINARY_DIR) + "/bin/flotilla-actor"; }

@@ -29,6 +29,8 @@ class TempDir {
 std::string WriteExperiment(const TempDir& dir, const std::string& scenario,
                             const std::string& actor_fields);
 
+// A file's bytes, or "" when it cannot be read.
+std::string ReadFileBytes(const std::string& path);
 std::string ActorBinary();     // build/bin/flotilla-actor
 std::string FlotillaBinary();  // build/bin/flotilla
 

@@ -9,6 +9,7 @@
 #include <utility>
 #include <vector>
 
+#include "common/experiment.h"
 #include "common/textproto.h"
 #include "idl/checkpoint.pb.h"
 
@@ -56,12 +57,11 @@ Status SumLearnerLives(const std::string& path, SoakAccount* out) {
   return Status::Ok();
 }
 
-// RUN_DIR, then RUN_DIR/rank-1, rank-2, ... as far as they exist (a learner group's other
-// ranks, docs/architecture.md).
+// RUN_DIR, then the folders of ranks 1, 2, ... of a learner group as far as they exist.
 std::vector<std::string> LearnerFolders(const std::string& run_dir) {
   std::vector<std::string> dirs{run_dir};
-  for (int r = 1; std::filesystem::is_directory(run_dir + "/rank-" + std::to_string(r)); ++r) {
-    dirs.push_back(run_dir + "/rank-" + std::to_string(r));
+  for (int r = 1; std::filesystem::is_directory(RankRunDir(run_dir, r)); ++r) {
+    dirs.push_back(RankRunDir(run_dir, r));
   }
   return dirs;
 }

@@ -103,7 +103,7 @@ int Main(int argc, char** argv) {
     place = std::move(p).value();
   }
   // Each rank keeps its checkpoint in its own folder (rank 0's is the run's).
-  const std::string own_dir = flotilla::learner::RankRunDir(o.run_dir, place.rank);
+  const std::string own_dir = flotilla::RankRunDir(o.run_dir, place.rank);
   if (resume_if_present) {
     o.resume = std::filesystem::exists(own_dir + "/checkpoint/manifest.textproto");
   }
