@@ -52,8 +52,15 @@ add_subdirectory(policy)
 add_subdirectory(actor)
 add_subdirectory(learner)
 add_subdirectory(tools)
+# The libraries the Python module links into its shared object are position independent;
+# without semantic interposition they inline as in the executables.
+foreach(lib flotilla_idl flotilla_common flotilla_sim flotilla_sim_image flotilla_policy)
+  set_target_properties(${lib} PROPERTIES POSITION_INDEPENDENT_CODE ON)
+  target_compile_options(${lib} PRIVATE -fno-semantic-interposition)
+endforeach()
 
 include(CTest)
 if(BUILD_TESTING)
   add_subdirectory(tests)
 endif()
+add_subdirectory(python)

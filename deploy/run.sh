@@ -52,6 +52,8 @@ PACKAGES=(
   nlohmann-json3-dev libspdlog-dev
   gnuplot-nox
   iproute2 libyaml-cpp-dev prometheus prometheus-cpp-dev
+  # The Python module (python/): bindings, its tests, and the PyTorch example.
+  python3-dev pybind11-dev python3-numpy python3-pytest python3-torch
 )
 
 log() { echo "[run.sh] $*" >&2; }

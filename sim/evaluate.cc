@@ -6,6 +6,23 @@
 
 namespace flotilla::sim {
 
+std::vector<std::pair<std::string, double>> SummaryFields(const EvalSummary& s) {
+  std::vector<std::pair<std::string, double>> f = {
+      {"success_rate", s.success_rate},
+      {"usv_collision_rate", s.usv_collision_rate},
+      {"obstacle_collision_rate", s.obstacle_collision_rate},
+      {"threat_rate", s.threat_rate},
+      {"obstacle_critical_rate", s.obstacle_critical_rate},
+      {"disconnect_rate", s.disconnect_rate},
+      {"mean_return", s.mean_return},
+      {"mean_steps", s.mean_steps},
+      {"mean_path_length", s.mean_path_length}};
+  for (int c = 0; c < kNumRewardComponents; ++c) {
+    f.emplace_back(std::string("return_") + kRewardComponentNames[c], s.component_return[c]);
+  }
+  return f;
+}
+
 EvalSummary Evaluate(const ScenarioConfig& cfg, Controller& controller, int episodes, uint64_t seed,
                      const std::function<void(int)>& on_episode) {
   // One env per member of a mix, each seeded (seed, 0): member m's j-th episode here is its

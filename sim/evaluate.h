@@ -3,6 +3,9 @@
 #include <array>
 #include <cstdint>
 #include <functional>
+#include <string>
+#include <utility>
+#include <vector>
 
 #include "sim/controller.h"
 #include "sim/scenario.h"
@@ -29,6 +32,10 @@ struct EvalSummary {
   // sim/step_info.h), per USV: where a controller's return comes from and goes.
   std::array<double, kNumRewardComponents> component_return{};
 };
+
+// The summary's figures under the names `flotilla eval --json` and the Python module's
+// evaluate() give them, in that order (the episode count aside).
+std::vector<std::pair<std::string, double>> SummaryFields(const EvalSummary& s);
 
 // Runs `episodes` episodes of one env seeded (seed, 0) under `controller` (for a mix, one
 // such env per member, episode e on member e mod n). The episodes depend only on the

@@ -19,6 +19,7 @@ VecEnv::VecEnv(const ScenarioConfig& cfg, int num_envs, uint64_t seed, int threa
   terminal_.resize(num_envs);
   truncated_.resize(num_envs);
   finished_.resize(num_envs);
+  final_info_.resize(num_envs);
 }
 
 void VecEnv::Reset() {
@@ -41,6 +42,7 @@ void VecEnv::StepRange(size_t begin, size_t end, const float* actions) {
     if (r.done()) {
       std::copy_n(obs, per_env_obs, final_obs_.data() + e * per_env_obs);
       finished_[e] = envs_[e]->metrics();
+      final_info_[e] = envs_[e]->last_info();
       envs_[e]->Reset(obs);
     }
   }

@@ -41,6 +41,10 @@ class VecEnv {
   const float* final_obs(int e) const { return final_obs_.data() + Offset(e); }
   // Valid for env e after a Step() in which done(e): the finished episode's metrics.
   const EpisodeMetrics& finished(int e) const { return finished_[e]; }
+  // What happened in env e's last Step(), kept across the auto-reset of a finished env.
+  const StepInfo& step_info(int e) const {
+    return done(e) ? final_info_[e] : envs_[e]->last_info();
+  }
   const Env& env(int e) const { return *envs_[e]; }
 
  private:
@@ -54,6 +58,7 @@ class VecEnv {
   std::vector<float> obs_, final_obs_, rewards_;
   std::vector<uint8_t> terminal_, truncated_;
   std::vector<EpisodeMetrics> finished_;
+  std::vector<StepInfo> final_info_;  // a finished env's last step, from before its reset
   ParallelFor pool_;
 };
 

@@ -37,6 +37,11 @@ const std::vector<Part>& Parts() {
        {"torch/", "ATen/", "c10/", "dds/"},
        {"common/dds/", "idl/messages.h"}},
       {"actor/", {"actor/", "policy/", "sim/", "common/", "idl/"}, {"torch/", "ATen/", "c10/"}, {}},
+      // The Python module binds the simulator, the policy runtime and the evaluation.
+      {"python/",
+       {"python/", "policy/", "sim/", "common/", "idl/"},
+       {"torch/", "ATen/", "c10/", "dds/"},
+       {"common/dds/", "idl/messages.h"}},
       {"learner/", {"learner/", "policy/", "sim/", "common/", "idl/"}, {}, {}},
       // tools/ by role. Only the benchmarks may use LibTorch (bench learner times the
       // trainer's step); a process main reaches the learner only through learner/. Chaos code

@@ -154,6 +154,9 @@ TEST(VecEnvTest, AutoResetKeepsTheFinalObservationAndMetrics) {
   // The final observation holds the USVs' moved positions; obs() the fresh episode.
   EXPECT_NE(std::memcmp(v.final_obs(0), v.obs(), v.obs_dim() * sizeof(float)), 0);
   EXPECT_FLOAT_EQ(v.obs()[0], env.state().pos[0].x);
+  // The last step's info outlives the reset, which cleared the env's own.
+  EXPECT_NE(v.step_info(0).components[0][kDistance], 0.0f);
+  EXPECT_EQ(env.last_info().components[0][kDistance], 0.0f);
 }
 
 TEST(VecEnvTest, StepAndAutoResetNeverAllocate) {

@@ -54,19 +54,8 @@ nlohmann::ordered_json SummaryJson(const sim::ScenarioConfig& scenario, const Ev
   nlohmann::ordered_json j = {{"scenario", scenario.name},
                               {"controller", f.which.Label(i)},
                               {"episodes", s.episodes},
-                              {"seed", f.which.seed},
-                              {"success_rate", s.success_rate},
-                              {"usv_collision_rate", s.usv_collision_rate},
-                              {"obstacle_collision_rate", s.obstacle_collision_rate},
-                              {"threat_rate", s.threat_rate},
-                              {"obstacle_critical_rate", s.obstacle_critical_rate},
-                              {"disconnect_rate", s.disconnect_rate},
-                              {"mean_return", s.mean_return},
-                              {"mean_steps", s.mean_steps},
-                              {"mean_path_length", s.mean_path_length}};
-  for (int c = 0; c < sim::kNumRewardComponents; ++c) {
-    j[std::string("return_") + sim::kRewardComponentNames[c]] = s.component_return[c];
-  }
+                              {"seed", f.which.seed}};
+  for (const auto& [key, value] : sim::SummaryFields(s)) j[key] = value;
   return j;
 }
 
