@@ -17,6 +17,9 @@ set_target_properties(flotilla_python_core PROPERTIES OUTPUT_NAME _core
                       LIBRARY_OUTPUT_DIRECTORY ${FLOTILLA_PYTHON_DIR}/flotilla)
 target_link_libraries(flotilla_python_core PRIVATE flotilla_policy flotilla_sim_image)
 target_compile_options(flotilla_python_core PRIVATE ${FLOTILLA_WARNINGS})
+# The static libraries' symbols stay inside the module: calls between them bind directly
+# (no PLT), as in the executables, and nothing clashes with other modules (torch).
+target_link_options(flotilla_python_core PRIVATE -Wl,--exclude-libs,ALL)
 
 foreach(f __init__.py metrics.py parallel_env.py spaces.py)
   configure_file(flotilla/${f} ${FLOTILLA_PYTHON_DIR}/flotilla/${f} COPYONLY)

@@ -15,11 +15,15 @@ import copy
 import os
 import time
 
-import numpy as np
-import torch
-from torch import nn
+# One BLAS thread: numpy's and torch's OpenBLAS would otherwise spin a thread per core
+# beside the training thread.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 
-import flotilla
+import numpy as np  # noqa: E402 (after the BLAS setting)
+import torch  # noqa: E402
+from torch import nn  # noqa: E402
+
+import flotilla  # noqa: E402
 
 HERE = os.path.dirname(os.path.abspath(__file__))
 DEFAULT_SCENARIO = os.path.normpath(

@@ -37,31 +37,38 @@ T Unwrap(Result<T> r) {
 // A float32 array of exactly `shape`, C-contiguous, with finite values. No conversion: an
 // array of another dtype or shape is an error naming what was expected and what came, so a
 // float64 action array is never copied silently on every step.
+inline std::string ShapeText(const py::ssize_t* dims, size_t n) {
+  std::string out = "[";
+  for (size_t i = 0; i < n; ++i) out += (i ? ", " : "") + std::to_string(dims[i]);
+  return out + "]";
+}
+
 inline const float* CheckedFloats(const py::array& a, const std::vector<py::ssize_t>& shape,
                                   const std::string& what) {
-  std::string want = "[";
-  for (size_t i = 0; i < shape.size(); ++i) want += (i ? ", " : "") + std::to_string(shape[i]);
-  want += "]";
-  std::string got = "[";
-  for (py::ssize_t i = 0; i < a.ndim(); ++i) {
-    got += (i ? ", " : "") + std::to_string(a.shape(i));
-  }
-  got += "]";
+  // Checked on every step: the messages are built only on a failure.
   if (!a.dtype().is(py::dtype::of<float>())) {
     throw py::type_error(what + ": dtype " + std::string(py::str(a.dtype())) +
-                         ", expected float32 (np.float32) of shape " + want);
+                         ", expected float32 (np.float32) of shape " +
+                         ShapeText(shape.data(), shape.size()));
   }
   bool same = a.ndim() == static_cast<py::ssize_t>(shape.size());
   for (size_t i = 0; same && i < shape.size(); ++i) same = a.shape(i) == shape[i];
-  if (!same) throw py::value_error(what + ": shape " + got + ", expected " + want);
+  if (!same) {
+    throw py::value_error(what + ": shape " + ShapeText(a.shape(), static_cast<size_t>(a.ndim())) +
+                          ", expected " + ShapeText(shape.data(), shape.size()));
+  }
   if (!(a.flags() & py::array::c_style)) {
     throw py::value_error(what + ": not C-contiguous (use np.ascontiguousarray)");
   }
   const auto* data = static_cast<const float*>(a.data());
-  for (py::ssize_t i = 0; i < a.size(); ++i) {
-    if (!std::isfinite(data[i])) {
-      throw py::value_error(what + ": element " + std::to_string(i) + " is " +
-                            std::to_string(data[i]) + " (non-finite)");
+  bool finite = true;
+  for (py::ssize_t i = 0; i < a.size(); ++i) finite &= std::isfinite(data[i]);
+  if (!finite) {
+    for (py::ssize_t i = 0; i < a.size(); ++i) {
+      if (!std::isfinite(data[i])) {
+        throw py::value_error(what + ": element " + std::to_string(i) + " is " +
+                              std::to_string(data[i]) + " (non-finite)");
+      }
     }
   }
   return data;

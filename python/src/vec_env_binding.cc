@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <memory>
 #include <string>
+#include <utility>
+#include <vector>
 
 #include "python/src/arrays.h"
 #include "python/src/bindings.h"
@@ -15,114 +17,138 @@
 namespace flotilla::python {
 namespace {
 
+// What the arrays of a PyVecEnv view: the envs' buffers and the per-step info, in one
+// object that every view keeps alive (through a capsule, so no view refers to the VecEnv's
+// Python object and nothing forms a cycle).
+struct VecEnvState {
+  std::shared_ptr<const sim::ScenarioConfig> cfg;
+  std::unique_ptr<sim::VecEnv> env;
+  std::vector<uint8_t> success, disconnected, episode_success;
+  std::vector<int32_t> usv, obstacle, threat;
+  std::vector<float> episode_return;
+};
+
 // E envs of one scenario (sim::VecEnv) with numpy arrays that view its buffers. Data path:
 // actions [E, K, 2] float32 (checked, never copied) -> VecEnv::Step with the GIL released ->
-// views of obs [E, K, D], rewards [E, K], terminated / truncated [E], and small per-step info
-// arrays. Finished envs reset in place; their last observation is info["final_obs"].
+// the per-step info written into buffers of its own -> the same read-only views every step:
+// obs [E, K, D], rewards [E, K], terminated / truncated [E] and the info arrays. Finished
+// envs reset in place; their last observation is info["final_obs"].
 class PyVecEnv {
  public:
   PyVecEnv(const std::string& scenario_file, int num_envs, uint64_t seed, int threads)
-      : cfg_(LoadScenarioFile(scenario_file)) {
-    if (num_envs < 1)
+      : state_(std::make_shared<VecEnvState>()) {
+    if (num_envs < 1) {
       throw py::value_error("num_envs: " + std::to_string(num_envs) + ", must be >= 1");
-    if (threads < 1)
+    }
+    if (threads < 1) {
       throw py::value_error("threads: " + std::to_string(threads) + ", must be >= 1");
-    env_ = std::make_unique<sim::VecEnv>(*cfg_, num_envs, seed, threads);
+    }
+    VecEnvState& s = *state_;
+    s.cfg = LoadScenarioFile(scenario_file);
+    s.env = std::make_unique<sim::VecEnv>(*s.cfg, num_envs, seed, threads);
+    const size_t e = static_cast<size_t>(num_envs);
+    s.success.assign(e, 0);
+    s.disconnected.assign(e, 0);
+    s.episode_success.assign(e, 0);
+    s.usv.assign(e, 0);
+    s.obstacle.assign(e, 0);
+    s.threat.assign(e, 0);
+    s.episode_return.assign(e, 0);
+    // The views are made once: the buffers never move.
+    const py::capsule owner(new std::shared_ptr<VecEnvState>(state_),
+                            [](void* p) { delete static_cast<std::shared_ptr<VecEnvState>*>(p); });
+    const py::ssize_t n = num_envs, k = s.env->num_agents(), d = s.env->obs_dim();
+    obs_ = View(s.env->obs(), {n, k, d}, owner);
+    final_obs_ = View(s.env->final_obs(0), {n, k, d}, owner);
+    rewards_ = View(s.env->rewards(), {n, k}, owner);
+    terminated_ = FlagView(s.env->terminal(), n, owner);
+    truncated_ = FlagView(s.env->truncated(), n, owner);
+    info_ = {{"success", FlagView(s.success.data(), n, owner)},
+             {"usv_collisions", View(s.usv.data(), {n}, owner)},
+             {"obstacle_collisions", View(s.obstacle.data(), {n}, owner)},
+             {"threat", View(s.threat.data(), {n}, owner)},
+             {"disconnected", FlagView(s.disconnected.data(), n, owner)},
+             {"episode_success", FlagView(s.episode_success.data(), n, owner)},
+             {"episode_return", View(s.episode_return.data(), {n}, owner)},
+             {"final_obs", final_obs_}};
   }
 
-  int num_envs() const { return env_->num_envs(); }
-  int num_agents() const { return env_->num_agents(); }
-  int obs_dim() const { return env_->obs_dim(); }
-  const sim::ScenarioConfig& scenario() const { return *cfg_; }
+  const sim::VecEnv& env() const { return *state_->env; }
+  int num_envs() const { return env().num_envs(); }
+  int num_agents() const { return env().num_agents(); }
+  int obs_dim() const { return env().obs_dim(); }
+  const sim::ScenarioConfig& scenario() const { return *state_->cfg; }
 
-  py::array Reset(const py::object& self) {
-    env_->Reset();
+  py::object Reset() {
+    state_->env->Reset();
     was_reset_ = true;
-    return ObsView(env_->obs(), self);
+    return obs_;
   }
 
-  py::tuple Step(const py::object& self, const py::array& actions) {
+  py::tuple Step(const py::array& actions) {
     if (!was_reset_) throw std::runtime_error("VecEnv.step() before reset(): call reset() first");
     const float* a =
         CheckedFloats(actions, {num_envs(), num_agents(), sim::Env::kActionDim}, "actions");
     {
       py::gil_scoped_release unlocked;
-      env_->Step(a);
-    }
-    const int e_count = num_envs();
-    py::array_t<bool> success(e_count), disconnected(e_count), episode_success(e_count);
-    py::array_t<int32_t> usv(e_count), obstacle(e_count), threat(e_count);
-    py::array_t<float> episode_return(e_count);
-    auto s = success.mutable_unchecked<1>();
-    auto d = disconnected.mutable_unchecked<1>();
-    auto es = episode_success.mutable_unchecked<1>();
-    auto u = usv.mutable_unchecked<1>();
-    auto o = obstacle.mutable_unchecked<1>();
-    auto t = threat.mutable_unchecked<1>();
-    auto er = episode_return.mutable_unchecked<1>();
-    for (int e = 0; e < e_count; ++e) {
-      const sim::StepInfo& info = env_->step_info(e);
-      s(e) = info.success;
-      d(e) = !info.connected;
-      u(e) = info.usv_collisions;
-      o(e) = info.obstacle_collisions;
-      t(e) = info.threat_intrusions;
-      es(e) = false;
-      er(e) = 0;
-      if (env_->done(e)) {
-        const sim::EpisodeMetrics& m = env_->finished(e);
-        const int k = env_->env(e).num_usvs();
-        es(e) = m.success;
-        double sum = 0;
-        for (int i = 0; i < k; ++i) sum += m.usv_return[i];
-        er(e) = static_cast<float>(sum / k);
-      }
+      state_->env->Step(a);
+      WriteInfo();
     }
     py::dict info;
-    info["success"] = success;
-    info["usv_collisions"] = usv;
-    info["obstacle_collisions"] = obstacle;
-    info["threat"] = threat;
-    info["disconnected"] = disconnected;
-    info["episode_success"] = episode_success;
-    info["episode_return"] = episode_return;
-    info["final_obs"] = ObsView(env_->final_obs(0), self);
-    const std::vector<py::ssize_t> per_env = {e_count};
-    return py::make_tuple(ObsView(env_->obs(), self),
-                          View(env_->rewards(), {e_count, num_agents()}, self),
-                          FlagView(env_->terminal(), per_env, self),
-                          FlagView(env_->truncated(), per_env, self), info);
+    for (const auto& [key, array] : info_) info[key] = array;
+    return py::make_tuple(obs_, rewards_, terminated_, truncated_, info);
   }
 
   // The APF baseline's actions for every env's current state, [E, K, 2] (padding rows 0).
   py::array ApfActions() {
-    if (!was_reset_)
+    if (!was_reset_) {
       throw std::runtime_error("VecEnv.apf_actions() before reset(): call reset() first");
+    }
     const int e_count = num_envs(), rows = num_agents(), dim = sim::Env::kActionDim;
     py::array_t<float> out({e_count, rows, dim});
     float* a = out.mutable_data();
     std::fill(a, a + out.size(), 0.0f);
     for (int e = 0; e < e_count; ++e) {
       const size_t at = static_cast<size_t>(e) * rows;
-      apf_.Act(env_->env(e), env_->obs() + at * obs_dim(), a + at * dim);
+      apf_.Act(env().env(e), env().obs() + at * obs_dim(), a + at * dim);
     }
     return std::move(out);
   }
 
  private:
-  py::array ObsView(const float* data, const py::object& self) const {
-    return View(data, {num_envs(), num_agents(), obs_dim()}, self);
-  }
-  // uint8 0/1 flags seen as numpy bool (one byte each, the same values).
-  static py::array FlagView(const uint8_t* data, const std::vector<py::ssize_t>& shape,
-                            const py::object& self) {
-    py::array a(py::dtype::of<bool>(), shape, {}, data, self);
-    a.attr("setflags")(py::arg("write") = false);
-    return a;
+  void WriteInfo() {
+    VecEnvState& s = *state_;
+    const sim::VecEnv& v = *s.env;
+    for (int e = 0; e < v.num_envs(); ++e) {
+      const sim::StepInfo& info = v.step_info(e);
+      s.success[e] = info.success;
+      s.disconnected[e] = !info.connected;
+      s.usv[e] = info.usv_collisions;
+      s.obstacle[e] = info.obstacle_collisions;
+      s.threat[e] = info.threat_intrusions;
+      s.episode_success[e] = 0;
+      s.episode_return[e] = 0;
+      if (v.done(e)) {
+        const sim::EpisodeMetrics& m = v.finished(e);
+        const int k = v.env(e).num_usvs();
+        double sum = 0;
+        for (int i = 0; i < k; ++i) sum += m.usv_return[i];
+        s.episode_success[e] = m.success;
+        s.episode_return[e] = static_cast<float>(sum / k);
+      }
+    }
   }
 
-  std::shared_ptr<const sim::ScenarioConfig> cfg_;
-  std::unique_ptr<sim::VecEnv> env_;
+  // uint8 0/1 flags seen as numpy bool (one byte each, the same values).
+  static py::object FlagView(const uint8_t* data, py::ssize_t n, const py::object& owner) {
+    py::array a(py::dtype::of<bool>(), {n}, {}, data, owner);
+    a.attr("setflags")(py::arg("write") = false);
+    return std::move(a);
+  }
+
+  std::shared_ptr<VecEnvState> state_;
+  py::object obs_, final_obs_, rewards_, terminated_, truncated_;
+  std::vector<std::pair<const char*, py::object>> info_;
   sim::ApfController apf_;
   bool was_reset_ = false;
 };
@@ -145,16 +171,9 @@ Finished envs reset in place; their last observation is in info["final_obs"].)do
       .def_property_readonly("obs_dim", &PyVecEnv::obs_dim)
       .def_property_readonly("action_dim", [](const PyVecEnv&) { return sim::Env::kActionDim; })
       .def_property_readonly("scenario_name", [](const PyVecEnv& v) { return v.scenario().name; })
-      .def(
-          "reset", [](py::object self) { return self.cast<PyVecEnv&>().Reset(self); },
-          "Resets every env; returns obs, float32 [E, K, obs_dim].")
-      .def(
-          "step",
-          [](py::object self, const py::array& actions) {
-            return self.cast<PyVecEnv&>().Step(self, actions);
-          },
-          py::arg("actions"),
-          R"doc(Steps every env with actions, float32 [E, K, 2] in [-1, 1] (clipped).
+      .def("reset", &PyVecEnv::Reset, "Resets every env; returns obs, float32 [E, K, obs_dim].")
+      .def("step", &PyVecEnv::Step, py::arg("actions"),
+           R"doc(Steps every env with actions, float32 [E, K, 2] in [-1, 1] (clipped).
 
 Returns (obs [E, K, D], rewards [E, K], terminated [E], truncated [E], info) with info a
 dict of [E] arrays: success, usv_collisions, obstacle_collisions, threat, disconnected (this
