@@ -4,6 +4,8 @@
 #include <pybind11/pybind11.h>
 
 #include <cmath>
+#include <cstdint>
+#include <cstring>
 #include <string>
 #include <vector>
 
@@ -61,10 +63,16 @@ inline const float* CheckedFloats(const py::array& a, const std::vector<py::ssiz
     throw py::value_error(what + ": not C-contiguous (use np.ascontiguousarray)");
   }
   const auto* data = static_cast<const float*>(a.data());
-  bool finite = true;
-  for (py::ssize_t i = 0; i < a.size(); ++i) finite &= std::isfinite(data[i]);
-  if (!finite) {
-    for (py::ssize_t i = 0; i < a.size(); ++i) {
+  const py::ssize_t n = a.size();  // a product over the shape: hoisted by hand
+  // An exponent of all ones is an infinity or a NaN; as an integer test the loop vectorises.
+  uint32_t non_finite = 0;
+  for (py::ssize_t i = 0; i < n; ++i) {
+    uint32_t bits;
+    std::memcpy(&bits, data + i, sizeof bits);
+    non_finite |= static_cast<uint32_t>((bits & 0x7f800000u) == 0x7f800000u);
+  }
+  if (non_finite != 0) {
+    for (py::ssize_t i = 0; i < n; ++i) {
       if (!std::isfinite(data[i])) {
         throw py::value_error(what + ": element " + std::to_string(i) + " is " +
                               std::to_string(data[i]) + " (non-finite)");
