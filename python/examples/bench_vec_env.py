@@ -3,7 +3,8 @@
 per-step cost of ParallelEnv over the core Env.
 
 VecEnv with E envs on one thread, uniform random actions drawn in numpy each step (the draw
-is timed, as bench sim times its own). Prints one JSON line.
+is timed, as bench sim times its own), with a 1-env VecEnv's step for the call's own cost.
+Prints one JSON line.
 
     PYTHONPATH=build/python python3 python/examples/bench_vec_env.py --flotilla build/bin/flotilla
 """
@@ -27,13 +28,17 @@ def vec_env_rate(scenario, envs, seconds, seed):
     env = flotilla.VecEnv(scenario, num_envs=envs, seed=seed)
     env.reset()
     rng = np.random.default_rng(seed)
-    shape = (envs, env.num_agents, 2)
+    actions = np.empty((envs, env.num_agents, 2), np.float32)
 
     def run(limit):
         steps, start = 0, time.perf_counter()
         while True:
             for _ in range(16):
-                env.step(rng.uniform(-1, 1, shape).astype(np.float32))
+                # Uniform in [-1, 1), drawn as float32 into one buffer (no float64 copy).
+                rng.random(out=actions, dtype=np.float32)
+                np.multiply(actions, 2, out=actions)
+                np.subtract(actions, 1, out=actions)
+                env.step(actions)
             steps += 16 * envs
             elapsed = time.perf_counter() - start
             if elapsed >= limit:
@@ -68,6 +73,10 @@ def main():
         check=True, capture_output=True, text=True).stdout)
     python = vec_env_rate(args.scenario, args.envs, args.seconds, args.seed)
 
+    one = flotilla.VecEnv(args.scenario, num_envs=1, seed=args.seed)
+    one_actions = np.zeros((1, one.num_agents, 2), np.float32)
+    call_us = per_step_us(lambda: one.step(one_actions) is not None, one.reset, args.seconds)
+
     core = flotilla.Env(args.scenario, seed=args.seed)
     k = core.num_usvs
     zeros = np.zeros((k, 2), np.float32)
@@ -81,7 +90,7 @@ def main():
         "cpp_env_steps_per_s": round(cpp["env_steps_per_s"]),
         "python_env_steps_per_s": round(python),
         "python_share_of_cpp": round(python / cpp["env_steps_per_s"], 3),
-        "env_step_us": round(core_us, 2), "parallel_env_step_us": round(par_us, 2),
+        "one_env_vec_step_us": round(call_us, 2), "env_step_us": round(core_us, 2), "parallel_env_step_us": round(par_us, 2),
         "parallel_env_overhead_us": round(par_us - core_us, 2)}))
 
 
