@@ -9,6 +9,7 @@
 
 #include "common/dds/topics.h"
 #include "common/log.h"
+#include "common/windowed_rate.h"
 #include "sim/env_spec.h"
 
 namespace flotilla::actor {
@@ -54,7 +55,7 @@ Result<std::unique_ptr<Actor>> Actor::Create(const dds::Domain& domain,
   return a;
 }
 
-void Actor::PublishStatus(bool stopping, double steps_per_s) {
+void Actor::PublishStatus(bool stopping, const Rates& rates) {
   flotilla_msg_ActorStatus st;
   std::memset(&st, 0, sizeof(st));
   st.run = const_cast<char*>(options_.run.c_str());
@@ -62,7 +63,10 @@ void Actor::PublishStatus(bool stopping, double steps_per_s) {
   st.host = const_cast<char*>(options_.host.c_str());
   st.pid = static_cast<int32_t>(getpid());
   st.env_steps = static_cast<uint64_t>(rollout_->env_steps());
-  st.env_steps_per_s = steps_per_s;
+  st.env_steps_per_s = rates.steps_per_s;
+  st.env_steps_per_s_avg = rates.steps_per_s_avg;
+  st.throttled_share = rates.throttled;
+  st.throttled_share_avg = rates.throttled_avg;
   st.episodes = static_cast<uint64_t>(rollout_->episodes());
   st.critical_area_episodes = static_cast<uint64_t>(rollout_->critical_area_episodes());
   const RecentEpisodes r = rollout_->recent();
@@ -110,16 +114,30 @@ void Actor::FollowAcks() {
 
 void Actor::Run(const std::atomic<bool>& stop) {
   using Clock = std::chrono::steady_clock;
+  auto Seconds = [](Clock::duration d) { return std::chrono::duration<double>(d).count(); };
   const auto period = std::chrono::duration<double>(settings_.status_period_s);
   const auto run_start = Clock::now();
   auto last_status = run_start, last_poll = run_start;
-  int64_t last_steps = 0;
+  WindowedRate steps_rate(run_start), throttled_rate(run_start);
+  double throttled_s = 0;  // paused at the learner's request, before the current pause
+  auto throttled_since = run_start;
+  // The rates up to `now`, for a status.
+  auto rates = [&](Clock::time_point now) {
+    steps_rate.Add(now, static_cast<double>(rollout_->env_steps()));
+    const double paused = throttled_s + (throttled_ ? Seconds(now - throttled_since) : 0.0);
+    throttled_rate.Add(now, paused);
+    return Rates{steps_rate.PerSecond(), steps_rate.Average(), throttled_rate.PerSecond(),
+                 throttled_rate.Average()};
+  };
   // The rate cap counts from here; it restarts after a pause so no burst makes up for it.
   auto pace_start = run_start;
   int64_t pace_steps = 0;
   while (!stop) {
     if (const auto now = Clock::now(); now - last_poll >= std::chrono::milliseconds(20)) {
+      const bool was_throttled = throttled_;
       throttled_ = learner_status_->SlowDown(now);
+      if (throttled_ && !was_throttled) throttled_since = now;
+      if (!throttled_ && was_throttled) throttled_s += Seconds(now - throttled_since);
       const bool silent = learner_status_->WentSilent(now);
       if (learner_silent_ && !silent) rewind_pending_ = true;
       learner_silent_ = silent;
@@ -160,16 +178,13 @@ void Actor::Run(const std::atomic<bool>& stop) {
     sender_->Pump();
     const auto now = Clock::now();
     if (now - last_status >= period) {
-      const double dt = std::chrono::duration<double>(now - last_status).count();
-      PublishStatus(false, (rollout_->env_steps() - last_steps) / dt);
+      PublishStatus(false, rates(now));
       last_status = now;
-      last_steps = rollout_->env_steps();
     }
   }
   rollout_->Flush();
   sender_->Drain(Clock::now() + std::chrono::seconds(2));
-  const double dt = std::chrono::duration<double>(Clock::now() - last_status).count();
-  PublishStatus(true, dt > 0 ? (rollout_->env_steps() - last_steps) / dt : 0.0);
+  PublishStatus(true, rates(Clock::now()));
 }
 
 }  // namespace flotilla::actor

@@ -50,7 +50,11 @@ class Actor {
 
  private:
   Actor() = default;
-  void PublishStatus(bool stopping, double steps_per_s);
+  // The rates of env steps and of time throttled, over the last 10 s and since the start.
+  struct Rates {
+    double steps_per_s = 0, steps_per_s_avg = 0, throttled = 0, throttled_avg = 0;
+  };
+  void PublishStatus(bool stopping, const Rates& rates);
   // Applies the learner's newest acknowledgement; a new learner incarnation, or the learner
   // heard again after a silence, gets the unacknowledged batches again.
   void FollowAcks();

@@ -155,7 +155,7 @@ Status Learner::Run(const std::atomic<bool>& stop) {
         now - last_metrics >= std::chrono::duration<double>(s.metrics_period_s);
     if (status_due || metrics_due) reporter_.ReadActorStatus();
     if (status_due) {
-      reporter_.EndPeriod(std::chrono::duration<double>(now - last_status).count());
+      reporter_.EndPeriod(now);
       last_status = now;
       reporter_.PublishStatus();
       const ProgressRecord r = reporter_.Record("status", since_start());

@@ -15,19 +15,17 @@ LearnerReporter::LearnerReporter(Sources sources, LearnerIdentity identity, Stat
       id_(std::move(identity)),
       publish_(std::move(publish)),
       take_actor_status_(std::move(take_actor_status)),
-      updates_at_period_(sources.trainer->updates()) {}
+      updates_rate_(WindowedRate::Clock::now(), static_cast<double>(sources.trainer->updates())),
+      transitions_rate_(WindowedRate::Clock::now(),
+                        static_cast<double>(sources.batches->counters().transitions)) {}
 
 uint64_t LearnerReporter::TransitionsReceived() const {
   return s_.before->transitions_received + s_.batches->counters().transitions;
 }
 
-void LearnerReporter::EndPeriod(double dt) {
-  const uint64_t transitions = s_.batches->counters().transitions;
-  const int64_t updates = s_.trainer->updates();
-  updates_per_s_ = (updates - updates_at_period_) / dt;
-  transitions_per_s_ = (transitions - transitions_at_period_) / dt;
-  updates_at_period_ = updates;
-  transitions_at_period_ = transitions;
+void LearnerReporter::EndPeriod(WindowedRate::Clock::time_point now) {
+  updates_rate_.Add(now, static_cast<double>(s_.trainer->updates()));
+  transitions_rate_.Add(now, static_cast<double>(s_.batches->counters().transitions));
 }
 
 bool LearnerReporter::SlowDownChanged() const {
@@ -36,8 +34,14 @@ bool LearnerReporter::SlowDownChanged() const {
 
 void LearnerReporter::ReadActorStatus() {
   take_actor_status_([this](const flotilla_msg_ActorStatus& st) {
-    actor_figures_[st.actor_id] = {st.mean_return, st.success_rate, st.collision_rate, st.episodes,
-                                   st.critical_area_episodes};
+    actor_figures_[st.actor_id] = {st.mean_return,
+                                   st.success_rate,
+                                   st.collision_rate,
+                                   st.episodes,
+                                   st.critical_area_episodes,
+                                   st.env_steps_per_s,
+                                   st.env_steps_per_s_avg,
+                                   st.throttled_share};
   });
 }
 
@@ -69,8 +73,10 @@ ProgressRecord LearnerReporter::Record(const std::string& event, double wall_s) 
   r.updates = s_.trainer->updates();
   r.policy_version = s_.loop->version();
   r.transitions = TransitionsReceived();
-  r.transitions_per_s = transitions_per_s_;
-  r.updates_per_s = updates_per_s_;
+  r.transitions_per_s = transitions_rate_.PerSecond();
+  r.updates_per_s = updates_rate_.PerSecond();
+  r.transitions_per_s_avg = transitions_rate_.Average();
+  r.updates_per_s_avg = updates_rate_.Average();
   r.replay_size = s_.replay ? s_.replay->size() : 0;
   r.actors_alive = c.actors_alive;
   r.actors_gone = c.actors_gone;
@@ -91,11 +97,14 @@ ProgressRecord LearnerReporter::Record(const std::string& event, double wall_s) 
   r.critic_loss = u.critic_loss;
   r.actor_loss = u.actor_loss;
   if (!actor_figures_.empty()) {
-    double ret = 0, success = 0, collision = 0;
+    double ret = 0, success = 0, collision = 0, throttled = 0;
     for (const auto& [id, f] : actor_figures_) {
       ret += f.mean_return;
       success += f.success_rate;
       collision += f.collision_rate;
+      throttled += f.throttled_share;
+      r.env_steps_per_s += f.env_steps_per_s;
+      r.env_steps_per_s_avg += f.env_steps_per_s_avg;
       r.actor_episodes += f.episodes;
       r.actor_critical_area_episodes += f.critical_area_episodes;
     }
@@ -103,6 +112,7 @@ ProgressRecord LearnerReporter::Record(const std::string& event, double wall_s) 
     r.actor_mean_return = ret / n;
     r.actor_success_rate = success / n;
     r.actor_collision_rate = collision / n;
+    r.actor_throttled_share = throttled / n;
   }
   if (last_eval_) {
     r.eval_success_rate = last_eval_->summary.success_rate;
@@ -127,8 +137,10 @@ void LearnerReporter::PublishStatus() {
   st.updates = static_cast<uint64_t>(s_.trainer->updates());
   st.policy_version = s_.loop->version();
   st.transitions_received = TransitionsReceived();
-  st.transitions_per_s = transitions_per_s_;
-  st.updates_per_s = updates_per_s_;
+  st.transitions_per_s = transitions_rate_.PerSecond();
+  st.updates_per_s = updates_rate_.PerSecond();
+  st.transitions_per_s_avg = transitions_rate_.Average();
+  st.updates_per_s_avg = updates_rate_.Average();
   st.replay_size = s_.replay ? static_cast<uint64_t>(s_.replay->size()) : 0;
   st.rejected = c.total_rejected();
   st.gaps = c.gaps;

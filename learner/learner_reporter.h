@@ -7,6 +7,7 @@
 #include <utility>
 #include <vector>
 
+#include "common/windowed_rate.h"
 #include "learner/checkpoint.h"
 #include "learner/durable_ingest.h"
 #include "learner/episode_assembler.h"
@@ -31,7 +32,8 @@ struct LearnerIdentity {
 
 // The learner's reports. Data path: the parts it reads (trainer, loop, replay table, limiter
 // or assembler, the ingest's counters, the durable ingest) and what it keeps itself (the
-// rates over the last status period, the newest evaluation, the actors' reported figures)
+// rates over the last 10 s and since its start, the newest evaluation, the actors' reported
+// figures)
 // -> Record: one ProgressRecord of the run's state for every output (console or --json,
 // metrics.csv) -> PublishStatus: the LearnerStatus with the acknowledgements. Training thread
 // only.
@@ -55,8 +57,9 @@ class LearnerReporter {
   void PublishStatus();
   // Reads the actors' newest figures (before a record that reports them).
   void ReadActorStatus();
-  // The status period ended after dt seconds: the rates over it.
-  void EndPeriod(double dt);
+  // A status period ended at `now`: the rates up to it (over the last 10 s, and since the
+  // reporter was made).
+  void EndPeriod(WindowedRate::Clock::time_point now);
   // Logs an actor whose data starts to arrive, stops (gone) or comes back.
   void ReportActorPresence(const std::vector<ProgressRecord::ActorIngest>& actors);
 
@@ -71,6 +74,7 @@ class LearnerReporter {
   struct ActorFigures {
     double mean_return = 0, success_rate = 0, collision_rate = 0;
     uint64_t episodes = 0, critical_area_episodes = 0;
+    double env_steps_per_s = 0, env_steps_per_s_avg = 0, throttled_share = 0;
   };
 
   const Sources s_;
@@ -80,9 +84,7 @@ class LearnerReporter {
   std::map<uint32_t, ActorFigures> actor_figures_;
   std::map<uint32_t, bool> actor_alive_;  // as last reported, to log joins and departures
   std::optional<EvalResult> last_eval_;
-  double updates_per_s_ = 0, transitions_per_s_ = 0;
-  int64_t updates_at_period_ = 0;  // the trainer's count when the period began
-  uint64_t transitions_at_period_ = 0;
+  WindowedRate updates_rate_, transitions_rate_;
   bool slow_down_sent_ = false;          // in the last LearnerStatus
   int64_t last_checkpoint_updates_ = 0;  // of the newest checkpoint written
 };

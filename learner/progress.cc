@@ -79,6 +79,16 @@ const std::vector<Column>& Columns() {
       {"rejected", [](const ProgressRecord& r) { return std::to_string(r.rejected); }},
       {"duplicates", [](const ProgressRecord& r) { return std::to_string(r.duplicates); }},
       {"gaps", [](const ProgressRecord& r) { return std::to_string(r.gaps); }},
+      // transitions_per_s and updates_per_s are over the last 10 s; these since the start.
+      {"transitions_per_s_avg",
+       [](const ProgressRecord& r) { return Num(r.transitions_per_s_avg, "%.0f"); }},
+      {"updates_per_s_avg",
+       [](const ProgressRecord& r) { return Num(r.updates_per_s_avg, "%.2f"); }},
+      {"env_steps_per_s", [](const ProgressRecord& r) { return Num(r.env_steps_per_s, "%.0f"); }},
+      {"env_steps_per_s_avg",
+       [](const ProgressRecord& r) { return Num(r.env_steps_per_s_avg, "%.0f"); }},
+      {"actor_throttled_share",
+       [](const ProgressRecord& r) { return Opt(r.actor_throttled_share); }},
   };
   return columns;
 }
@@ -100,6 +110,11 @@ std::string ProgressRecord::ToJson() const {
   j["transitions"] = transitions;
   j["transitions_per_s"] = transitions_per_s;
   j["updates_per_s"] = updates_per_s;
+  j["transitions_per_s_avg"] = transitions_per_s_avg;
+  j["updates_per_s_avg"] = updates_per_s_avg;
+  j["env_steps_per_s"] = env_steps_per_s;
+  j["env_steps_per_s_avg"] = env_steps_per_s_avg;
+  PutOptional(j, "actor_throttled_share", actor_throttled_share);
   j["replay_size"] = replay_size;
   j["actors_alive"] = actors_alive;
   j["actors_gone"] = actors_gone;
@@ -165,6 +180,11 @@ Result<ProgressRecord> ProgressRecord::FromJson(const std::string& line) {
     Get(j, "transitions", &r.transitions);
     Get(j, "transitions_per_s", &r.transitions_per_s);
     Get(j, "updates_per_s", &r.updates_per_s);
+    Get(j, "transitions_per_s_avg", &r.transitions_per_s_avg);
+    Get(j, "updates_per_s_avg", &r.updates_per_s_avg);
+    Get(j, "env_steps_per_s", &r.env_steps_per_s);
+    Get(j, "env_steps_per_s_avg", &r.env_steps_per_s_avg);
+    GetOptional(j, "actor_throttled_share", &r.actor_throttled_share);
     Get(j, "replay_size", &r.replay_size);
     Get(j, "actors_alive", &r.actors_alive);
     Get(j, "actors_gone", &r.actors_gone);
@@ -246,10 +266,11 @@ void ConsoleLogger::Write(const ProgressRecord& r) {
                     r.eval_usv_collision_rate.value_or(0));
     }
     std::snprintf(line, sizeof(line),
-                  "[%s] %.0fs updates %lld (%.1f/s), transitions %llu (%.0f/s), replay %lld, "
-                  "actors %d%s, lag %.1f, %s",
+                  "[%s] %.0fs updates %lld (%.1f/s, %.1f/s since the start), transitions %llu "
+                  "(%.0f/s, %.0f/s), replay %lld, actors %d%s, lag %.1f, %s",
                   r.event.c_str(), r.wall_s, static_cast<long long>(r.updates), r.updates_per_s,
-                  static_cast<unsigned long long>(r.transitions), r.transitions_per_s,
+                  r.updates_per_s_avg, static_cast<unsigned long long>(r.transitions),
+                  r.transitions_per_s, r.transitions_per_s_avg,
                   static_cast<long long>(r.replay_size), r.actors_alive,
                   r.slow_down ? " (asked to slow down)" : "", r.lag_mean, eval);
   }

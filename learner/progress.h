@@ -29,8 +29,11 @@ struct ProgressRecord {
   int64_t updates = 0;
   uint64_t policy_version = 0;
   uint64_t transitions = 0;  // received over the whole run
+  // Over the last 10 s (common/windowed_rate.h), and since this learner life started.
   double transitions_per_s = 0;
   double updates_per_s = 0;
+  double transitions_per_s_avg = 0;
+  double updates_per_s_avg = 0;
   int64_t replay_size = 0;
   int actors_alive = 0;
   int actors_gone = 0;  // heard from once, now gone (DDS liveliness lost)
@@ -61,6 +64,12 @@ struct ProgressRecord {
   double actor_loss = 0;
   // Averages of the actors' ActorStatus figures (recent episodes), when any reported.
   std::optional<double> actor_mean_return, actor_success_rate, actor_collision_rate;
+  // The actors' env steps per second (over their last 10 s, and since each started), summed,
+  // and their mean share of time paused at the learner's request (last 10 s), when any
+  // reported.
+  double env_steps_per_s = 0;
+  double env_steps_per_s_avg = 0;
+  std::optional<double> actor_throttled_share;
   // Episodes the actors finished, summed over the actors heard from (the x axis of a
   // learning curve in episodes).
   uint64_t actor_episodes = 0;

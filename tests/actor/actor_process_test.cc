@@ -254,8 +254,17 @@ TEST_F(ActorProcessTest, AnActorPausesWhileTheLearnerAsksToSlowDownAndResumesAft
     return same;
   };
   say(true);
-  ASSERT_TRUE(WaitForStatus(a, paused)) << "the actor did not pause";
+  std::string paused_line;
+  ASSERT_TRUE(WaitForStatus(a, [&](const std::string& l) {
+    paused_line = l;
+    return paused(l);
+  })) << "the actor did not pause";
   EXPECT_EQ(ingest_->counters().total_rejected(), 0u);
+  // Paused, its status says how much of the time it was; its rate since the start stays.
+  EXPECT_GT(testing::JsonField(paused_line, "throttled_share"), 0.0) << paused_line;
+  EXPECT_LE(testing::JsonField(paused_line, "throttled_share"), 1.0) << paused_line;
+  EXPECT_GT(testing::JsonField(paused_line, "throttled_share_avg"), 0.0) << paused_line;
+  EXPECT_GT(testing::JsonField(paused_line, "env_steps_per_s_avg"), 0.0) << paused_line;
   auto resumed = [&](const std::string& l) {
     say(false);
     return l.find("\"throttled\":false") != std::string::npos &&

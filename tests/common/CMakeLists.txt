@@ -7,6 +7,6 @@ target_compile_definitions(flotilla_test_support PRIVATE
 flotilla_test(common_test
   SOURCES parallel_for_test.cc rng_test.cc textproto_test.cc checksum_test.cc
           atomic_file_test.cc experiment_test.cc subprocess_test.cc status_test.cc stats_test.cc
-          policy_structure_test.cc
+          policy_structure_test.cc windowed_rate_test.cc
   LIBS flotilla_common flotilla_idl flotilla_test_support)
 add_subdirectory(dds)

@@ -21,6 +21,11 @@ ProgressRecord Sample() {
   r.transitions = 123456;
   r.transitions_per_s = 3000.5;
   r.updates_per_s = 180.25;
+  r.transitions_per_s_avg = 2900.5;
+  r.updates_per_s_avg = 170.5;
+  r.env_steps_per_s = 3100;
+  r.env_steps_per_s_avg = 2950;
+  r.actor_throttled_share = 0.375;
   r.replay_size = 100000;
   r.actors_alive = 2;
   r.slow_down = true;
@@ -57,6 +62,11 @@ TEST(ProgressTest, TheJsonFormReadsBackAsTheSameRecord) {
   EXPECT_EQ(b.value().slow_down, a.slow_down);
   EXPECT_EQ(b.value().lag_max, a.lag_max);
   EXPECT_DOUBLE_EQ(b.value().updates_per_s, a.updates_per_s);
+  EXPECT_DOUBLE_EQ(b.value().transitions_per_s_avg, a.transitions_per_s_avg);
+  EXPECT_DOUBLE_EQ(b.value().updates_per_s_avg, a.updates_per_s_avg);
+  EXPECT_DOUBLE_EQ(b.value().env_steps_per_s, a.env_steps_per_s);
+  EXPECT_DOUBLE_EQ(b.value().env_steps_per_s_avg, a.env_steps_per_s_avg);
+  EXPECT_EQ(b.value().actor_throttled_share, a.actor_throttled_share);
   EXPECT_EQ(b.value().actor_success_rate, a.actor_success_rate);
   EXPECT_FALSE(b.value().actor_mean_return.has_value()) << "absent stays absent";
   EXPECT_EQ(b.value().eval_usv_collision_rate, a.eval_usv_collision_rate);

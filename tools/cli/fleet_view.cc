@@ -87,15 +87,16 @@ std::string FleetView::Table(Clock::time_point now) const {
   out += line;
   for (const auto& [key, l] : learners_) {
     const bool alive = Alive(l.seen, now);
-    char notes[288];
+    char notes[352];
     char rank[48] = "";
     if (l.s.world_size > 1) {
       std::snprintf(rank, sizeof(rank), "rank %u of %u, ", l.s.rank, l.s.world_size);
     }
     std::snprintf(notes, sizeof(notes),
-                  "%s%s upd/s, replay %s, %.2f samples/insert, rejected %llu, gaps %llu, "
-                  "eval %s, ckpt %llu%s",
-                  rank, Short(l.s.updates_per_s).c_str(), Short(double(l.s.replay_size)).c_str(),
+                  "%s%s upd/s (%s since the start), %s transitions/s since the start, replay "
+                  "%s, %.2f samples/insert, rejected %llu, gaps %llu, eval %s, ckpt %llu%s",
+                  rank, Short(l.s.updates_per_s).c_str(), Short(l.s.updates_per_s_avg).c_str(),
+                  Short(l.s.transitions_per_s_avg).c_str(), Short(double(l.s.replay_size)).c_str(),
                   l.s.samples_per_insert, static_cast<unsigned long long>(l.s.rejected),
                   static_cast<unsigned long long>(l.s.gaps),
                   l.s.eval_success_rate < 0
@@ -117,10 +118,13 @@ std::string FleetView::Table(Clock::time_point now) const {
     const uint64_t lv = LearnerVersion(a.run, now);
     const std::string lag =
         lv == 0 || a.s.policy_version == 0 ? "-" : std::to_string(Lag(lv, a.s.policy_version));
-    char notes[160];
+    char notes[224];
     std::snprintf(
-        notes, sizeof(notes), "actor %u, timeouts %llu, weights rejected %llu%s%s%s", a.actor_id,
-        static_cast<unsigned long long>(a.s.write_timeouts),
+        notes, sizeof(notes),
+        "actor %u, %s steps/s since the start, throttled %.0f%% (%.0f%% since the start), "
+        "timeouts %llu, weights rejected %llu%s%s%s",
+        a.actor_id, Short(a.s.env_steps_per_s_avg).c_str(), 100 * a.s.throttled_share,
+        100 * a.s.throttled_share_avg, static_cast<unsigned long long>(a.s.write_timeouts),
         static_cast<unsigned long long>(a.s.weights_rejected), a.s.throttled ? ", throttled" : "",
         a.s.waiting_for_weights ? ", waiting for weights" : "", a.s.stopping ? ", stopped" : "");
     const std::string state = alive ? "alive" : a.s.stopping ? "stopped" : Gone(now - a.seen);
@@ -164,6 +168,8 @@ std::vector<std::string> FleetView::JsonLines(Clock::time_point now) const {
                     {"transitions_received", l.s.transitions_received},
                     {"transitions_per_s", l.s.transitions_per_s},
                     {"updates_per_s", l.s.updates_per_s},
+                    {"transitions_per_s_avg", l.s.transitions_per_s_avg},
+                    {"updates_per_s_avg", l.s.updates_per_s_avg},
                     {"samples_per_insert", l.s.samples_per_insert},
                     {"replay_size", l.s.replay_size},
                     {"rejected", l.s.rejected},
@@ -189,6 +195,9 @@ std::vector<std::string> FleetView::JsonLines(Clock::time_point now) const {
               {"last_seen_s", Seconds(now - a.seen)},
               {"env_steps", a.s.env_steps},
               {"env_steps_per_s", a.s.env_steps_per_s},
+              {"env_steps_per_s_avg", a.s.env_steps_per_s_avg},
+              {"throttled_share", a.s.throttled_share},
+              {"throttled_share_avg", a.s.throttled_share_avg},
               {"transitions_sent", a.s.transitions_sent},
               {"transitions_queued", a.s.transitions_queued},
               {"transitions_dropped", a.s.transitions_dropped},

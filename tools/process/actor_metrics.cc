@@ -22,8 +22,12 @@ void ExportActorStatus(const flotilla_msg_ActorStatus& s, MetricsExporter* m) {
            double(s.weights_rejected));
   m->Level("flotilla_actor_transitions_queued", "transitions waiting for a learner", l,
            double(s.transitions_queued));
-  m->Level("flotilla_actor_env_steps_per_second", "env steps per second, last status period", l,
+  m->Level("flotilla_actor_env_steps_per_second", "env steps per second over the last 10 s", l,
            s.env_steps_per_s);
+  m->Level("flotilla_actor_env_steps_per_second_average", "env steps per second since the start", l,
+           s.env_steps_per_s_avg);
+  m->Level("flotilla_actor_throttled_share", "share of the last 10 s paused by the learner", l,
+           s.throttled_share);
   m->Level("flotilla_actor_policy_version", "policy version in use (learner updates)", l,
            double(s.policy_version));
   m->Level("flotilla_actor_throttled", "1 while the learner asks actors to slow down", l,

@@ -27,6 +27,9 @@ void PrintStatus(const flotilla_msg_ActorStatus& s, bool json) {
         {"actor_id", s.actor_id},
         {"env_steps", s.env_steps},
         {"env_steps_per_s", s.env_steps_per_s},
+        {"env_steps_per_s_avg", s.env_steps_per_s_avg},
+        {"throttled_share", s.throttled_share},
+        {"throttled_share_avg", s.throttled_share_avg},
         {"episodes", s.episodes},
         {"mean_return", s.mean_return},
         {"success_rate", s.success_rate},
@@ -50,11 +53,12 @@ void PrintStatus(const flotilla_msg_ActorStatus& s, bool json) {
     std::cout << j.dump() << std::endl;
   } else {
     std::printf(
-        "actor %u: %llu env steps (%.0f/s), %llu episodes, return %.2f, success %.2f, "
-        "policy v%llu, sent %llu, queued %llu, dropped %llu, timeouts %llu%s\n",
+        "actor %u: %llu env steps (%.0f/s over 10 s, %.0f/s since the start, throttled %.0f%%), "
+        "%llu episodes, return %.2f, success %.2f, policy v%llu, sent %llu, queued %llu, "
+        "dropped %llu, timeouts %llu%s\n",
         s.actor_id, static_cast<unsigned long long>(s.env_steps), s.env_steps_per_s,
-        static_cast<unsigned long long>(s.episodes), s.mean_return, s.success_rate,
-        static_cast<unsigned long long>(s.policy_version),
+        s.env_steps_per_s_avg, 100 * s.throttled_share, static_cast<unsigned long long>(s.episodes),
+        s.mean_return, s.success_rate, static_cast<unsigned long long>(s.policy_version),
         static_cast<unsigned long long>(s.transitions_sent),
         static_cast<unsigned long long>(s.transitions_queued),
         static_cast<unsigned long long>(s.transitions_dropped),

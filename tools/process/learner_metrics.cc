@@ -23,10 +23,14 @@ void ExportLearnerProgress(const learner::ProgressRecord& r, const std::string& 
            double(r.policy_version));
   m->Level("flotilla_learner_replay_size", "transitions in the replay table", l,
            double(r.replay_size));
-  m->Level("flotilla_learner_updates_per_second", "updates per second, last status period", l,
+  m->Level("flotilla_learner_updates_per_second", "updates per second over the last 10 s", l,
            r.updates_per_s);
-  m->Level("flotilla_learner_transitions_per_second", "transitions in per second", l,
-           r.transitions_per_s);
+  m->Level("flotilla_learner_updates_per_second_average", "updates per second since the start", l,
+           r.updates_per_s_avg);
+  m->Level("flotilla_learner_transitions_per_second",
+           "transitions in per second over the last 10 s", l, r.transitions_per_s);
+  m->Level("flotilla_learner_transitions_per_second_average",
+           "transitions in per second since the start", l, r.transitions_per_s_avg);
   m->Level("flotilla_learner_actors_alive", "actors whose transitions arrive", l,
            double(r.actors_alive));
   const dds::LatencyHistogram& h = r.ingest_latency;
