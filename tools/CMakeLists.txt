@@ -30,7 +30,8 @@ add_library(flotilla_tools STATIC
   cli/controller_flag.cc cli/dds_config_command.cc cli/eval_command.cc cli/fleet_view.cc
   cli/learning_curve.cc cli/plot_command.cc cli/render_command.cc cli/top_command.cc
   cli/train_command.cc cli/train_supervisor.cc
-  bench/bench_actor_command.cc bench/bench_command.cc bench/bench_learner_command.cc
+  bench/bench_actor_command.cc bench/bench_command.cc bench/bench_learn_command.cc
+  bench/bench_learner_command.cc
   bench/bench_scale_command.cc bench/bench_transport_command.cc bench/per_second_rate.cc
   chaos/chaos_schedule.cc chaos/soak_account.cc chaos/soak_command.cc
   job/job_command.cc job/job_report.cc job/job_runner.cc job/job_spec.cc)

@@ -32,5 +32,7 @@ void AddBenchTransportCommand(CLI::App& bench, int* exit_code);
 void AddBenchLearnerCommand(CLI::App& bench, int* exit_code);
 // `flotilla bench scale`: one learner's intake from 1..N actor processes (real processes).
 void AddBenchScaleCommand(CLI::App& bench, int* exit_code);
+// `flotilla bench learn`: learning speed, flotilla train over several seeds for a fixed time.
+void AddBenchLearnCommand(CLI::App& bench, int* exit_code);
 
 }  // namespace flotilla::tools

@@ -30,6 +30,7 @@ int Run(int argc, char** argv) {
   flotilla::tools::AddBenchTransportCommand(*bench, &exit_code);
   flotilla::tools::AddBenchLearnerCommand(*bench, &exit_code);
   flotilla::tools::AddBenchScaleCommand(*bench, &exit_code);
+  flotilla::tools::AddBenchLearnCommand(*bench, &exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -105,6 +105,13 @@ Result<RunSeries> ReadRun(const std::string& run_dir, const std::string& x, cons
   return out;
 }
 
+std::optional<double> FirstReach(const RunSeries& s, double level) {
+  for (size_t i = 0; i < s.y.size(); ++i) {
+    if (s.y[i] >= level) return s.x[i];
+  }
+  return std::nullopt;
+}
+
 Result<std::vector<CurvePoint>> MeanCurve(const std::vector<RunSeries>& runs, int points,
                                           bool log_x) {
   if (runs.empty() || points < 2) return Status::BadInput("MeanCurve: no runs or < 2 points");

@@ -1,5 +1,6 @@
 #pragma once
 
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -24,6 +25,10 @@ Result<RunSeries> ReadSeries(const std::string& csv_path, const std::string& x,
 // otherwise the series is the final scenario's rows only, starting where the stages ended.
 Result<RunSeries> ReadRun(const std::string& run_dir, const std::string& x, const std::string& y,
                           bool with_stages);
+
+// The first x at which y reaches `level` (y >= level), nullopt if it never does: e.g. the
+// training time to a return.
+std::optional<double> FirstReach(const RunSeries& s, double level);
 
 // The mean of several runs (training seeds) at one x, and its 95 % confidence band (Student
 // t over the runs; low = high = mean for a single run).

@@ -83,5 +83,13 @@ TEST(LearningCurveTest, ALogAxisSpacesPointsEvenlyInLogX) {
   EXPECT_FALSE(MeanCurve({from_zero}, 3, true).ok());
 }
 
+TEST(LearningCurveTest, FirstReachIsTheFirstXAtOrAboveTheLevel) {
+  const RunSeries r{"r", {5, 10, 15, 20}, {-20, -13.5, -14, -10}};
+  EXPECT_EQ(FirstReach(r, -13.5), 10.0);  // reaching it exactly counts
+  EXPECT_EQ(FirstReach(r, -11), 20.0);    // a later dip below does not undo the first reach
+  EXPECT_FALSE(FirstReach(r, -9).has_value());
+  EXPECT_FALSE(FirstReach(RunSeries{}, 0).has_value());
+}
+
 }  // namespace
 }  // namespace flotilla::tools
