@@ -139,11 +139,9 @@ class PyVecEnv {
     }
   }
 
-  // uint8 0/1 flags seen as numpy bool (one byte each, the same values).
+  // uint8 0/1 flags seen as numpy bool: one byte each, the same values.
   static py::object FlagView(const uint8_t* data, py::ssize_t n, const py::object& owner) {
-    py::array a(py::dtype::of<bool>(), {n}, {}, data, owner);
-    a.attr("setflags")(py::arg("write") = false);
-    return std::move(a);
+    return View(reinterpret_cast<const bool*>(data), {n}, owner);
   }
 
   std::shared_ptr<VecEnvState> state_;
