@@ -88,6 +88,7 @@ void Actor::PublishStatus(bool stopping, const Rates& rates) {
   st.waiting_for_weights = rollout_->needs_policy();
   st.stopping = stopping;
   st.throttled = throttled_;
+  st.learner_pace = learner_pace_;
   // Toward a learner that went silent (its host cut off) a DDS write can block the env loop
   // in sendmsg for seconds: the status then goes to stdout and the metrics only.
   if (!learner_silent_) status_->Publish(st);
@@ -129,15 +130,31 @@ void Actor::Run(const std::atomic<bool>& stop) {
     return Rates{steps_rate.PerSecond(), steps_rate.Average(), throttled_rate.PerSecond(),
                  throttled_rate.Average()};
   };
-  // The rate cap counts from here; it restarts after a pause so no burst makes up for it.
+  // The rate held (env steps/s; 0: at will) is the smaller of the configured cap and the
+  // learner's pace. It counts from pace_start; it restarts when the rate changes and after a
+  // pause, so no burst makes up for a slower past.
+  double pace = settings_.max_env_steps_per_s;
   auto pace_start = run_start;
   int64_t pace_steps = 0;
+  auto next_step_due = [&] {
+    return pace_start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
+                            static_cast<double>(rollout_->env_steps() - pace_steps) / pace));
+  };
   while (!stop) {
     if (const auto now = Clock::now(); now - last_poll >= std::chrono::milliseconds(20)) {
       const bool was_throttled = throttled_;
       throttled_ = learner_status_->SlowDown(now);
       if (throttled_ && !was_throttled) throttled_since = now;
       if (!throttled_ && was_throttled) throttled_s += Seconds(now - throttled_since);
+      learner_pace_ = learner_status_->Pace(now);
+      const double cap = settings_.max_env_steps_per_s;
+      const double held = cap > 0 && learner_pace_ > 0 ? std::min<double>(cap, learner_pace_)
+                                                       : std::max<double>(cap, learner_pace_);
+      if (held != pace) {
+        pace = held;
+        pace_start = now;
+        pace_steps = rollout_->env_steps();
+      }
       const bool silent = learner_status_->WentSilent(now);
       if (learner_silent_ && !silent) rewind_pending_ = true;
       learner_silent_ = silent;
@@ -165,15 +182,14 @@ void Actor::Run(const std::atomic<bool>& stop) {
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
       pace_start = Clock::now();
       pace_steps = rollout_->env_steps();
+    } else if (const auto now = Clock::now(); pace > 0 && now < next_step_due()) {
+      // Ahead of the rate held: wait for the next step's time, in slices short enough that the
+      // learner's status and the acknowledgements are still followed.
+      std::this_thread::sleep_until(std::min(next_step_due(), now + std::chrono::milliseconds(20)));
+      // Time spent to the learner's pace, not to the configured cap, is time held back by it.
+      if (learner_pace_ > 0 && pace == learner_pace_) throttled_s += Seconds(Clock::now() - now);
     } else {
       rollout_->Step();
-      if (settings_.max_env_steps_per_s > 0) {
-        // Hold the configured rate: sleep until this many steps are due.
-        const auto due =
-            pace_start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
-                             (rollout_->env_steps() - pace_steps) / settings_.max_env_steps_per_s));
-        std::this_thread::sleep_until(due);
-      }
     }
     sender_->Pump();
     const auto now = Clock::now();

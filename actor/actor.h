@@ -33,7 +33,8 @@ struct ActorOptions {
 // TransitionSender, a WeightsClient swapping in new policies between steps, and an
 // ActorStatus about once per status period. It waits for the learner only when warm-up is
 // over and no policy has arrived yet, and while the learner's status asks actors to slow
-// down (the trainer is far behind the data). Written batches stay in the sender until the
+// down (the trainer is far behind the data); between, it steps at the pace that status sets
+// (or the configured cap, whichever is slower). Written batches stay in the sender until the
 // learner acknowledges them (LearnerStatus.acks), so a learner that is killed and resumed
 // gets again what it had not journaled.
 class Actor {
@@ -67,6 +68,7 @@ class Actor {
   std::unique_ptr<dds::ActorStatusWriter> status_;
   std::unique_ptr<dds::LearnerStatusReader> learner_status_;
   bool throttled_ = false;
+  double learner_pace_ = 0;      // env steps/s the learner's status asks for; 0: at will
   bool learner_silent_ = false;  // no learner status for 3 s: hold batches and status
   OnStatus on_status_;
   bool waiting_said_ = false;

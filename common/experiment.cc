@@ -54,6 +54,7 @@ ExperimentConfig FromProto(const proto::Experiment& p, const std::string& source
   s.limiter.samples_per_insert = l.samples_per_insert();
   s.limiter.min_size_to_sample = static_cast<int64_t>(l.min_size_to_sample());
   s.limiter.error_buffer = l.error_buffer();
+  s.limiter.pace = l.pace_actors();
   s.trainer.algorithm = t.algorithm() == proto::TrainerProto::REINFORCE
                             ? TrainerSettings::Algorithm::kReinforce
                             : TrainerSettings::Algorithm::kMaddpg;

@@ -42,6 +42,7 @@ struct RateLimiterSettings {
   double samples_per_insert = 0;
   int64_t min_size_to_sample = 0;
   double error_buffer = 0;
+  bool pace = false;  // learner.pace_actors
 };
 
 // learner.trainer, with the learner fields the trainer needs (policy.hidden,

@@ -2,6 +2,7 @@
 
 #include <unistd.h>
 
+#include <algorithm>
 #include <cstring>
 #include <utility>
 
@@ -17,7 +18,9 @@ LearnerReporter::LearnerReporter(Sources sources, LearnerIdentity identity, Stat
       take_actor_status_(std::move(take_actor_status)),
       updates_rate_(WindowedRate::Clock::now(), static_cast<double>(sources.trainer->updates())),
       transitions_rate_(WindowedRate::Clock::now(),
-                        static_cast<double>(sources.batches->counters().transitions)) {}
+                        static_cast<double>(sources.batches->counters().transitions)),
+      sampled_rate_(WindowedRate::Clock::now(),
+                    sources.limiter ? static_cast<double>(sources.limiter->sampled()) : 0.0) {}
 
 uint64_t LearnerReporter::TransitionsReceived() const {
   return s_.before->transitions_received + s_.batches->counters().transitions;
@@ -26,6 +29,13 @@ uint64_t LearnerReporter::TransitionsReceived() const {
 void LearnerReporter::EndPeriod(WindowedRate::Clock::time_point now) {
   updates_rate_.Add(now, static_cast<double>(s_.trainer->updates()));
   transitions_rate_.Add(now, static_cast<double>(s_.batches->counters().transitions));
+  if (s_.limiter) sampled_rate_.Add(now, static_cast<double>(s_.limiter->sampled()));
+}
+
+double LearnerReporter::ActorPace() const {
+  if (!s_.limiter) return 0;
+  const int actors = std::max(s_.batches->counters().actors_alive, 1);
+  return s_.limiter->PaceInsertsPerS(sampled_rate_.PerSecond()) / actors;
 }
 
 bool LearnerReporter::SlowDownChanged() const {
@@ -85,6 +95,7 @@ ProgressRecord LearnerReporter::Record(const std::string& event, double wall_s) 
     r.actors.push_back({a.actor_id, a.transitions, a.batches, a.next_sequence, a.gaps, a.alive});
   }
   r.slow_down = s_.limiter && s_.limiter->InsertsAhead();
+  r.actor_pace = ActorPace();
   if (s_.episodes) {
     const AssemblerCounts a = s_.episodes->counts();
     r.discarded = a.stale + a.partial;
@@ -146,6 +157,7 @@ void LearnerReporter::PublishStatus() {
   st.gaps = c.gaps;
   st.slow_down = s_.limiter && s_.limiter->InsertsAhead();
   slow_down_sent_ = st.slow_down;
+  st.actor_pace = ActorPace();
   if (s_.limiter && s_.limiter->inserted() > 0) {
     st.samples_per_insert =
         static_cast<double>(s_.limiter->sampled()) / static_cast<double>(s_.limiter->inserted());

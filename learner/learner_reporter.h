@@ -69,6 +69,9 @@ class LearnerReporter {
   // Whether the slow-down flag last published differs from the limiter's now.
   bool SlowDownChanged() const;
   uint64_t TransitionsReceived() const;
+  // The env steps per second each actor heard from should hold (0: at will): the limiter's
+  // paced insert rate at the sampling rate of the last 10 s, shared among the actors alive.
+  double ActorPace() const;
 
  private:
   struct ActorFigures {
@@ -84,7 +87,7 @@ class LearnerReporter {
   std::map<uint32_t, ActorFigures> actor_figures_;
   std::map<uint32_t, bool> actor_alive_;  // as last reported, to log joins and departures
   std::optional<EvalResult> last_eval_;
-  WindowedRate updates_rate_, transitions_rate_;
+  WindowedRate updates_rate_, transitions_rate_, sampled_rate_;
   bool slow_down_sent_ = false;          // in the last LearnerStatus
   int64_t last_checkpoint_updates_ = 0;  // of the newest checkpoint written
 };

@@ -89,6 +89,7 @@ const std::vector<Column>& Columns() {
        [](const ProgressRecord& r) { return Num(r.env_steps_per_s_avg, "%.0f"); }},
       {"actor_throttled_share",
        [](const ProgressRecord& r) { return Opt(r.actor_throttled_share); }},
+      {"actor_pace", [](const ProgressRecord& r) { return Num(r.actor_pace, "%.0f"); }},
   };
   return columns;
 }
@@ -115,6 +116,7 @@ std::string ProgressRecord::ToJson() const {
   j["env_steps_per_s"] = env_steps_per_s;
   j["env_steps_per_s_avg"] = env_steps_per_s_avg;
   PutOptional(j, "actor_throttled_share", actor_throttled_share);
+  j["actor_pace"] = actor_pace;
   j["replay_size"] = replay_size;
   j["actors_alive"] = actors_alive;
   j["actors_gone"] = actors_gone;
@@ -185,6 +187,7 @@ Result<ProgressRecord> ProgressRecord::FromJson(const std::string& line) {
     Get(j, "env_steps_per_s", &r.env_steps_per_s);
     Get(j, "env_steps_per_s_avg", &r.env_steps_per_s_avg);
     GetOptional(j, "actor_throttled_share", &r.actor_throttled_share);
+    Get(j, "actor_pace", &r.actor_pace);
     Get(j, "replay_size", &r.replay_size);
     Get(j, "actors_alive", &r.actors_alive);
     Get(j, "actors_gone", &r.actors_gone);
@@ -265,13 +268,17 @@ void ConsoleLogger::Write(const ProgressRecord& r) {
       std::snprintf(eval, sizeof(eval), "eval success %.2f collisions %.2f", *r.eval_success_rate,
                     r.eval_usv_collision_rate.value_or(0));
     }
+    char pace[48] = "";
+    if (r.actor_pace > 0) {
+      std::snprintf(pace, sizeof(pace), " paced to %.0f env steps/s each", r.actor_pace);
+    }
     std::snprintf(line, sizeof(line),
                   "[%s] %.0fs updates %lld (%.1f/s, %.1f/s since the start), transitions %llu "
-                  "(%.0f/s, %.0f/s), replay %lld, actors %d%s, lag %.1f, %s",
+                  "(%.0f/s, %.0f/s), replay %lld, actors %d%s%s, lag %.1f, %s",
                   r.event.c_str(), r.wall_s, static_cast<long long>(r.updates), r.updates_per_s,
                   r.updates_per_s_avg, static_cast<unsigned long long>(r.transitions),
                   r.transitions_per_s, r.transitions_per_s_avg,
-                  static_cast<long long>(r.replay_size), r.actors_alive,
+                  static_cast<long long>(r.replay_size), r.actors_alive, pace,
                   r.slow_down ? " (asked to slow down)" : "", r.lag_mean, eval);
   }
   out_ << line << std::endl;

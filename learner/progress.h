@@ -70,6 +70,9 @@ struct ProgressRecord {
   double env_steps_per_s = 0;
   double env_steps_per_s_avg = 0;
   std::optional<double> actor_throttled_share;
+  // The env steps per second each actor is asked to hold (LearnerStatus.actor_pace; 0: at
+  // will).
+  double actor_pace = 0;
   // Episodes the actors finished, summed over the actors heard from (the x axis of a
   // learning curve in episodes).
   uint64_t actor_episodes = 0;

@@ -69,11 +69,23 @@ void RateLimiter::Sampled() {
   sampled_ += batch_;
 }
 
+double RateLimiter::MaxDiff() const {
+  return static_cast<double>(o_.min_size_to_sample) * o_.samples_per_insert + o_.error_buffer;
+}
+
 bool RateLimiter::InsertsAhead() const {
   std::lock_guard<std::mutex> lock(mu_);
-  const double max_diff =
-      static_cast<double>(o_.min_size_to_sample) * o_.samples_per_insert + o_.error_buffer;
-  return DiffLocked() > max_diff;
+  return DiffLocked() > MaxDiff();
+}
+
+double RateLimiter::PaceInsertsPerS(double sampled_per_s) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  if (!o_.pace || sampled_ == 0 || !(sampled_per_s > 0)) return 0;
+  const double below = MaxDiff() - DiffLocked();
+  const double zone = o_.error_buffer / 2;
+  if (below > zone) return 0;
+  const double factor = std::clamp(0.5 + below / zone, 0.5, 1.5);
+  return factor * sampled_per_s / o_.samples_per_insert;
 }
 
 void RateLimiter::Cancel() {

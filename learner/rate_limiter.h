@@ -31,6 +31,12 @@ class RateLimiter : public ManifestPart {
   void Sampled();
   // True while the inserters are so far ahead that they should slow down.
   bool InsertsAhead() const;
+  // The insert rate (items/s, all inserters together) to hold at a measured sampling rate
+  // (items/s), so inserters pace themselves rather than burst into the slow-down line: from
+  // 1.5 x the rate that keeps diff level, half an error_buffer below the line, down to 0.5 x
+  // at it, so they settle a quarter error_buffer below it. 0 (insert at will) when pacing is
+  // off, before sampling starts, or further below the line.
+  double PaceInsertsPerS(double sampled_per_s) const;
   void Cancel();
   // Continues from a checkpoint's counters.
   void Restore(int64_t inserted, int64_t sampled);
@@ -46,6 +52,7 @@ class RateLimiter : public ManifestPart {
  private:
   bool CanSampleLocked() const;
   double DiffLocked() const;
+  double MaxDiff() const;  // the slow-down line
 
   const RateLimiterSettings o_;
   const int64_t batch_;

@@ -1,5 +1,7 @@
 #include "common/dds/learner_status.h"
 
+#include <cmath>
+
 namespace flotilla::dds {
 
 Result<std::unique_ptr<LearnerStatusWriter>> LearnerStatusWriter::Create(const Domain& domain,
@@ -46,6 +48,7 @@ void LearnerStatusReader::OnDataAvailable(dds_entity_t reader, void* self) {
   // the handle it is given.
   TakeEach<flotilla_msg_LearnerStatus>(reader, [r](const flotilla_msg_LearnerStatus& st) {
     r->slow_down_ = st.slow_down;
+    r->pace_ = std::isfinite(st.actor_pace) && st.actor_pace > 0 ? st.actor_pace : 0.0;
     LearnerAck ack{st.incarnation, 0};
     for (uint32_t i = 0; i < st.acks._length; ++i) {
       const flotilla_msg_IngestAck& a = st.acks._buffer[i];
@@ -75,6 +78,10 @@ LearnerAck LearnerStatusReader::ack() const {
 
 bool LearnerStatusReader::SlowDown(Clock::time_point now) const {
   return slow_down_ && heard_ns_ != 0 && now - heard_at() < stale_after_;
+}
+
+double LearnerStatusReader::Pace(Clock::time_point now) const {
+  return heard_ns_ != 0 && now - heard_at() < stale_after_ ? pace_.load() : 0.0;
 }
 
 bool LearnerStatusReader::WentSilent(Clock::time_point now) const {

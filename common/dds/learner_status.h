@@ -31,9 +31,9 @@ struct LearnerAck {
   uint64_t next_sequence = 0;        // it holds every batch numbered below (0: none of them)
 };
 
-// Follows the run's LearnerStatus for its slow_down request and its acknowledgement of this
-// actor life's batches, the learner's side of the rate
-// limiter: actors pause while the trainer is far behind them. Polled from the env loop
+// Follows the run's LearnerStatus for its slow_down request, its pace and its acknowledgement
+// of this actor life's batches, the learner's side of the rate limiter: actors hold the pace
+// and pause while the trainer is far behind them. Polled from the env loop
 // without blocking. A learner not heard from for `stale_after` does not count as asking,
 // so an actor never stalls on a learner that went away (it keeps its data and its pace).
 // Samples are taken by a listener on Cyclone's receive thread, so "heard" is when a sample
@@ -53,6 +53,8 @@ class LearnerStatusReader {
 
   // True while the newest status asks to slow down and is fresh at `now`.
   bool SlowDown(Clock::time_point now) const;
+  // The env steps per second the newest fresh status asks each actor to hold; 0: at will.
+  double Pace(Clock::time_point now) const;
   // True once a learner was heard and then not for `stale_after`: its host is cut off or it
   // died. False before any learner was heard.
   bool WentSilent(Clock::time_point now) const;
@@ -71,6 +73,7 @@ class LearnerStatusReader {
   mutable std::mutex ack_mu_;
   LearnerAck ack_;  // guarded by ack_mu_
   std::atomic<bool> slow_down_{false};
+  std::atomic<double> pace_{0};
   std::atomic<int64_t> heard_ns_{0};  // heard_at() since the epoch; 0: none
   Endpoint reader_;                   // last member: the listener goes first
 };

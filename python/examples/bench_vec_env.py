@@ -2,9 +2,10 @@
 """Env-steps/s from Python against `flotilla bench sim` in the same sitting, and the
 per-step cost of ParallelEnv over the core Env.
 
-VecEnv with E envs on one thread, uniform random actions drawn in numpy each step (the draw
-is timed, as bench sim times its own), with a 1-env VecEnv's step for the call's own cost.
-Prints one JSON line.
+VecEnv with E envs on one thread, uniform random actions drawn in numpy (the draw is timed,
+as bench sim times its own): once per step, and once per block of 16 steps (numpy's fixed
+cost per call then counts once for 16 steps), with a 1-env VecEnv's step for the call's own
+cost. Prints one JSON line.
 
     PYTHONPATH=build/python python3 python/examples/bench_vec_env.py --flotilla build/bin/flotilla
 """
@@ -24,21 +25,24 @@ DEFAULT_SCENARIO = os.path.normpath(
     os.path.join(HERE, "..", "..", "deploy", "configs", "paper_2usv.textproto"))
 
 
-def vec_env_rate(scenario, envs, seconds, seed):
+def vec_env_rate(scenario, envs, seconds, seed, block):
+    """Env steps/s with the actions of `block` steps drawn by one numpy call."""
     env = flotilla.VecEnv(scenario, num_envs=envs, seed=seed)
     env.reset()
     rng = np.random.default_rng(seed)
-    actions = np.empty((envs, env.num_agents, 2), np.float32)
+    actions = np.empty((block, envs, env.num_agents, 2), np.float32)
+    steps_per_draw = 16 // block
 
     def run(limit):
         steps, start = 0, time.perf_counter()
         while True:
-            for _ in range(16):
+            for _ in range(steps_per_draw):
                 # Uniform in [-1, 1), drawn as float32 into one buffer (no float64 copy).
                 rng.random(out=actions, dtype=np.float32)
                 np.multiply(actions, 2, out=actions)
                 np.subtract(actions, 1, out=actions)
-                env.step(actions)
+                for b in range(block):
+                    env.step(actions[b])
             steps += 16 * envs
             elapsed = time.perf_counter() - start
             if elapsed >= limit:
@@ -71,7 +75,8 @@ def main():
         [args.flotilla, "bench", "sim", "--config", args.scenario, "--envs", str(args.envs),
          "--seconds", str(args.seconds), "--seed", str(args.seed), "--json"],
         check=True, capture_output=True, text=True).stdout)
-    python = vec_env_rate(args.scenario, args.envs, args.seconds, args.seed)
+    python = vec_env_rate(args.scenario, args.envs, args.seconds, args.seed, block=1)
+    python_block = vec_env_rate(args.scenario, args.envs, args.seconds, args.seed, block=16)
 
     one = flotilla.VecEnv(args.scenario, num_envs=1, seed=args.seed)
     one_actions = np.zeros((1, one.num_agents, 2), np.float32)
@@ -90,6 +95,8 @@ def main():
         "cpp_env_steps_per_s": round(cpp["env_steps_per_s"]),
         "python_env_steps_per_s": round(python),
         "python_share_of_cpp": round(python / cpp["env_steps_per_s"], 3),
+        "python_block16_env_steps_per_s": round(python_block),
+        "python_block16_share_of_cpp": round(python_block / cpp["env_steps_per_s"], 3),
         "one_env_vec_step_us": round(call_us, 2), "env_step_us": round(core_us, 2), "parallel_env_step_us": round(par_us, 2),
         "parallel_env_overhead_us": round(par_us - core_us, 2)}))
 

@@ -282,6 +282,59 @@ TEST_F(ActorProcessTest, AnActorPausesWhileTheLearnerAsksToSlowDownAndResumesAft
   EXPECT_EQ(a.Wait(), 0);
 }
 
+TEST_F(ActorProcessTest, AnActorHoldsTheLearnersPaceOrItsOwnCapWhicheverIsSlower) {
+  StartIngest();
+  auto writer = dds::OpenWriter(*domain_, run_, &flotilla_msg_LearnerStatus_desc,
+                                dds::kLearnerStatusTopic, dds::StatusQos());
+  ASSERT_TRUE(writer.ok()) << writer.status().message();
+  const std::string exp = StreamingExperiment("status_period_s: 0.2");  // capped at 4,000/s
+  Subprocess a = StartActor(exp, 1, 0);
+  double pace = 0;
+  auto say = [&] {
+    flotilla_msg_LearnerStatus st{};
+    st.run = const_cast<char*>(run_.c_str());
+    st.actor_pace = pace;
+    ASSERT_TRUE(dds::WriteNow(writer.value(), &st, "LearnerStatus").ok());
+  };
+  // The env steps per second over 3 s of status lines once the actor reports `pace`, and
+  // the last of those lines.
+  auto measure = [&](std::string* last) {
+    double t0 = -1, steps0 = 0, rate = -1;
+    EXPECT_TRUE(WaitForStatus(
+        a,
+        [&](const std::string& l) {
+          say();
+          if (testing::JsonField(l, "learner_pace") != pace) return false;
+          const double t = std::chrono::duration<double>(Clock::now().time_since_epoch()).count();
+          const double steps = testing::JsonField(l, "env_steps");
+          if (t0 < 0) {
+            t0 = t;
+            steps0 = steps;
+            return false;
+          }
+          *last = l;
+          rate = (steps - steps0) / (t - t0);
+          return t - t0 >= 3;
+        }))
+        << "the actor did not report the pace " << pace;
+    return rate;
+  };
+  std::string line;
+  pace = 1000;  // below the cap: the learner's pace holds, and counts as held back
+  const double paced = measure(&line);
+  EXPECT_GT(paced, 700) << line;
+  EXPECT_LT(paced, 1300) << line;
+  EXPECT_GT(testing::JsonField(line, "throttled_share"), 0.3) << line;
+  EXPECT_EQ(line.find("\"throttled\":true"), std::string::npos) << "paced, not paused: " << line;
+  pace = 100000;  // above the cap: the cap holds
+  const double capped = measure(&line);
+  EXPECT_GT(capped, 2800) << line;
+  EXPECT_LT(capped, 4600) << line;
+  a.Signal(SIGTERM);
+  EXPECT_EQ(a.Wait(), 0);
+  EXPECT_EQ(ingest_->counters().total_rejected(), 0u);
+}
+
 TEST_F(ActorProcessTest, AnActorKeepsItsDataUntilALearnerAppears) {
   const std::string exp = StreamingExperiment("status_period_s: 0.2");
   Subprocess a = StartActor(exp, 1, 0);

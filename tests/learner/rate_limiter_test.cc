@@ -44,6 +44,33 @@ TEST(RateLimiterTest, AsksInsertersToSlowDownWhenFarAhead) {
   EXPECT_FALSE(r.InsertsAhead());
 }
 
+TEST(RateLimiterTest, PacesTheInsertersToTheSamplingRateNearTheSlowDownLine) {
+  // The slow-down line is at diff = 10 * 2 + 100 = 120; the pace zone is the 50 items below it.
+  RateLimiterSettings o{/*samples_per_insert=*/2, /*min_size_to_sample=*/10,
+                        /*error_buffer=*/100};
+  o.pace = true;
+  RateLimiter r(o, /*batch=*/8);
+  r.Inserted(30);
+  EXPECT_EQ(r.PaceInsertsPerS(100), 0) << "nothing sampled yet: insert at will";
+  r.Sampled();  // diff = 30 * 2 - 8 = 52, 68 below the line
+  EXPECT_EQ(r.PaceInsertsPerS(100), 0) << "more than half the buffer below the line";
+  r.Inserted(9);  // diff 70, 50 below: 1.5 x the level rate (100 items/s / 2 per insert)
+  EXPECT_DOUBLE_EQ(r.PaceInsertsPerS(100), 75);
+  r.Inserted(12);  // diff 94, 26 below
+  EXPECT_DOUBLE_EQ(r.PaceInsertsPerS(100), (0.5 + 26.0 / 50) * 50);
+  r.Inserted(13);  // diff 120: at the line
+  EXPECT_DOUBLE_EQ(r.PaceInsertsPerS(100), 25);
+  r.Inserted(20);  // beyond it: slowed down, and the pace stays at its floor
+  EXPECT_TRUE(r.InsertsAhead());
+  EXPECT_DOUBLE_EQ(r.PaceInsertsPerS(100), 25);
+  EXPECT_EQ(r.PaceInsertsPerS(0), 0) << "no sampling rate measured: no pace";
+  o.pace = false;
+  RateLimiter off(o, 8);
+  off.Inserted(79);
+  off.Sampled();
+  EXPECT_EQ(off.PaceInsertsPerS(100), 0) << "pacing off";
+}
+
 // Both waits below have a 10 s deadline; ending within a fraction of it shows the wake-up
 // came from Inserted()/Cancel(), not from the timeout (which gives the same answer). The other
 // thread acts only once the sampler is inside AwaitSample's wait, so the wake-up path runs.

@@ -118,13 +118,16 @@ std::string FleetView::Table(Clock::time_point now) const {
     const uint64_t lv = LearnerVersion(a.run, now);
     const std::string lag =
         lv == 0 || a.s.policy_version == 0 ? "-" : std::to_string(Lag(lv, a.s.policy_version));
-    char notes[224];
+    const std::string pace =
+        a.s.learner_pace > 0 ? ", paced to " + Short(a.s.learner_pace) + "/s" : std::string();
+    char notes[256];
     std::snprintf(
         notes, sizeof(notes),
-        "actor %u, %s steps/s since the start, throttled %.0f%% (%.0f%% since the start), "
+        "actor %u, %s steps/s since the start, throttled %.0f%% (%.0f%% since the start)%s, "
         "timeouts %llu, weights rejected %llu%s%s%s",
         a.actor_id, Short(a.s.env_steps_per_s_avg).c_str(), 100 * a.s.throttled_share,
-        100 * a.s.throttled_share_avg, static_cast<unsigned long long>(a.s.write_timeouts),
+        100 * a.s.throttled_share_avg, pace.c_str(),
+        static_cast<unsigned long long>(a.s.write_timeouts),
         static_cast<unsigned long long>(a.s.weights_rejected), a.s.throttled ? ", throttled" : "",
         a.s.waiting_for_weights ? ", waiting for weights" : "", a.s.stopping ? ", stopped" : "");
     const std::string state = alive ? "alive" : a.s.stopping ? "stopped" : Gone(now - a.seen);
@@ -204,6 +207,7 @@ std::vector<std::string> FleetView::JsonLines(Clock::time_point now) const {
               {"policy_version", a.s.policy_version},
               {"learner_incarnation", a.s.learner_incarnation},
               {"throttled", static_cast<bool>(a.s.throttled)},
+              {"learner_pace", a.s.learner_pace},
               {"write_timeouts", a.s.write_timeouts},
               {"weights_rejected", a.s.weights_rejected}};
     if (lv > 0 && a.s.policy_version > 0) {

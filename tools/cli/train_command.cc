@@ -112,13 +112,16 @@ class TrainView {
       const double by_updates = (f_.max_updates - r.updates) / r.updates_per_s;
       left = left < 0 ? by_updates : std::min(left, by_updates);
     }
-    // Rates over the last 10 s: actors paused by the rate limiter send in bursts.
+    // Rates over the last 10 s: actors paused by the rate limiter send in bursts. The pace is
+    // what the learner asks each actor to hold ("-": at will).
+    char pace[16] = "-";
+    if (r.actor_pace > 0) std::snprintf(pace, sizeof(pace), "%.0f/s", r.actor_pace);
     std::printf(
-        "\r%s%supdates %7lld | %6.0f transitions/s | %5.1f updates/s | actors throttled %3.0f%% "
-        "| lag %7.1f | eval success %5.2f collisions %4.2f | %4.0fs left   ",
+        "\r%s%supdates %7lld | %6.0f transitions/s | %5.1f updates/s | actors paced %7s, "
+        "throttled %3.0f%% | lag %7.1f | eval success %5.2f collisions %4.2f | %4.0fs left   ",
         stage_->label.c_str(), stage_->label.empty() ? "" : ": ", static_cast<long long>(r.updates),
-        r.transitions_per_s, r.updates_per_s, 100 * r.actor_throttled_share.value_or(0), r.lag_mean,
-        r.eval_success_rate.value_or(-1), r.eval_usv_collision_rate.value_or(-1),
+        r.transitions_per_s, r.updates_per_s, pace, 100 * r.actor_throttled_share.value_or(0),
+        r.lag_mean, r.eval_success_rate.value_or(-1), r.eval_usv_collision_rate.value_or(-1),
         std::max(0.0, left));
     std::fflush(stdout);
   }

@@ -26,12 +26,15 @@ void ExportActorStatus(const flotilla_msg_ActorStatus& s, MetricsExporter* m) {
            s.env_steps_per_s);
   m->Level("flotilla_actor_env_steps_per_second_average", "env steps per second since the start", l,
            s.env_steps_per_s_avg);
-  m->Level("flotilla_actor_throttled_share", "share of the last 10 s paused by the learner", l,
+  m->Level("flotilla_actor_throttled_share",
+           "share of the last 10 s held back by the learner (paused or paced)", l,
            s.throttled_share);
   m->Level("flotilla_actor_policy_version", "policy version in use (learner updates)", l,
            double(s.policy_version));
   m->Level("flotilla_actor_throttled", "1 while the learner asks actors to slow down", l,
            s.throttled ? 1 : 0);
+  m->Level("flotilla_actor_learner_pace", "env steps per second the learner asks for (0: at will)",
+           l, s.learner_pace);
 }
 
 }  // namespace flotilla::tools

@@ -49,16 +49,20 @@ void PrintStatus(const flotilla_msg_ActorStatus& s, bool json) {
         {"transitions_dropped", s.transitions_dropped},
         {"waiting_for_weights", static_cast<bool>(s.waiting_for_weights)},
         {"stopping", static_cast<bool>(s.stopping)},
-        {"throttled", static_cast<bool>(s.throttled)}};
+        {"throttled", static_cast<bool>(s.throttled)},
+        {"learner_pace", s.learner_pace}};
     std::cout << j.dump() << std::endl;
   } else {
+    char pace[48] = "";
+    if (s.learner_pace > 0) std::snprintf(pace, sizeof(pace), ", paced to %.0f/s", s.learner_pace);
     std::printf(
-        "actor %u: %llu env steps (%.0f/s over 10 s, %.0f/s since the start, throttled %.0f%%), "
+        "actor %u: %llu env steps (%.0f/s over 10 s, %.0f/s since the start, throttled %.0f%%%s), "
         "%llu episodes, return %.2f, success %.2f, policy v%llu, sent %llu, queued %llu, "
         "dropped %llu, timeouts %llu%s\n",
         s.actor_id, static_cast<unsigned long long>(s.env_steps), s.env_steps_per_s,
-        s.env_steps_per_s_avg, 100 * s.throttled_share, static_cast<unsigned long long>(s.episodes),
-        s.mean_return, s.success_rate, static_cast<unsigned long long>(s.policy_version),
+        s.env_steps_per_s_avg, 100 * s.throttled_share, pace,
+        static_cast<unsigned long long>(s.episodes), s.mean_return, s.success_rate,
+        static_cast<unsigned long long>(s.policy_version),
         static_cast<unsigned long long>(s.transitions_sent),
         static_cast<unsigned long long>(s.transitions_queued),
         static_cast<unsigned long long>(s.transitions_dropped),
