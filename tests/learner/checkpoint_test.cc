@@ -285,7 +285,7 @@ TEST(CheckpointTest, TheSchemaMarksExactlyTheOperationalFields) {
                                    "learner.eval_every", "learner.eval_episodes",
                                    "learner.metrics_period_s", "learner.threads",
                                    "learner.checkpoint_every", "learner.checkpoint_replay",
-                                   "learner.validation_scenario_file"}));
+                                   "learner.validation_scenario_file", "learner.pace_actors"}));
   EXPECT_EQ(scenario, (std::set<std::string>{"name"}));
 }
 

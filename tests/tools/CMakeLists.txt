@@ -31,3 +31,6 @@ flotilla_test(job_test
 flotilla_test(job_command_test SOURCES job/job_command_test.cc
   LIBS flotilla_common flotilla_test_support nlohmann_json::nlohmann_json LABELS dds)
 add_dependencies(job_command_test flotilla flotilla-learner flotilla-actor)
+flotilla_test(bench_learn_test SOURCES bench/bench_learn_test.cc
+  LIBS flotilla_common flotilla_test_support nlohmann_json::nlohmann_json LABELS dds)
+add_dependencies(bench_learn_test flotilla flotilla-learner flotilla-actor)

@@ -15,6 +15,7 @@
 #include "common/log.h"
 #include "common/stats.h"
 #include "common/subprocess.h"
+#include "sim/scenario.h"
 #include "tools/cli/commands.h"
 #include "tools/cli/learning_curve.h"
 
@@ -33,6 +34,12 @@ struct BenchLearnFlags {
 };
 
 constexpr int kResamples = 10000;
+// Published, not measured here (docs/performance.md, "Learning speed on MPE"): where the
+// reference Python MADDPG ends on MPE2 simple_spread with 3 agents, for a run to be read
+// against.
+constexpr const char* kMpeReference =
+    "the Python MADDPG on MPE2 simple_spread (N = 3) plateaus at -13.1 to -13.6 per agent "
+    "after 40 minutes (published, not measured here)";
 constexpr const char* kDoneFile = "bench-learn-done";
 
 // One seed's run: where it is and what its curve shows.
@@ -93,7 +100,12 @@ nlohmann::ordered_json Aggregate(const std::vector<double>& values) {
 
 int RunBenchLearn(const BenchLearnFlags& f) {
   // A bad experiment fails here, not after the first seed's start.
-  if (Result<ExperimentConfig> e = LoadExperiment(f.config); !e.ok()) return log::Fail(e.status());
+  Result<ExperimentConfig> e = LoadExperiment(f.config);
+  if (!e.ok()) return log::Fail(e.status());
+  Result<sim::ScenarioConfig> scenario = sim::LoadScenario(e.value().scenario_path);
+  if (!scenario.ok()) return log::Fail(scenario.status());
+  const bool mpe3 = scenario.value().kind == sim::ScenarioConfig::Kind::kMpeSimpleSpread &&
+                    scenario.value().num_usvs == 3;
   if (f.seeds.empty()) return log::Fail(Status::BadInput("--seeds: none given"));
   const std::string out =
       f.out.empty() ? "runs/bench-learn-" + std::filesystem::path(f.config).stem().string() : f.out;
@@ -140,6 +152,7 @@ int RunBenchLearn(const BenchLearnFlags& f) {
   }
   j["time_to_return_s"] = time_to;
   j["final_return"] = Aggregate(finals);
+  if (mpe3) j["reference"] = kMpeReference;
   if (f.json) {
     std::cout << j.dump() << "\n";
     return kExitOk;
@@ -167,6 +180,7 @@ int RunBenchLearn(const BenchLearnFlags& f) {
   std::printf("  final return: IQM %.2f [95%% CI %.2f, %.2f]\n",
               j["final_return"]["iqm"].get<double>(), j["final_return"]["ci_low"].get<double>(),
               j["final_return"]["ci_high"].get<double>());
+  if (mpe3) std::printf("  reference: %s\n", kMpeReference);
   return kExitOk;
 }
 
