@@ -35,8 +35,8 @@ struct LearnerIdentity {
 // rates over the last 10 s and since its start, the newest evaluation, the actors' reported
 // figures)
 // -> Record: one ProgressRecord of the run's state for every output (console or --json,
-// metrics.csv) -> PublishStatus: the LearnerStatus with the acknowledgements. Training thread
-// only.
+// metrics.csv) -> PublishStatus: the LearnerStatus with the acknowledgements and the actors'
+// pace. Training thread only.
 class LearnerReporter {
  public:
   // What it reads; each must outlive it. replay and limiter, or episodes, may be null.
