@@ -92,9 +92,12 @@ std::string FleetView::Table(Clock::time_point now) const {
     if (l.s.world_size > 1) {
       std::snprintf(rank, sizeof(rank), "rank %u of %u, ", l.s.rank, l.s.world_size);
     }
+    const std::string pace = l.s.actor_pace > 0
+                                 ? ", paces actors to " + Short(l.s.actor_pace) + "/s each"
+                                 : std::string();
     std::snprintf(notes, sizeof(notes),
                   "%s%s upd/s (%s since the start), %s transitions/s since the start, replay "
-                  "%s, %.2f samples/insert, rejected %llu, gaps %llu, eval %s, ckpt %llu%s",
+                  "%s, %.2f samples/insert, rejected %llu, gaps %llu, eval %s, ckpt %llu%s%s",
                   rank, Short(l.s.updates_per_s).c_str(), Short(l.s.updates_per_s_avg).c_str(),
                   Short(l.s.transitions_per_s_avg).c_str(), Short(double(l.s.replay_size)).c_str(),
                   l.s.samples_per_insert, static_cast<unsigned long long>(l.s.rejected),
@@ -102,7 +105,7 @@ std::string FleetView::Table(Clock::time_point now) const {
                   l.s.eval_success_rate < 0
                       ? "-"
                       : (std::to_string(l.s.eval_success_rate).substr(0, 4)).c_str(),
-                  static_cast<unsigned long long>(l.s.last_checkpoint_updates),
+                  static_cast<unsigned long long>(l.s.last_checkpoint_updates), pace.c_str(),
                   l.s.slow_down ? ", asks actors to slow down" : "");
     const std::string state = alive ? "alive" : Gone(now - l.seen);
     std::snprintf(
@@ -181,7 +184,8 @@ std::vector<std::string> FleetView::JsonLines(Clock::time_point now) const {
                     {"actors_gone", l.s.actors_gone},
                     {"eval_success_rate", l.s.eval_success_rate},
                     {"last_checkpoint_updates", l.s.last_checkpoint_updates},
-                    {"slow_down", static_cast<bool>(l.s.slow_down)}};
+                    {"slow_down", static_cast<bool>(l.s.slow_down)},
+                    {"actor_pace", l.s.actor_pace}};
     lines.push_back(j.dump());
   }
   double rate = 0;

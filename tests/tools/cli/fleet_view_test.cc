@@ -41,8 +41,12 @@ flotilla_msg_LearnerStatus LearnerSample(uint64_t version) {
 TEST(FleetViewTest, ShowsEveryProcessWithItsLagAndTotals) {
   FleetView view(seconds(3));
   const Clock::time_point t0{};
-  view.Observe(LearnerSample(120), t0);
-  view.Observe(ActorSample(1, 100), t0);
+  flotilla_msg_LearnerStatus pacing = LearnerSample(120);
+  pacing.actor_pace = 2500;
+  view.Observe(pacing, t0);
+  flotilla_msg_ActorStatus paced = ActorSample(1, 100);
+  paced.learner_pace = 2500;
+  view.Observe(paced, t0);
   view.Observe(ActorSample(2, 120), t0);
   const std::vector<std::string> lines = view.JsonLines(t0 + seconds(1));
   ASSERT_EQ(lines.size(), 4u);
@@ -50,10 +54,12 @@ TEST(FleetViewTest, ShowsEveryProcessWithItsLagAndTotals) {
   EXPECT_EQ(learner["role"], "learner");
   EXPECT_EQ(learner["host"], "host-a");
   EXPECT_EQ(learner["pid"], 77);
+  EXPECT_EQ(learner["actor_pace"], 2500.0);
   const auto a1 = nlohmann::json::parse(lines[1]);
   EXPECT_EQ(a1["host"], "host-b");
   EXPECT_EQ(a1["policy_lag"], 20);
   EXPECT_EQ(a1["alive"], true);
+  EXPECT_EQ(a1["learner_pace"], 2500.0);
   EXPECT_EQ(nlohmann::json::parse(lines[2])["policy_lag"], 0);
   const auto totals = nlohmann::json::parse(lines[3]);
   EXPECT_EQ(totals["actors_alive"], 2);
@@ -63,6 +69,8 @@ TEST(FleetViewTest, ShowsEveryProcessWithItsLagAndTotals) {
   EXPECT_NE(table.find("host-b"), std::string::npos) << table;
   EXPECT_NE(table.find("4242"), std::string::npos);
   EXPECT_NE(table.find("2 of 2 actor(s) alive"), std::string::npos) << table;
+  EXPECT_NE(table.find("paces actors to 2500/s each"), std::string::npos) << table;
+  EXPECT_NE(table.find("paced to 2500/s"), std::string::npos) << table;
 }
 
 TEST(FleetViewTest, EveryRankOfALearnerGroupHasItsOwnRow) {
