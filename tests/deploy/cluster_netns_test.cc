@@ -133,6 +133,11 @@ TEST_F(ClusterTest, ACutLinkLosesNothingAndTheLearnerTrainsOnWithTheOtherHost) {
       },
       seconds(60)))
       << learner->last().dump();
+  // Host 3's actor acts on the learner's weights, past its warm-up: one still waiting for
+  // its first policy (slow delivery on a loaded box) would produce nothing to queue.
+  ASSERT_TRUE(
+      actors[1]->WaitFor([](const json& s) { return U(s, "policy_version") > 0; }, seconds(30)))
+      << actors[1]->last().dump();
 
   actors[1]->ReadAvailable();  // what follows is from the cut on
   ASSERT_TRUE(cluster_->SetLink(3, false).ok());
