@@ -140,6 +140,10 @@ void Actor::Run(const std::atomic<bool>& stop) {
     return pace_start + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(
                             static_cast<double>(rollout_->env_steps() - pace_steps) / pace));
   };
+  auto restart_pace = [&](Clock::time_point from) {
+    pace_start = from;
+    pace_steps = rollout_->env_steps();
+  };
   while (!stop) {
     if (const auto now = Clock::now(); now - last_poll >= std::chrono::milliseconds(20)) {
       const bool was_throttled = throttled_;
@@ -152,8 +156,7 @@ void Actor::Run(const std::atomic<bool>& stop) {
                                                        : std::max<double>(cap, learner_pace_);
       if (held != pace) {
         pace = held;
-        pace_start = now;
-        pace_steps = rollout_->env_steps();
+        restart_pace(now);
       }
       const bool silent = learner_status_->WentSilent(now);
       if (learner_silent_ && !silent) rewind_pending_ = true;
@@ -180,12 +183,11 @@ void Actor::Run(const std::atomic<bool>& stop) {
     } else if (throttled_) {
       // Paused until the learner catches up; its status arrives at least once a second.
       std::this_thread::sleep_for(std::chrono::milliseconds(20));
-      pace_start = Clock::now();
-      pace_steps = rollout_->env_steps();
-    } else if (const auto now = Clock::now(); pace > 0 && now < next_step_due()) {
+      restart_pace(Clock::now());
+    } else if (const auto now = Clock::now(), due = pace > 0 ? next_step_due() : now; now < due) {
       // Ahead of the rate held: wait for the next step's time, in slices short enough that the
       // learner's status and the acknowledgements are still followed.
-      std::this_thread::sleep_until(std::min(next_step_due(), now + std::chrono::milliseconds(20)));
+      std::this_thread::sleep_until(std::min(due, now + std::chrono::milliseconds(20)));
       // Time spent to the learner's pace, not to the configured cap, is time held back by it.
       if (learner_pace_ > 0 && pace == learner_pace_) throttled_s += Seconds(Clock::now() - now);
     } else {

@@ -32,10 +32,9 @@ void LearnerReporter::EndPeriod(WindowedRate::Clock::time_point now) {
   if (s_.limiter) sampled_rate_.Add(now, static_cast<double>(s_.limiter->sampled()));
 }
 
-double LearnerReporter::ActorPace() const {
+double LearnerReporter::ActorPace(int actors_alive) const {
   if (!s_.limiter) return 0;
-  const int actors = std::max(s_.batches->counters().actors_alive, 1);
-  return s_.limiter->PaceInsertsPerS(sampled_rate_.PerSecond()) / actors;
+  return s_.limiter->PaceInsertsPerS(sampled_rate_.PerSecond()) / std::max(actors_alive, 1);
 }
 
 bool LearnerReporter::SlowDownChanged() const {
@@ -95,7 +94,7 @@ ProgressRecord LearnerReporter::Record(const std::string& event, double wall_s) 
     r.actors.push_back({a.actor_id, a.transitions, a.batches, a.next_sequence, a.gaps, a.alive});
   }
   r.slow_down = s_.limiter && s_.limiter->InsertsAhead();
-  r.actor_pace = ActorPace();
+  r.actor_pace = ActorPace(c.actors_alive);
   if (s_.episodes) {
     const AssemblerCounts a = s_.episodes->counts();
     r.discarded = a.stale + a.partial;
@@ -157,7 +156,7 @@ void LearnerReporter::PublishStatus() {
   st.gaps = c.gaps;
   st.slow_down = s_.limiter && s_.limiter->InsertsAhead();
   slow_down_sent_ = st.slow_down;
-  st.actor_pace = ActorPace();
+  st.actor_pace = ActorPace(c.actors_alive);
   if (s_.limiter && s_.limiter->inserted() > 0) {
     st.samples_per_insert =
         static_cast<double>(s_.limiter->sampled()) / static_cast<double>(s_.limiter->inserted());

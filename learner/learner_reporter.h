@@ -70,8 +70,8 @@ class LearnerReporter {
   bool SlowDownChanged() const;
   uint64_t TransitionsReceived() const;
   // The env steps per second each actor heard from should hold (0: at will): the limiter's
-  // paced insert rate at the sampling rate of the last 10 s, shared among the actors alive.
-  double ActorPace() const;
+  // paced insert rate at the sampling rate of the last 10 s, shared among `actors_alive`.
+  double ActorPace(int actors_alive) const;
 
  private:
   struct ActorFigures {
