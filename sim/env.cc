@@ -25,7 +25,8 @@ Env::Env(const ScenarioConfig& cfg, uint64_t seed, uint64_t index)
       rng_(seed, rng_stream::Env(index)),
       obs_(cfg),
       force_(cfg.num_usvs),
-      cost_(static_cast<size_t>(cfg.num_usvs) * cfg.num_usvs) {
+      cost_(static_cast<size_t>(cfg.num_usvs) * cfg.num_usvs),
+      matching_(cfg.num_usvs) {
   const int k = cfg.num_usvs;
   world_.pos.resize(k);
   world_.vel.resize(k);
@@ -215,7 +216,7 @@ void Env::Reset(float* obs) {
   world_.step = 0;
   metrics_.Clear();
   info_ = StepInfo();
-  UpdateAssignmentAndGraph(FixedCount<0>{});
+  UpdateAssignmentAndGraph(FixedCount<0>{}, /*fresh=*/true);
   ChooseFrame();
   Observe(obs);
 }
@@ -265,7 +266,7 @@ void Env::ResetTo(const std::vector<Vec2>& usv_pos, const std::vector<Vec2>& tar
     std::copy_n(targets.begin(), std::min(targets.size(), world_.targets.size()),
                 world_.targets.begin());
   }
-  UpdateAssignmentAndGraph(FixedCount<0>{});
+  UpdateAssignmentAndGraph(FixedCount<0>{}, /*fresh=*/true);
   ChooseFrame();
   Observe(obs);
 }
@@ -328,7 +329,7 @@ void Env::MoveObstacles() {
 }
 
 template <class N>
-void Env::UpdateAssignmentAndGraph(N fixed) {
+void Env::UpdateAssignmentAndGraph(N fixed, bool fresh) {
   const int k = Count(fixed, cfg_.num_usvs);
   if (cfg_.kind == ScenarioConfig::Kind::kMpeSimpleSpread || k == 1) {
     for (int i = 0; i < k; ++i) world_.assigned[i] = i;
@@ -336,7 +337,14 @@ void Env::UpdateAssignmentAndGraph(N fixed) {
     for (int i = 0; i < k; ++i) {
       for (int t = 0; t < k; ++t) cost_[i * k + t] = Distance(world_.pos[i], world_.targets[t]);
     }
-    Assignment::Solve(cost_.data(), k, world_.assigned.data());
+    const float shortest = Assignment::Solve(cost_.data(), k, matching_.data());
+    float current = 0.0f;
+    if (!fresh && cfg_.reassign_margin > 0.0f) {
+      for (int i = 0; i < k; ++i) current += cost_[i * k + world_.assigned[i]];
+    }
+    if (fresh || cfg_.reassign_margin <= 0.0f || current - shortest > cfg_.reassign_margin) {
+      std::copy_n(matching_.begin(), k, world_.assigned.begin());
+    }
   }
   world_.graph.Build(world_.pos.data(), k, cfg_.rho_c);
 }
@@ -366,7 +374,7 @@ StepResult Env::StepFixed(N fixed, const float* actions, float* obs, float* rewa
   }
   ++world_.step;
   if (cfg_.num_dynamic_obstacles > 0) MoveObstacles();
-  UpdateAssignmentAndGraph(fixed);
+  UpdateAssignmentAndGraph(fixed, /*fresh=*/false);
 
   info_.usv_collisions = info_.obstacle_collisions = info_.threat_intrusions = 0;
   info_.obstacle_threat_intrusions = 0;

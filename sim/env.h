@@ -68,8 +68,10 @@ class Env {
   template <class N>
   void ApplyForces(N fixed, const float* actions);
   void MoveObstacles();
+  // fresh (a reset): take the shortest matching; else keep the current one unless the
+  // shortest is more than reassign_margin shorter.
   template <class N>
-  void UpdateAssignmentAndGraph(N fixed);
+  void UpdateAssignmentAndGraph(N fixed, bool fresh);
   // frame_ for this episode's start and targets (the identity without canonical_frame).
   void ChooseFrame();
   // Writes the observations of the world as seen in frame_.
@@ -81,6 +83,7 @@ class Env {
   ObservationWriter obs_;
   std::vector<Vec2> force_;
   std::vector<float> cost_;
+  std::vector<int> matching_;  // the shortest matching of this step, before reassign_margin
   StepInfo info_;
   EpisodeMetrics metrics_;
   SquareFrame frame_;

@@ -74,6 +74,7 @@ ScenarioConfig FromProto(const proto::Scenario& p) {
   if (p.has_obstacle_region()) c.obstacle_region = ToRegion(p.obstacle_region());
   c.obstacles_on_path = p.obstacles_on_path();
   c.canonical_frame = p.canonical_frame();
+  c.reassign_margin = p.reassign_margin();
   for (const proto::StaticObstacle& o : p.static_obstacles()) {
     const float radius = o.has_radius() ? o.radius() : c.obstacle_size;
     // Drawn centres are placed every episode (Env::PlaceStaticObstacles).
@@ -255,6 +256,7 @@ Result<ScenarioConfig> Validate(const proto::Scenario& p, const TextProtoFile& w
 
   check.Positive(p.rho_c(), "rho_c");
   check.NonNegative(p.sigma(), "sigma");
+  check.NonNegative(p.reassign_margin(), "reassign_margin");
 
   const proto::Reward& r = p.reward();
   check.NonNegative(r.leave_penalty(), "reward.leave_penalty");
@@ -327,11 +329,12 @@ Result<ScenarioConfig> ValidateMix(const proto::Scenario& p, const TextProtoFile
                       n == proto::Scenario::kAgentSlotsFieldNumber ||
                       n == proto::Scenario::kRewardFieldNumber ||
                       n == proto::Scenario::kCanonicalFrameFieldNumber ||
+                      n == proto::Scenario::kReassignMarginFieldNumber ||
                       n == proto::Scenario::kMixScenarioFilesFieldNumber,
                   f->name(),
                   "a mix takes its world from its members: it may set only name, observation, "
-                  "observed_neighbours, observed_obstacles, agent_slots, canonical_frame and "
-                  "reward");
+                  "observed_neighbours, observed_obstacles, agent_slots, canonical_frame, "
+                  "reassign_margin and reward");
   }
   if (!check.ok()) return Status::BadInput(check.error());
   const size_t slash = source.find_last_of('/');
@@ -359,6 +362,7 @@ Result<ScenarioConfig> ValidateMix(const proto::Scenario& p, const TextProtoFile
     if (p.has_observed_neighbours()) m.set_observed_neighbours(p.observed_neighbours());
     if (p.has_observed_obstacles()) m.set_observed_obstacles(p.observed_obstacles());
     if (p.has_canonical_frame()) m.set_canonical_frame(p.canonical_frame());
+    if (p.has_reassign_margin()) m.set_reassign_margin(p.reassign_margin());
     // Field by field: what the mix's reward sets replaces the member's, the rest stays.
     if (p.has_reward()) m.mutable_reward()->MergeFrom(p.reward());
     m.clear_agent_slots();

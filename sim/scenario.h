@@ -79,6 +79,7 @@ struct ScenarioConfig {
   int max_steps = 0;
   bool end_on_success = false;
   bool canonical_frame = false;  // SLOTS: observe and act in the episode's frame (SquareFrame)
+  float reassign_margin = 0;     // m: keep the matching unless another is this much shorter
   std::string text;  // the parsed file in canonical text format (checkpoints compare it)
   // A mixed fleet (mix_scenario_files): the members, each resolved with the mix's observation
   // settings and padded to the largest K. The fields above are then member 0's (name and

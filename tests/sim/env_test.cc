@@ -151,6 +151,31 @@ TEST(EnvTest, SuccessNeedsEveryTargetHeldAndCanEndTheEpisode) {
   EXPECT_EQ(e.env.metrics().steps_to_success, 1);
 }
 
+// Two USVs cross over to each other's targets: the matching follows them at margin 0 (the
+// paper's rule) and within the margin stays as it was, so neither is paid for the other's target.
+TEST(EnvTest, TheMatchingChangesOnlyWhenItShortensByMoreThanTheReassignMargin) {
+  for (const float margin : {0.0f, 1.0f}) {
+    ScenarioConfig cfg = testing::SimpleScenario(2);  // targets (-0.3, 0.5) and (0.3, 0.5)
+    cfg.max_steps = 500;
+    cfg.reassign_margin = margin;
+    Harness h(cfg);
+    h.env.ResetTo({{-0.3f, 0.2f}, {0.3f, 0.8f}}, {}, h.obs.data());
+    ASSERT_EQ(h.env.state().assigned[0], 0);
+    ASSERT_EQ(h.env.state().assigned[1], 1);
+    int steps = 0;
+    while (h.env.state().pos[0].x < 0.3f && steps++ < 200) h.Step({1, 0, -1, 0});
+    ASSERT_GE(h.env.state().pos[0].x, 0.3f) << "the USVs never crossed";
+    ASSERT_LE(h.env.state().pos[1].x, -0.3f);
+    // Crossed: the swapped matching is 0.74 m shorter in total than the one they started with.
+    const int expected0 = margin < 0.74f ? 1 : 0;
+    EXPECT_EQ(h.env.state().assigned[0], expected0) << "margin " << margin;
+    EXPECT_EQ(h.env.state().assigned[1], 1 - expected0) << "margin " << margin;
+    // A new episode takes the shortest matching whatever the margin.
+    h.env.ResetTo({{0.3f, 0.2f}, {-0.3f, 0.8f}}, {}, h.obs.data());
+    EXPECT_EQ(h.env.state().assigned[0], 1);
+  }
+}
+
 TEST(EnvTest, TruncatesAtMaxStepsAndCountsEpisodeMetrics) {
   ScenarioConfig cfg = testing::SimpleScenario(2);
   cfg.max_steps = 7;

@@ -52,8 +52,8 @@ TEST(ScenarioTest, DefaultsAreThePapersValues) {
 // and targets loads to the same values in every other field. Both come from scenario.proto
 // (FromProto); the field counts make a new field fail here until it is added to both.
 TEST(ScenarioTest, DefaultScenarioIsAFileThatSetsNothingElse) {
-  // 39 with base_file, which the file reader merges away (common/textproto.h).
-  EXPECT_EQ(proto::Scenario::descriptor()->field_count(), 39)
+  // 40 with base_file, which the file reader merges away (common/textproto.h).
+  EXPECT_EQ(proto::Scenario::descriptor()->field_count(), 40)
       << "a new scenario field: read it in FromProto (sim/scenario.cc) and compare it here";
   EXPECT_EQ(proto::Reward::descriptor()->field_count(), 7);
   Result<ScenarioConfig> r = ScenarioFromText(kValid, "s.textproto");
@@ -81,6 +81,7 @@ TEST(ScenarioTest, DefaultScenarioIsAFileThatSetsNothingElse) {
   EXPECT_EQ(d.static_obstacles.size(), f.static_obstacles.size());
   EXPECT_EQ(d.obstacles_on_path, f.obstacles_on_path);
   EXPECT_EQ(d.canonical_frame, f.canonical_frame);
+  EXPECT_EQ(d.reassign_margin, f.reassign_margin);
   EXPECT_EQ(d.start_region.set, f.start_region.set);
   EXPECT_EQ(d.target_region.set, f.target_region.set);
   EXPECT_EQ(d.obstacle_region.set, f.obstacle_region.set);
@@ -281,6 +282,16 @@ TEST(ScenarioTest, AMixsRewardFieldsReplaceTheMembersFieldByField) {
     EXPECT_EQ(b.k_dis, a.k_dis);
   }
   EXPECT_FALSE(Mix(members + "reward { leave_penalty: -1 }\n").ok());
+}
+
+TEST(ScenarioTest, AMixPassesItsReassignMarginOnAndANegativeOneIsNamed) {
+  Result<ScenarioConfig> mix = Mix(
+      "reassign_margin: 0.5\nmix_scenario_files: \"../paper_2usv.textproto\"\n"
+      "mix_scenario_files: \"../paper_2usv.textproto\"\n");
+  ASSERT_TRUE(mix.ok()) << mix.status().message();
+  for (int m = 0; m < 2; ++m) EXPECT_EQ(mix.value().Member(m).reassign_margin, 0.5f);
+  EXPECT_EQ(ErrorOf(std::string(kValid) + "reassign_margin: -0.1\n"),
+            "s.textproto:5: reassign_margin: must be a finite number >= 0 (got -0.1)");
 }
 
 TEST(ScenarioTest, PaddingNeedsTheSlotsObservationAndAtLeastTheFleet) {
