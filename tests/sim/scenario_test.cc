@@ -285,9 +285,9 @@ TEST(ScenarioTest, AMixsRewardFieldsReplaceTheMembersFieldByField) {
 }
 
 TEST(ScenarioTest, AMixPassesItsReassignMarginOnAndANegativeOneIsNamed) {
-  Result<ScenarioConfig> mix = Mix(
-      "reassign_margin: 0.5\nmix_scenario_files: \"../paper_2usv.textproto\"\n"
-      "mix_scenario_files: \"../paper_2usv.textproto\"\n");
+  Result<ScenarioConfig> mix =
+      Mix("reassign_margin: 0.5\nmix_scenario_files: \"../paper_2usv.textproto\"\n"
+          "mix_scenario_files: \"../paper_2usv.textproto\"\n");
   ASSERT_TRUE(mix.ok()) << mix.status().message();
   for (int m = 0; m < 2; ++m) EXPECT_EQ(mix.value().Member(m).reassign_margin, 0.5f);
   EXPECT_EQ(ErrorOf(std::string(kValid) + "reassign_margin: -0.1\n"),
