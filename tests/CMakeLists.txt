@@ -1,7 +1,7 @@
 include(GoogleTest)
 # One test binary per folder; each test case runs as its own ctest entry (parallel-safe).
 function(flotilla_test name)
-  cmake_parse_arguments(T "" "TIMEOUT;RESOURCE_LOCK" "SOURCES;LIBS;LABELS" ${ARGN})
+  cmake_parse_arguments(T "" "TIMEOUT" "SOURCES;LIBS;LABELS" ${ARGN})
   if(NOT T_TIMEOUT)
     set(T_TIMEOUT 300)
   endif()
@@ -16,10 +16,6 @@ function(flotilla_test name)
   if(T_LABELS)
     # One label per test: gtest_discover_tests splits a list value apart.
     list(APPEND props LABELS ${T_LABELS})
-  endif()
-  if(T_RESOURCE_LOCK)
-    # Test cases holding one lock never run at the same time (ctest -j).
-    list(APPEND props RESOURCE_LOCK ${T_RESOURCE_LOCK})
   endif()
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES ${props})
 endfunction()

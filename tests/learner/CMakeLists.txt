@@ -14,13 +14,11 @@ flotilla_test(learner_process_test
   LIBS flotilla_dds flotilla_policy flotilla_test_support
   LABELS dds)
 add_dependencies(learner_process_test flotilla-learner flotilla-actor)
-# Minutes of training: labelled long (skip with ctest -LE long). One training at a time: each
-# of the three failures seen (docs/testing.md) was a training beside another one on 2 cores.
+# Minutes of training: labelled long (skip with ctest -LE long).
 flotilla_test(learner_training_test
   SOURCES learner_training_test.cc
   LIBS flotilla_dds flotilla_policy flotilla_test_support
   LABELS long
-  RESOURCE_LOCK training
   TIMEOUT 900)
 add_dependencies(learner_training_test flotilla flotilla-learner flotilla-actor)
 # A Learner in this process, destroyed while a writer streams batches at it.
