@@ -337,13 +337,15 @@ void Env::UpdateAssignmentAndGraph(N fixed, bool fresh) {
     for (int i = 0; i < k; ++i) {
       for (int t = 0; t < k; ++t) cost_[i * k + t] = Distance(world_.pos[i], world_.targets[t]);
     }
-    const float shortest = Assignment::Solve(cost_.data(), k, matching_.data());
-    float current = 0.0f;
-    if (!fresh && cfg_.reassign_margin > 0.0f) {
+    if (fresh || cfg_.reassign_margin <= 0.0f) {
+      Assignment::Solve(cost_.data(), k, world_.assigned.data());
+    } else {
+      const float shortest = Assignment::Solve(cost_.data(), k, matching_.data());
+      float current = 0.0f;
       for (int i = 0; i < k; ++i) current += cost_[i * k + world_.assigned[i]];
-    }
-    if (fresh || cfg_.reassign_margin <= 0.0f || current - shortest > cfg_.reassign_margin) {
-      std::copy_n(matching_.begin(), k, world_.assigned.begin());
+      if (current - shortest > cfg_.reassign_margin) {
+        std::copy_n(matching_.begin(), k, world_.assigned.begin());
+      }
     }
   }
   world_.graph.Build(world_.pos.data(), k, cfg_.rho_c);

@@ -83,7 +83,7 @@ class Env {
   ObservationWriter obs_;
   std::vector<Vec2> force_;
   std::vector<float> cost_;
-  std::vector<int> matching_;  // the shortest matching of this step, before reassign_margin
+  std::vector<int> matching_;  // reassign_margin: the shortest matching, before the margin
   StepInfo info_;
   EpisodeMetrics metrics_;
   SquareFrame frame_;
