@@ -112,8 +112,16 @@ std::optional<double> FirstReach(const RunSeries& s, double level) {
   return std::nullopt;
 }
 
+std::optional<YBounds> BoundsOfColumn(const std::string& y) {
+  auto ends_with = [&y](const std::string& tail) {
+    return y.size() >= tail.size() && y.compare(y.size() - tail.size(), tail.size(), tail) == 0;
+  };
+  if (ends_with("_rate") || ends_with("_share")) return YBounds{0, 1};
+  return std::nullopt;
+}
+
 Result<std::vector<CurvePoint>> MeanCurve(const std::vector<RunSeries>& runs, int points,
-                                          bool log_x) {
+                                          bool log_x, std::optional<YBounds> bounds) {
   if (runs.empty() || points < 2) return Status::BadInput("MeanCurve: no runs or < 2 points");
   double lo = -INFINITY, hi = INFINITY;
   for (const RunSeries& r : runs) {
@@ -144,6 +152,10 @@ Result<std::vector<CurvePoint>> MeanCurve(const std::vector<RunSeries>& runs, in
       const double half = StudentT975(static_cast<int>(runs.size()) - 1) * std::sqrt(var / n);
       c.low = c.mean - half;
       c.high = c.mean + half;
+      if (bounds) {
+        c.low = std::max(c.low, bounds->low);
+        c.high = std::min(c.high, bounds->high);
+      }
     }
     curve.push_back(c);
   }

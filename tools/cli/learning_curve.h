@@ -36,10 +36,21 @@ struct CurvePoint {
   double x = 0, mean = 0, low = 0, high = 0;
 };
 
+// The values a column can take; a band is clipped to them, because with few seeds a Student t
+// band reaches far past what the measure can be (t = 12.7 at 2 seeds).
+struct YBounds {
+  double low = 0, high = 1;
+};
+
+// Columns that are shares of episodes or of time (metrics.csv's *_rate and *_share): [0, 1].
+std::optional<YBounds> BoundsOfColumn(const std::string& y);
+
 // The runs interpolated linearly onto `points` evenly spaced x values (evenly in log x with
 // `log_x`) over the range every run covers, then averaged. Errors: a run with fewer than 2
-// points, runs that share no x range, a log x range that reaches 0.
+// points, runs that share no x range, a log x range that reaches 0. With `bounds` the band is
+// clipped to them.
 Result<std::vector<CurvePoint>> MeanCurve(const std::vector<RunSeries>& runs, int points,
-                                          bool log_x = false);
+                                          bool log_x = false,
+                                          std::optional<YBounds> bounds = std::nullopt);
 
 }  // namespace flotilla::tools

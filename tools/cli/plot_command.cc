@@ -3,6 +3,7 @@
 #include <cstdio>
 #include <fstream>
 #include <memory>
+#include <optional>
 #include <sstream>
 #include <string>
 #include <vector>
@@ -61,6 +62,12 @@ std::string Stem(const std::string& out) {
              : out;
 }
 
+std::string Num(double v) {
+  char buf[32];
+  std::snprintf(buf, sizeof buf, "%g", v);
+  return buf;
+}
+
 const char* XLabel(const std::string& x) {
   if (x == "actor_episodes") return "episodes (all actors)";
   if (x == "wall_s") return "wall-clock time, s";
@@ -95,10 +102,14 @@ int RunPlot(const PlotFlags& f) {
         }
       }
     }
-    Result<std::vector<CurvePoint>> curve = MeanCurve(runs, f.points, f.log_x);
+    const std::optional<YBounds> bounds = BoundsOfColumn(f.y);
+    Result<std::vector<CurvePoint>> curve = MeanCurve(runs, f.points, f.log_x, bounds);
     if (!curve.ok()) return log::Fail(curve.status().Prefixed("--curve " + c.value().label + ": "));
     tsv << "# " << c.value().label << ": mean of " << runs.size() << " run(s) of " << f.y
-        << " against " << f.x << ", 95% CI (Student t)\n# x\tmean\tlow\thigh\n";
+        << " against " << f.x << ", 95% CI (Student t"
+        << (bounds ? ", clipped to [" + Num(bounds->low) + ", " + Num(bounds->high) + "]"
+                   : std::string())
+        << ")\n# x\tmean\tlow\thigh\n";
     for (const CurvePoint& p : curve.value()) {
       tsv << p.x << "\t" << p.mean << "\t" << p.low << "\t" << p.high << "\n";
     }
@@ -146,7 +157,8 @@ void AddPlotCommand(CLI::App& app, int* exit_code) {
   CLI::App* cmd = app.add_subcommand(
       "plot",
       "Draw learning curves from runs' metrics.csv with gnuplot: one line per curve, the mean "
-      "over its runs (training seeds) with a 95% confidence band");
+      "over its runs (training seeds) with a 95% confidence band (clipped to [0, 1] for a share "
+      "column: *_rate, *_share)");
   cmd->add_option("--curve", f->curves,
                   "LABEL=RUN_DIR[,RUN_DIR...]: one curve, averaged over its runs (repeat for "
                   "more curves, e.g. one per algorithm or per K)")

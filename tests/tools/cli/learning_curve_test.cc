@@ -5,6 +5,7 @@
 #include <cmath>
 #include <filesystem>
 #include <fstream>
+#include <optional>
 #include <string>
 
 #include "tests/support/dds_test_support.h"
@@ -47,6 +48,26 @@ TEST(LearningCurveTest, AveragesRunsOnTheSharedRangeWithAStudentTBand) {
   EXPECT_NEAR(first.mean - first.low, 4.303 / 3, 1e-9);
   EXPECT_DOUBLE_EQ(curve.value()[2].x, 10);
   EXPECT_DOUBLE_EQ(curve.value()[2].mean, (1 + 2 + 1) / 3.0);
+}
+
+// Two seeds at 0 and 1: t(1) = 12.7 gives a band of mean +- 6.35, which a rate cannot reach.
+TEST(LearningCurveTest, AShareColumnsBandIsClippedToZeroAndOne) {
+  const RunSeries a{"a", {0, 10}, {0, 0}};
+  const RunSeries b{"b", {0, 10}, {1, 1}};
+  Result<std::vector<CurvePoint>> open = MeanCurve({a, b}, 2);
+  ASSERT_TRUE(open.ok());
+  EXPECT_LT(open.value()[0].low, -1);
+  EXPECT_GT(open.value()[0].high, 2);
+  const std::optional<YBounds> share = BoundsOfColumn("eval_success_rate");
+  ASSERT_TRUE(share.has_value());
+  Result<std::vector<CurvePoint>> clipped = MeanCurve({a, b}, 2, false, share);
+  ASSERT_TRUE(clipped.ok());
+  EXPECT_DOUBLE_EQ(clipped.value()[0].mean, 0.5);
+  EXPECT_DOUBLE_EQ(clipped.value()[0].low, 0);
+  EXPECT_DOUBLE_EQ(clipped.value()[0].high, 1);
+  EXPECT_TRUE(BoundsOfColumn("actor_throttled_share").has_value());
+  EXPECT_FALSE(BoundsOfColumn("eval_mean_return").has_value());
+  EXPECT_FALSE(BoundsOfColumn("rate_of_x").has_value());
 }
 
 TEST(LearningCurveTest, OneRunHasNoBandAndDisjointRunsAreAnError) {
