@@ -62,12 +62,6 @@ std::string Stem(const std::string& out) {
              : out;
 }
 
-std::string Num(double v) {
-  char buf[32];
-  std::snprintf(buf, sizeof buf, "%g", v);
-  return buf;
-}
-
 const char* XLabel(const std::string& x) {
   if (x == "actor_episodes") return "episodes (all actors)";
   if (x == "wall_s") return "wall-clock time, s";
@@ -84,6 +78,7 @@ int RunPlot(const PlotFlags& f) {
   std::ofstream tsv(stem + ".tsv");
   if (!tsv) return log::Fail(Status::Io(stem + ".tsv: cannot write"));
   std::vector<std::string> labels;
+  const std::optional<YBounds> bounds = BoundsOfColumn(f.y);  // one y column for every curve
   for (const std::string& spec : f.curves) {
     Result<Curve> c = ParseCurve(spec);
     if (!c.ok()) return log::Fail(c.status());
@@ -102,14 +97,12 @@ int RunPlot(const PlotFlags& f) {
         }
       }
     }
-    const std::optional<YBounds> bounds = BoundsOfColumn(f.y);
     Result<std::vector<CurvePoint>> curve = MeanCurve(runs, f.points, f.log_x, bounds);
     if (!curve.ok()) return log::Fail(curve.status().Prefixed("--curve " + c.value().label + ": "));
     tsv << "# " << c.value().label << ": mean of " << runs.size() << " run(s) of " << f.y
-        << " against " << f.x << ", 95% CI (Student t"
-        << (bounds ? ", clipped to [" + Num(bounds->low) + ", " + Num(bounds->high) + "]"
-                   : std::string())
-        << ")\n# x\tmean\tlow\thigh\n";
+        << " against " << f.x << ", 95% CI (Student t";
+    if (bounds) tsv << ", clipped to [" << bounds->low << ", " << bounds->high << "]";
+    tsv << ")\n# x\tmean\tlow\thigh\n";
     for (const CurvePoint& p : curve.value()) {
       tsv << p.x << "\t" << p.mean << "\t" << p.low << "\t" << p.high << "\n";
     }
