@@ -21,6 +21,7 @@
 #include "learner/replay_table.h"
 #include "learner/trainer.h"
 #include "learner/update_loop.h"
+#include "learner/vote_carrier.h"
 #include "policy/policy_file.h"
 #include "sim/scenario.h"
 
@@ -48,6 +49,8 @@ struct LearnerOptions {
 // or by a test. The checkpoint is restored into them already (trainer, replay table,
 // limiter, `before`, the durable ingest's journal).
 struct LearnerParts {
+  // In a group, the MADDPG/DDPG trainer's reducer (first, so it outlives the trainer).
+  std::unique_ptr<VoteCarrier> votes;
   std::unique_ptr<ReplayTable> replay;         // MADDPG/DDPG
   std::unique_ptr<RateLimiter> limiter;        // MADDPG/DDPG
   std::unique_ptr<EpisodeAssembler> episodes;  // REINFORCE

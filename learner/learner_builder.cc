@@ -140,11 +140,14 @@ Result<std::unique_ptr<Learner>> Learner::Create(
     // Per shard: with batch_size / R samples per update, each rank's ratio of samples to
     // its inserts is the run's, and the lockstep updates let the slowest shard pace them all.
     p.limiter = std::make_unique<RateLimiter>(s.limiter, trainer_settings.batch_size);
+    // The trainer's all-reduces carry the training loop's votes on the next update.
+    if (group != nullptr) p.votes = std::make_unique<VoteCarrier>(group);
+    GradientReducer* reducer = p.votes.get();
     std::unique_ptr<ReplayTrainer> t;
     if (s.trainer.shared) {
-      t = std::make_unique<SharedMaddpgTrainer>(trainer_settings, spec, entities, group);
+      t = std::make_unique<SharedMaddpgTrainer>(trainer_settings, spec, entities, reducer);
     } else {
-      t = std::make_unique<MaddpgTrainer>(trainer_settings, spec, group);
+      t = std::make_unique<MaddpgTrainer>(trainer_settings, spec, reducer);
     }
     replay_trainer = t.get();
     p.trainer = std::move(t);
@@ -203,6 +206,8 @@ Result<std::unique_ptr<Learner>> Learner::Create(
   } else {
     TrainingLoop::Parts loop{p.replay.get(), p.limiter.get(), replay_trainer, p.io.publish_policy,
                              group};
+    loop.votes = p.votes.get();
+    loop.stop_at = options.max_updates;
     loop.align_file = options.run_dir + "/group-align.trainer";
     p.loop =
         std::make_unique<TrainingLoop>(std::move(loop), s.publish_every, p.before.policy_version);

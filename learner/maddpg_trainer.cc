@@ -300,13 +300,7 @@ UpdateStats MaddpgTrainer::Update(ReplayTable& table, uint64_t version) {
                {m.obs.data(), m.actions.data(), m.rewards.data(), m.next_obs.data(),
                 m.terminal.data(), m.versions.data(), nullptr},
                &m.pool);
-  UpdateStats stats;
-  for (uint64_t v : m.versions) {
-    const uint64_t lag = version >= v ? version - v : 0;
-    stats.lag_mean += static_cast<double>(lag);
-    stats.lag_max = std::max(stats.lag_max, lag);
-  }
-  stats.lag_mean /= static_cast<double>(m.versions.size());
+  UpdateStats stats = LagStats(m.versions, version);
   // Critics first (regress Q_i(s, a) on r_i + gamma (1 - terminal_i) Q'_i(s', mu'(s'))),
   // then actors through the updated critics (ascend Q_i with a_i = mu_i(o_i)).
   const double k = static_cast<double>(m.k);

@@ -35,11 +35,16 @@ double RateLimiter::DiffLocked() const {
   return static_cast<double>(inserted_) * o_.samples_per_insert - static_cast<double>(sampled_);
 }
 
-bool RateLimiter::CanSampleLocked() const {
+bool RateLimiter::CanSampleLocked(int64_t pending) const {
   if (inserted_ < o_.min_size_to_sample) return false;
   const double min_diff =
       static_cast<double>(o_.min_size_to_sample) * o_.samples_per_insert - o_.error_buffer;
-  return DiffLocked() - static_cast<double>(batch_) >= min_diff;
+  return DiffLocked() - static_cast<double>((pending + 1) * batch_) >= min_diff;
+}
+
+bool RateLimiter::CanSampleAfter(int64_t pending) const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return !cancelled_ && CanSampleLocked(pending);
 }
 
 void RateLimiter::Inserted(int64_t n) {

@@ -29,6 +29,9 @@ class RateLimiter : public ManifestPart {
   bool AwaitSample(std::chrono::milliseconds timeout);
   // Records one sampled batch.
   void Sampled();
+  // Whether a batch could be sampled now, were `pending` more batches recorded first (a
+  // learner group votes on its next update during the current one, before its Sampled()).
+  bool CanSampleAfter(int64_t pending) const;
   // True while the inserters are so far ahead that they should slow down.
   bool InsertsAhead() const;
   // The insert rate (items/s, all inserters together) to hold at a measured sampling rate
@@ -50,7 +53,7 @@ class RateLimiter : public ManifestPart {
   int waiting() const;
 
  private:
-  bool CanSampleLocked() const;
+  bool CanSampleLocked(int64_t pending = 0) const;
   double DiffLocked() const;
   double MaxDiff() const;  // the slow-down line
 

@@ -335,13 +335,7 @@ UpdateStats SharedMaddpgTrainer::Update(ReplayTable& table, uint64_t version) {
                {m.obs.data(), m.actions.data(), m.rewards.data(), m.next_obs.data(),
                 m.terminal.data(), m.versions.data(), nullptr},
                &m.pool);
-  UpdateStats stats;
-  for (uint64_t v : m.versions) {
-    const uint64_t lag = version >= v ? version - v : 0;
-    stats.lag_mean += static_cast<double>(lag);
-    stats.lag_max = std::max(stats.lag_max, lag);
-  }
-  stats.lag_mean /= static_cast<double>(m.versions.size());
+  UpdateStats stats = LagStats(m.versions, version);
 
   const torch::Tensor o = m.Batch(m.obs, m.shape.obs_dim);
   const torch::Tensor o2 = m.Batch(m.next_obs, m.shape.obs_dim);

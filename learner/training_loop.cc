@@ -4,6 +4,7 @@
 #include <cstdio>
 #include <fstream>
 #include <iterator>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -33,17 +34,19 @@ TrainingLoop::TrainingLoop(Parts parts, int publish_every, uint64_t version)
 
 Result<bool> TrainingLoop::Step(std::chrono::milliseconds timeout) {
   if (stopped()) return false;
-  bool ready = parts_.limiter->AwaitSample(timeout);
   GradientReducer* group = parts_.group;
-  if (group != nullptr) {
-    // The update's all-reduces need every rank, so all update or none.
-    float votes[2] = {ready ? 0.0f : 1.0f, stop_requested_ ? 1.0f : 0.0f};
-    if (Status s = group->AllReduceSum(votes, 2); !s.ok()) return s;
-    if (votes[1] > 0) {
-      group_stopped_ = true;
-      return false;
+  bool ready = parts_.limiter->AwaitSample(timeout);
+  if (agreed_next_) {
+    // This rank promised the others this update (a stop asked since travels with it).
+    agreed_next_ = false;
+    if (!ready) {
+      return Status::Error(
+          "learner group: the rate limiter refused an update this rank had agreed to");
     }
-    ready = votes[0] == 0;
+  } else if (group != nullptr) {
+    Result<bool> all = VoteNow(ready);
+    if (!all.ok()) return all.status();
+    ready = all.value();
   }
   if (!ready) return false;
   if (group != nullptr && !checked_start_) {
@@ -56,8 +59,17 @@ Result<bool> TrainingLoop::Step(std::chrono::milliseconds timeout) {
     }
     checked_start_ = true;
   }
+  if (VoteCarrier* votes = parts_.votes; votes != nullptr) {
+    const int64_t after = updates() + 1;
+    votes->Arm([this, after] {
+      const bool stop = stop_requested_ || (parts_.stop_at > 0 && after >= parts_.stop_at);
+      return VoteCarrier::Votes{parts_.limiter->CanSampleAfter(1) ? 0.0f : 1.0f,
+                                stop ? 1.0f : 0.0f};
+    });
+  }
   stats_ = parts_.trainer->Update(*parts_.replay, version_);
   if (group != nullptr) {
+    TakeCarriedVotes();
     if (!group->status().ok()) return group->status();
     if (updates() % parts_.check_every == 0) {
       if (Status s =
@@ -72,6 +84,31 @@ Result<bool> TrainingLoop::Step(std::chrono::milliseconds timeout) {
     if (Status s = PublishNow(); !s.ok()) return s;
   }
   return true;
+}
+
+Result<bool> TrainingLoop::VoteNow(bool ready) {
+  // The update's all-reduces need every rank, so all update or none.
+  float votes[2] = {ready ? 0.0f : 1.0f, stop_requested_ ? 1.0f : 0.0f};
+  if (Status s = parts_.group->AllReduceSum(votes, 2); !s.ok()) return s;
+  if (votes[1] > 0) {
+    group_stopped_ = true;
+    return false;
+  }
+  return votes[0] == 0;
+}
+
+void TrainingLoop::TakeCarriedVotes() {
+  VoteCarrier* votes = parts_.votes;
+  if (votes == nullptr) return;
+  votes->Disarm();
+  // A trainer that made no all-reduce carried no votes: the next Step votes on its own.
+  if (const std::optional<VoteCarrier::Votes>& sums = votes->carried(); sums.has_value()) {
+    if ((*sums)[1] > 0) {
+      group_stopped_ = true;  // after this update, which every rank has made
+    } else {
+      agreed_next_ = (*sums)[0] == 0;
+    }
+  }
 }
 
 Status TrainingLoop::AlignWithRankZero() {

@@ -12,6 +12,7 @@
 #include "learner/replay_table.h"
 #include "learner/trainer.h"
 #include "learner/update_loop.h"
+#include "learner/vote_carrier.h"
 
 namespace flotilla::learner {
 
@@ -20,9 +21,11 @@ namespace flotilla::learner {
 // publish the actors as version = update count. Data path of Step(): RateLimiter.AwaitSample
 // -> ReplayTrainer.Update(ReplayTable) -> RateLimiter.Sampled -> PublishPolicy. Its parts
 // come in through the constructor and must outlive it; it runs on one thread. In a
-// data-parallel group every rank's loop updates in lockstep: each Step first sums the ranks'
-// votes (not ready to sample, stop asked), so all update or none, and all stop at the same
-// update; every check_every updates the ranks prove they hold the same actors. Before the
+// data-parallel group every rank's loop updates in lockstep: the ranks sum their votes (not
+// ready to sample, stop asked), so all update or none, and all stop at the same update; every
+// check_every updates they prove they hold the same actors. The votes on the next update
+// travel in this update's gradient all-reduces (VoteCarrier); a call of their own, which
+// waits for the limiter, is made only when some rank could not sample next. Before the
 // first update, ranks that resumed from checkpoints of different updates take rank 0's
 // networks and optimiser state (their replay shards and journals stay their own).
 class TrainingLoop : public UpdateLoop {
@@ -37,6 +40,11 @@ class TrainingLoop : public UpdateLoop {
     // Scratch file for the trainer's state when ranks resumed at different updates (a rank
     // killed while the others finished a checkpoint): they take rank 0's, through it.
     std::string align_file = {};
+    // The run's last update (0: none), which a group agrees to stop at during it.
+    int64_t stop_at = 0;
+    // The trainer's reducer when it wraps `group`, to carry the votes; none: a vote call
+    // before every update.
+    VoteCarrier* votes = nullptr;
   };
 
   // `version`: the policy version in force (a resumed run's).
@@ -57,6 +65,10 @@ class TrainingLoop : public UpdateLoop {
 
  private:
   Status AlignWithRankZero();
+  // The group's explicit vote: whether every rank is `ready` and none asked to stop.
+  Result<bool> VoteNow(bool ready);
+  // The votes this update's all-reduces carried, for the next Step.
+  void TakeCarriedVotes();
 
   Parts parts_;
   const int publish_every_;
@@ -64,6 +76,7 @@ class TrainingLoop : public UpdateLoop {
   UpdateStats stats_;
   bool group_stopped_ = false;  // the group agreed to stop
   bool checked_start_ = false;  // the ranks agreed before their first update here
+  bool agreed_next_ = false;    // every rank voted, during the last update, to take the next
 };
 
 }  // namespace flotilla::learner

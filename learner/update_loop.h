@@ -1,8 +1,10 @@
 #pragma once
 
+#include <algorithm>
 #include <chrono>
 #include <cstdint>
 #include <functional>
+#include <vector>
 
 #include "common/policy_params.h"
 #include "common/status.h"
@@ -19,6 +21,19 @@ struct UpdateStats {
   double lag_mean = 0;     // of (current version - version that produced the sample)
   uint64_t lag_max = 0;
 };
+
+// An update's stats before its losses: the lag of each sampled row behind `current`, the
+// version being trained (rows from a newer version, after a resume, count as 0).
+inline UpdateStats LagStats(const std::vector<uint64_t>& versions, uint64_t current) {
+  UpdateStats stats;
+  for (uint64_t v : versions) {
+    const uint64_t lag = current >= v ? current - v : 0;
+    stats.lag_mean += static_cast<double>(lag);
+    stats.lag_max = std::max(stats.lag_max, lag);
+  }
+  if (!versions.empty()) stats.lag_mean /= static_cast<double>(versions.size());
+  return stats;
+}
 
 // The learner's core loop of one algorithm, apart from transport, logging, evaluation and
 // checkpoints: wait for data, update, publish. Runs on the training thread.

@@ -25,6 +25,7 @@
 #include "learner/replay_table.h"
 #include "learner/shared_maddpg_trainer.h"
 #include "learner/training_loop.h"
+#include "learner/vote_carrier.h"
 
 namespace flotilla::learner {
 namespace {
@@ -328,49 +329,132 @@ TEST(LearnerGroupTest, TwoRanksOfTheSharedTrainerStepAsOneLearnerOnTheirRows) {
   TwoRanksStepAsOneLearner<SharedMaddpgTrainer>(true);
 }
 
-// Rank 1's limiter allows 5 batches, rank 0's 100: rank 0 must not update alone, and a stop
-// asked of rank 0 stops both at the same update.
-TEST(LearnerGroupTest, TheRanksLoopsUpdateInLockstepAndStopAtOneUpdate) {
+// The group's all-reduce calls, counted.
+class CountingReducer : public GradientReducer {
+ public:
+  explicit CountingReducer(GradientReducer* group) : group_(group) {}
+  int rank() const override { return group_->rank(); }
+  int world_size() const override { return group_->world_size(); }
+  Status AllReduceSum(float* data, size_t n) override {
+    ++calls_;
+    return group_->AllReduceSum(data, n);
+  }
+  Status CheckAgreement(uint64_t digest, int64_t updates) override {
+    return group_->CheckAgreement(digest, updates);
+  }
+  Result<std::vector<int64_t>> AllGather(int64_t value) override {
+    return group_->AllGather(value);
+  }
+  Status Broadcast(std::string* bytes) override { return group_->Broadcast(bytes); }
+  Status status() const override { return group_->status(); }
+  int64_t calls() const { return calls_; }
+
+ private:
+  GradientReducer* group_;
+  int64_t calls_ = 0;
+};
+
+// One rank's training loop over a limiter that allows `batches` batches: 12 Steps, then a
+// stop asked (if `ask_stop`) and Steps until the loop stops. `carry`: the votes travel in
+// the trainer's all-reduces (VoteCarrier), as in the learner; else a call of their own.
+struct LoopRun {
+  int64_t updates_at_stop_ask = -1;
+  int64_t updates = -1;
+  bool stopped = false;
+  int64_t calls = 0;  // all-reduce calls of the group
+};
+
+LoopRun RunLoop(LearnerGroup& g, int64_t batches, bool ask_stop, bool carry, int64_t stop_at = 0) {
   const EnvSpec shape{2, 4, 2};
-  auto run = [&](LearnerGroup& g, int64_t batches, bool ask_stop) {
-    ConfigureComputeThreads(1);
-    ReplayTable table(shape, 300, 5);
-    Fill(table, 2, 300, 9);
-    const TrainerSettings c = Small(false);
-    MaddpgTrainer trainer(c, shape, &g);
-    RateLimiter limiter({1.0, c.batch_size, static_cast<double>(c.batch_size)}, c.batch_size);
-    limiter.Inserted(batches * c.batch_size);
-    TrainingLoop loop({&table, &limiter, &trainer,
-                       [](const PolicyParams&, uint64_t) { return Status::Ok(); }, &g, 2},
-                      1000, 0);
-    for (int i = 0; i < 12; ++i) {
-      if (!loop.Step(milliseconds(10)).ok()) return std::make_pair(int64_t{-1}, false);
-    }
-    const int64_t before_stop = loop.updates();
-    if (ask_stop) loop.RequestStop();
-    const Result<bool> last = loop.Step(milliseconds(10));
-    const bool stopped = last.ok() && !last.value() && loop.stopped();
-    return std::make_pair(before_stop == loop.updates() ? loop.updates() : int64_t{-2}, stopped);
-  };
-  Channel port, result;
-  const int peer = WithPeer(
-      port,
-      [&](LearnerGroup& g) {
-        const auto [updates, stopped] = run(g, 5, false);
-        result.Send(updates);
-        return stopped ? 0 : 96;
-      },
-      [&](LearnerGroup& g) {
-        const auto [updates, stopped] = run(g, 100, true);
-        EXPECT_EQ(updates, 5);
-        EXPECT_TRUE(stopped);
-        EXPECT_TRUE(g.status().ok()) << g.status().message();
-      },
-      milliseconds(20000));
-  EXPECT_EQ(peer, 0);
-  int64_t theirs = 0;
-  ASSERT_TRUE(result.Receive(&theirs));
-  EXPECT_EQ(theirs, 5);
+  ConfigureComputeThreads(1);
+  ReplayTable table(shape, 300, 5);
+  Fill(table, 2, 300, 9);
+  const TrainerSettings c = Small(false);
+  CountingReducer counted(&g);
+  VoteCarrier votes(&counted);
+  MaddpgTrainer trainer(c, shape, carry ? static_cast<GradientReducer*>(&votes) : &counted);
+  RateLimiter limiter({1.0, c.batch_size, static_cast<double>(c.batch_size)}, c.batch_size);
+  limiter.Inserted(batches * c.batch_size);
+  TrainingLoop::Parts parts{&table,   &limiter,
+                            &trainer, [](const PolicyParams&, uint64_t) { return Status::Ok(); },
+                            &counted, 2};
+  if (carry) parts.votes = &votes;
+  parts.stop_at = stop_at;
+  TrainingLoop loop(std::move(parts), 1000, 0);
+  LoopRun run;
+  for (int i = 0; i < 12 && !loop.stopped(); ++i) {
+    if (!loop.Step(milliseconds(10)).ok()) return run;
+  }
+  run.updates_at_stop_ask = loop.updates();
+  if (ask_stop) loop.RequestStop();
+  for (int i = 0; i < 3 && !loop.stopped(); ++i) {
+    if (!loop.Step(milliseconds(10)).ok()) return run;
+  }
+  run.updates = loop.updates();
+  run.stopped = loop.stopped() && g.status().ok();
+  run.calls = counted.calls();
+  return run;
+}
+
+// Rank 1's limiter allows 5 batches, rank 0's 100: rank 0 must not update alone, and a stop
+// asked of rank 0 stops both at the same update, whether the votes travel alone or carried.
+TEST(LearnerGroupTest, TheRanksLoopsUpdateInLockstepAndStopAtOneUpdate) {
+  for (const bool carry : {false, true}) {
+    SCOPED_TRACE(carry ? "votes carried" : "votes alone");
+    Channel port, result;
+    const int peer = WithPeer(
+        port,
+        [&](LearnerGroup& g) {
+          const LoopRun run = RunLoop(g, 5, false, carry);
+          result.Send(run.updates);
+          return run.stopped ? 0 : 96;
+        },
+        [&](LearnerGroup& g) {
+          const LoopRun run = RunLoop(g, 100, true, carry);
+          EXPECT_EQ(run.updates_at_stop_ask, 5);
+          EXPECT_EQ(run.updates, 5);
+          EXPECT_TRUE(run.stopped) << g.status().message();
+        },
+        milliseconds(20000));
+    EXPECT_EQ(peer, 0);
+    int64_t theirs = 0;
+    ASSERT_TRUE(result.Receive(&theirs));
+    EXPECT_EQ(theirs, 5);
+  }
+}
+
+// While every rank can sample, each update's vote on the next rides in its two gradient
+// all-reduces (critics, actors): one call before the first update, none of its own after.
+// A stop asked then takes effect after one more update, on both ranks; the run's last update
+// (stop_at) is agreed during it, so the group stops exactly there.
+TEST(LearnerGroupTest, CarriedVotesSaveTheVoteCallAndStillStopBothRanksAtOneUpdate) {
+  for (const int64_t stop_at : {int64_t{0}, int64_t{7}}) {
+    SCOPED_TRACE("stop_at " + std::to_string(stop_at));
+    const int64_t expected = stop_at > 0 ? stop_at : 13;
+    Channel port, result;
+    const int peer = WithPeer(
+        port,
+        [&](LearnerGroup& g) {
+          const LoopRun run = RunLoop(g, 100, false, true, stop_at);
+          result.Send(run.updates);
+          result.Send(run.calls);
+          return run.stopped ? 0 : 96;
+        },
+        [&](LearnerGroup& g) {
+          const LoopRun run = RunLoop(g, 100, true, true, stop_at);
+          EXPECT_EQ(run.updates_at_stop_ask, stop_at > 0 ? stop_at : 12);
+          EXPECT_EQ(run.updates, expected);
+          EXPECT_TRUE(run.stopped) << g.status().message();
+          EXPECT_EQ(run.calls, 1 + 2 * expected);
+        },
+        milliseconds(20000));
+    EXPECT_EQ(peer, 0);
+    int64_t updates = 0, calls = 0;
+    ASSERT_TRUE(result.Receive(&updates));
+    ASSERT_TRUE(result.Receive(&calls));
+    EXPECT_EQ(updates, expected);
+    EXPECT_EQ(calls, 1 + 2 * expected);
+  }
 }
 
 }  // namespace

@@ -34,6 +34,20 @@ TEST(RateLimiterTest, HoldsTheSamplerToSamplesPerInsert) {
   EXPECT_FALSE(r.AwaitSample(milliseconds(0)));
 }
 
+TEST(RateLimiterTest, SaysAheadWhetherTheBatchAfterThePendingOnesCouldBeSampled) {
+  RateLimiter r({/*samples_per_insert=*/32, /*min_size_to_sample=*/100, /*error_buffer=*/64}, 32);
+  EXPECT_FALSE(r.CanSampleAfter(0));  // below min_size_to_sample
+  r.Inserted(100);                    // room for 2 batches, as above
+  EXPECT_TRUE(r.CanSampleAfter(0));
+  EXPECT_TRUE(r.CanSampleAfter(1));
+  EXPECT_FALSE(r.CanSampleAfter(2));
+  r.Sampled();
+  EXPECT_EQ(r.CanSampleAfter(0), r.AwaitSample(milliseconds(0)));
+  EXPECT_FALSE(r.CanSampleAfter(1));
+  r.Cancel();
+  EXPECT_FALSE(r.CanSampleAfter(0));
+}
+
 TEST(RateLimiterTest, AsksInsertersToSlowDownWhenFarAhead) {
   RateLimiter r({/*samples_per_insert=*/1, /*min_size_to_sample=*/10, /*error_buffer=*/100}, 8);
   r.Inserted(110);

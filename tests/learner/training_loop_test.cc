@@ -86,5 +86,12 @@ TEST(TrainingLoopTest, AFailedPublishIsTheStepsError) {
   EXPECT_EQ(f.trainer.updates(), 1);
 }
 
+TEST(TrainingLoopTest, LagStatsCountRowsFromANewerVersionAsNoLag) {
+  const UpdateStats s = LagStats({5, 3, 7, 6}, /*current=*/6);
+  EXPECT_DOUBLE_EQ(s.lag_mean, (1 + 3 + 0 + 0) / 4.0);
+  EXPECT_EQ(s.lag_max, 3u);
+  EXPECT_EQ(LagStats({}, 6).lag_mean, 0.0);
+}
+
 }  // namespace
 }  // namespace flotilla::learner

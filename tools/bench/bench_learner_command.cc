@@ -26,6 +26,7 @@
 #include "learner/learner_group.h"
 #include "learner/maddpg_trainer.h"
 #include "learner/shared_maddpg_trainer.h"
+#include "learner/vote_carrier.h"
 #include "tools/cli/commands.h"
 #include "tools/netns/netns_hosts.h"
 #include "tools/process/group_flags.h"
@@ -243,6 +244,7 @@ int RunBenchLearner(const BenchLearnerFlags& f) {
   std::unique_ptr<learner::LearnerGroup> group;
   std::vector<std::unique_ptr<Subprocess>> peers;
   std::unique_ptr<TimedReducer> timed;
+  std::unique_ptr<learner::VoteCarrier> votes;  // the trainer's reducer, as in the learner
   if (f.world_size > 1) {
     ::signal(SIGPIPE, SIG_IGN);  // a rank that died fails the next write with EPIPE
     learner::GroupSettings g;
@@ -276,6 +278,7 @@ int RunBenchLearner(const BenchLearnerFlags& f) {
     if (!joined.ok()) return log::Fail(joined.status());
     group = std::move(joined).value();
     timed = std::make_unique<TimedReducer>(group.get());
+    votes = std::make_unique<learner::VoteCarrier>(timed.get());
   }
   const EnvSpec shape{f.agents, f.obs, f.actions};
   const int64_t capacity = 100000;
@@ -297,9 +300,9 @@ int RunBenchLearner(const BenchLearnerFlags& f) {
   // FLOPs this command does not count.
   std::unique_ptr<learner::ReplayTrainer> made;
   if (c.shared) {
-    made = std::make_unique<learner::SharedMaddpgTrainer>(c, shape, EntityLayout{}, timed.get());
+    made = std::make_unique<learner::SharedMaddpgTrainer>(c, shape, EntityLayout{}, votes.get());
   } else {
-    made = std::make_unique<learner::MaddpgTrainer>(c, shape, timed.get());
+    made = std::make_unique<learner::MaddpgTrainer>(c, shape, votes.get());
   }
   learner::ReplayTrainer& trainer = *made;
   using Clock = std::chrono::steady_clock;
@@ -308,16 +311,29 @@ int RunBenchLearner(const BenchLearnerFlags& f) {
   const auto start = Clock::now();
   int64_t updates = 0;
   double elapsed = 0;
+  auto seconds_since_start = [&] {
+    return std::chrono::duration<double>(Clock::now() - start).count();
+  };
   for (bool more = true; more;) {
+    if (votes) {
+      // As the training loop's votes, carried by the update's all-reduces: rank 0's clock
+      // ends every rank's loop at one update.
+      votes->Arm([&] {
+        const bool go = f.rank == 0 && seconds_since_start() < f.seconds;
+        return learner::VoteCarrier::Votes{go ? 1.0f : 0.0f, 0.0f};
+      });
+    }
     trainer.Update(table, 0);
     ++updates;
-    elapsed = std::chrono::duration<double>(Clock::now() - start).count();
+    elapsed = seconds_since_start();
     more = elapsed < f.seconds;
-    if (timed) {
-      // As the training loop's vote: rank 0's clock ends every rank's loop at one update.
-      float go = f.rank == 0 && more ? 1.0f : 0.0f;
-      if (Status s = timed->AllReduceSum(&go, 1); !s.ok()) return log::Fail(s);
-      more = go > 0;
+    if (votes) {
+      votes->Disarm();
+      if (!votes->carried().has_value()) {
+        if (!timed->status().ok()) return log::Fail(timed->status());
+        return log::Fail(Status::Error("the trainer's update made no all-reduce to vote in"));
+      }
+      more = (*votes->carried())[0] > 0;
     }
   }
   if (timed && !timed->status().ok()) return log::Fail(timed->status());
