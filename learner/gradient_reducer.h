@@ -34,4 +34,28 @@ class GradientReducer {
   virtual Status status() const = 0;
 };
 
+// Passes every call on to another reducer (`inner`, which must outlive it): the base of
+// wrappers that change or watch some of the calls.
+class ForwardingReducer : public GradientReducer {
+ public:
+  explicit ForwardingReducer(GradientReducer* inner) : inner_(inner) {}
+  int rank() const override { return inner_->rank(); }
+  int world_size() const override { return inner_->world_size(); }
+  Status AllReduceSum(float* data, size_t n) override { return inner_->AllReduceSum(data, n); }
+  Status CheckAgreement(uint64_t digest, int64_t updates) override {
+    return inner_->CheckAgreement(digest, updates);
+  }
+  Result<std::vector<int64_t>> AllGather(int64_t value) override {
+    return inner_->AllGather(value);
+  }
+  Status Broadcast(std::string* bytes) override { return inner_->Broadcast(bytes); }
+  Status status() const override { return inner_->status(); }
+
+ protected:
+  GradientReducer* inner() const { return inner_; }
+
+ private:
+  GradientReducer* inner_;
+};
+
 }  // namespace flotilla::learner

@@ -330,27 +330,16 @@ TEST(LearnerGroupTest, TwoRanksOfTheSharedTrainerStepAsOneLearnerOnTheirRows) {
 }
 
 // The group's all-reduce calls, counted.
-class CountingReducer : public GradientReducer {
+class CountingReducer : public ForwardingReducer {
  public:
-  explicit CountingReducer(GradientReducer* group) : group_(group) {}
-  int rank() const override { return group_->rank(); }
-  int world_size() const override { return group_->world_size(); }
+  using ForwardingReducer::ForwardingReducer;
   Status AllReduceSum(float* data, size_t n) override {
     ++calls_;
-    return group_->AllReduceSum(data, n);
+    return inner()->AllReduceSum(data, n);
   }
-  Status CheckAgreement(uint64_t digest, int64_t updates) override {
-    return group_->CheckAgreement(digest, updates);
-  }
-  Result<std::vector<int64_t>> AllGather(int64_t value) override {
-    return group_->AllGather(value);
-  }
-  Status Broadcast(std::string* bytes) override { return group_->Broadcast(bytes); }
-  Status status() const override { return group_->status(); }
   int64_t calls() const { return calls_; }
 
  private:
-  GradientReducer* group_;
   int64_t calls_ = 0;
 };
 

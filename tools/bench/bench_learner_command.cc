@@ -55,27 +55,17 @@ struct BenchLearnerFlags {
 };
 
 // The group's all-reduces, timed: what an update spends in them and how many bytes it sums.
-class TimedReducer : public learner::GradientReducer {
+class TimedReducer : public learner::ForwardingReducer {
  public:
-  explicit TimedReducer(learner::GradientReducer* group) : group_(group) {}
-  int rank() const override { return group_->rank(); }
-  int world_size() const override { return group_->world_size(); }
+  using ForwardingReducer::ForwardingReducer;
   Status AllReduceSum(float* data, size_t n) override {
     const auto start = std::chrono::steady_clock::now();
-    Status s = group_->AllReduceSum(data, n);
+    Status s = inner()->AllReduceSum(data, n);
     seconds_ += std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     bytes_ += static_cast<double>(n * sizeof(float));
     ++calls_;
     return s;
   }
-  Status CheckAgreement(uint64_t digest, int64_t updates) override {
-    return group_->CheckAgreement(digest, updates);
-  }
-  Result<std::vector<int64_t>> AllGather(int64_t value) override {
-    return group_->AllGather(value);
-  }
-  Status Broadcast(std::string* bytes) override { return group_->Broadcast(bytes); }
-  Status status() const override { return group_->status(); }
   void Reset() {
     seconds_ = 0;
     bytes_ = 0;
@@ -86,7 +76,6 @@ class TimedReducer : public learner::GradientReducer {
   int64_t calls() const { return calls_; }
 
  private:
-  learner::GradientReducer* group_;
   double seconds_ = 0, bytes_ = 0;
   int64_t calls_ = 0;
 };
