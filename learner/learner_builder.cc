@@ -140,9 +140,11 @@ Result<std::unique_ptr<Learner>> Learner::Create(
     // Per shard: with batch_size / R samples per update, each rank's ratio of samples to
     // its inserts is the run's, and the lockstep updates let the slowest shard pace them all.
     p.limiter = std::make_unique<RateLimiter>(s.limiter, trainer_settings.batch_size);
-    // The trainer's all-reduces carry the training loop's votes on the next update.
-    if (group != nullptr) p.votes = std::make_unique<VoteCarrier>(group);
-    GradientReducer* reducer = p.votes.get();
+    // The per-agent trainer's all-reduces carry the training loop's votes on the next
+    // update. The shared trainer keeps a vote call of its own: carried, its group ran slower
+    // (docs/performance.md, "The vote in the update's calls").
+    if (group != nullptr && !s.trainer.shared) p.votes = std::make_unique<VoteCarrier>(group);
+    GradientReducer* reducer = p.votes ? p.votes.get() : group;
     std::unique_ptr<ReplayTrainer> t;
     if (s.trainer.shared) {
       t = std::make_unique<SharedMaddpgTrainer>(trainer_settings, spec, entities, reducer);

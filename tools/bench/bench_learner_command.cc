@@ -267,7 +267,8 @@ int RunBenchLearner(const BenchLearnerFlags& f) {
     if (!joined.ok()) return log::Fail(joined.status());
     group = std::move(joined).value();
     timed = std::make_unique<TimedReducer>(group.get());
-    votes = std::make_unique<learner::VoteCarrier>(timed.get());
+    // As the learner: the per-agent trainer carries the vote, the shared one calls for it.
+    if (!c.shared) votes = std::make_unique<learner::VoteCarrier>(timed.get());
   }
   const EnvSpec shape{f.agents, f.obs, f.actions};
   const int64_t capacity = 100000;
@@ -289,7 +290,7 @@ int RunBenchLearner(const BenchLearnerFlags& f) {
   // FLOPs this command does not count.
   std::unique_ptr<learner::ReplayTrainer> made;
   if (c.shared) {
-    made = std::make_unique<learner::SharedMaddpgTrainer>(c, shape, EntityLayout{}, votes.get());
+    made = std::make_unique<learner::SharedMaddpgTrainer>(c, shape, EntityLayout{}, timed.get());
   } else {
     made = std::make_unique<learner::MaddpgTrainer>(c, shape, votes.get());
   }
@@ -323,6 +324,10 @@ int RunBenchLearner(const BenchLearnerFlags& f) {
         return log::Fail(Status::Error("the trainer's update made no all-reduce to vote in"));
       }
       more = (*votes->carried())[0] > 0;
+    } else if (timed) {
+      float go = f.rank == 0 && more ? 1.0f : 0.0f;
+      if (Status s = timed->AllReduceSum(&go, 1); !s.ok()) return log::Fail(s);
+      more = go > 0;
     }
   }
   if (timed && !timed->status().ok()) return log::Fail(timed->status());
