@@ -62,9 +62,8 @@ Result<bool> TrainingLoop::Step(std::chrono::milliseconds timeout) {
   if (VoteCarrier* votes = parts_.votes; votes != nullptr) {
     const int64_t after = updates() + 1;
     votes->Arm([this, after] {
-      const bool stop = stop_requested_ || (parts_.stop_at > 0 && after >= parts_.stop_at);
-      return VoteCarrier::Votes{parts_.limiter->CanSampleAfter(1) ? 0.0f : 1.0f,
-                                stop ? 1.0f : 0.0f};
+      return Ballot(parts_.limiter->CanSampleAfter(1),
+                    stop_requested_ || (parts_.stop_at > 0 && after >= parts_.stop_at));
     });
   }
   stats_ = parts_.trainer->Update(*parts_.replay, version_);
@@ -86,15 +85,23 @@ Result<bool> TrainingLoop::Step(std::chrono::milliseconds timeout) {
   return true;
 }
 
-Result<bool> TrainingLoop::VoteNow(bool ready) {
-  // The update's all-reduces need every rank, so all update or none.
-  float votes[2] = {ready ? 0.0f : 1.0f, stop_requested_ ? 1.0f : 0.0f};
-  if (Status s = parts_.group->AllReduceSum(votes, 2); !s.ok()) return s;
-  if (votes[1] > 0) {
+VoteCarrier::Votes TrainingLoop::Ballot(bool ready, bool stop) {
+  return {ready ? 0.0f : 1.0f, stop ? 1.0f : 0.0f};
+}
+
+bool TrainingLoop::Tally(const VoteCarrier::Votes& sums) {
+  if (sums[1] > 0) {
     group_stopped_ = true;
     return false;
   }
-  return votes[0] == 0;
+  return sums[0] == 0;
+}
+
+Result<bool> TrainingLoop::VoteNow(bool ready) {
+  // The update's all-reduces need every rank, so all update or none.
+  VoteCarrier::Votes votes = Ballot(ready, stop_requested_);
+  if (Status s = parts_.group->AllReduceSum(votes.data(), votes.size()); !s.ok()) return s;
+  return Tally(votes);
 }
 
 void TrainingLoop::TakeCarriedVotes() {
@@ -102,12 +109,9 @@ void TrainingLoop::TakeCarriedVotes() {
   if (votes == nullptr) return;
   votes->Disarm();
   // A trainer that made no all-reduce carried no votes: the next Step votes on its own.
+  // A stop takes effect after this update, which every rank has made.
   if (const std::optional<VoteCarrier::Votes>& sums = votes->carried(); sums.has_value()) {
-    if ((*sums)[1] > 0) {
-      group_stopped_ = true;  // after this update, which every rank has made
-    } else {
-      agreed_next_ = (*sums)[0] == 0;
-    }
+    agreed_next_ = Tally(*sums);
   }
 }
 

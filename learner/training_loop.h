@@ -65,6 +65,10 @@ class TrainingLoop : public UpdateLoop {
 
  private:
   Status AlignWithRankZero();
+  // One rank's votes (not ready to sample, stop asked), and what their sums over the ranks
+  // decide: true if every rank can update; a stop asked by any sets group_stopped_.
+  static VoteCarrier::Votes Ballot(bool ready, bool stop);
+  bool Tally(const VoteCarrier::Votes& sums);
   // The group's explicit vote: whether every rank is `ready` and none asked to stop.
   Result<bool> VoteNow(bool ready);
   // The votes this update's all-reduces carried, for the next Step.
