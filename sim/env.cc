@@ -81,6 +81,10 @@ void Env::PlaceStaticObstacles() {
   const Region& box = cfg_.obstacle_region;
   for (size_t i = 0; i < cfg_.static_obstacles.size(); ++i) {
     Obstacle& ob = world_.obstacles[i];
+    // Drawn only when asked, so that layouts without it keep their seeded streams.
+    if (cfg_.min_obstacle_radius > 0.0f) {
+      ob.radius = rng_.Uniform(cfg_.min_obstacle_radius, cfg_.static_obstacles[i].radius);
+    }
     const float r = ob.radius;
     // Smallest margin by which c misses the targets, the start area and the obstacles placed.
     auto clearance = [&](Vec2 c) {

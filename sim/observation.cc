@@ -54,6 +54,13 @@ void ObservationWriter::Write(const WorldState& world, float* out) {
 
 namespace {
 
+// own_position: WALLS on one axis: 0 farther than range from the walls, rising to 1 at the
+// wall at the sign of x, and on past it outside the arena.
+float WallNearness(float x, float half_width, float range) {
+  const float near = std::max(0.0f, 1.0f - (half_width - std::fabs(x)) / range);
+  return x < 0.0f ? -near : near;
+}
+
 // Sorts (key, index) pairs by key, ties by index (insertion sort: the entries come in
 // index order and equal keys never pass each other). For the 3-8 entities here it beats
 // counting ranks without branches, which the compiler vectorised for up to kMaxObstacles
@@ -206,8 +213,13 @@ void ObservationWriter::WriteSlots(N fixed, const WorldState& w, int i, float* r
   const Vec2 v = w.vel[i];
   float* o = row;
   *o++ = 1.0f;  // a USV (rows padded beyond num_usvs are all zeros)
-  *o++ = p.x;
-  *o++ = p.y;
+  if (cfg_.wall_features) {
+    *o++ = WallNearness(p.x, cfg_.arena_half_width, cfg_.wall_range);
+    *o++ = WallNearness(p.y, cfg_.arena_half_width, cfg_.wall_range);
+  } else {
+    *o++ = p.x;
+    *o++ = p.y;
+  }
   *o++ = v.x;
   *o++ = v.y;
   const int mine = w.assigned[i];

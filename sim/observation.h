@@ -25,7 +25,8 @@ namespace flotilla::sim {
 //   dim = 4 + 2K + 4(K-1)
 // SLOTS, for USV i, with M = observed_neighbours and O = observed_obstacles:
 //   [0]    1 (the row is a USV: rows padded beyond num_usvs, see agent_slots, are all 0)
-//   [1,3)  own position x, y            [3,5) own velocity vx, vy
+//   [1,3)  own position x, y (own_position: WALLS, how near the walls instead)
+//   [3,5)  own velocity vx, vy
 //   [5,7)  matched target, relative x, y
 //   then M other targets, nearest first: relative x, y, mask (1 = slot filled)
 //   then O obstacle slots as in LOCAL

@@ -73,8 +73,11 @@ ScenarioConfig FromProto(const proto::Scenario& p) {
   c.obstacle_size = p.obstacle_size();
   if (p.has_obstacle_region()) c.obstacle_region = ToRegion(p.obstacle_region());
   c.obstacles_on_path = p.obstacles_on_path();
+  c.min_obstacle_radius = p.min_obstacle_radius();
   c.canonical_frame = p.canonical_frame();
   c.reassign_margin = p.reassign_margin();
+  c.wall_features = p.own_position() == proto::Scenario::WALLS;
+  c.wall_range = p.wall_range();
   for (const proto::StaticObstacle& o : p.static_obstacles()) {
     const float radius = o.has_radius() ? o.radius() : c.obstacle_size;
     // Drawn centres are placed every episode (Env::PlaceStaticObstacles).
@@ -189,8 +192,22 @@ Result<ScenarioConfig> Validate(const proto::Scenario& p, const TextProtoFile& w
   }
   check.Require(!c.obstacles_on_path || c.obstacle_region.set, "obstacles_on_path",
                 "draws obstacles per episode: it needs obstacle_region");
+  if (p.has_min_obstacle_radius()) {
+    check.Positive(p.min_obstacle_radius(), "min_obstacle_radius");
+    check.Require(c.obstacle_region.set, "min_obstacle_radius",
+                  "draws radii per episode: it needs obstacle_region");
+    for (size_t i = 0; i < c.static_obstacles.size(); ++i) {
+      check.Require(c.min_obstacle_radius <= c.static_obstacles[i].radius, "min_obstacle_radius",
+                    "must not exceed static_obstacles[" + std::to_string(i) +
+                        "]'s radius, the top of its range");
+    }
+  }
   check.Require(!c.canonical_frame || c.observation == ScenarioConfig::Observation::kSlots,
                 "canonical_frame", "maps the SLOTS observation: set observation: SLOTS");
+  check.Require(!c.wall_features || c.observation == ScenarioConfig::Observation::kSlots,
+                "own_position",
+                "WALLS replaces features of the SLOTS observation: set observation: SLOTS");
+  check.Positive(c.wall_range, "wall_range");
   for (int i = 0; i < p.static_obstacles_size() && check.ok(); ++i) {
     const std::string field = "static_obstacles[" + std::to_string(i) + "]";
     const Circle& circle = c.static_obstacles[i];
@@ -330,11 +347,13 @@ Result<ScenarioConfig> ValidateMix(const proto::Scenario& p, const TextProtoFile
                       n == proto::Scenario::kRewardFieldNumber ||
                       n == proto::Scenario::kCanonicalFrameFieldNumber ||
                       n == proto::Scenario::kReassignMarginFieldNumber ||
+                      n == proto::Scenario::kOwnPositionFieldNumber ||
+                      n == proto::Scenario::kWallRangeFieldNumber ||
                       n == proto::Scenario::kMixScenarioFilesFieldNumber,
                   f->name(),
                   "a mix takes its world from its members: it may set only name, observation, "
                   "observed_neighbours, observed_obstacles, agent_slots, canonical_frame, "
-                  "reassign_margin and reward");
+                  "reassign_margin, own_position, wall_range and reward");
   }
   if (!check.ok()) return Status::BadInput(check.error());
   const size_t slash = source.find_last_of('/');
@@ -363,6 +382,8 @@ Result<ScenarioConfig> ValidateMix(const proto::Scenario& p, const TextProtoFile
     if (p.has_observed_obstacles()) m.set_observed_obstacles(p.observed_obstacles());
     if (p.has_canonical_frame()) m.set_canonical_frame(p.canonical_frame());
     if (p.has_reassign_margin()) m.set_reassign_margin(p.reassign_margin());
+    if (p.has_own_position()) m.set_own_position(p.own_position());
+    if (p.has_wall_range()) m.set_wall_range(p.wall_range());
     // Field by field: what the mix's reward sets replaces the member's, the rest stays.
     if (p.has_reward()) m.mutable_reward()->MergeFrom(p.reward());
     m.clear_agent_slots();

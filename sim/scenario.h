@@ -64,6 +64,7 @@ struct ScenarioConfig {
   // Per-episode layouts (scenario.proto): drawn when set, else the fixed points above.
   Region start_region, target_region, obstacle_region;
   bool obstacles_on_path = false;  // drawn obstacles lie between the start and a target
+  float min_obstacle_radius = 0;   // > 0: drawn radii in [this, the obstacle's radius]
   float target_spacing = 0;        // resolved: >= 2 * target_size
   int num_dynamic_obstacles = 0;
   float obstacle_size = 0;
@@ -80,6 +81,8 @@ struct ScenarioConfig {
   bool end_on_success = false;
   bool canonical_frame = false;  // SLOTS: observe and act in the episode's frame (SquareFrame)
   float reassign_margin = 0;     // m: keep the matching unless another is this much shorter
+  bool wall_features = false;    // SLOTS features 1-2: nearness to the walls, not the position
+  float wall_range = 0;          // m: where wall_features start to rise from 0
   std::string text;  // the parsed file in canonical text format (checkpoints compare it)
   // A mixed fleet (mix_scenario_files): the members, each resolved with the mix's observation
   // settings and padded to the largest K. The fields above are then member 0's (name and

@@ -32,6 +32,13 @@ ScenarioConfig Load(const std::string& text) {
   return r.value();
 }
 
+// The validation message of a scenario that must not load.
+std::string LoadError(const std::string& text) {
+  Result<ScenarioConfig> r = ScenarioFromText(text, "s.textproto");
+  EXPECT_FALSE(r.ok()) << text;
+  return r.ok() ? std::string() : r.status().message();
+}
+
 bool InBox(Vec2 p, Vec2 lo, Vec2 hi) {
   return p.x >= lo.x && p.x <= hi.x && p.y >= lo.y && p.y <= hi.y;
 }
@@ -126,6 +133,44 @@ TEST(LayoutTest, ObstaclesOnThePathLieBetweenTheStartAndATarget) {
       << r.status().message();
 }
 
+// min_obstacle_radius draws each obstacle's size as well as its place, every episode; the
+// placement keeps the drawn size clear of the targets and the start.
+TEST(LayoutTest, DrawnObstacleRadiiSpanTheirRangeAndStayClear) {
+  const ScenarioConfig cfg = Load(std::string(kRegions) + "min_obstacle_radius: 0.05\n");
+  Env env(cfg, 7, 0);
+  std::vector<float> obs(static_cast<size_t>(cfg.num_usvs) * env.obs_dim());
+  float lo[2] = {1.0f, 1.0f}, hi[2] = {0.0f, 0.0f};
+  const float top[2] = {0.15f, 0.1f};
+  for (int episode = 0; episode < 200; ++episode) {
+    env.Reset(obs.data());
+    const WorldState& w = env.state();
+    for (int o = 0; o < 2; ++o) {
+      const Obstacle& ob = w.obstacles[o];
+      ASSERT_GE(ob.radius, 0.05f);
+      ASSERT_LE(ob.radius, top[o]);
+      lo[o] = std::min(lo[o], ob.radius);
+      hi[o] = std::max(hi[o], ob.radius);
+      for (const Vec2& t : w.targets) ASSERT_GE(Distance(ob.pos, t), ob.radius + cfg.target_size);
+      ASSERT_GE(Distance(ob.pos, w.start), ob.radius + cfg.start_jitter + cfg.usv_size);
+    }
+  }
+  for (int o = 0; o < 2; ++o) {
+    EXPECT_LT(lo[o], 0.06f) << "obstacle " << o;
+    EXPECT_GT(hi[o], top[o] - 0.01f) << "obstacle " << o;
+  }
+  // The dynamic obstacle keeps obstacle_size.
+  EXPECT_EQ(env.state().obstacles[2].radius, cfg.obstacle_size);
+
+  EXPECT_NE(LoadError(std::string(kRegions) + "min_obstacle_radius: 0.12\n")
+                .find("min_obstacle_radius: must not exceed static_obstacles[1]'s radius"),
+            std::string::npos);
+  EXPECT_NE(
+      LoadError("num_usvs: 2 targets { x: 0.5 y: 0.5 } targets { x: -0.5 y: 0.5 } "
+                "static_obstacles { center { x: 0 y: 0 } radius: 0.2 } min_obstacle_radius: 0.1")
+          .find("min_obstacle_radius: draws radii per episode: it needs obstacle_region"),
+      std::string::npos);
+}
+
 // In a target region much wider than rho_c, independent draws would often put targets out of
 // radio range of all the others (two points of a 1.5 m square are further apart than 0.9 m
 // about a third of the time); every drawn set must be connected at rho_c.
@@ -156,33 +201,29 @@ TEST(LayoutTest, DrawnTargetsAreConnectedAtTheCommunicationRange) {
 }
 
 TEST(LayoutTest, ABadRegionSettingIsNamedWithWhatToDo) {
-  auto error = [](const std::string& text) {
-    Result<ScenarioConfig> r = ScenarioFromText(text, "s.textproto");
-    EXPECT_FALSE(r.ok()) << text;
-    return r.ok() ? std::string() : r.status().message();
-  };
   const std::string base = kRegions;
-  EXPECT_NE(error(base + "start { x: 0.1 }\n").find("start: start_region draws"),
+  EXPECT_NE(LoadError(base + "start { x: 0.1 }\n").find("start: start_region draws"),
             std::string::npos);
-  EXPECT_NE(error(base + "targets { x: 0.1 }\n").find("target_region: draws the targets"),
+  EXPECT_NE(LoadError(base + "targets { x: 0.1 }\n").find("target_region: draws the targets"),
             std::string::npos);
-  EXPECT_NE(error(base + "static_obstacles { center { x: 0.5 } }\n").find("remove its center"),
+  EXPECT_NE(LoadError(base + "static_obstacles { center { x: 0.5 } }\n").find("remove its center"),
             std::string::npos);
   std::string close = base;
   close.replace(close.find("0.28"), 4, "0.2");
-  EXPECT_NE(error(close).find("target_spacing: must be at least"), std::string::npos);
-  EXPECT_NE(error("num_usvs: 8 target_size: 0.12 target_region { min { x: 0 y: 0.5 } max { x: "
-                  "0.3 y: 0.6 } }")
+  EXPECT_NE(LoadError(close).find("target_spacing: must be at least"), std::string::npos);
+  EXPECT_NE(LoadError("num_usvs: 8 target_size: 0.12 target_region { min { x: 0 y: 0.5 } max { x: "
+                      "0.3 y: 0.6 } }")
                 .find("too small for num_usvs"),
             std::string::npos);
-  EXPECT_NE(error("num_usvs: 2 start_jitter: 0.1 start_region { min { x: -0.95 } max { x: 0 } }"
-                  " random_targets: true")
+  EXPECT_NE(LoadError("num_usvs: 2 start_jitter: 0.1 start_region { min { x: -0.95 } max { x: 0 } }"
+                      " random_targets: true")
                 .find("start_region: must lie inside the arena"),
             std::string::npos);
-  EXPECT_NE(error("num_usvs: 2 random_targets: true start_region { min { x: 0.5 } max { x: 0 } }")
-                .find("min must not exceed max"),
-            std::string::npos);
-  EXPECT_NE(error("num_usvs: 2 random_targets: true obstacle_region { max { x: 0.5 } }")
+  EXPECT_NE(
+      LoadError("num_usvs: 2 random_targets: true start_region { min { x: 0.5 } max { x: 0 } }")
+          .find("min must not exceed max"),
+      std::string::npos);
+  EXPECT_NE(LoadError("num_usvs: 2 random_targets: true obstacle_region { max { x: 0.5 } }")
                 .find("give their radii"),
             std::string::npos);
 }

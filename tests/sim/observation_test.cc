@@ -125,5 +125,38 @@ TEST(ObservationTest, SlotsKeepTheNearestNeighboursWhenTheFleetHasMore) {
   EXPECT_FLOAT_EQ(row[15], 1.0f);  // mask
 }
 
+// own_position: WALLS swaps the own position for how near the walls are, so the rest of the
+// row is the ABSOLUTE one's and a USV in mid-arena reads 0 wherever it is.
+TEST(ObservationTest, WallsReplaceTheOwnPositionAndNothingElse) {
+  ScenarioConfig cfg = testing::SimpleScenario(3);
+  cfg.observation = ScenarioConfig::Observation::kSlots;
+  cfg.observed_neighbours = 2;
+  cfg.observed_obstacles = 0;
+  cfg.targets = {{-0.5f, 0.5f}, {0.0f, 0.5f}, {0.5f, 0.5f}};
+  cfg.target_size = 0.15f;
+  ScenarioConfig walls = cfg;
+  walls.wall_features = true;
+  walls.wall_range = 0.3f;
+  const std::vector<Vec2> pos = {{0.85f, -0.95f}, {0.1f, 0.2f}, {-0.4f, -0.75f}};
+  Env a(cfg, 1, 0), b(walls, 1, 0);
+  std::vector<float> oa(3 * a.obs_dim()), ob(oa.size());
+  a.ResetTo(pos, {}, oa.data());
+  b.ResetTo(pos, {}, ob.data());
+  const int d = a.obs_dim();
+  // 0.15 m from the right wall: 1 - 0.15 / 0.3; 0.05 m from the bottom one: -(1 - 0.05 / 0.3).
+  EXPECT_NEAR(ob[1], 0.5f, 1e-5f);
+  EXPECT_NEAR(ob[2], -(1.0f - 0.05f / 0.3f), 1e-5f);
+  EXPECT_EQ(ob[d + 1], 0.0f);  // mid-arena
+  EXPECT_EQ(ob[d + 2], 0.0f);
+  EXPECT_EQ(ob[2 * d + 1], 0.0f);
+  EXPECT_NEAR(ob[2 * d + 2], -(1.0f - 0.25f / 0.3f), 1e-5f);
+  for (int i = 0; i < 3; ++i) {
+    for (int f = 0; f < d; ++f) {
+      if (f == 1 || f == 2) continue;
+      EXPECT_EQ(oa[i * d + f], ob[i * d + f]) << "USV " << i << " feature " << f;
+    }
+  }
+}
+
 }  // namespace
 }  // namespace flotilla::sim

@@ -52,8 +52,8 @@ TEST(ScenarioTest, DefaultsAreThePapersValues) {
 // and targets loads to the same values in every other field. Both come from scenario.proto
 // (FromProto); the field counts make a new field fail here until it is added to both.
 TEST(ScenarioTest, DefaultScenarioIsAFileThatSetsNothingElse) {
-  // 40 with base_file, which the file reader merges away (common/textproto.h).
-  EXPECT_EQ(proto::Scenario::descriptor()->field_count(), 40)
+  // 43 with base_file, which the file reader merges away (common/textproto.h).
+  EXPECT_EQ(proto::Scenario::descriptor()->field_count(), 43)
       << "a new scenario field: read it in FromProto (sim/scenario.cc) and compare it here";
   EXPECT_EQ(proto::Reward::descriptor()->field_count(), 7);
   Result<ScenarioConfig> r = ScenarioFromText(kValid, "s.textproto");
@@ -82,6 +82,9 @@ TEST(ScenarioTest, DefaultScenarioIsAFileThatSetsNothingElse) {
   EXPECT_EQ(d.obstacles_on_path, f.obstacles_on_path);
   EXPECT_EQ(d.canonical_frame, f.canonical_frame);
   EXPECT_EQ(d.reassign_margin, f.reassign_margin);
+  EXPECT_EQ(d.min_obstacle_radius, f.min_obstacle_radius);
+  EXPECT_EQ(d.wall_features, f.wall_features);
+  EXPECT_EQ(d.wall_range, f.wall_range);
   EXPECT_EQ(d.start_region.set, f.start_region.set);
   EXPECT_EQ(d.target_region.set, f.target_region.set);
   EXPECT_EQ(d.obstacle_region.set, f.obstacle_region.set);
@@ -292,6 +295,24 @@ TEST(ScenarioTest, AMixPassesItsReassignMarginOnAndANegativeOneIsNamed) {
   for (int m = 0; m < 2; ++m) EXPECT_EQ(mix.value().Member(m).reassign_margin, 0.5f);
   EXPECT_EQ(ErrorOf(std::string(kValid) + "reassign_margin: -0.1\n"),
             "s.textproto:5: reassign_margin: must be a finite number >= 0 (got -0.1)");
+}
+
+TEST(ScenarioTest, AMixPassesItsWallFeaturesOnAndTheyNeedTheSlotsObservation) {
+  Result<ScenarioConfig> mix =
+      Mix("observation: SLOTS\nown_position: WALLS\nwall_range: 0.2\n"
+          "mix_scenario_files: \"../paper_2usv.textproto\"\n"
+          "mix_scenario_files: \"../paper_2usv.textproto\"\n");
+  ASSERT_TRUE(mix.ok()) << mix.status().message();
+  for (int m = 0; m < 2; ++m) {
+    EXPECT_TRUE(mix.value().Member(m).wall_features);
+    EXPECT_EQ(mix.value().Member(m).wall_range, 0.2f);
+  }
+  EXPECT_NE(ErrorOf(std::string(kValid) + "own_position: WALLS\n")
+                .find("own_position: WALLS replaces features of the SLOTS observation"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(std::string(kValid) + "observation: SLOTS\nwall_range: 0\n")
+                .find("wall_range: must be a finite number > 0"),
+            std::string::npos);
 }
 
 TEST(ScenarioTest, PaddingNeedsTheSlotsObservationAndAtLeastTheFleet) {
