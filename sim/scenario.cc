@@ -356,6 +356,13 @@ Result<ScenarioConfig> ValidateMix(const proto::Scenario& p, const TextProtoFile
                   "reassign_margin, own_position, wall_range and reward");
   }
   if (!check.ok()) return Status::BadInput(check.error());
+  // What every member takes from the mix: each field the mix sets but its own (name, agent_slots,
+  // the member list), by MergeFrom, so a setting replaces the member's and the reward's fields
+  // replace the member's one by one.
+  proto::Scenario passed_on = p;
+  passed_on.clear_name();
+  passed_on.clear_agent_slots();
+  passed_on.clear_mix_scenario_files();
   const size_t slash = source.find_last_of('/');
   const std::string dir = slash == std::string::npos ? "" : source.substr(0, slash + 1);
   std::vector<ScenarioConfig> members;
@@ -377,15 +384,7 @@ Result<ScenarioConfig> ValidateMix(const proto::Scenario& p, const TextProtoFile
     if (m.mix_scenario_files_size() > 0) {
       return Status::BadInput(where.Error(field, path + " is a mix itself; list its members"));
     }
-    if (p.has_observation()) m.set_observation(p.observation());
-    if (p.has_observed_neighbours()) m.set_observed_neighbours(p.observed_neighbours());
-    if (p.has_observed_obstacles()) m.set_observed_obstacles(p.observed_obstacles());
-    if (p.has_canonical_frame()) m.set_canonical_frame(p.canonical_frame());
-    if (p.has_reassign_margin()) m.set_reassign_margin(p.reassign_margin());
-    if (p.has_own_position()) m.set_own_position(p.own_position());
-    if (p.has_wall_range()) m.set_wall_range(p.wall_range());
-    // Field by field: what the mix's reward sets replaces the member's, the rest stays.
-    if (p.has_reward()) m.mutable_reward()->MergeFrom(p.reward());
+    m.MergeFrom(passed_on);
     m.clear_agent_slots();
     Result<ScenarioConfig> c = Validate(m, member_file);
     if (!c.ok()) return c.status();
