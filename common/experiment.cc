@@ -80,6 +80,7 @@ ExperimentConfig FromProto(const proto::Experiment& p, const std::string& source
   s.trainer.target_noise_clip = t.target_noise_clip();
   s.trainer.policy_delay = static_cast<int>(t.policy_delay());
   s.trainer.preactivation_l2 = t.preactivation_l2();
+  s.trainer.average_tau = t.average_tau();
   s.trainer.threads = static_cast<int>(l.threads());
   s.trainer.seed = l.seed();
   s.publish_every = static_cast<int>(l.publish_every());
@@ -164,6 +165,10 @@ void Validate(const proto::Experiment& p, FieldChecker& check) {
                 "needs policy.shared: true (the shared-actor trainer has it)");
   check.Require(t.policy_delay() >= 1 && t.policy_delay() <= 1000, "learner.trainer.policy_delay",
                 "must be in 1..1000");
+  check.Require(t.average_tau() >= 0 && t.average_tau() <= 1, "learner.trainer.average_tau",
+                "must be in [0, 1] (0 = no average_policy.pb)");
+  check.Require(t.average_tau() == 0 || p.policy().shared(), "learner.trainer.average_tau",
+                "needs policy.shared: true (the shared-actor trainer has it)");
   check.Require(!(l.publish_every() < 1), "learner.publish_every", "must be >= 1");
   check.Require(!(l.eval_every() < 1), "learner.eval_every", "must be >= 1");
   check.Require(!(l.eval_episodes() < 1), "learner.eval_episodes", "must be >= 1");

@@ -63,6 +63,7 @@ struct TrainerSettings {
   float target_noise = 0, target_noise_clip = 0;
   int policy_delay = 0;
   double preactivation_l2 = 0;  // shared actor only
+  double average_tau = 0;       // shared actor only: average_policy.pb, 0 = none
   int threads = 0;              // learner.threads
   uint64_t seed = 0;            // learner.seed
 };

@@ -42,9 +42,14 @@ Status Learner::ExportPolicy(const PolicyParams& params) {
   if (Status s = policy::SavePolicy(options_.run_dir + "/policy.pb", params, Meta()); !s.ok()) {
     return s;
   }
-  const PolicyParams target = parts_.trainer->TargetPolicy();
-  if (target.agents.empty()) return Status::Ok();
-  return policy::SavePolicy(options_.run_dir + "/target_policy.pb", target, Meta());
+  const std::pair<const char*, PolicyParams> others[] = {
+      {"/target_policy.pb", parts_.trainer->TargetPolicy()},
+      {"/average_policy.pb", parts_.trainer->AveragePolicy()}};
+  for (const auto& [file, other] : others) {
+    if (other.agents.empty()) continue;
+    if (Status s = policy::SavePolicy(options_.run_dir + file, other, Meta()); !s.ok()) return s;
+  }
+  return Status::Ok();
 }
 
 Status Learner::TakeEval(EvalResult e) {

@@ -197,6 +197,7 @@ struct SharedMaddpgTrainer::Impl {
         layout(l),
         actor(MakeActor(c, s, l)),
         target_actor(MakeActor(c, s, l)),
+        average_actor(c.average_tau > 0 ? MakeActor(c, s, l) : nullptr),
         critic(s.obs_dim + s.action_dim, c.critic_hidden, ~c.seed, c.centralised),
         target_critic(s.obs_dim + s.action_dim, c.critic_hidden, ~c.seed, c.centralised),
         critic2(c.twin_critics ? Critic(s.obs_dim + s.action_dim, c.critic_hidden, ~c.seed ^ 0x9e37,
@@ -232,6 +233,9 @@ struct SharedMaddpgTrainer::Impl {
     if (config.attention > 0) return target ? "target_set_actor" : "set_actor";
     return target ? "target_shared_actor" : "shared_actor";
   }
+  const char* AverageName() const {
+    return config.attention > 0 ? "average_set_actor" : "average_shared_actor";
+  }
   torch::Tensor Batch(std::vector<float>& v, int64_t last) const {
     return torch::from_blob(v.data(), {config.batch_size, shape.num_agents, last});
   }
@@ -240,6 +244,7 @@ struct SharedMaddpgTrainer::Impl {
   EnvSpec shape;
   EntityLayout layout;
   std::shared_ptr<ActorNet> actor, target_actor;
+  std::shared_ptr<ActorNet> average_actor;  // average_tau > 0 only
   Critic critic, target_critic;
   Critic critic2, target_critic2;            // twin_critics only
   torch::optim::Adam actor_opt, critic_opt;  // critic_opt: both critics
@@ -321,6 +326,7 @@ SharedMaddpgTrainer::SharedMaddpgTrainer(const TrainerSettings& settings, const 
                                          const EntityLayout& entities, GradientReducer* group)
     : impl_(std::make_unique<Impl>(settings, spec, entities, group)) {
   HardUpdate(*impl_->target_actor, *impl_->actor);
+  if (impl_->average_actor) HardUpdate(*impl_->average_actor, *impl_->actor);
   HardUpdate(*impl_->target_critic, *impl_->critic);
   if (impl_->critic2) HardUpdate(*impl_->target_critic2, *impl_->critic2);
 }
@@ -404,6 +410,7 @@ UpdateStats SharedMaddpgTrainer::Update(ReplayTable& table, uint64_t version) {
     });
     if (m.group != nullptr && !m.group->status().ok()) return stats;
     SoftUpdate(*m.target_actor, *m.actor, m.config.tau);
+    if (m.average_actor) SoftUpdate(*m.average_actor, *m.actor, m.config.average_tau);
     SoftUpdate(*m.target_critic, *m.critic, m.config.tau);
     if (m.critic2) SoftUpdate(*m.target_critic2, *m.critic2, m.config.tau);
   }
@@ -432,6 +439,11 @@ PolicyParams SharedMaddpgTrainer::Policy() const { return Exported(*impl_->actor
 
 PolicyParams SharedMaddpgTrainer::TargetPolicy() const {
   return Exported(*impl_->target_actor, impl_->shape);
+}
+
+PolicyParams SharedMaddpgTrainer::AveragePolicy() const {
+  if (!impl_->average_actor) return {};
+  return Exported(*impl_->average_actor, impl_->shape);
 }
 
 std::vector<float> SharedMaddpgTrainer::Act(const std::vector<float>& obs, int n, int rows) const {
@@ -467,7 +479,8 @@ Status SharedMaddpgTrainer::Save(const std::string& path, FileDigest* digest) co
         {"pooled_critic", m.critic.get()},
         {"target_pooled_critic", m.target_critic.get()},
         {"pooled_critic2", m.critic2 ? m.critic2.get() : nullptr},
-        {"target_pooled_critic2", m.critic2 ? m.target_critic2.get() : nullptr}};
+        {"target_pooled_critic2", m.critic2 ? m.target_critic2.get() : nullptr},
+        {m.AverageName(), m.average_actor.get()}};
     for (const auto& [name, net] : nets) {
       if (net == nullptr) continue;
       torch::serialize::OutputArchive a;
@@ -506,6 +519,18 @@ Status SharedMaddpgTrainer::Load(const std::string& path, bool weights_only) {
                                         "not a shared-actor trainer checkpoint of this run's kind "
                                         "(policy.shared, policy.attention, twin_critics)");
       if (!s.ok()) return s;
+    }
+    // A checkpoint written without the average (average_tau 0 then, or an earlier stage)
+    // starts it at the loaded actor.
+    if (fresh->average_actor) {
+      torch::serialize::InputArchive unused;
+      if (ar.try_read(fresh->AverageName(), unused)) {
+        const Status s = LoadShapeChecked(ar, fresh->AverageName(), *fresh->average_actor, path,
+                                          "not a shared-actor trainer checkpoint");
+        if (!s.ok()) return s;
+      } else {
+        HardUpdate(*fresh->average_actor, *fresh->actor);
+      }
     }
     if (!weights_only) {
       torch::serialize::InputArchive ao, co;

@@ -52,6 +52,9 @@ class SharedMaddpgTrainer : public ReplayTrainer {
   PolicyParams Policy() const override;
   // Its target network, the Polyak average of its past versions.
   PolicyParams TargetPolicy() const override;
+  // With settings.average_tau > 0 a slower Polyak average of the actor, which no update
+  // reads; empty otherwise.
+  PolicyParams AveragePolicy() const override;
   // Deterministic actions for obs [n][rows][obs_dim], any number of rows (tests).
   std::vector<float> Act(const std::vector<float>& obs, int n, int rows) const;
   // Q of every agent for obs [n][rows][obs_dim] and actions [n][rows][action_dim] (tests):

@@ -20,6 +20,9 @@ class Trainer : public Saveable {
   // The target (Polyak-averaged) actors as plain arrays, where the trainer exports them
   // (RUN_DIR/target_policy.pb beside policy.pb); empty otherwise.
   virtual PolicyParams TargetPolicy() const { return {}; }
+  // A slower average of the actors (trainer.average_tau), exported as
+  // RUN_DIR/average_policy.pb; empty where the trainer keeps none.
+  virtual PolicyParams AveragePolicy() const { return {}; }
   virtual int64_t updates() const = 0;
   // Restores what Save() wrote, or leaves the trainer as it was and says why not.
   // weights_only: the networks only, with fresh optimiser states and 0 updates.

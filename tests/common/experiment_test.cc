@@ -116,6 +116,10 @@ TEST(ExperimentTest, ABadFieldIsNamedWithItsLine) {
       {"policy {\n  attention: 16\n}\n", ":4: policy.attention"},
       {"learner {\n  trainer { preactivation_l2: 0.001 }\n}\n",
        ":4: learner.trainer.preactivation_l2: needs policy.shared"},
+      {"learner {\n  trainer { average_tau: 0.001 }\n}\n",
+       ":4: learner.trainer.average_tau: needs policy.shared"},
+      {"policy { shared: true }\nlearner {\n  trainer { average_tau: 1.5 }\n}\n",
+       ":5: learner.trainer.average_tau: must be in [0, 1]"},
       {"learner {\n  replicas: 0\n}\n", ":4: learner.replicas: must be in 1..64"},
       {"learner {\n  replicas: 3\n}\n", ":4: learner.replicas: must divide"},
       {"actor { exploration { warmup_steps: 0 sigma_start: 0.1 sigma_end: 0.1 } }\n"

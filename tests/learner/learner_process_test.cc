@@ -472,7 +472,8 @@ TEST(LearnerProcessTest, AnAttentionPolicyTrainedOnAMixActsInFleetsOfAnySize) {
                      << "exploration { warmup_steps: 300 } }\n"
                      << "policy { hidden: 16 shared: true attention: 8 }\n"
                      << "learner { min_size_to_sample: 500 trainer { batch_size: 32 "
-                     << "twin_critics: true target_noise: 0.2 policy_delay: 2 } "
+                     << "twin_critics: true target_noise: 0.2 policy_delay: 2 "
+                     << "average_tau: 0.001 } "
                      << "eval_every: 50 eval_episodes: 6 publish_every: 10 "
                      << "validation_scenario_file: \"" << configs
                      << "any_fleet/corner_4usv.textproto\" }\n";
@@ -486,7 +487,7 @@ TEST(LearnerProcessTest, AnAttentionPolicyTrainedOnAMixActsInFleetsOfAnySize) {
   const std::string out = train.value().ReadAll();
   ASSERT_EQ(train.value().Wait(), 0) << out;
   EXPECT_NE(out.find("validation scenario 'any_fleet_corner_4usv'"), std::string::npos) << out;
-  for (const char* file : {"/policy.pb", "/target_policy.pb"}) {
+  for (const char* file : {"/policy.pb", "/target_policy.pb", "/average_policy.pb"}) {
     auto policy = policy::LoadPolicy(run_dir + file, nullptr);
     ASSERT_TRUE(policy.ok()) << policy.status().message();
     ASSERT_EQ(policy.value().agents.size(), 1u);

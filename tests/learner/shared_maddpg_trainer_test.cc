@@ -332,6 +332,55 @@ TEST(SharedMaddpgTrainerTest, TheTargetActorIsExportedAndLagsTheActor) {
   EXPECT_NE(target.agents[0][0].weight, trainer.Policy().agents[0][0].weight);
 }
 
+TEST(SharedMaddpgTrainerTest, TheAverageActorLagsTheTargetActorAndChangesNoUpdate) {
+  ReplayTable t1(kSpec, 1000, 5), t2(kSpec, 1000, 5);
+  Fill(t1, 300, 0.0f);
+  Fill(t2, 300, 0.0f);
+  TrainerSettings averaged = Settings();
+  averaged.average_tau = 0.001;
+  SharedMaddpgTrainer plain(Settings(), kSpec, kSlots), trainer(averaged, kSpec, kSlots);
+  EXPECT_TRUE(plain.AveragePolicy().agents.empty());
+  const std::vector<float> start = trainer.Policy().agents[0][0].weight;
+  EXPECT_EQ(trainer.AveragePolicy().agents[0][0].weight, start);
+  for (int u = 0; u < 5; ++u) {
+    EXPECT_EQ(plain.Update(t1, 1).critic_loss, trainer.Update(t2, 1).critic_loss) << u;
+  }
+  EXPECT_EQ(plain.Policy().agents[0][0].weight, trainer.Policy().agents[0][0].weight);
+  // Each step moves the average a tenth as far as the target towards the actor, so it stays
+  // nearer the start than the target does.
+  auto distance = [&](const std::vector<float>& w) {
+    double d = 0;
+    for (size_t i = 0; i < w.size(); ++i) d += std::fabs(w[i] - start[i]);
+    return d;
+  };
+  const double to_average = distance(trainer.AveragePolicy().agents[0][0].weight);
+  EXPECT_GT(to_average, 0.0);
+  EXPECT_LT(to_average, distance(trainer.TargetPolicy().agents[0][0].weight));
+}
+
+TEST(SharedMaddpgTrainerTest, ACheckpointKeepsTheAverageAndOneWithoutItStartsItAtTheActor) {
+  ReplayTable table(kSpec, 1000, 5);
+  Fill(table, 300, 0.0f);
+  TrainerSettings averaged = Settings();
+  averaged.average_tau = 0.001;
+  SharedMaddpgTrainer trainer(averaged, kSpec, kSlots);
+  for (int u = 0; u < 5; ++u) trainer.Update(table, 1);
+  const std::string path = ::testing::TempDir() + "/average_trainer.pt";
+  ASSERT_TRUE(trainer.Save(path, nullptr).ok());
+  SharedMaddpgTrainer restored(averaged, kSpec, kSlots);
+  ASSERT_TRUE(restored.Load(path, false).ok());
+  EXPECT_EQ(restored.AveragePolicy().agents[0][0].weight,
+            trainer.AveragePolicy().agents[0][0].weight);
+  EXPECT_NE(restored.AveragePolicy().agents[0][0].weight, restored.Policy().agents[0][0].weight);
+  // An earlier stage trained without the average: it starts at that run's actor.
+  SharedMaddpgTrainer without(Settings(), kSpec, kSlots);
+  for (int u = 0; u < 5; ++u) without.Update(table, 1);
+  ASSERT_TRUE(without.Save(path, nullptr).ok());
+  ASSERT_TRUE(restored.Load(path, true).ok());
+  EXPECT_EQ(restored.AveragePolicy().agents[0][0].weight, without.Policy().agents[0][0].weight);
+  std::remove(path.c_str());
+}
+
 TEST(SharedMaddpgTrainerTest, PaddingAFleetToMoreRowsChangesNoUpdate) {
   // The same 2-USV transitions, once as 2 rows and once padded to 4 (all-zero rows).
   const EnvSpec two{2, kObs, kAct};
