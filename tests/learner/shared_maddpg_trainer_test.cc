@@ -65,6 +65,13 @@ void Fill(ReplayTable& table, int n, float pad, bool learnable = false) {
   }
 }
 
+// Sum of |a_i - b_i|: how far one layer's weights moved from another's.
+double L1Distance(const std::vector<float>& a, const std::vector<float>& b) {
+  double d = 0;
+  for (size_t i = 0; i < a.size(); ++i) d += std::fabs(a[i] - b[i]);
+  return d;
+}
+
 TEST(SharedMaddpgTrainerTest, TheCriticIgnoresTheOthersOrderAndThePaddedRows) {
   SharedMaddpgTrainer trainer(Settings(), kSpec, kSlots);
   Rng rng(3, 0);
@@ -132,9 +139,7 @@ TEST(SharedMaddpgTrainerTest, WhatPaddedRowsHoldChangesNoUpdate) {
   for (size_t i = 0; i < wa.size(); ++i) ASSERT_NEAR(wa[i], wb[i], 1e-6) << i;
   // And the updates did move the actor.
   const PolicyParams fresh = SharedMaddpgTrainer(Settings(), kSpec, kSlots).Policy();
-  double moved = 0;
-  for (size_t i = 0; i < wa.size(); ++i) moved += std::fabs(wa[i] - fresh.agents[0][0].weight[i]);
-  EXPECT_GT(moved, 1e-3);
+  EXPECT_GT(L1Distance(wa, fresh.agents[0][0].weight), 1e-3);
 }
 
 TEST(SharedMaddpgTrainerTest, TwoWorkersMakeTheUpdateOfOne) {
@@ -348,14 +353,9 @@ TEST(SharedMaddpgTrainerTest, TheAverageActorLagsTheTargetActorAndChangesNoUpdat
   EXPECT_EQ(plain.Policy().agents[0][0].weight, trainer.Policy().agents[0][0].weight);
   // Each step moves the average a tenth as far as the target towards the actor, so it stays
   // nearer the start than the target does.
-  auto distance = [&](const std::vector<float>& w) {
-    double d = 0;
-    for (size_t i = 0; i < w.size(); ++i) d += std::fabs(w[i] - start[i]);
-    return d;
-  };
-  const double to_average = distance(trainer.AveragePolicy().agents[0][0].weight);
+  const double to_average = L1Distance(trainer.AveragePolicy().agents[0][0].weight, start);
   EXPECT_GT(to_average, 0.0);
-  EXPECT_LT(to_average, distance(trainer.TargetPolicy().agents[0][0].weight));
+  EXPECT_LT(to_average, L1Distance(trainer.TargetPolicy().agents[0][0].weight, start));
 }
 
 TEST(SharedMaddpgTrainerTest, ACheckpointKeepsTheAverageAndOneWithoutItStartsItAtTheActor) {
