@@ -1,9 +1,10 @@
 // Holds README.md and docs/ to the repository and to the built executables: every relative
-// link and image exists, and docs/cli.md names exactly the subcommands and flags that
-// `--help` lists.
+// link and image exists, every link to a heading (`#anchor`) names one, and docs/cli.md names
+// exactly the subcommands and flags that `--help` lists.
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <cctype>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
@@ -83,6 +84,45 @@ std::set<std::string> HelpFlags(const std::string& help) {
   return flags;
 }
 
+// The pages a link check reads: README.md and every page under docs/.
+std::vector<fs::path> Pages(const fs::path& root) {
+  std::vector<fs::path> pages = {root / "README.md"};
+  for (const auto& e : fs::recursive_directory_iterator(root / "docs")) {
+    if (e.path().extension() == ".md") pages.push_back(e.path());
+  }
+  return pages;
+}
+
+// The anchors GitHub gives a page's ATX headings: lower case, spaces to '-', every other
+// character but letters, digits, '-' and '_' dropped (non-ASCII ones too: the headings here
+// use them only for dashes and signs), a repeated heading suffixed "-1", "-2".
+std::set<std::string> Anchors(const std::string& text) {
+  std::set<std::string> anchors;
+  std::map<std::string, int> seen;
+  bool fenced = false;
+  for (const std::string& line : Lines(text)) {
+    if (line.rfind("```", 0) == 0) fenced = !fenced;
+    const size_t start = line.find_first_not_of('#');
+    if (fenced || line.empty() || line[0] != '#' || start == std::string::npos ||
+        line[start] != ' ') {
+      continue;
+    }
+    std::string slug;
+    const size_t end = line.find_last_not_of(' ');
+    for (const char c : line.substr(start + 1, end - start)) {
+      const auto u = static_cast<unsigned char>(c);
+      if (u < 0x80 && (std::isalnum(u) || c == '-' || c == '_')) {
+        slug += static_cast<char>(std::tolower(u));
+      } else if (c == ' ') {
+        slug += '-';
+      }
+    }
+    const int n = seen[slug]++;
+    anchors.insert(n == 0 ? slug : slug + "-" + std::to_string(n));
+  }
+  return anchors;
+}
+
 std::string Joined(const std::set<std::string>& s) {
   std::string out;
   for (const std::string& x : s) out += (out.empty() ? "" : " ") + x;
@@ -99,10 +139,7 @@ std::set<std::string> Minus(const std::set<std::string>& a, const std::set<std::
 
 TEST(DocsCheck, EveryRelativeLinkAndImageExists) {
   const fs::path root(FLOTILLA_SOURCE_DIR);
-  std::vector<fs::path> pages = {root / "README.md"};
-  for (const auto& e : fs::recursive_directory_iterator(root / "docs")) {
-    if (e.path().extension() == ".md") pages.push_back(e.path());
-  }
+  const std::vector<fs::path> pages = Pages(root);
   ASSERT_GT(pages.size(), 5u);
   // [text](target) and ![alt](target), the target up to a space or ')'.
   const std::regex link(R"(\]\(([^) ]+)[^)]*\))");
@@ -124,6 +161,28 @@ TEST(DocsCheck, EveryRelativeLinkAndImageExists) {
     }
   }
   EXPECT_GT(checked, 20);
+}
+
+// A link to a heading, "[text](#anchor)" or "[text](page.md#anchor)", names one that exists.
+TEST(DocsCheck, EveryLinkToAHeadingNamesOne) {
+  const fs::path root(FLOTILLA_SOURCE_DIR);
+  const std::regex link(R"(\]\(([^) ]*)#([^) ]+)\))");
+  int checked = 0;
+  for (const fs::path& page : Pages(root)) {
+    const std::string text = Read(page);
+    for (auto it = std::sregex_iterator(text.begin(), text.end(), link);
+         it != std::sregex_iterator(); ++it) {
+      const std::string file = (*it)[1].str();
+      if (file.find("://") != std::string::npos) continue;
+      const fs::path target = file.empty() ? page : page.parent_path() / file;
+      if (target.extension() != ".md" || !fs::exists(target)) continue;
+      ++checked;
+      EXPECT_EQ(Anchors(Read(target)).count((*it)[2].str()), 1u)
+          << fs::relative(page, root).string() << ": link to '" << file << "#" << (*it)[2].str()
+          << "', a heading that does not exist";
+    }
+  }
+  EXPECT_GT(checked, 0);
 }
 
 // docs/cli.md's table has one row per command, "| `flotilla CMD FLAGS...` | what it does |".
