@@ -65,6 +65,16 @@ void Fill(ReplayTable& table, int n, float pad, bool learnable = false) {
   }
 }
 
+// Two tables of the same n transitions (sampled by the same seed), so that two trainers
+// updated in lockstep, one on each, see the same batches.
+struct TwinTables {
+  TwinTables(int n, uint64_t seed) : a(kSpec, 1000, seed), b(kSpec, 1000, seed) {
+    Fill(a, n, 0.0f);
+    Fill(b, n, 0.0f);
+  }
+  ReplayTable a, b;
+};
+
 // Sum of |a_i - b_i|: how far one layer's weights moved from another's.
 double L1Distance(const std::vector<float>& a, const std::vector<float>& b) {
   double d = 0;
@@ -143,9 +153,8 @@ TEST(SharedMaddpgTrainerTest, WhatPaddedRowsHoldChangesNoUpdate) {
 }
 
 TEST(SharedMaddpgTrainerTest, TwoWorkersMakeTheUpdateOfOne) {
-  ReplayTable t1(kSpec, 1000, 5), t2(kSpec, 1000, 5);
-  Fill(t1, 300, 0.0f);
-  Fill(t2, 300, 0.0f);
+  TwinTables tables(300, 5);
+  ReplayTable &t1 = tables.a, &t2 = tables.b;
   TrainerSettings two = Settings();
   two.threads = 2;
   SharedMaddpgTrainer a(Settings(), kSpec, kSlots), b(two, kSpec, kSlots);
@@ -189,9 +198,8 @@ TEST(SharedMaddpgTrainerTest, ACheckpointRestoresItAndAPerAgentOneIsRefused) {
   for (float& o : obs) o = rng.Uniform(-1, 1);
   EXPECT_EQ(restored.Act(obs, 2, kRows), trainer.Act(obs, 2, kRows));
   // The next update is the same, Adam's state included.
-  ReplayTable t1(kSpec, 1000, 9), t2(kSpec, 1000, 9);
-  Fill(t1, 100, 0.0f);
-  Fill(t2, 100, 0.0f);
+  TwinTables tables(100, 9);
+  ReplayTable &t1 = tables.a, &t2 = tables.b;
   EXPECT_EQ(trainer.Update(t1, 1).critic_loss, restored.Update(t2, 1).critic_loss);
 
   TrainerSettings per_agent = Settings();
@@ -314,9 +322,8 @@ TEST(SharedMaddpgTrainerTest, ATwinCriticCheckpointRestoresBothAndIsRefusedByASi
   ASSERT_TRUE(trainer.Save(path, nullptr).ok());
   SharedMaddpgTrainer restored(twin, kSpec, kSlots);
   ASSERT_TRUE(restored.Load(path, false).ok());
-  ReplayTable t1(kSpec, 1000, 9), t2(kSpec, 1000, 9);
-  Fill(t1, 100, 0.0f);
-  Fill(t2, 100, 0.0f);
+  TwinTables tables(100, 9);
+  ReplayTable &t1 = tables.a, &t2 = tables.b;
   EXPECT_EQ(trainer.Update(t1, 1).critic_loss, restored.Update(t2, 1).critic_loss);
   SharedMaddpgTrainer single(Settings(), kSpec, kSlots);
   ASSERT_TRUE(single.Save(path, nullptr).ok());
@@ -338,9 +345,8 @@ TEST(SharedMaddpgTrainerTest, TheTargetActorIsExportedAndLagsTheActor) {
 }
 
 TEST(SharedMaddpgTrainerTest, TheAverageActorLagsTheTargetActorAndChangesNoUpdate) {
-  ReplayTable t1(kSpec, 1000, 5), t2(kSpec, 1000, 5);
-  Fill(t1, 300, 0.0f);
-  Fill(t2, 300, 0.0f);
+  TwinTables tables(300, 5);
+  ReplayTable &t1 = tables.a, &t2 = tables.b;
   TrainerSettings averaged = Settings();
   averaged.average_tau = 0.001;
   SharedMaddpgTrainer plain(Settings(), kSpec, kSlots), trainer(averaged, kSpec, kSlots);
