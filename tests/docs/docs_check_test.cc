@@ -167,6 +167,7 @@ TEST(DocsCheck, EveryRelativeLinkAndImageExists) {
 TEST(DocsCheck, EveryLinkToAHeadingNamesOne) {
   const fs::path root(FLOTILLA_SOURCE_DIR);
   const std::regex link(R"(\]\(([^) ]*)#([^) ]+)\))");
+  std::map<fs::path, std::set<std::string>> anchors;  // each page's, read once
   int checked = 0;
   for (const fs::path& page : Pages(root)) {
     const std::string text = Read(page);
@@ -174,10 +175,11 @@ TEST(DocsCheck, EveryLinkToAHeadingNamesOne) {
          it != std::sregex_iterator(); ++it) {
       const std::string file = (*it)[1].str();
       if (file.find("://") != std::string::npos) continue;
-      const fs::path target = file.empty() ? page : page.parent_path() / file;
+      const fs::path target = fs::weakly_canonical(file.empty() ? page : page.parent_path() / file);
       if (target.extension() != ".md" || !fs::exists(target)) continue;
+      if (anchors.count(target) == 0) anchors[target] = Anchors(Read(target));
       ++checked;
-      EXPECT_EQ(Anchors(Read(target)).count((*it)[2].str()), 1u)
+      EXPECT_EQ(anchors[target].count((*it)[2].str()), 1u)
           << fs::relative(page, root).string() << ": link to '" << file << "#" << (*it)[2].str()
           << "', a heading that does not exist";
     }
