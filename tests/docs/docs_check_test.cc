@@ -177,9 +177,10 @@ TEST(DocsCheck, EveryLinkToAHeadingNamesOne) {
       if (file.find("://") != std::string::npos) continue;
       const fs::path target = fs::weakly_canonical(file.empty() ? page : page.parent_path() / file);
       if (target.extension() != ".md" || !fs::exists(target)) continue;
-      if (anchors.count(target) == 0) anchors[target] = Anchors(Read(target));
+      const auto [known, fresh] = anchors.try_emplace(target);
+      if (fresh) known->second = Anchors(Read(target));
       ++checked;
-      EXPECT_EQ(anchors[target].count((*it)[2].str()), 1u)
+      EXPECT_EQ(known->second.count((*it)[2].str()), 1u)
           << fs::relative(page, root).string() << ": link to '" << file << "#" << (*it)[2].str()
           << "', a heading that does not exist";
     }
