@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <chrono>
 #include <cstring>
+#include <optional>
 #include <thread>
 
 #include "common/dds/topics.h"
@@ -23,9 +24,11 @@ Result<std::unique_ptr<Actor>> Actor::Create(const dds::Domain& domain,
   a->settings_ = settings;
   a->on_status_ = std::move(on_status);
   Actor* self = a.get();
-  a->rollout_ = std::make_unique<Rollout>(
-      scenario, settings, options.actor_id,
-      [self](dds::OwnedBatch b) { self->sender_->Enqueue(std::move(b)); });
+  a->rollout_ =
+      std::make_unique<Rollout>(scenario, settings, options.actor_id, [self](dds::OwnedBatch b) {
+        self->sender_->Enqueue(std::move(b));
+        self->Wake();
+      });
   const EnvSpec& spec = a->rollout_->spec();
   const int shards = std::max(options.learner_replicas, 1);
   const std::string shard = dds::ShardPartition(
@@ -55,7 +58,7 @@ Result<std::unique_ptr<Actor>> Actor::Create(const dds::Domain& domain,
   return a;
 }
 
-void Actor::PublishStatus(bool stopping, const Rates& rates) {
+void Actor::PublishStatus(bool stopping, const Rates& rates, bool network_running) {
   flotilla_msg_ActorStatus st;
   std::memset(&st, 0, sizeof(st));
   st.run = const_cast<char*>(options_.run.c_str());
@@ -76,7 +79,7 @@ void Actor::PublishStatus(bool stopping, const Rates& rates) {
   st.policy_version = rollout_->policy_version();
   st.learner_incarnation = learner_incarnation_;
   st.weights_rejected = weights_->rejected();
-  const dds::SenderCounters& c = sender_->counters();
+  const dds::SenderCounters c = sender_->counters();
   st.write_timeouts = c.write_timeouts;
   st.transitions_sent = c.transitions_sent;
   st.transitions_acked = c.transitions_acked;
@@ -89,10 +92,51 @@ void Actor::PublishStatus(bool stopping, const Rates& rates) {
   st.stopping = stopping;
   st.throttled = throttled_;
   st.learner_pace = learner_pace_;
-  // Toward a learner that went silent (its host cut off) a DDS write can block the env loop
-  // in sendmsg for seconds: the status then goes to stdout and the metrics only.
-  if (!learner_silent_) status_->Publish(st);
   if (on_status_) on_status_(st);
+  if (!network_running) {
+    if (!learner_silent_) status_->Publish(st);
+    return;
+  }
+  {
+    std::lock_guard<std::mutex> lock(network_mu_);
+    pending_status_ = st;
+    status_pending_ = true;
+    network_work_ = true;
+  }
+  network_cv_.notify_one();
+}
+
+void Actor::Wake() {
+  {
+    std::lock_guard<std::mutex> lock(network_mu_);
+    network_work_ = true;
+  }
+  network_cv_.notify_one();
+}
+
+void Actor::NetworkLoop() {
+  // Acknowledgements and the learner's silence are followed at least this often.
+  constexpr auto kPoll = std::chrono::milliseconds(20);
+  for (;;) {
+    std::optional<flotilla_msg_ActorStatus> status;
+    {
+      std::unique_lock<std::mutex> lock(network_mu_);
+      network_cv_.wait_for(lock, kPoll, [this] { return network_work_ || network_done_; });
+      if (network_done_) return;
+      network_work_ = false;
+      if (status_pending_) status = pending_status_;
+      status_pending_ = false;
+    }
+    const bool silent = learner_status_->WentSilent(std::chrono::steady_clock::now());
+    if (learner_silent_ && !silent) rewind_pending_ = true;
+    learner_silent_ = silent;
+    sender_->Hold(learner_silent_);
+    FollowAcks();
+    sender_->Pump();
+    // Toward a learner that went silent (its host cut off) a write can block in sendmsg for
+    // seconds: the status then goes to stdout and the metrics only.
+    if (status && !learner_silent_) status_->Publish(*status);
+  }
 }
 
 void Actor::FollowAcks() {
@@ -144,6 +188,7 @@ void Actor::Run(const std::atomic<bool>& stop) {
     pace_start = from;
     pace_steps = rollout_->env_steps();
   };
+  std::thread network([this] { NetworkLoop(); });
   while (!stop) {
     if (const auto now = Clock::now(); now - last_poll >= std::chrono::milliseconds(20)) {
       const bool was_throttled = throttled_;
@@ -158,11 +203,6 @@ void Actor::Run(const std::atomic<bool>& stop) {
         pace = held;
         restart_pace(now);
       }
-      const bool silent = learner_status_->WentSilent(now);
-      if (learner_silent_ && !silent) rewind_pending_ = true;
-      learner_silent_ = silent;
-      sender_->Hold(learner_silent_);
-      FollowAcks();
       last_poll = now;
     }
     if (options_.max_steps > 0 && rollout_->env_steps() >= options_.max_steps) break;
@@ -193,16 +233,21 @@ void Actor::Run(const std::atomic<bool>& stop) {
     } else {
       rollout_->Step();
     }
-    sender_->Pump();
     const auto now = Clock::now();
     if (now - last_status >= period) {
-      PublishStatus(false, rates(now));
+      PublishStatus(false, rates(now), /*network_running=*/true);
       last_status = now;
     }
   }
+  {
+    std::lock_guard<std::mutex> lock(network_mu_);
+    network_done_ = true;
+  }
+  network_cv_.notify_one();
+  network.join();
   rollout_->Flush();
   sender_->Drain(Clock::now() + std::chrono::seconds(2));
-  PublishStatus(true, rates(Clock::now()));
+  PublishStatus(true, rates(Clock::now()), /*network_running=*/false);
 }
 
 }  // namespace flotilla::actor

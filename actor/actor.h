@@ -1,9 +1,11 @@
 #pragma once
 
 #include <atomic>
+#include <condition_variable>
 #include <cstdint>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <string>
 
 #include "actor/rollout.h"
@@ -37,6 +39,9 @@ struct ActorOptions {
 // (or the configured cap, whichever is slower). Written batches stay in the sender until the
 // learner acknowledges them (LearnerStatus.acks), so a learner that is killed and resumed
 // gets again what it had not journaled.
+// Threads: the env loop (Run's caller) steps, enqueues batches and prints the status; a
+// network thread writes the batches and the DDS status and follows the acknowledgements, so
+// a send that blocks in the kernel toward a cut-off learner never stops the envs.
 class Actor {
  public:
   using OnStatus = std::function<void(const flotilla_msg_ActorStatus&)>;
@@ -55,10 +60,17 @@ class Actor {
   struct Rates {
     double steps_per_s = 0, steps_per_s_avg = 0, throttled = 0, throttled_avg = 0;
   };
-  void PublishStatus(bool stopping, const Rates& rates);
+  // Prints the status now and hands it to the network thread for DDS (or, with the thread
+  // stopped, publishes it itself).
+  void PublishStatus(bool stopping, const Rates& rates, bool network_running);
+  // The network thread: holds the batches while the learner is silent, follows its
+  // acknowledgements, writes what waits and the newest status, until `done`.
+  void NetworkLoop();
   // Applies the learner's newest acknowledgement; a new learner incarnation, or the learner
   // heard again after a silence, gets the unacknowledged batches again.
   void FollowAcks();
+  // Wakes the network thread: a batch or a status waits.
+  void Wake();
 
   ActorOptions options_;
   ActorSettings settings_;
@@ -68,12 +80,20 @@ class Actor {
   std::unique_ptr<dds::ActorStatusWriter> status_;
   std::unique_ptr<dds::LearnerStatusReader> learner_status_;
   bool throttled_ = false;
-  double learner_pace_ = 0;      // env steps/s the learner's status asks for; 0: at will
-  bool learner_silent_ = false;  // no learner status for 3 s: hold batches and status
+  double learner_pace_ = 0;  // env steps/s the learner's status asks for; 0: at will
+  // Network thread only: no learner status for 3 s, so batches and status are held.
+  bool learner_silent_ = false;
   OnStatus on_status_;
+  std::mutex network_mu_;
+  std::condition_variable network_cv_;
+  bool network_done_ = false;                  // guarded by network_mu_
+  bool network_work_ = false;                  // guarded by network_mu_
+  bool status_pending_ = false;                // guarded by network_mu_
+  flotilla_msg_ActorStatus pending_status_{};  // guarded by network_mu_
   bool waiting_said_ = false;
   uint64_t learner_incarnation_ = 0;  // of the policy in use
-  uint64_t acked_by_ = 0;  // the learner incarnation whose acknowledgements the sender follows
+  uint64_t acked_by_ = 0;  // network thread only  // the learner incarnation whose acknowledgements
+                           // the sender follows
   // The learner was heard again after a silence: what it missed meanwhile (its lease may have
   // ended and DDS then drops the undelivered writes) is written again.
   bool rewind_pending_ = false;

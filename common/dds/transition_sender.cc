@@ -38,7 +38,28 @@ void TransitionSender::Enqueue(OwnedBatch batch) {
 }
 
 void TransitionSender::Enqueue(std::shared_ptr<const OwnedBatch> batch) {
+  std::lock_guard<std::mutex> lock(mu_);
   queue_.Push(std::move(batch));
+}
+
+void TransitionSender::Acknowledge(uint64_t next_sequence) {
+  std::lock_guard<std::mutex> lock(mu_);
+  queue_.Acknowledge(next_sequence);
+}
+
+void TransitionSender::Rewind(uint64_t from) {
+  std::lock_guard<std::mutex> lock(mu_);
+  queue_.Rewind(from);
+}
+
+SenderCounters TransitionSender::counters() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return queue_.counters();
+}
+
+bool TransitionSender::Idle() const {
+  std::lock_guard<std::mutex> lock(mu_);
+  return queue_.empty() || held_;
 }
 
 bool TransitionSender::learner_matched() const {
@@ -47,14 +68,14 @@ bool TransitionSender::learner_matched() const {
   return st.current_count > 0;
 }
 
-dds_return_t TransitionSender::Write(const SendQueue::Item& q) {
+dds_return_t TransitionSender::Write(const SendQueue::Item& q, uint64_t unacked_from) {
   flotilla_msg_TransitionBatch m;
   std::memset(&m, 0, sizeof(m));
   m.run = const_cast<char*>(run_.c_str());
   m.actor_id = actor_id_;
   m.actor_incarnation = incarnation_;
   m.sequence_number = q.sequence;
-  m.unacked_from = queue_.unacked_from();
+  m.unacked_from = unacked_from;
   m.num_agents = static_cast<uint32_t>(spec_.num_agents);
   m.obs_dim = static_cast<uint32_t>(spec_.obs_dim);
   m.action_dim = static_cast<uint32_t>(spec_.action_dim);
@@ -63,7 +84,7 @@ dds_return_t TransitionSender::Write(const SendQueue::Item& q) {
 }
 
 void TransitionSender::Pump() {
-  if (queue_.empty() || held_) return;
+  if (Idle()) return;
   const auto now = std::chrono::steady_clock::now();
   if (now < retry_at_) return;
   // Without a matched learner a write would go nowhere: keep the data instead. The match
@@ -75,8 +96,19 @@ void TransitionSender::Pump() {
   }
   if (!matched_) return;
   bool wrote = false;
-  while (!queue_.empty()) {
-    const dds_return_t rc = Write(queue_.Front());
+  for (;;) {
+    // A copy: producers may push (and drop unnumbered batches) while this one is written;
+    // the front, numbered, stays the front, as only this thread pops or rewinds.
+    SendQueue::Item item;
+    uint64_t unacked_from = 0;
+    {
+      std::lock_guard<std::mutex> lock(mu_);
+      if (queue_.empty() || held_) break;
+      item = queue_.Front();
+      unacked_from = queue_.unacked_from();
+    }
+    const dds_return_t rc = Write(item, unacked_from);
+    std::lock_guard<std::mutex> lock(mu_);
     if (rc == DDS_RETCODE_OK) {
       queue_.PopSent();
       backoff_ = std::chrono::milliseconds(0);
@@ -95,11 +127,11 @@ void TransitionSender::Pump() {
 bool TransitionSender::Drain(std::chrono::steady_clock::time_point deadline) {
   // The last chance to deliver: try even a learner that went silent.
   held_ = false;
-  while (!queue_.empty() && std::chrono::steady_clock::now() < deadline) {
+  while (!Idle() && std::chrono::steady_clock::now() < deadline) {
     Pump();
-    if (!queue_.empty()) std::this_thread::sleep_for(std::chrono::milliseconds(5));
+    if (!Idle()) std::this_thread::sleep_for(std::chrono::milliseconds(5));
   }
-  if (!queue_.empty()) return false;
+  if (!Idle()) return false;
   // Written is not delivered: wait until the learner acknowledged everything.
   const auto left = std::chrono::duration_cast<std::chrono::nanoseconds>(
       deadline - std::chrono::steady_clock::now());

@@ -4,6 +4,7 @@
 
 #include <gtest/gtest.h>
 
+#include <atomic>
 #include <thread>
 
 #include "common/dds/transition_ingest.h"
@@ -60,6 +61,47 @@ TEST(TransitionSenderTest, HeldBatchesStayQueuedAndAllArriveOnceReleased) {
   EXPECT_EQ(in.value()->counters().transitions, 80u);
   EXPECT_EQ(in.value()->counters().total_rejected(), 0u);
   EXPECT_EQ(in.value()->counters().gaps, 0u);
+}
+
+// The actor enqueues from its env loop while its network thread pumps: every batch arrives
+// once, in sequence, whatever the interleaving.
+TEST(TransitionSenderTest, BatchesEnqueuedWhileAnotherThreadPumpsAllArriveInOrder) {
+  auto d = Domain::Open(testing::TestDomain());
+  ASSERT_TRUE(d.ok()) << d.status().message();
+  const std::string run = testing::UniqueRun("sender_threads");
+  const EnvSpec spec{2, 8, 2};
+  auto in =
+      TransitionIngest::Start(d.value(), run, spec, [](const flotilla_msg_TransitionBatch&) {});
+  ASSERT_TRUE(in.ok()) << in.status().message();
+  auto s = TransitionSender::Create(d.value(), run, 1, spec, 100, 64 << 20, 7, /*retain=*/true);
+  ASSERT_TRUE(s.ok()) << s.status().message();
+  TransitionSender& sender = *s.value();
+  const auto deadline = Clock::now() + seconds(10);
+  while (!sender.learner_matched() && Clock::now() < deadline) std::this_thread::yield();
+  ASSERT_TRUE(sender.learner_matched());
+
+  constexpr int kBatches = 2000;
+  std::atomic<bool> produced{false};
+  std::thread producer([&] {
+    for (int i = 0; i < kBatches; ++i) {
+      sender.Enqueue(MakeBatch(spec, 4));
+      if (i % 500 == 250) sender.Hold(true);  // the learner went silent a while
+      if (i % 500 == 400) sender.Hold(false);
+    }
+    produced = true;
+  });
+  while (!produced) sender.Pump();
+  producer.join();
+  EXPECT_TRUE(sender.Drain(Clock::now() + seconds(20)));
+  const SenderCounters c = sender.counters();
+  EXPECT_EQ(c.transitions_sent, 4u * kBatches);
+  EXPECT_EQ(c.transitions_queued, 0u);
+  EXPECT_EQ(c.transitions_dropped, 0u);
+  EXPECT_TRUE(in.value()->WaitUntil(
+      [](const IngestCounters& c) { return c.transitions >= 4u * kBatches; }, seconds(20)));
+  EXPECT_EQ(in.value()->counters().transitions, 4u * kBatches);
+  EXPECT_EQ(in.value()->counters().gaps, 0u);
+  EXPECT_EQ(in.value()->counters().total_rejected(), 0u);
 }
 
 }  // namespace
