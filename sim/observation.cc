@@ -110,8 +110,14 @@ float* ObservationWriter::WriteObstacleSlots(const WorldState& w, Vec2 p, float*
   for (int a = 0; a < m; ++a) {
     if (a < n) {
       const Obstacle& ob = w.obstacles[index[a]];
-      *o++ = ob.pos.x - p.x;
-      *o++ = ob.pos.y - p.y;
+      Vec2 r = ob.pos - p;
+      if (cfg_.obstacle_rim) {
+        // key[a] is the clearance (centre distance minus radius).
+        const float d = key[a] + ob.radius;
+        r = key[a] > 0 && d > 0 ? (key[a] / d) * r : Vec2{};
+      }
+      *o++ = r.x;
+      *o++ = r.y;
       *o++ = ob.radius;
       *o++ = ob.vel.x;
       *o++ = ob.vel.y;

@@ -13,7 +13,8 @@ namespace flotilla::sim {
 //   [4,6)  matched target, relative x, y
 //   then K-1 other targets, relative x, y each, nearest first
 //   then M obstacle slots (M = observed_obstacles), nearest surface first, 6 each:
-//          relative x, y, radius, vx, vy, mask (1 = slot filled; empty slots are all 0)
+//          relative x, y, radius, vx, vy, mask (1 = slot filled; empty slots are all 0);
+//          obstacle_offset: RIM, x, y to the nearest rim point (0 on or inside the rim)
 //   then K-1 other USVs, nearest first, 5 each:
 //          relative x, y, relative vx, vy, mask (1 = within communication distance rho_c)
 //   dim = 6 + 2(K-1) + 6M + 5(K-1)

@@ -78,6 +78,7 @@ ScenarioConfig FromProto(const proto::Scenario& p) {
   c.reassign_margin = p.reassign_margin();
   c.wall_features = p.own_position() == proto::Scenario::WALLS;
   c.wall_range = p.wall_range();
+  c.obstacle_rim = p.obstacle_offset() == proto::Scenario::RIM;
   for (const proto::StaticObstacle& o : p.static_obstacles()) {
     const float radius = o.has_radius() ? o.radius() : c.obstacle_size;
     // Drawn centres are placed every episode (Env::PlaceStaticObstacles).
@@ -349,11 +350,12 @@ Result<ScenarioConfig> ValidateMix(const proto::Scenario& p, const TextProtoFile
                       n == proto::Scenario::kReassignMarginFieldNumber ||
                       n == proto::Scenario::kOwnPositionFieldNumber ||
                       n == proto::Scenario::kWallRangeFieldNumber ||
+                      n == proto::Scenario::kObstacleOffsetFieldNumber ||
                       n == proto::Scenario::kMixScenarioFilesFieldNumber,
                   f->name(),
                   "a mix takes its world from its members: it may set only name, observation, "
                   "observed_neighbours, observed_obstacles, agent_slots, canonical_frame, "
-                  "reassign_margin, own_position, wall_range and reward");
+                  "reassign_margin, own_position, wall_range, obstacle_offset and reward");
   }
   if (!check.ok()) return Status::BadInput(check.error());
   // What every member takes from the mix: each field the mix sets but its own (name, agent_slots,

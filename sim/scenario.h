@@ -83,6 +83,7 @@ struct ScenarioConfig {
   float reassign_margin = 0;     // m: keep the matching unless another is this much shorter
   bool wall_features = false;    // SLOTS features 1-2: nearness to the walls, not the position
   float wall_range = 0;          // m: where wall_features start to rise from 0
+  bool obstacle_rim = false;     // obstacle slots: offset to the nearest rim point, not the centre
   std::string text;  // the parsed file in canonical text format (checkpoints compare it)
   // A mixed fleet (mix_scenario_files): the members, each resolved with the mix's observation
   // settings and padded to the largest K. The fields above are then member 0's (name and

@@ -53,6 +53,30 @@ TEST(ObservationTest, LocalRowHoldsRelativeEntitiesNearestFirst) {
   EXPECT_EQ(o, env.obs_dim());
 }
 
+// obstacle_offset: RIM points at the nearest rim point: its length is the clearance, so two
+// obstacles of different sizes with the same clearance read alike but for the radius.
+TEST(ObservationTest, RimOffsetsPointAtTheNearestRimPoint) {
+  ScenarioConfig cfg = testing::SimpleScenario(3);
+  cfg.targets = {{-0.6f, 0.5f}, {0.0f, 0.5f}, {0.6f, 0.5f}};
+  cfg.target_size = 0.2f;
+  // #0 with clearance 0.4 (centre 0.5 away along x), #1 0.3 + 0.05 away along -y: clearance 0.3.
+  cfg.static_obstacles = {{{0.5f, 0.0f}, 0.1f}, {{0.0f, -0.35f}, 0.05f}};
+  cfg.observed_obstacles = 2;
+  cfg.obstacle_rim = true;
+  Env env(cfg, 1, 0);
+  std::vector<float> obs(3 * env.obs_dim());
+  env.ResetTo({{0.0f, 0.0f}, {0.3f, 0.9f}, {-0.9f, 0.9f}}, {}, obs.data());
+  const float* slots = obs.data() + 6 + 2 * 2;  // USV 0 at the origin
+  const float expect[] = {0, -0.3f, 0.05f, 0, 0, 1, 0.4f, 0, 0.1f, 0, 0, 1};
+  for (int a = 0; a < 12; ++a) EXPECT_NEAR(slots[a], expect[a], 1e-6f) << "at " << a;
+
+  // On a rim (clearance 0) the offset is the zero vector; the slot stays filled.
+  env.ResetTo({{0.4f, 0.0f}, {0.3f, 0.9f}, {-0.9f, 0.9f}}, {}, obs.data());
+  EXPECT_NEAR(slots[0], 0.0f, 1e-6f);
+  EXPECT_NEAR(slots[1], 0.0f, 1e-6f);
+  EXPECT_FLOAT_EQ(slots[5], 1.0f);
+}
+
 TEST(ObservationTest, PaperRowIsPositionAndThreeDistances) {
   ScenarioConfig cfg = testing::SimpleScenario(2);
   cfg.targets = {{-0.3f, 0.5f}, {0.3f, 0.5f}};

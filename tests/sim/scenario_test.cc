@@ -52,8 +52,8 @@ TEST(ScenarioTest, DefaultsAreThePapersValues) {
 // and targets loads to the same values in every other field. Both come from scenario.proto
 // (FromProto); the field counts make a new field fail here until it is added to both.
 TEST(ScenarioTest, DefaultScenarioIsAFileThatSetsNothingElse) {
-  // 43 with base_file, which the file reader merges away (common/textproto.h).
-  EXPECT_EQ(proto::Scenario::descriptor()->field_count(), 43)
+  // 44 with base_file, which the file reader merges away (common/textproto.h).
+  EXPECT_EQ(proto::Scenario::descriptor()->field_count(), 44)
       << "a new scenario field: read it in FromProto (sim/scenario.cc) and compare it here";
   EXPECT_EQ(proto::Reward::descriptor()->field_count(), 7);
   Result<ScenarioConfig> r = ScenarioFromText(kValid, "s.textproto");
@@ -85,6 +85,7 @@ TEST(ScenarioTest, DefaultScenarioIsAFileThatSetsNothingElse) {
   EXPECT_EQ(d.min_obstacle_radius, f.min_obstacle_radius);
   EXPECT_EQ(d.wall_features, f.wall_features);
   EXPECT_EQ(d.wall_range, f.wall_range);
+  EXPECT_EQ(d.obstacle_rim, f.obstacle_rim);
   EXPECT_EQ(d.start_region.set, f.start_region.set);
   EXPECT_EQ(d.target_region.set, f.target_region.set);
   EXPECT_EQ(d.obstacle_region.set, f.obstacle_region.set);
@@ -312,6 +313,16 @@ TEST(ScenarioTest, AMixPassesItsWallFeaturesOnAndTheyNeedTheSlotsObservation) {
             std::string::npos);
   EXPECT_NE(ErrorOf(std::string(kValid) + "observation: SLOTS\nwall_range: 0\n")
                 .find("wall_range: must be a finite number > 0"),
+            std::string::npos);
+}
+
+TEST(ScenarioTest, AMixPassesItsObstacleOffsetOn) {
+  Result<ScenarioConfig> mix =
+      Mix("obstacle_offset: RIM\nmix_scenario_files: \"../paper_2usv.textproto\"\n"
+          "mix_scenario_files: \"../paper_2usv.textproto\"\n");
+  ASSERT_TRUE(mix.ok()) << mix.status().message();
+  for (int m = 0; m < 2; ++m) EXPECT_TRUE(mix.value().Member(m).obstacle_rim);
+  EXPECT_NE(ErrorOf(std::string(kValid) + "obstacle_offset: EDGE\n").find("obstacle_offset"),
             std::string::npos);
 }
 
