@@ -188,7 +188,24 @@ void Actor::Run(const std::atomic<bool>& stop) {
     pace_start = from;
     pace_steps = rollout_->env_steps();
   };
-  std::thread network([this] { NetworkLoop(); });
+  // Joined before the final flush, and on every way out of this scope, an exception included.
+  struct NetworkThread {
+    explicit NetworkThread(Actor* a) : actor(a), thread([a] { a->NetworkLoop(); }) {}
+    NetworkThread(const NetworkThread&) = delete;
+    NetworkThread& operator=(const NetworkThread&) = delete;
+    ~NetworkThread() {
+      {
+        std::lock_guard<std::mutex> lock(actor->network_mu_);
+        actor->network_done_ = true;
+      }
+      actor->network_cv_.notify_one();
+      thread.join();
+    }
+    Actor* actor;
+    std::thread thread;
+  };
+  std::optional<NetworkThread> network;
+  network.emplace(this);
   while (!stop) {
     if (const auto now = Clock::now(); now - last_poll >= std::chrono::milliseconds(20)) {
       const bool was_throttled = throttled_;
@@ -239,12 +256,7 @@ void Actor::Run(const std::atomic<bool>& stop) {
       last_status = now;
     }
   }
-  {
-    std::lock_guard<std::mutex> lock(network_mu_);
-    network_done_ = true;
-  }
-  network_cv_.notify_one();
-  network.join();
+  network.reset();
   rollout_->Flush();
   sender_->Drain(Clock::now() + std::chrono::seconds(2));
   PublishStatus(true, rates(Clock::now()), /*network_running=*/false);
