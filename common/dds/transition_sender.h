@@ -38,8 +38,8 @@ class TransitionSender {
   // has passed).
   void Pump();
   // While held, Pump writes nothing: a learner that is cut off stays matched until its lease
-  // ends, and writes to it would fill the writer's cache and then block the env loop on every
-  // batch. Held batches wait in the FIFO, within the memory cap.
+  // ends, and writes to it would fill the writer's cache and then block the writing thread
+  // on every batch. Held batches wait in the FIFO, within the memory cap.
   void Hold(bool hold) { held_ = hold; }
   // The learner (LearnerStatus.acks) holds every batch numbered below next_sequence.
   void Acknowledge(uint64_t next_sequence);
