@@ -58,7 +58,7 @@ Result<std::unique_ptr<Actor>> Actor::Create(const dds::Domain& domain,
   return a;
 }
 
-void Actor::PublishStatus(bool stopping, const Rates& rates, bool network_running) {
+void Actor::PublishStatus(bool stopping, const Rates& rates) {
   flotilla_msg_ActorStatus st;
   std::memset(&st, 0, sizeof(st));
   st.run = const_cast<char*>(options_.run.c_str());
@@ -93,14 +93,13 @@ void Actor::PublishStatus(bool stopping, const Rates& rates, bool network_runnin
   st.throttled = throttled_;
   st.learner_pace = learner_pace_;
   if (on_status_) on_status_(st);
-  if (!network_running) {
+  if (stopping) {
     if (!learner_silent_) status_->Publish(st);
     return;
   }
   {
     std::lock_guard<std::mutex> lock(network_mu_);
     pending_status_ = st;
-    status_pending_ = true;
     network_work_ = true;
   }
   network_cv_.notify_one();
@@ -124,8 +123,7 @@ void Actor::NetworkLoop() {
       network_cv_.wait_for(lock, kPoll, [this] { return network_work_ || network_done_; });
       if (network_done_) return;
       network_work_ = false;
-      if (status_pending_) status = pending_status_;
-      status_pending_ = false;
+      status.swap(pending_status_);
     }
     const bool silent = learner_status_->WentSilent(std::chrono::steady_clock::now());
     if (learner_silent_ && !silent) rewind_pending_ = true;
@@ -252,14 +250,14 @@ void Actor::Run(const std::atomic<bool>& stop) {
     }
     const auto now = Clock::now();
     if (now - last_status >= period) {
-      PublishStatus(false, rates(now), /*network_running=*/true);
+      PublishStatus(false, rates(now));
       last_status = now;
     }
   }
   network.reset();
   rollout_->Flush();
   sender_->Drain(Clock::now() + std::chrono::seconds(2));
-  PublishStatus(true, rates(Clock::now()), /*network_running=*/false);
+  PublishStatus(true, rates(Clock::now()));
 }
 
 }  // namespace flotilla::actor

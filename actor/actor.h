@@ -6,6 +6,7 @@
 #include <functional>
 #include <memory>
 #include <mutex>
+#include <optional>
 #include <string>
 
 #include "actor/rollout.h"
@@ -60,9 +61,9 @@ class Actor {
   struct Rates {
     double steps_per_s = 0, steps_per_s_avg = 0, throttled = 0, throttled_avg = 0;
   };
-  // Prints the status now and hands it to the network thread for DDS (or, with the thread
-  // stopped, publishes it itself).
-  void PublishStatus(bool stopping, const Rates& rates, bool network_running);
+  // Prints the status now and hands it to the network thread for DDS; the final one
+  // (`stopping`, the thread joined) it publishes itself.
+  void PublishStatus(bool stopping, const Rates& rates);
   // The network thread: holds the batches while the learner is silent, follows its
   // acknowledgements, writes what waits and the newest status, until `done`.
   void NetworkLoop();
@@ -86,14 +87,13 @@ class Actor {
   OnStatus on_status_;
   std::mutex network_mu_;
   std::condition_variable network_cv_;
-  bool network_done_ = false;                  // guarded by network_mu_
-  bool network_work_ = false;                  // guarded by network_mu_
-  bool status_pending_ = false;                // guarded by network_mu_
-  flotilla_msg_ActorStatus pending_status_{};  // guarded by network_mu_
+  bool network_done_ = false;                               // guarded by network_mu_
+  bool network_work_ = false;                               // guarded by network_mu_
+  std::optional<flotilla_msg_ActorStatus> pending_status_;  // guarded by network_mu_
   bool waiting_said_ = false;
   uint64_t learner_incarnation_ = 0;  // of the policy in use
-  uint64_t acked_by_ = 0;  // network thread only  // the learner incarnation whose acknowledgements
-                           // the sender follows
+  // Network thread only: the learner incarnation whose acknowledgements the sender follows.
+  uint64_t acked_by_ = 0;
   // The learner was heard again after a silence: what it missed meanwhile (its lease may have
   // ended and DDS then drops the undelivered writes) is written again.
   bool rewind_pending_ = false;

@@ -31,23 +31,43 @@ OwnedBatch MakeBatch(const EnvSpec& s, uint32_t count) {
   return b;
 }
 
-TEST(TransitionSenderTest, HeldBatchesStayQueuedAndAllArriveOnceReleased) {
-  auto d = Domain::Open(testing::TestDomain());
-  ASSERT_TRUE(d.ok()) << d.status().message();
-  const std::string run = testing::UniqueRun("sender");
-  const EnvSpec spec{2, 8, 2};
-  auto in =
-      TransitionIngest::Start(d.value(), run, spec, [](const flotilla_msg_TransitionBatch&) {});
-  ASSERT_TRUE(in.ok()) << in.status().message();
-  auto s = TransitionSender::Create(d.value(), run, 1, spec, 100, 1 << 20);
-  ASSERT_TRUE(s.ok()) << s.status().message();
-  TransitionSender& sender = *s.value();
-  const auto deadline = Clock::now() + seconds(10);
-  while (!sender.learner_matched() && Clock::now() < deadline) std::this_thread::yield();
-  ASSERT_TRUE(sender.learner_matched());
+// A real ingest on the loopback domain, and a sender matched to it.
+class TransitionSenderTest : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    auto d = Domain::Open(testing::TestDomain());
+    ASSERT_TRUE(d.ok()) << d.status().message();
+    domain_ = std::move(d).value();
+    auto in =
+        TransitionIngest::Start(domain_, run_, spec_, [](const flotilla_msg_TransitionBatch&) {});
+    ASSERT_TRUE(in.ok()) << in.status().message();
+    ingest_ = std::move(in).value();
+  }
+  // Null (and a failure recorded) if it cannot be made or does not match within 10 s.
+  std::unique_ptr<TransitionSender> Connect(size_t cap, uint64_t incarnation = 0,
+                                            bool retain = false) {
+    auto s = TransitionSender::Create(domain_, run_, 1, spec_, 100, cap, incarnation, retain);
+    EXPECT_TRUE(s.ok()) << s.status().message();
+    if (!s.ok()) return nullptr;
+    const auto deadline = Clock::now() + seconds(10);
+    while (!s.value()->learner_matched() && Clock::now() < deadline) std::this_thread::yield();
+    EXPECT_TRUE(s.value()->learner_matched());
+    return s.value()->learner_matched() ? std::move(s).value() : nullptr;
+  }
+
+  const std::string run_ = testing::UniqueRun("sender");
+  const EnvSpec spec_{2, 8, 2};
+  Domain domain_;
+  std::unique_ptr<TransitionIngest> ingest_;
+};
+
+TEST_F(TransitionSenderTest, HeldBatchesStayQueuedAndAllArriveOnceReleased) {
+  auto s = Connect(1 << 20);
+  ASSERT_TRUE(s);
+  TransitionSender& sender = *s;
 
   sender.Hold(true);
-  for (int i = 0; i < 5; ++i) sender.Enqueue(MakeBatch(spec, 16));
+  for (int i = 0; i < 5; ++i) sender.Enqueue(MakeBatch(spec_, 16));
   sender.Pump();
   EXPECT_EQ(sender.counters().transitions_queued, 80u);
   EXPECT_EQ(sender.counters().transitions_sent, 0u);
@@ -56,35 +76,25 @@ TEST(TransitionSenderTest, HeldBatchesStayQueuedAndAllArriveOnceReleased) {
   sender.Pump();
   EXPECT_EQ(sender.counters().transitions_queued, 0u);
   EXPECT_EQ(sender.counters().transitions_sent, 80u);
-  EXPECT_TRUE(in.value()->WaitUntil([](const IngestCounters& c) { return c.transitions >= 80; },
-                                    std::chrono::seconds(10)));
-  EXPECT_EQ(in.value()->counters().transitions, 80u);
-  EXPECT_EQ(in.value()->counters().total_rejected(), 0u);
-  EXPECT_EQ(in.value()->counters().gaps, 0u);
+  EXPECT_TRUE(ingest_->WaitUntil([](const IngestCounters& c) { return c.transitions >= 80; },
+                                 std::chrono::seconds(10)));
+  EXPECT_EQ(ingest_->counters().transitions, 80u);
+  EXPECT_EQ(ingest_->counters().total_rejected(), 0u);
+  EXPECT_EQ(ingest_->counters().gaps, 0u);
 }
 
 // The actor enqueues from its env loop while its network thread pumps: every batch arrives
 // once, in sequence, whatever the interleaving.
-TEST(TransitionSenderTest, BatchesEnqueuedWhileAnotherThreadPumpsAllArriveInOrder) {
-  auto d = Domain::Open(testing::TestDomain());
-  ASSERT_TRUE(d.ok()) << d.status().message();
-  const std::string run = testing::UniqueRun("sender_threads");
-  const EnvSpec spec{2, 8, 2};
-  auto in =
-      TransitionIngest::Start(d.value(), run, spec, [](const flotilla_msg_TransitionBatch&) {});
-  ASSERT_TRUE(in.ok()) << in.status().message();
-  auto s = TransitionSender::Create(d.value(), run, 1, spec, 100, 64 << 20, 7, /*retain=*/true);
-  ASSERT_TRUE(s.ok()) << s.status().message();
-  TransitionSender& sender = *s.value();
-  const auto deadline = Clock::now() + seconds(10);
-  while (!sender.learner_matched() && Clock::now() < deadline) std::this_thread::yield();
-  ASSERT_TRUE(sender.learner_matched());
+TEST_F(TransitionSenderTest, BatchesEnqueuedWhileAnotherThreadPumpsAllArriveInOrder) {
+  auto s = Connect(64 << 20, 7, /*retain=*/true);
+  ASSERT_TRUE(s);
+  TransitionSender& sender = *s;
 
   constexpr int kBatches = 2000;
   std::atomic<bool> produced{false};
   std::thread producer([&] {
     for (int i = 0; i < kBatches; ++i) {
-      sender.Enqueue(MakeBatch(spec, 4));
+      sender.Enqueue(MakeBatch(spec_, 4));
       if (i % 500 == 250) sender.Hold(true);  // the learner went silent a while
       if (i % 500 == 400) sender.Hold(false);
     }
@@ -97,11 +107,11 @@ TEST(TransitionSenderTest, BatchesEnqueuedWhileAnotherThreadPumpsAllArriveInOrde
   EXPECT_EQ(c.transitions_sent, 4u * kBatches);
   EXPECT_EQ(c.transitions_queued, 0u);
   EXPECT_EQ(c.transitions_dropped, 0u);
-  EXPECT_TRUE(in.value()->WaitUntil(
+  EXPECT_TRUE(ingest_->WaitUntil(
       [](const IngestCounters& c) { return c.transitions >= 4u * kBatches; }, seconds(20)));
-  EXPECT_EQ(in.value()->counters().transitions, 4u * kBatches);
-  EXPECT_EQ(in.value()->counters().gaps, 0u);
-  EXPECT_EQ(in.value()->counters().total_rejected(), 0u);
+  EXPECT_EQ(ingest_->counters().transitions, 4u * kBatches);
+  EXPECT_EQ(ingest_->counters().gaps, 0u);
+  EXPECT_EQ(ingest_->counters().total_rejected(), 0u);
 }
 
 }  // namespace
