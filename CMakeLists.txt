@@ -32,6 +32,8 @@ find_package(benchmark REQUIRED)
 find_package(Threads REQUIRED)
 find_package(PkgConfig REQUIRED)
 pkg_check_modules(CAIRO REQUIRED IMPORTED_TARGET cairo)
+# libxsmm's JIT kernels for the learner's narrow matrix products (learner/small_gemm.cc).
+pkg_check_modules(XSMM REQUIRED IMPORTED_TARGET libxsmm)
 find_package(nlohmann_json 3.10 REQUIRED)
 find_package(OpenSSL REQUIRED)  # DDS Security material checks (common/dds/security.cc)
 find_package(spdlog REQUIRED)

@@ -42,6 +42,7 @@ PACKAGES=(
   cyclonedds-dev cyclonedds-tools
   libeigen3-dev
   libtorch-dev libopenblas0-pthread libblas-dev
+  libxsmm-dev  # JIT kernels for the learner's narrow matrix products
   libgloo-dev  # the headers of c10d's Gloo process group (data-parallel learners)
   libprotobuf-dev protobuf-compiler
   libcli11-dev

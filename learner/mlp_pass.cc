@@ -1,22 +1,13 @@
 #include "learner/mlp_pass.h"
 
-#include <cblas.h>
-
 #include <algorithm>
 #include <cmath>
 #include <utility>
 
+#include "learner/small_gemm.h"
+
 namespace flotilla::learner {
 namespace {
-
-// C [m][n] = A [m][k] . B [k][n] (either given transposed) + beta C, all row-major.
-void Gemm(bool trans_a, bool trans_b, int64_t m, int64_t n, int64_t k, const float* a, int64_t lda,
-          const float* b, int64_t ldb, float beta, float* c, int64_t ldc) {
-  cblas_sgemm(CblasRowMajor, trans_a ? CblasTrans : CblasNoTrans,
-              trans_b ? CblasTrans : CblasNoTrans, static_cast<int>(m), static_cast<int>(n),
-              static_cast<int>(k), 1.0f, a, static_cast<int>(lda), b, static_cast<int>(ldb), beta,
-              c, static_cast<int>(ldc));
-}
 
 // The element-wise loops, compiled for the widest vector unit the machine has (they are a
 // tenth of an update; the default build targets SSE2 only). Not under the sanitizers: the
@@ -88,23 +79,38 @@ const float* MlpPass::Forward(const float* params, const AgentRows& x,
       const float* bias = p + layout_.bias_offset[li];
       float* y = Act(li, k);
       const float* input = l == 0 ? x.Row(k, 0) : Act(li - 1, k);
-      Gemm(false, false, n_, out, in, input, l == 0 ? x.ld : in, w, out, 0.0f, y, out);
-      if (l == 0 && extra != nullptr) {
-        const int64_t off = extra->offset[static_cast<size_t>(k)];
-        Gemm(false, false, n_, out, extra->cols, extra->rows.Row(k, 0), extra->rows.ld,
-             w + off * out, out, 1.0f, y, out);
-      }
-      if (l + 1 < layers) {
-        AddBiasRelu(y, bias, n_, out);
-      } else {
-        AddBias(y, bias, n_, out);
-        if (tanh_output_) {
-          for (int64_t i = 0; i < n_ * out; ++i) y[i] = std::tanh(y[i]);
+      // The bias and activation on each block of rows the product has just written.
+      auto activate = [&](int64_t r0, int64_t rows) {
+        float* t = y + r0 * out;
+        if (l + 1 < layers) {
+          AddBiasRelu(t, bias, rows, out);
+        } else {
+          AddBias(t, bias, rows, out);
+          if (tanh_output_) {
+            for (int64_t i = 0; i < rows * out; ++i) t[i] = std::tanh(t[i]);
+          }
         }
+      };
+      const RowsDone done(activate);
+      const bool add_extra = l == 0 && extra != nullptr;
+      SmallGemm(false, false, n_, out, in, input, l == 0 ? x.ld : in, w, out, 0.0f, y, out,
+                add_extra ? nullptr : &done);
+      if (add_extra) {
+        const int64_t off = extra->offset[static_cast<size_t>(k)];
+        SmallGemm(false, false, n_, out, extra->cols, extra->rows.Row(k, 0), extra->rows.ld,
+                  w + off * out, out, 1.0f, y, out, &done);
       }
     }
   }
   return output();
+}
+
+const float* MlpPass::Transposed(const float* w, int64_t rows, int64_t cols) {
+  wt_.resize(static_cast<size_t>(rows * cols));
+  for (int64_t i = 0; i < rows; ++i) {
+    for (int64_t j = 0; j < cols; ++j) wt_[static_cast<size_t>(j * rows + i)] = w[i * cols + j];
+  }
+  return wt_.data();
 }
 
 void MlpPass::Backward(const float* params, const AgentRows& x, float* grad_out, float* param_grads,
@@ -119,6 +125,9 @@ void MlpPass::Backward(const float* params, const AgentRows& x, float* grad_out,
       const float* y = Act(static_cast<size_t>(layers - 1), k);
       for (int64_t i = 0; i < n_ * last_out; ++i) g[i] *= 1.0f - y[i] * y[i];
     }
+    // The bias gradient of the layer below is summed as its g is written (the last layer's
+    // g is the caller's).
+    bool bias_summed = false;
     for (int64_t l = layers - 1; l >= 0; --l) {
       const size_t li = static_cast<size_t>(l);
       const int64_t in = layout_.in(l), out = layout_.out(l);
@@ -126,27 +135,37 @@ void MlpPass::Backward(const float* params, const AgentRows& x, float* grad_out,
       if (gp != nullptr) {
         const float* input = l == 0 ? x.Row(k, 0) : Act(li - 1, k);
         const int64_t ld = l == 0 ? x.ld : in;
-        Gemm(true, false, in, out, n_, input, ld, g, out, 1.0f, gp + layout_.weight_offset[li],
-             out);
-        ColumnSums(g, n_, out, gp + layout_.bias_offset[li]);
+        SmallGemm(true, false, in, out, n_, input, ld, g, out, 1.0f, gp + layout_.weight_offset[li],
+                  out);
+        if (!bias_summed) ColumnSums(g, n_, out, gp + layout_.bias_offset[li]);
         if (extra != nullptr && l == 0) {
           const int64_t off = extra->offset[static_cast<size_t>(k)];
-          Gemm(true, false, extra->cols, out, n_, extra->rows.Row(k, 0), extra->rows.ld, g, out,
-               1.0f, gp + layout_.weight_offset[li] + off * out, out);
+          SmallGemm(true, false, extra->cols, out, n_, extra->rows.Row(k, 0), extra->rows.ld, g,
+                    out, 1.0f, gp + layout_.weight_offset[li] + off * out, out);
         }
       }
       if (l == 0) {
         if (extra != nullptr && extra_grad != nullptr) {
           const int64_t off = extra->offset[static_cast<size_t>(k)];
-          Gemm(false, true, n_, extra->cols, out, g, out, w + off * out, out, 0.0f,
-               extra_grad + k * n_ * extra->cols, extra->cols);
+          SmallGemm(false, false, n_, extra->cols, out, g, out,
+                    Transposed(w + off * out, extra->cols, out), extra->cols, 0.0f,
+                    extra_grad + k * n_ * extra->cols, extra->cols);
         }
         break;
       }
-      // dL/d(input) = g . W^T, through the ReLU of the layer below.
+      // dL/d(input) = g . W^T, through the ReLU of the layer below, block by block as the
+      // product writes it, with the layer below's bias gradient.
       float* below = Grad(li - 1, k);
-      Gemm(false, true, n_, in, out, g, out, w, out, 0.0f, below, in);
-      ReluBackward(Act(li - 1, k), below, n_ * in);
+      const float* below_act = Act(li - 1, k);
+      float* below_bias_grad = gp != nullptr ? gp + layout_.bias_offset[li - 1] : nullptr;
+      auto through_relu = [&](int64_t r0, int64_t rows) {
+        ReluBackward(below_act + r0 * in, below + r0 * in, rows * in);
+        if (below_bias_grad != nullptr) ColumnSums(below + r0 * in, rows, in, below_bias_grad);
+      };
+      const RowsDone done(through_relu);
+      SmallGemm(false, false, n_, in, out, g, out, Transposed(w, in, out), in, 0.0f, below, in,
+                &done);
+      bias_summed = true;
       g = below;
     }
   }

@@ -30,8 +30,10 @@ struct AgentRows {
 };
 
 // A forward and backward pass of K stacked MLPs (ReLU between layers, optional tanh at the
-// end) over n rows, written out by hand: one GEMM per layer and agent into buffers kept
-// from pass to pass, the bias and activation in one loop, and no autograd graph. It
+// end) over n rows, written out by hand: one GEMM per layer and agent (SmallGemm) into
+// buffers kept from pass to pass, the bias and activation (backwards: the ReLU's gradient
+// and the bias gradient) on each block of rows as soon as the product has written it, and no
+// autograd graph. It
 // replaces torch's autograd in the MADDPG update, where per-op overhead, allocations and
 // copies took about as long as the matrix products. Data path: Forward(params, x) keeps
 // every layer's activations [K][n][width]; Backward(params, x, dL/dout) walks them back,
@@ -65,12 +67,16 @@ class MlpPass {
  private:
   float* Act(size_t l, int64_t k) { return act_[l].data() + k * n_ * layout_.out(l); }
   float* Grad(size_t l, int64_t k) { return grad_[l].data() + k * n_ * layout_.out(l); }
+  // w [rows][cols] (row-major, packed) transposed into wt_: the products with W^T then take
+  // the kernels, which have no transposed-weights form.
+  const float* Transposed(const float* w, int64_t rows, int64_t cols);
 
   MlpLayout layout_;
   int64_t k_, n_;
   bool tanh_output_;
   std::vector<std::vector<float>> act_;   // per layer: [K][n][out(l)], after activation
   std::vector<std::vector<float>> grad_;  // per layer but the last: dL/d(pre-activation)
+  std::vector<float> wt_;
 };
 
 }  // namespace flotilla::learner

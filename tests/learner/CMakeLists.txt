@@ -4,6 +4,7 @@ flotilla_test(learner_test
           replay_table_test.cc checkpoint_test.cc training_loop_test.cc progress_test.cc
           evaluator_test.cc episode_assembler_test.cc reinforce_trainer_test.cc
           ingest_journal_test.cc mlp_pass_test.cc shared_maddpg_trainer_test.cc set_actor_test.cc
+          small_gemm_test.cc
   LIBS flotilla_learner flotilla_test_support)
 # Two real processes (the test and a forked peer) in one Gloo group on loopback.
 flotilla_test(learner_group_test

@@ -1,7 +1,7 @@
-#include <cblas.h>
 #include <signal.h>
 #include <stdlib.h>
 
+#include <algorithm>
 #include <atomic>
 #include <cerrno>
 #include <chrono>
@@ -26,6 +26,7 @@
 #include "learner/learner_group.h"
 #include "learner/maddpg_trainer.h"
 #include "learner/shared_maddpg_trainer.h"
+#include "learner/small_gemm.h"
 #include "learner/vote_carrier.h"
 #include "tools/cli/commands.h"
 #include "tools/netns/netns_hosts.h"
@@ -176,8 +177,11 @@ double UpdateFlops(const BenchLearnerFlags& f, const TrainerSettings& c) {
 }
 
 // GFLOP/s of `threads` threads each multiplying [rows x 64] by [64 x 64] (the update's
-// typical layer at its rows per worker) at once: what the GEMMs of an update can reach here.
-double GemmLimitGflops(int threads, int64_t rows, double seconds) {
+// typical layer at its rows per worker) at once with `gemm` (OpenBLAS, or the libxsmm kernels
+// the update uses): what the GEMMs of an update can reach here.
+using GemmFn = void (*)(bool, bool, int64_t, int64_t, int64_t, const float*, int64_t, const float*,
+                        int64_t, float, float*, int64_t);
+double GemmLimitGflops(GemmFn gemm, int threads, int64_t rows, double seconds) {
   const int64_t n = 64;
   std::atomic<int64_t> products{0};
   auto work = [&] {
@@ -187,9 +191,7 @@ double GemmLimitGflops(int threads, int64_t rows, double seconds) {
     int64_t done = 0;
     while (std::chrono::steady_clock::now() < end) {
       for (int i = 0; i < 16; ++i) {
-        cblas_sgemm(CblasRowMajor, CblasNoTrans, CblasNoTrans, static_cast<int>(rows),
-                    static_cast<int>(n), static_cast<int>(n), 1.0f, a.data(), static_cast<int>(n),
-                    b.data(), static_cast<int>(n), 0.0f, out.data(), static_cast<int>(n));
+        gemm(false, false, rows, n, n, a.data(), n, b.data(), n, 0.0f, out.data(), n);
       }
       done += 16;
     }
@@ -391,7 +393,15 @@ int RunBenchLearner(const BenchLearnerFlags& f) {
   }
   const double gflops = rate * UpdateFlops(f, c) / 1e9;
   const int64_t rows_per_worker = c.batch_size / std::max(1, c.threads);
-  const double limit_gflops = GemmLimitGflops(c.threads, rows_per_worker, 1.0);
+  // The limit is the faster of the two libraries on that product, so that a faster kernel
+  // raises the bar it is measured against.
+  const double blas_gflops = GemmLimitGflops(&learner::BlasGemm, c.threads, rows_per_worker, 1.0);
+  const double jit_gflops = GemmLimitGflops(
+      [](bool ta, bool tb, int64_t m, int64_t n, int64_t k, const float* a, int64_t lda,
+         const float* b, int64_t ldb, float beta, float* out,
+         int64_t ldc) { learner::SmallGemm(ta, tb, m, n, k, a, lda, b, ldb, beta, out, ldc); },
+      c.threads, rows_per_worker, 1.0);
+  const double limit_gflops = std::max(blas_gflops, jit_gflops);
   const double limit_rate = limit_gflops * 1e9 / UpdateFlops(f, c);
   if (f.json) {
     const nlohmann::ordered_json j = {{"bench", "learner"},
@@ -406,14 +416,17 @@ int RunBenchLearner(const BenchLearnerFlags& f) {
                                       {"gflop_per_update", UpdateFlops(f, c) / 1e9},
                                       {"gflops", gflops},
                                       {"gemm_limit_gflops", limit_gflops},
+                                      {"gemm_blas_gflops", blas_gflops},
+                                      {"gemm_jit_gflops", jit_gflops},
                                       {"limit_updates_per_s", limit_rate}};
     std::cout << j.dump() << "\n";
   } else {
     std::printf(
         "MADDPG K=%d obs %d batch %d, %d thread(s) (OpenBLAS %d): %.1f updates/s, "
-        "%.3f GFLOP/update, %.1f GFLOP/s; GEMM limit %.1f GFLOP/s = %.0f updates/s (%.0f %%)\n",
+        "%.3f GFLOP/update, %.1f GFLOP/s; GEMM limit %.1f GFLOP/s (OpenBLAS %.1f, libxsmm "
+        "%.1f) = %.0f updates/s (%.0f %%)\n",
         f.agents, f.obs, c.batch_size, c.threads, blas, rate, UpdateFlops(f, c) / 1e9, gflops,
-        limit_gflops, limit_rate, 100.0 * rate / limit_rate);
+        limit_gflops, blas_gflops, jit_gflops, limit_rate, 100.0 * rate / limit_rate);
   }
   return 0;
 }
