@@ -1,7 +1,7 @@
 # The USV world: scenario, dynamics, assignment, rewards, observations, vectorised env,
 # classical controllers. Links the base of common/ only (no DDS, no LibTorch).
 add_library(flotilla_sim STATIC
-  apf_controller.cc assignment.cc comm_graph.cc controller.cc env.cc env_spec.cc evaluate.cc
+  apf.cc apf_controller.cc assignment.cc comm_graph.cc controller.cc env.cc env_spec.cc evaluate.cc
   observation.cc reward.cc scenario.cc trajectory.cc vec_env.cc)
 target_link_libraries(flotilla_sim PUBLIC flotilla_common flotilla_idl)
 target_compile_options(flotilla_sim PRIVATE ${FLOTILLA_WARNINGS})

@@ -1,29 +1,11 @@
 #pragma once
 
+#include "sim/apf.h"
 #include "sim/controller.h"
 
 namespace flotilla::sim {
 
-// Gains of the potential field (speeds in m/s, distances in m).
-struct ApfParams {
-  float cruise_speed = 0.6f;  // desired speed far from the target
-  float slow_radius = 0.25f;  // distance to the target over which the speed ramps down
-  // Obstacles and other USVs repel: the speed toward one is capped so the USV can still
-  // brake before the gap closes (gap measured to the critical area edge times this share).
-  float obstacle_margin = 0.6f;  // share of sigma kept clear around obstacles
-  float usv_margin = 1.0f;       // share of sigma kept clear between USVs
-  float brake_share = 0.3f;      // share of the maximum deceleration the cap relies on
-  float swirl = 0.5f;            // blocked speed turned sideways, toward the target's side
-  float push_out = 5.0f;         // m/s per m of intrusion into the kept-clear zone
-  float link_fraction = 0.8f;    // a nearest fleet-mate farther than this share of rho_c pulls
-  float link_gain = 1.5f;        // pull, m/s at rho_c
-};
-
-// Classical baseline: Hungarian assignment (the env's matching), attraction to the matched
-// target, repulsion from obstacles (with a tangential part to slide around them) and from
-// close USVs, and a pull back toward the nearest fleet-mate when that link nears rho_c.
-// The desired velocity is reached by a one-step inversion of the dynamics, clipped to the
-// action range.
+// Classical baseline (ApfActions) as a controller.
 class ApfController : public Controller {
  public:
   explicit ApfController(ApfParams params = ApfParams()) : p_(params) {}

@@ -4,6 +4,7 @@
 #include <cmath>
 
 #include "common/rng_streams.h"
+#include "sim/apf.h"
 #include "sim/fixed_count.h"
 #include "sim/reward.h"
 
@@ -26,7 +27,8 @@ Env::Env(const ScenarioConfig& cfg, uint64_t seed, uint64_t index)
       obs_(cfg),
       force_(cfg.num_usvs),
       cost_(static_cast<size_t>(cfg.num_usvs) * cfg.num_usvs),
-      matching_(cfg.num_usvs) {
+      matching_(cfg.num_usvs),
+      base_(cfg.residual_apf ? 2 * static_cast<size_t>(cfg.num_usvs) : 0) {
   const int k = cfg.num_usvs;
   world_.pos.resize(k);
   world_.vel.resize(k);
@@ -278,8 +280,15 @@ void Env::ResetTo(const std::vector<Vec2>& usv_pos, const std::vector<Vec2>& tar
 template <class N>
 void Env::ApplyForces(N fixed, const float* actions) {
   const int k = Count(fixed, cfg_.num_usvs);
+  // action_base: APF: the actions are corrections to APF's, planned on this step's world.
+  if (cfg_.residual_apf) ApfActions(cfg_, world_, frame_, ApfParams(), base_.data());
   for (int i = 0; i < k; ++i) {
-    const Vec2 a{Clip(actions[2 * i]), Clip(actions[2 * i + 1])};
+    Vec2 a{Clip(actions[2 * i]), Clip(actions[2 * i + 1])};
+    if (cfg_.residual_apf) {
+      a = Vec2{Clip(base_[2 * i]), Clip(base_[2 * i + 1])} + cfg_.residual_scale * a;
+      // Scaled (not clipped per axis) into the action box, as APF's own action is.
+      a = (1.0f / std::max({std::fabs(a.x), std::fabs(a.y), 1.0f})) * a;
+    }
     force_[i] = cfg_.force_scale * (cfg_.canonical_frame ? frame_.ToWorld(a) : a);
   }
   if (cfg_.contact_force <= 0.0f) return;

@@ -84,6 +84,7 @@ class Env {
   std::vector<Vec2> force_;
   std::vector<float> cost_;
   std::vector<int> matching_;  // reassign_margin: the shortest matching, before the margin
+  std::vector<float> base_;    // action_base: APF: APF's actions this step, K * 2
   StepInfo info_;
   EpisodeMetrics metrics_;
   SquareFrame frame_;

@@ -107,8 +107,10 @@ float* ObservationWriter::WriteObstacleSlots(const WorldState& w, Vec2 p, float*
     index[j] = j;
   }
   SortByKey(key, index, n);
+  // Sorted by clearance, so past the first obstacle out of range every other one is too.
+  const float range = cfg_.obstacle_range > 0 ? cfg_.obstacle_range : INFINITY;
   for (int a = 0; a < m; ++a) {
-    if (a < n) {
+    if (a < n && key[a] <= range) {
       const Obstacle& ob = w.obstacles[index[a]];
       Vec2 r = ob.pos - p;
       if (cfg_.obstacle_rim) {

@@ -79,6 +79,9 @@ ScenarioConfig FromProto(const proto::Scenario& p) {
   c.wall_features = p.own_position() == proto::Scenario::WALLS;
   c.wall_range = p.wall_range();
   c.obstacle_rim = p.obstacle_offset() == proto::Scenario::RIM;
+  c.residual_apf = p.action_base() == proto::Scenario::APF;
+  c.residual_scale = p.residual_scale();
+  c.obstacle_range = p.obstacle_range();
   for (const proto::StaticObstacle& o : p.static_obstacles()) {
     const float radius = o.has_radius() ? o.radius() : c.obstacle_size;
     // Drawn centres are placed every episode (Env::PlaceStaticObstacles).
@@ -209,6 +212,10 @@ Result<ScenarioConfig> Validate(const proto::Scenario& p, const TextProtoFile& w
                 "own_position",
                 "WALLS replaces features of the SLOTS observation: set observation: SLOTS");
   check.Positive(c.wall_range, "wall_range");
+  check.Require(!c.residual_apf || c.kind == ScenarioConfig::Kind::kUsvNavigation, "action_base",
+                "APF plans for the USV world only: set kind: USV_NAVIGATION or action_base: NONE");
+  check.Positive(c.residual_scale, "residual_scale");
+  check.NonNegative(c.obstacle_range, "obstacle_range");
   for (int i = 0; i < p.static_obstacles_size() && check.ok(); ++i) {
     const std::string field = "static_obstacles[" + std::to_string(i) + "]";
     const Circle& circle = c.static_obstacles[i];
@@ -351,11 +358,15 @@ Result<ScenarioConfig> ValidateMix(const proto::Scenario& p, const TextProtoFile
                       n == proto::Scenario::kOwnPositionFieldNumber ||
                       n == proto::Scenario::kWallRangeFieldNumber ||
                       n == proto::Scenario::kObstacleOffsetFieldNumber ||
+                      n == proto::Scenario::kActionBaseFieldNumber ||
+                      n == proto::Scenario::kResidualScaleFieldNumber ||
+                      n == proto::Scenario::kObstacleRangeFieldNumber ||
                       n == proto::Scenario::kMixScenarioFilesFieldNumber,
                   f->name(),
                   "a mix takes its world from its members: it may set only name, observation, "
                   "observed_neighbours, observed_obstacles, agent_slots, canonical_frame, "
-                  "reassign_margin, own_position, wall_range, obstacle_offset and reward");
+                  "reassign_margin, own_position, wall_range, obstacle_offset, action_base, "
+                  "residual_scale, obstacle_range and reward");
   }
   if (!check.ok()) return Status::BadInput(check.error());
   // What every member takes from the mix: each field the mix sets but its own (name, agent_slots,

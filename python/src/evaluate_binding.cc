@@ -47,6 +47,11 @@ py::dict Evaluate(const std::string& scenario_file, const py::object& controller
   if (py::isinstance<py::str>(controller)) {
     label = controller.cast<std::string>();
     if (label == "apf") {
+      if (cfg->residual_apf) {
+        throw py::value_error(scenario_file +
+                              ": action_base: APF adds APF's action to every action, so APF "
+                              "would act twice; evaluate 'apf' on the scenario without it");
+      }
       c = std::make_unique<sim::ApfController>();
     } else if (label == "random") {
       c = std::make_unique<sim::RandomController>(seed);

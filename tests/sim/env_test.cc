@@ -4,6 +4,7 @@
 
 #include <vector>
 
+#include "sim/apf_controller.h"
 #include "tests/sim/test_worlds.h"
 
 namespace flotilla::sim {
@@ -219,6 +220,41 @@ TEST(EnvTest, SoftContactPushesOverlappingUsvsApart) {
   EXPECT_LT(h.env.state().vel[0].x, -0.5f);
   EXPECT_GT(h.env.state().vel[1].x, 0.5f);
   EXPECT_FLOAT_EQ(h.env.state().vel[0].x, -h.env.state().vel[1].x);
+}
+
+// action_base: APF with zero corrections is APF: step for step the episode the APF controller
+// runs on the scenario without it (also in an episode's own frame); a correction changes it.
+TEST(EnvTest, ZeroCorrectionsOnTheApfBaseRunApfsEpisode) {
+  for (const char* name : {"paper_4usv.textproto", "any_fleet/side_8usv.textproto"}) {
+    const ScenarioConfig plain = testing::LoadDeployConfig(name).Member(0);
+    ScenarioConfig residual = plain;
+    residual.residual_apf = true;
+    residual.residual_scale = 0.5f;
+    Harness apf_run(plain, 5), zero_run(residual, 5), pushed_run(residual, 5);
+    apf_run.env.Reset(apf_run.obs.data());
+    zero_run.env.Reset(zero_run.obs.data());
+    pushed_run.env.Reset(pushed_run.obs.data());
+    const int k = plain.num_usvs;
+    ApfController apf;
+    std::vector<float> actions(2 * static_cast<size_t>(k));
+    bool pushed_apart = false;
+    for (int t = 0; t < plain.max_steps; ++t) {
+      apf.Act(apf_run.env, apf_run.obs.data(), actions.data());
+      const StepResult done = apf_run.Step(actions);
+      zero_run.Step(std::vector<float>(actions.size(), 0.0f));
+      std::vector<float> push(actions.size(), 0.0f);
+      for (int i = 0; i < k; ++i) push[2 * static_cast<size_t>(i)] = 1.0f;
+      pushed_run.Step(push);
+      for (int i = 0; i < k; ++i) {
+        ASSERT_EQ(zero_run.env.state().pos[i].x, apf_run.env.state().pos[i].x) << name << " " << t;
+        ASSERT_EQ(zero_run.env.state().pos[i].y, apf_run.env.state().pos[i].y) << name << " " << t;
+        pushed_apart |= pushed_run.env.state().pos[i].x != apf_run.env.state().pos[i].x;
+      }
+      ASSERT_EQ(zero_run.rewards, apf_run.rewards) << name << " " << t;
+      if (done.done()) break;
+    }
+    EXPECT_TRUE(pushed_apart) << name;
+  }
 }
 
 }  // namespace

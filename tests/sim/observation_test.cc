@@ -77,6 +77,29 @@ TEST(ObservationTest, RimOffsetsPointAtTheNearestRimPoint) {
   EXPECT_FLOAT_EQ(slots[5], 1.0f);
 }
 
+// obstacle_range: an obstacle farther than the range from its rim leaves its slot empty
+// (all zeros, mask 0); one within it is observed as without a range.
+TEST(ObservationTest, ObstaclesBeyondTheRangeLeaveTheirSlotEmpty) {
+  ScenarioConfig cfg = testing::SimpleScenario(3);
+  cfg.targets = {{-0.6f, 0.5f}, {0.0f, 0.5f}, {0.6f, 0.5f}};
+  cfg.target_size = 0.2f;
+  // From USV 0 at the origin: #1 has clearance 0.3, #0 clearance 0.4.
+  cfg.static_obstacles = {{{0.5f, 0.0f}, 0.1f}, {{0.0f, -0.35f}, 0.05f}};
+  cfg.observed_obstacles = 2;
+  const std::vector<Vec2> usvs = {{0.0f, 0.0f}, {0.3f, 0.9f}, {-0.9f, 0.9f}};
+  Env all(cfg, 1, 0);
+  std::vector<float> seen(3 * all.obs_dim());
+  all.ResetTo(usvs, {}, seen.data());
+  cfg.obstacle_range = 0.35f;
+  Env ranged(cfg, 1, 0);
+  std::vector<float> obs(3 * ranged.obs_dim());
+  ranged.ResetTo(usvs, {}, obs.data());
+  const int slots = 6 + 2 * 2;  // USV 0's obstacle slots
+  for (int a = 0; a < 6; ++a) EXPECT_EQ(obs[slots + a], seen[slots + a]) << "near slot at " << a;
+  for (int a = 6; a < 12; ++a) EXPECT_EQ(obs[slots + a], 0.0f) << "far slot at " << a;
+  EXPECT_FLOAT_EQ(seen[slots + 11], 1.0f);
+}
+
 TEST(ObservationTest, PaperRowIsPositionAndThreeDistances) {
   ScenarioConfig cfg = testing::SimpleScenario(2);
   cfg.targets = {{-0.3f, 0.5f}, {0.3f, 0.5f}};

@@ -52,8 +52,8 @@ TEST(ScenarioTest, DefaultsAreThePapersValues) {
 // and targets loads to the same values in every other field. Both come from scenario.proto
 // (FromProto); the field counts make a new field fail here until it is added to both.
 TEST(ScenarioTest, DefaultScenarioIsAFileThatSetsNothingElse) {
-  // 44 with base_file, which the file reader merges away (common/textproto.h).
-  EXPECT_EQ(proto::Scenario::descriptor()->field_count(), 44)
+  // 47 with base_file, which the file reader merges away (common/textproto.h).
+  EXPECT_EQ(proto::Scenario::descriptor()->field_count(), 47)
       << "a new scenario field: read it in FromProto (sim/scenario.cc) and compare it here";
   EXPECT_EQ(proto::Reward::descriptor()->field_count(), 7);
   Result<ScenarioConfig> r = ScenarioFromText(kValid, "s.textproto");
@@ -86,6 +86,9 @@ TEST(ScenarioTest, DefaultScenarioIsAFileThatSetsNothingElse) {
   EXPECT_EQ(d.wall_features, f.wall_features);
   EXPECT_EQ(d.wall_range, f.wall_range);
   EXPECT_EQ(d.obstacle_rim, f.obstacle_rim);
+  EXPECT_EQ(d.residual_apf, f.residual_apf);
+  EXPECT_EQ(d.residual_scale, f.residual_scale);
+  EXPECT_EQ(d.obstacle_range, f.obstacle_range);
   EXPECT_EQ(d.start_region.set, f.start_region.set);
   EXPECT_EQ(d.target_region.set, f.target_region.set);
   EXPECT_EQ(d.obstacle_region.set, f.obstacle_region.set);
@@ -323,6 +326,29 @@ TEST(ScenarioTest, AMixPassesItsObstacleOffsetOn) {
   ASSERT_TRUE(mix.ok()) << mix.status().message();
   for (int m = 0; m < 2; ++m) EXPECT_TRUE(mix.value().Member(m).obstacle_rim);
   EXPECT_NE(ErrorOf(std::string(kValid) + "obstacle_offset: EDGE\n").find("obstacle_offset"),
+            std::string::npos);
+}
+
+TEST(ScenarioTest, AMixPassesItsActionBaseAndObstacleRangeOnAndBadSettingsAreNamed) {
+  Result<ScenarioConfig> mix =
+      Mix("action_base: APF\nresidual_scale: 0.5\nmix_scenario_files: \"../paper_2usv.textproto\"\n"
+          "mix_scenario_files: \"../paper_2usv.textproto\"\n");
+  ASSERT_TRUE(mix.ok()) << mix.status().message();
+  for (int m = 0; m < 2; ++m) {
+    EXPECT_TRUE(mix.value().Member(m).residual_apf);
+    EXPECT_FLOAT_EQ(mix.value().Member(m).residual_scale, 0.5f);
+  }
+  EXPECT_NE(ErrorOf(std::string(kValid) + "action_base: APF\nresidual_scale: 0\n")
+                .find("residual_scale: must be a finite number > 0"),
+            std::string::npos);
+  EXPECT_NE(ErrorOf(std::string(kValid) + "action_base: PID\n").find("action_base"),
+            std::string::npos);
+  Result<ScenarioConfig> ranged =
+      Mix("obstacle_range: 0.4\nmix_scenario_files: \"../paper_2usv.textproto\"\n");
+  ASSERT_TRUE(ranged.ok()) << ranged.status().message();
+  EXPECT_FLOAT_EQ(ranged.value().Member(0).obstacle_range, 0.4f);
+  EXPECT_NE(ErrorOf(std::string(kValid) + "obstacle_range: -1\n")
+                .find("obstacle_range: must be a finite number >= 0"),
             std::string::npos);
 }
 

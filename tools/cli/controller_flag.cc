@@ -31,6 +31,11 @@ void AddControllerFlags(CLI::App* cmd, ControllerFlags* flags, const std::string
 Result<ControlledScenario> LoadControlled(const ControllerFlags& f, size_t i) {
   Result<sim::ScenarioConfig> cfg = sim::LoadScenario(f.config);
   if (!cfg.ok()) return cfg.status();
+  if (f.policies.empty() && f.controller == "apf" && cfg.value().residual_apf) {
+    return Status::BadInput(f.config +
+                            ": action_base: APF adds APF's action to every action, so APF would "
+                            "act twice; run --controller apf on the scenario without it");
+  }
   Result<std::unique_ptr<sim::Controller>> made =
       f.policies.empty() ? MakeController(f.controller, f.seed)
                          : policy::LoadPolicyController(f.policies.at(i), cfg.value());

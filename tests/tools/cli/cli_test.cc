@@ -94,6 +94,16 @@ TEST(CliTest, AMissingConfigOrUnknownControllerExitsTwo) {
   EXPECT_EQ(Flotilla("eval --episodes 3").exit_code, 2);  // --config is required
 }
 
+// A scenario whose actions are corrections to APF's would run APF twice under --controller
+// apf: refused, naming the field; a random controller on it runs.
+TEST(CliTest, ApfIsRefusedOnAScenarioThatAddsApfToTheActions) {
+  const std::string residual = Config("any_fleet_residual/paper_4usv.textproto");
+  const RunResult apf = Flotilla("eval --controller apf --episodes 2 --config " + residual);
+  EXPECT_EQ(apf.exit_code, 2) << apf.out;
+  EXPECT_NE(apf.out.find("action_base: APF"), std::string::npos) << apf.out;
+  EXPECT_EQ(Flotilla("eval --controller random --episodes 2 --config " + residual).exit_code, 0);
+}
+
 TEST(CliTest, AValidationScenarioIsEvaluatedOnlyWhenItIsObservedAsTheTrainingOneIs) {
   TempDir dir;
   const std::string exp = dir.path() + "/exp.textproto";
