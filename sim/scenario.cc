@@ -216,6 +216,11 @@ Result<ScenarioConfig> Validate(const proto::Scenario& p, const TextProtoFile& w
                 "APF plans for the USV world only: set kind: USV_NAVIGATION or action_base: NONE");
   check.Positive(c.residual_scale, "residual_scale");
   check.NonNegative(c.obstacle_range, "obstacle_range");
+  check.Require(!(c.obstacle_range > 0) || c.observation == ScenarioConfig::Observation::kLocal ||
+                    c.observation == ScenarioConfig::Observation::kSlots,
+                "obstacle_range",
+                "empties obstacle slots of the LOCAL and SLOTS observations only: set observation: "
+                "LOCAL or SLOTS, or remove obstacle_range");
   for (int i = 0; i < p.static_obstacles_size() && check.ok(); ++i) {
     const std::string field = "static_obstacles[" + std::to_string(i) + "]";
     const Circle& circle = c.static_obstacles[i];

@@ -350,6 +350,10 @@ TEST(ScenarioTest, AMixPassesItsActionBaseAndObstacleRangeOnAndBadSettingsAreNam
   EXPECT_NE(ErrorOf(std::string(kValid) + "obstacle_range: -1\n")
                 .find("obstacle_range: must be a finite number >= 0"),
             std::string::npos);
+  // The PAPER observation has no obstacle slots to empty.
+  EXPECT_NE(ErrorOf(std::string(kValid) + "observation: PAPER\nobstacle_range: 0.4\n")
+                .find("obstacle_range: empties obstacle slots"),
+            std::string::npos);
 }
 
 TEST(ScenarioTest, PaddingNeedsTheSlotsObservationAndAtLeastTheFleet) {
