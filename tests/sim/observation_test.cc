@@ -53,15 +53,21 @@ TEST(ObservationTest, LocalRowHoldsRelativeEntitiesNearestFirst) {
   EXPECT_EQ(o, env.obs_dim());
 }
 
-// obstacle_offset: RIM points at the nearest rim point: its length is the clearance, so two
-// obstacles of different sizes with the same clearance read alike but for the radius.
-TEST(ObservationTest, RimOffsetsPointAtTheNearestRimPoint) {
+// Three USVs, both obstacles observed. From a USV at the origin obstacle #0 has clearance 0.4
+// (centre 0.5 away along x) and #1 clearance 0.3 (0.3 + 0.05 away along -y).
+ScenarioConfig TwoObstaclesOfTwoSizes() {
   ScenarioConfig cfg = testing::SimpleScenario(3);
   cfg.targets = {{-0.6f, 0.5f}, {0.0f, 0.5f}, {0.6f, 0.5f}};
   cfg.target_size = 0.2f;
-  // #0 with clearance 0.4 (centre 0.5 away along x), #1 0.3 + 0.05 away along -y: clearance 0.3.
   cfg.static_obstacles = {{{0.5f, 0.0f}, 0.1f}, {{0.0f, -0.35f}, 0.05f}};
   cfg.observed_obstacles = 2;
+  return cfg;
+}
+
+// obstacle_offset: RIM points at the nearest rim point: its length is the clearance, so two
+// obstacles of different sizes with the same clearance read alike but for the radius.
+TEST(ObservationTest, RimOffsetsPointAtTheNearestRimPoint) {
+  ScenarioConfig cfg = TwoObstaclesOfTwoSizes();
   cfg.obstacle_rim = true;
   Env env(cfg, 1, 0);
   std::vector<float> obs(3 * env.obs_dim());
@@ -80,12 +86,7 @@ TEST(ObservationTest, RimOffsetsPointAtTheNearestRimPoint) {
 // obstacle_range: an obstacle farther than the range from its rim leaves its slot empty
 // (all zeros, mask 0); one within it is observed as without a range.
 TEST(ObservationTest, ObstaclesBeyondTheRangeLeaveTheirSlotEmpty) {
-  ScenarioConfig cfg = testing::SimpleScenario(3);
-  cfg.targets = {{-0.6f, 0.5f}, {0.0f, 0.5f}, {0.6f, 0.5f}};
-  cfg.target_size = 0.2f;
-  // From USV 0 at the origin: #1 has clearance 0.3, #0 clearance 0.4.
-  cfg.static_obstacles = {{{0.5f, 0.0f}, 0.1f}, {{0.0f, -0.35f}, 0.05f}};
-  cfg.observed_obstacles = 2;
+  ScenarioConfig cfg = TwoObstaclesOfTwoSizes();
   const std::vector<Vec2> usvs = {{0.0f, 0.0f}, {0.3f, 0.9f}, {-0.9f, 0.9f}};
   Env all(cfg, 1, 0);
   std::vector<float> seen(3 * all.obs_dim());

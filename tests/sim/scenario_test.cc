@@ -222,6 +222,13 @@ Result<ScenarioConfig> Mix(const std::string& text) {
   return ScenarioFromText(text, std::string(FLOTILLA_SOURCE_DIR) + "/deploy/configs/fleet_size/m");
 }
 
+// A mix of two paper_2usv members with the given mix settings.
+Result<ScenarioConfig> MixOfTwoPaper2Usv(const std::string& settings) {
+  return Mix(settings +
+             "mix_scenario_files: \"../paper_2usv.textproto\"\n"
+             "mix_scenario_files: \"../paper_2usv.textproto\"\n");
+}
+
 TEST(ScenarioTest, AMixPadsItsMembersToTheLargestFleetAndObservesThemAlike) {
   const ScenarioConfig mix = testing::LoadDeployConfig("fleet_size/mixed_2_4usv.textproto");
   ASSERT_EQ(mix.mix.size(), 6u);
@@ -292,9 +299,7 @@ TEST(ScenarioTest, AMixsRewardFieldsReplaceTheMembersFieldByField) {
 }
 
 TEST(ScenarioTest, AMixPassesItsReassignMarginOnAndANegativeOneIsNamed) {
-  Result<ScenarioConfig> mix =
-      Mix("reassign_margin: 0.5\nmix_scenario_files: \"../paper_2usv.textproto\"\n"
-          "mix_scenario_files: \"../paper_2usv.textproto\"\n");
+  Result<ScenarioConfig> mix = MixOfTwoPaper2Usv("reassign_margin: 0.5\n");
   ASSERT_TRUE(mix.ok()) << mix.status().message();
   for (int m = 0; m < 2; ++m) EXPECT_EQ(mix.value().Member(m).reassign_margin, 0.5f);
   EXPECT_EQ(ErrorOf(std::string(kValid) + "reassign_margin: -0.1\n"),
@@ -303,9 +308,7 @@ TEST(ScenarioTest, AMixPassesItsReassignMarginOnAndANegativeOneIsNamed) {
 
 TEST(ScenarioTest, AMixPassesItsWallFeaturesOnAndTheyNeedTheSlotsObservation) {
   Result<ScenarioConfig> mix =
-      Mix("observation: SLOTS\nown_position: WALLS\nwall_range: 0.2\n"
-          "mix_scenario_files: \"../paper_2usv.textproto\"\n"
-          "mix_scenario_files: \"../paper_2usv.textproto\"\n");
+      MixOfTwoPaper2Usv("observation: SLOTS\nown_position: WALLS\nwall_range: 0.2\n");
   ASSERT_TRUE(mix.ok()) << mix.status().message();
   for (int m = 0; m < 2; ++m) {
     EXPECT_TRUE(mix.value().Member(m).wall_features);
@@ -320,9 +323,7 @@ TEST(ScenarioTest, AMixPassesItsWallFeaturesOnAndTheyNeedTheSlotsObservation) {
 }
 
 TEST(ScenarioTest, AMixPassesItsObstacleOffsetOn) {
-  Result<ScenarioConfig> mix =
-      Mix("obstacle_offset: RIM\nmix_scenario_files: \"../paper_2usv.textproto\"\n"
-          "mix_scenario_files: \"../paper_2usv.textproto\"\n");
+  Result<ScenarioConfig> mix = MixOfTwoPaper2Usv("obstacle_offset: RIM\n");
   ASSERT_TRUE(mix.ok()) << mix.status().message();
   for (int m = 0; m < 2; ++m) EXPECT_TRUE(mix.value().Member(m).obstacle_rim);
   EXPECT_NE(ErrorOf(std::string(kValid) + "obstacle_offset: EDGE\n").find("obstacle_offset"),
@@ -330,9 +331,7 @@ TEST(ScenarioTest, AMixPassesItsObstacleOffsetOn) {
 }
 
 TEST(ScenarioTest, AMixPassesItsActionBaseAndObstacleRangeOnAndBadSettingsAreNamed) {
-  Result<ScenarioConfig> mix =
-      Mix("action_base: APF\nresidual_scale: 0.5\nmix_scenario_files: \"../paper_2usv.textproto\"\n"
-          "mix_scenario_files: \"../paper_2usv.textproto\"\n");
+  Result<ScenarioConfig> mix = MixOfTwoPaper2Usv("action_base: APF\nresidual_scale: 0.5\n");
   ASSERT_TRUE(mix.ok()) << mix.status().message();
   for (int m = 0; m < 2; ++m) {
     EXPECT_TRUE(mix.value().Member(m).residual_apf);
@@ -343,8 +342,7 @@ TEST(ScenarioTest, AMixPassesItsActionBaseAndObstacleRangeOnAndBadSettingsAreNam
             std::string::npos);
   EXPECT_NE(ErrorOf(std::string(kValid) + "action_base: PID\n").find("action_base"),
             std::string::npos);
-  Result<ScenarioConfig> ranged =
-      Mix("obstacle_range: 0.4\nmix_scenario_files: \"../paper_2usv.textproto\"\n");
+  Result<ScenarioConfig> ranged = MixOfTwoPaper2Usv("obstacle_range: 0.4\n");
   ASSERT_TRUE(ranged.ok()) << ranged.status().message();
   EXPECT_FLOAT_EQ(ranged.value().Member(0).obstacle_range, 0.4f);
   EXPECT_NE(ErrorOf(std::string(kValid) + "obstacle_range: -1\n")
