@@ -76,9 +76,7 @@ void ApfActions(const ScenarioConfig& cfg, const WorldState& w, const SquareFram
     // v' = (1 - damping) v + (force_scale dt / m) a, solved for a.
     const float gain = cfg.usv_mass / (cfg.force_scale * cfg.dt);
     Vec2 a = gain * (desired - (1.0f - cfg.damping) * w.vel[i]);
-    // Scale (not clip per axis) into the action box, so the force keeps its direction.
-    const float over = std::max({std::fabs(a.x), std::fabs(a.y), 1.0f});
-    a = (1.0f / over) * a;
+    a = ScaleIntoActionBox(a);
     // The env takes actions in its episode's frame (canonical_frame); APF plans in the world's.
     const Vec2 f = frame.ToFrame(a);
     actions[2 * i] = f.x;

@@ -1,5 +1,8 @@
 #pragma once
 
+#include <algorithm>
+#include <cmath>
+
 #include "sim/scenario.h"
 #include "sim/square_frame.h"
 #include "sim/world_state.h"
@@ -20,6 +23,11 @@ struct ApfParams {
   float link_fraction = 0.8f;    // a nearest fleet-mate farther than this share of rho_c pulls
   float link_gain = 1.5f;        // pull, m/s at rho_c
 };
+
+// a scaled (not clipped per axis) into the action box [-1, 1]^2, so the force keeps its direction.
+inline Vec2 ScaleIntoActionBox(Vec2 a) {
+  return (1.0f / std::max({std::fabs(a.x), std::fabs(a.y), 1.0f})) * a;
+}
 
 // The classical baseline's actions for the world w of scenario cfg: Hungarian assignment (the
 // env's matching, w.assigned), attraction to the matched target, repulsion from obstacles

@@ -285,9 +285,8 @@ void Env::ApplyForces(N fixed, const float* actions) {
   for (int i = 0; i < k; ++i) {
     Vec2 a{Clip(actions[2 * i]), Clip(actions[2 * i + 1])};
     if (cfg_.residual_apf) {
-      a = Vec2{Clip(base_[2 * i]), Clip(base_[2 * i + 1])} + cfg_.residual_scale * a;
-      // Scaled (not clipped per axis) into the action box, as APF's own action is.
-      a = (1.0f / std::max({std::fabs(a.x), std::fabs(a.y), 1.0f})) * a;
+      // APF's action is in the box already; the sum is scaled back into it as APF's own is.
+      a = ScaleIntoActionBox(Vec2{base_[2 * i], base_[2 * i + 1]} + cfg_.residual_scale * a);
     }
     force_[i] = cfg_.force_scale * (cfg_.canonical_frame ? frame_.ToWorld(a) : a);
   }
