@@ -31,7 +31,7 @@ add_library(flotilla_tools STATIC
   cli/learning_curve.cc cli/plot_command.cc cli/render_command.cc cli/top_command.cc
   cli/train_command.cc cli/train_supervisor.cc
   bench/bench_actor_command.cc bench/bench_command.cc bench/bench_learn_command.cc
-  bench/bench_learner_command.cc
+  bench/bench_learner_command.cc bench/update_products.cc
   bench/bench_scale_command.cc bench/bench_transport_command.cc bench/per_second_rate.cc
   chaos/chaos_schedule.cc chaos/soak_account.cc chaos/soak_command.cc
   job/job_command.cc job/job_report.cc job/job_runner.cc job/job_spec.cc)

@@ -6,6 +6,9 @@ flotilla_test(learning_curve_test
 flotilla_test(per_second_rate_test
   SOURCES bench/per_second_rate_test.cc ${PROJECT_SOURCE_DIR}/tools/bench/per_second_rate.cc
   LIBS flotilla_common)
+flotilla_test(update_products_test
+  SOURCES bench/update_products_test.cc ${PROJECT_SOURCE_DIR}/tools/bench/update_products.cc
+  LIBS flotilla_common)
 flotilla_test(group_flags_test
   SOURCES process/group_flags_test.cc ${PROJECT_SOURCE_DIR}/tools/process/group_flags.cc
   LIBS flotilla_common CLI11::CLI11)

@@ -28,6 +28,7 @@
 #include "learner/shared_maddpg_trainer.h"
 #include "learner/small_gemm.h"
 #include "learner/vote_carrier.h"
+#include "tools/bench/update_products.h"
 #include "tools/cli/commands.h"
 #include "tools/netns/netns_hosts.h"
 #include "tools/process/group_flags.h"
@@ -148,32 +149,10 @@ int RunInNamespaces(const BenchLearnerFlags& f) {
   return exit;
 }
 
-// Multiply-adds of one MADDPG update as the trainer's passes do them (learner/mlp_pass.h),
-// 2 FLOP each. Per agent and sample, with A and C an actor's and a critic's forward and A1,
-// C1 their first layers: target actor A, target critic C, critic forward and backward
-// C + C + (C - C1) (no gradient for the data), actor forward A, the critic through it
-// C + (C - C1) (input gradients only), actor backward A + (A - A1), and the own-action
-// term of the critic's first layer twice.
+// FLOPs of one MADDPG update as the trainer's passes compute it (tools/bench/update_products.h).
 double UpdateFlops(const BenchLearnerFlags& f, const TrainerSettings& c) {
-  auto macs = [](int64_t in, const std::vector<int64_t>& hidden, int64_t out) {
-    double sum = 0;
-    int64_t prev = in;
-    for (int64_t h : hidden) {
-      sum += static_cast<double>(prev) * h;
-      prev = h;
-    }
-    return sum + static_cast<double>(prev) * out;
-  };
-  auto first = [](int64_t in, const std::vector<int64_t>& hidden, int64_t out) {
-    return static_cast<double>(in) * (hidden.empty() ? out : hidden[0]);
-  };
-  const int64_t critic_in = static_cast<int64_t>(f.agents) * (f.obs + f.actions);
-  const double a = macs(f.obs, c.actor_hidden, f.actions);
-  const double a1 = first(f.obs, c.actor_hidden, f.actions);
-  const double q = macs(critic_in, c.critic_hidden, 1);
-  const double q1 = first(critic_in, c.critic_hidden, 1);
-  const double own = 2.0 * f.actions * (c.critic_hidden.empty() ? 1 : c.critic_hidden[0]);
-  return 2.0 * c.batch_size * f.agents * (4 * a - a1 + 6 * q - 2 * q1 + own);
+  return ProductFlops(
+      UpdateProducts(f.agents, f.obs, f.actions, c.actor_hidden, c.critic_hidden, c.batch_size));
 }
 
 // GFLOP/s of `threads` threads each multiplying [rows x 64] by [64 x 64] (the update's
@@ -203,6 +182,48 @@ double GemmLimitGflops(GemmFn gemm, int threads, int64_t rows, double seconds) {
   for (std::thread& t : pool) t.join();
   return static_cast<double>(products.load()) * 2.0 * static_cast<double>(rows * n * n) / seconds /
          1e9;
+}
+
+// GFLOP/s of `threads` threads each running one worker's products of an update (its
+// rows per worker) through SmallGemm, over and over, with nothing between them: what the
+// update would reach if it were its products alone, on these shapes.
+double ProductsAloneGflops(const std::vector<UpdateProduct>& products, int threads,
+                           double seconds) {
+  std::atomic<int64_t> passes{0};
+  auto work = [&] {
+    struct Operands {
+      std::vector<float> a, b, c;
+    };
+    std::vector<Operands> ops;
+    for (const UpdateProduct& p : products) {
+      ops.push_back({std::vector<float>(static_cast<size_t>(p.m * p.k), 0.5f),
+                     std::vector<float>(static_cast<size_t>(p.k * p.n), 0.25f),
+                     std::vector<float>(static_cast<size_t>(p.m * p.n), 0.0f)});
+    }
+    auto pass = [&] {
+      for (size_t i = 0; i < products.size(); ++i) {
+        const UpdateProduct& p = products[i];
+        for (int64_t t = 0; t < p.count; ++t) {
+          learner::SmallGemm(p.trans_a, false, p.m, p.n, p.k, ops[i].a.data(),
+                             p.trans_a ? p.m : p.k, ops[i].b.data(), p.n,
+                             p.accumulate ? 1.0f : 0.0f, ops[i].c.data(), p.n);
+        }
+      }
+    };
+    pass();  // the kernels' JIT, outside the clock
+    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    int64_t done = 0;
+    while (std::chrono::steady_clock::now() < end) {
+      pass();
+      ++done;
+    }
+    passes += done;
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+  return static_cast<double>(passes.load()) * ProductFlops(products) / seconds / 1e9;
 }
 
 int RunBenchLearner(const BenchLearnerFlags& f) {
@@ -403,6 +424,9 @@ int RunBenchLearner(const BenchLearnerFlags& f) {
       c.threads, rows_per_worker, 1.0);
   const double limit_gflops = std::max(blas_gflops, jit_gflops);
   const double limit_rate = limit_gflops * 1e9 / UpdateFlops(f, c);
+  const double products_gflops = ProductsAloneGflops(
+      UpdateProducts(f.agents, f.obs, f.actions, c.actor_hidden, c.critic_hidden, rows_per_worker),
+      c.threads, 1.0);
   if (f.json) {
     const nlohmann::ordered_json j = {{"bench", "learner"},
                                       {"agents", f.agents},
@@ -418,15 +442,18 @@ int RunBenchLearner(const BenchLearnerFlags& f) {
                                       {"gemm_limit_gflops", limit_gflops},
                                       {"gemm_blas_gflops", blas_gflops},
                                       {"gemm_jit_gflops", jit_gflops},
-                                      {"limit_updates_per_s", limit_rate}};
+                                      {"limit_updates_per_s", limit_rate},
+                                      {"products_alone_gflops", products_gflops}};
     std::cout << j.dump() << "\n";
   } else {
     std::printf(
         "MADDPG K=%d obs %d batch %d, %d thread(s) (OpenBLAS %d): %.1f updates/s, "
         "%.3f GFLOP/update, %.1f GFLOP/s; GEMM limit %.1f GFLOP/s (OpenBLAS %.1f, libxsmm "
-        "%.1f) = %.0f updates/s (%.0f %%)\n",
+        "%.1f) = %.0f updates/s (%.0f %%); the update's products alone %.1f GFLOP/s (%.0f %% "
+        "of the limit)\n",
         f.agents, f.obs, c.batch_size, c.threads, blas, rate, UpdateFlops(f, c) / 1e9, gflops,
-        limit_gflops, blas_gflops, jit_gflops, limit_rate, 100.0 * rate / limit_rate);
+        limit_gflops, blas_gflops, jit_gflops, limit_rate, 100.0 * rate / limit_rate,
+        products_gflops, 100.0 * products_gflops / limit_gflops);
   }
   return 0;
 }
