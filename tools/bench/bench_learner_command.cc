@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <iostream>
 #include <memory>
+#include <mutex>
 #include <optional>
 #include <string>
 #include <thread>
@@ -189,7 +190,8 @@ double GemmLimitGflops(GemmFn gemm, int threads, int64_t rows, double seconds) {
 // update would reach if it were its products alone, on these shapes.
 double ProductsAloneGflops(const std::vector<UpdateProduct>& products, int threads,
                            double seconds) {
-  std::atomic<int64_t> passes{0};
+  std::mutex mu;
+  double gflops = 0;  // the threads' rates, each over its own measured time
   auto work = [&] {
     struct Operands {
       std::vector<float> a, b, c;
@@ -211,19 +213,24 @@ double ProductsAloneGflops(const std::vector<UpdateProduct>& products, int threa
       }
     };
     pass();  // the kernels' JIT, outside the clock
-    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
+    const auto start = std::chrono::steady_clock::now();
+    const auto end = start + std::chrono::duration<double>(seconds);
     int64_t done = 0;
-    while (std::chrono::steady_clock::now() < end) {
+    auto now = start;
+    while (now < end) {
       pass();
       ++done;
+      now = std::chrono::steady_clock::now();
     }
-    passes += done;
+    const double took = std::chrono::duration<double>(now - start).count();
+    const std::lock_guard<std::mutex> lock(mu);
+    gflops += static_cast<double>(done) * ProductFlops(products) / took / 1e9;
   };
   std::vector<std::thread> pool;
   for (int t = 1; t < threads; ++t) pool.emplace_back(work);
   work();
   for (std::thread& t : pool) t.join();
-  return static_cast<double>(passes.load()) * ProductFlops(products) / seconds / 1e9;
+  return gflops;
 }
 
 int RunBenchLearner(const BenchLearnerFlags& f) {
