@@ -156,6 +156,34 @@ double UpdateFlops(const BenchLearnerFlags& f, const TrainerSettings& c) {
       UpdateProducts(f.agents, f.obs, f.actions, c.actor_hidden, c.critic_hidden, c.batch_size));
 }
 
+// The summed GFLOP/s of `threads` threads that each take a pass from make_pass() (built on
+// that thread, its operands its own) and run it over and over for `seconds`; a pass returns
+// the FLOPs it did. Each thread's rate is over its own measured time.
+template <typename MakePass>
+double ThreadsGflops(int threads, double seconds, const MakePass& make_pass) {
+  std::mutex mu;
+  double gflops = 0;
+  auto work = [&] {
+    auto pass = make_pass();
+    const auto start = std::chrono::steady_clock::now();
+    const auto end = start + std::chrono::duration<double>(seconds);
+    double flops = 0;
+    auto now = start;
+    while (now < end) {
+      flops += pass();
+      now = std::chrono::steady_clock::now();
+    }
+    const double took = std::chrono::duration<double>(now - start).count();
+    const std::lock_guard<std::mutex> lock(mu);
+    gflops += flops / took / 1e9;
+  };
+  std::vector<std::thread> pool;
+  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
+  work();
+  for (std::thread& t : pool) t.join();
+  return gflops;
+}
+
 // GFLOP/s of `threads` threads each multiplying [rows x 64] by [64 x 64] (the update's
 // typical layer at its rows per worker) at once with `gemm` (OpenBLAS, or the libxsmm kernels
 // the update uses): what the GEMMs of an update can reach here.
@@ -163,26 +191,16 @@ using GemmFn = void (*)(bool, bool, int64_t, int64_t, int64_t, const float*, int
                         int64_t, float, float*, int64_t);
 double GemmLimitGflops(GemmFn gemm, int threads, int64_t rows, double seconds) {
   const int64_t n = 64;
-  std::atomic<int64_t> products{0};
-  auto work = [&] {
-    std::vector<float> a(static_cast<size_t>(rows * n), 0.5f), b(n * n, 0.25f),
-        out(static_cast<size_t>(rows * n));
-    const auto end = std::chrono::steady_clock::now() + std::chrono::duration<double>(seconds);
-    int64_t done = 0;
-    while (std::chrono::steady_clock::now() < end) {
+  return ThreadsGflops(threads, seconds, [&] {
+    return [gemm, rows, n, a = std::vector<float>(static_cast<size_t>(rows * n), 0.5f),
+            b = std::vector<float>(n * n, 0.25f),
+            out = std::vector<float>(static_cast<size_t>(rows * n))]() mutable {
       for (int i = 0; i < 16; ++i) {
         gemm(false, false, rows, n, n, a.data(), n, b.data(), n, 0.0f, out.data(), n);
       }
-      done += 16;
-    }
-    products += done;
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
-  work();
-  for (std::thread& t : pool) t.join();
-  return static_cast<double>(products.load()) * 2.0 * static_cast<double>(rows * n * n) / seconds /
-         1e9;
+      return 16 * 2.0 * static_cast<double>(rows * n * n);
+    };
+  });
 }
 
 // GFLOP/s of `threads` threads each running one worker's products of an update (its
@@ -190,9 +208,8 @@ double GemmLimitGflops(GemmFn gemm, int threads, int64_t rows, double seconds) {
 // update would reach if it were its products alone, on these shapes.
 double ProductsAloneGflops(const std::vector<UpdateProduct>& products, int threads,
                            double seconds) {
-  std::mutex mu;
-  double gflops = 0;  // the threads' rates, each over its own measured time
-  auto work = [&] {
+  const double flops = ProductFlops(products);
+  return ThreadsGflops(threads, seconds, [&] {
     struct Operands {
       std::vector<float> a, b, c;
     };
@@ -202,7 +219,7 @@ double ProductsAloneGflops(const std::vector<UpdateProduct>& products, int threa
                      std::vector<float>(static_cast<size_t>(p.k * p.n), 0.25f),
                      std::vector<float>(static_cast<size_t>(p.m * p.n), 0.0f)});
     }
-    auto pass = [&] {
+    auto pass = [&products, flops, ops = std::move(ops)]() mutable {
       for (size_t i = 0; i < products.size(); ++i) {
         const UpdateProduct& p = products[i];
         for (int64_t t = 0; t < p.count; ++t) {
@@ -211,26 +228,11 @@ double ProductsAloneGflops(const std::vector<UpdateProduct>& products, int threa
                              p.accumulate ? 1.0f : 0.0f, ops[i].c.data(), p.n);
         }
       }
+      return flops;
     };
     pass();  // the kernels' JIT, outside the clock
-    const auto start = std::chrono::steady_clock::now();
-    const auto end = start + std::chrono::duration<double>(seconds);
-    int64_t done = 0;
-    auto now = start;
-    while (now < end) {
-      pass();
-      ++done;
-      now = std::chrono::steady_clock::now();
-    }
-    const double took = std::chrono::duration<double>(now - start).count();
-    const std::lock_guard<std::mutex> lock(mu);
-    gflops += static_cast<double>(done) * ProductFlops(products) / took / 1e9;
-  };
-  std::vector<std::thread> pool;
-  for (int t = 1; t < threads; ++t) pool.emplace_back(work);
-  work();
-  for (std::thread& t : pool) t.join();
-  return gflops;
+    return pass;
+  });
 }
 
 int RunBenchLearner(const BenchLearnerFlags& f) {
@@ -419,7 +421,8 @@ int RunBenchLearner(const BenchLearnerFlags& f) {
     }
     return 0;
   }
-  const double gflops = rate * UpdateFlops(f, c) / 1e9;
+  const double update_flops = UpdateFlops(f, c);
+  const double gflops = rate * update_flops / 1e9;
   const int64_t rows_per_worker = c.batch_size / std::max(1, c.threads);
   // The limit is the faster of the two libraries on that product, so that a faster kernel
   // raises the bar it is measured against.
@@ -430,7 +433,7 @@ int RunBenchLearner(const BenchLearnerFlags& f) {
          int64_t ldc) { learner::SmallGemm(ta, tb, m, n, k, a, lda, b, ldb, beta, out, ldc); },
       c.threads, rows_per_worker, 1.0);
   const double limit_gflops = std::max(blas_gflops, jit_gflops);
-  const double limit_rate = limit_gflops * 1e9 / UpdateFlops(f, c);
+  const double limit_rate = limit_gflops * 1e9 / update_flops;
   const double products_gflops = ProductsAloneGflops(
       UpdateProducts(f.agents, f.obs, f.actions, c.actor_hidden, c.critic_hidden, rows_per_worker),
       c.threads, 1.0);
@@ -444,7 +447,7 @@ int RunBenchLearner(const BenchLearnerFlags& f) {
                                       {"seconds", elapsed},
                                       {"updates", updates},
                                       {"updates_per_s", rate},
-                                      {"gflop_per_update", UpdateFlops(f, c) / 1e9},
+                                      {"gflop_per_update", update_flops / 1e9},
                                       {"gflops", gflops},
                                       {"gemm_limit_gflops", limit_gflops},
                                       {"gemm_blas_gflops", blas_gflops},
@@ -458,7 +461,7 @@ int RunBenchLearner(const BenchLearnerFlags& f) {
         "%.3f GFLOP/update, %.1f GFLOP/s; GEMM limit %.1f GFLOP/s (OpenBLAS %.1f, libxsmm "
         "%.1f) = %.0f updates/s (%.0f %%); the update's products alone %.1f GFLOP/s (%.0f %% "
         "of the limit)\n",
-        f.agents, f.obs, c.batch_size, c.threads, blas, rate, UpdateFlops(f, c) / 1e9, gflops,
+        f.agents, f.obs, c.batch_size, c.threads, blas, rate, update_flops / 1e9, gflops,
         limit_gflops, blas_gflops, jit_gflops, limit_rate, 100.0 * rate / limit_rate,
         products_gflops, 100.0 * products_gflops / limit_gflops);
   }

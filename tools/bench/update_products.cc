@@ -15,8 +15,9 @@ std::vector<int64_t> Widths(int64_t in, const std::vector<int64_t>& hidden, int6
 // `times` forward passes of the network with these layer widths.
 void Forward(const std::vector<int64_t>& w, int64_t rows, int64_t times,
              std::vector<UpdateProduct>* out) {
-  for (std::size_t l = 0; l + 1 < w.size(); ++l)
+  for (std::size_t l = 0; l + 1 < w.size(); ++l) {
     out->push_back({false, rows, w[l + 1], w[l], false, times});
+  }
 }
 
 // `times` backward passes: the weight gradients when `weights`, and the input gradients of
