@@ -24,12 +24,30 @@ void Repel(Vec2 away, float dist, Vec2 body_vel, float clear, float brake, const
   if (gap < 0.0f) *desired += (-gap * p.push_out) * n;
 }
 
+// The obstacle caps on USV i's desired velocity. Two passes: a USV squeezed between two
+// obstacles needs both caps to hold at once.
+void CapAtObstacles(const ScenarioConfig& cfg, const WorldState& w, const ApfParams& p, int i,
+                    float brake, Vec2 to_target, Vec2* desired) {
+  for (int pass = 0; pass < 2; ++pass) {
+    for (const Obstacle& o : w.obstacles) {
+      const Vec2 away = w.pos[i] - o.pos;
+      const float dist = std::max(Norm(away), 1e-6f);
+      Repel(away, dist, o.vel, o.radius + cfg.usv_size + p.obstacle_margin * cfg.sigma, brake, p,
+            to_target, desired);
+    }
+  }
+}
+
+float Brake(const ScenarioConfig& cfg, const ApfParams& p) {
+  return p.brake_share * cfg.force_scale / cfg.usv_mass;
+}
+
 }  // namespace
 
 void ApfActions(const ScenarioConfig& cfg, const WorldState& w, const SquareFrame& frame,
                 const ApfParams& params, float* actions) {
   const int k = w.num_usvs();
-  const float brake = params.brake_share * cfg.force_scale / cfg.usv_mass;
+  const float brake = Brake(cfg, params);
   for (int i = 0; i < k; ++i) {
     const Vec2 p = w.pos[i];
     const Vec2 to_target = w.targets[w.assigned[i]] - p;
@@ -61,15 +79,7 @@ void ApfActions(const ScenarioConfig& cfg, const WorldState& w, const SquareFram
       Repel(away, dist, Vec2{}, 2.0f * cfg.usv_size + params.usv_margin * cfg.sigma, brake, params,
             to_target, &desired);
     }
-    // Two passes: a USV squeezed between two obstacles needs both caps to hold at once.
-    for (int pass = 0; pass < 2; ++pass) {
-      for (const Obstacle& o : w.obstacles) {
-        const Vec2 away = p - o.pos;
-        const float dist = std::max(Norm(away), 1e-6f);
-        Repel(away, dist, o.vel, o.radius + cfg.usv_size + params.obstacle_margin * cfg.sigma,
-              brake, params, to_target, &desired);
-      }
-    }
+    CapAtObstacles(cfg, w, params, i, brake, to_target, &desired);
     const float speed = Norm(desired);
     const float limit = cfg.max_speed > 0.0f ? cfg.max_speed : 2.0f * params.cruise_speed;
     if (speed > limit) desired = (limit / speed) * desired;
@@ -82,6 +92,18 @@ void ApfActions(const ScenarioConfig& cfg, const WorldState& w, const SquareFram
     actions[2 * i] = f.x;
     actions[2 * i + 1] = f.y;
   }
+}
+
+Vec2 ShieldFromObstacles(const ScenarioConfig& cfg, const WorldState& w, const ApfParams& p, int i,
+                         Vec2 a) {
+  // v' = (1 - damping) v + (force_scale dt / m) a, as the env steps it.
+  const float gain = cfg.force_scale * cfg.dt / cfg.usv_mass;
+  const Vec2 kept = (1.0f - cfg.damping) * w.vel[i];
+  const Vec2 reached = kept + gain * a;
+  Vec2 desired = reached;
+  CapAtObstacles(cfg, w, p, i, Brake(cfg, p), w.targets[w.assigned[i]] - w.pos[i], &desired);
+  if (desired.x == reached.x && desired.y == reached.y) return a;
+  return ScaleIntoActionBox((1.0f / gain) * (desired - kept));
 }
 
 }  // namespace flotilla::sim

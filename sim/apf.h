@@ -38,4 +38,11 @@ inline Vec2 ScaleIntoActionBox(Vec2 a) {
 void ApfActions(const ScenarioConfig& cfg, const WorldState& w, const SquareFrame& frame,
                 const ApfParams& p, float* actions);
 
+// USV i's action a (in the world's frame) through APF's obstacle caps (obstacle_shield): the
+// velocity a would reach this step is capped as APF caps its own desired velocity, and the
+// action that reaches the capped one comes back, scaled into the action box; an action that
+// keeps clear of every obstacle comes back unchanged.
+Vec2 ShieldFromObstacles(const ScenarioConfig& cfg, const WorldState& w, const ApfParams& p, int i,
+                         Vec2 a);
+
 }  // namespace flotilla::sim

@@ -288,7 +288,9 @@ void Env::ApplyForces(N fixed, const float* actions) {
       // APF's action is in the box already; the sum is scaled back into it as APF's own is.
       a = ScaleIntoActionBox(Vec2{base_[2 * i], base_[2 * i + 1]} + cfg_.residual_scale * a);
     }
-    force_[i] = cfg_.force_scale * (cfg_.canonical_frame ? frame_.ToWorld(a) : a);
+    Vec2 world_a = cfg_.canonical_frame ? frame_.ToWorld(a) : a;
+    if (cfg_.obstacle_shield) world_a = ShieldFromObstacles(cfg_, world_, ApfParams(), i, world_a);
+    force_[i] = cfg_.force_scale * world_a;
   }
   if (cfg_.contact_force <= 0.0f) return;
   // MPE's soft contact: f = c * (pa - pb)/|pa - pb| * logaddexp(0, -(d - dmin)/k) * k.

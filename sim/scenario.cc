@@ -82,6 +82,7 @@ ScenarioConfig FromProto(const proto::Scenario& p) {
   c.residual_apf = p.action_base() == proto::Scenario::APF;
   c.residual_scale = p.residual_scale();
   c.obstacle_range = p.obstacle_range();
+  c.obstacle_shield = p.obstacle_shield();
   for (const proto::StaticObstacle& o : p.static_obstacles()) {
     const float radius = o.has_radius() ? o.radius() : c.obstacle_size;
     // Drawn centres are placed every episode (Env::PlaceStaticObstacles).
@@ -215,6 +216,10 @@ Result<ScenarioConfig> Validate(const proto::Scenario& p, const TextProtoFile& w
   check.Require(!c.residual_apf || c.kind == ScenarioConfig::Kind::kUsvNavigation, "action_base",
                 "APF plans for the USV world only: set kind: USV_NAVIGATION or action_base: NONE");
   check.Positive(c.residual_scale, "residual_scale");
+  check.Require(!c.obstacle_shield || c.kind == ScenarioConfig::Kind::kUsvNavigation,
+                "obstacle_shield",
+                "APF's caps are for the USV world only: set kind: USV_NAVIGATION or remove "
+                "obstacle_shield");
   check.NonNegative(c.obstacle_range, "obstacle_range");
   check.Require(!(c.obstacle_range > 0) || c.observation == ScenarioConfig::Observation::kLocal ||
                     c.observation == ScenarioConfig::Observation::kSlots,
@@ -366,12 +371,13 @@ Result<ScenarioConfig> ValidateMix(const proto::Scenario& p, const TextProtoFile
                       n == proto::Scenario::kActionBaseFieldNumber ||
                       n == proto::Scenario::kResidualScaleFieldNumber ||
                       n == proto::Scenario::kObstacleRangeFieldNumber ||
+                      n == proto::Scenario::kObstacleShieldFieldNumber ||
                       n == proto::Scenario::kMixScenarioFilesFieldNumber,
                   f->name(),
                   "a mix takes its world from its members: it may set only name, observation, "
                   "observed_neighbours, observed_obstacles, agent_slots, canonical_frame, "
                   "reassign_margin, own_position, wall_range, obstacle_offset, action_base, "
-                  "residual_scale, obstacle_range and reward");
+                  "residual_scale, obstacle_range, obstacle_shield and reward");
   }
   if (!check.ok()) return Status::BadInput(check.error());
   // What every member takes from the mix: each field the mix sets but its own (name, agent_slots,

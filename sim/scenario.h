@@ -87,7 +87,8 @@ struct ScenarioConfig {
   bool residual_apf = false;     // actions correct APF's: APF + residual_scale * action
   float residual_scale = 1;
   float obstacle_range = 0;  // m from the rim: farther obstacles leave their slot empty; 0 = all
-  std::string text;          // the parsed file in canonical text format (checkpoints compare it)
+  bool obstacle_shield = false;  // actions pass through APF's obstacle caps before they act
+  std::string text;  // the parsed file in canonical text format (checkpoints compare it)
   // A mixed fleet (mix_scenario_files): the members, each resolved with the mix's observation
   // settings and padded to the largest K. The fields above are then member 0's (name and
   // text the mix's), so code that takes one world sees a valid scenario.

@@ -2,6 +2,8 @@
 
 #include <gtest/gtest.h>
 
+#include <algorithm>
+#include <cmath>
 #include <vector>
 
 #include "sim/apf_controller.h"
@@ -254,6 +256,39 @@ TEST(EnvTest, ZeroCorrectionsOnTheApfBaseRunApfsEpisode) {
       if (done.done()) break;
     }
     EXPECT_TRUE(pushed_apart) << name;
+  }
+}
+
+// obstacle_shield: a USV driven at full force straight at an obstacle hits it without the
+// shield and never touches it with the shield (it is slowed and turned round it, as APF
+// is); driven away from every obstacle it moves exactly as without the shield.
+TEST(EnvTest, ObstacleShieldStopsAUsvDrivenAtAnObstacle) {
+  ScenarioConfig plain = testing::SimpleScenario(1);
+  plain.static_obstacles = {{Vec2{0.0f, 0.0f}, 0.25f}};
+  ScenarioConfig shielded = plain;
+  shielded.obstacle_shield = true;
+  for (const float push : {1.0f, -1.0f}) {
+    Harness bare(plain), shield(shielded);
+    bare.env.ResetTo({{0.0f, -0.6f}}, {}, bare.obs.data());
+    shield.env.ResetTo({{0.0f, -0.6f}}, {}, shield.obs.data());
+    int bare_hits = 0, shield_hits = 0;
+    float closest = INFINITY;
+    for (int t = 0; t < 30; ++t) {
+      bare.Step({0.0f, push});
+      shield.Step({0.0f, push});
+      bare_hits += bare.env.last_info().obstacle_collisions;
+      shield_hits += shield.env.last_info().obstacle_collisions;
+      closest = std::min(closest, Norm(shield.env.state().pos[0]));
+      if (push < 0.0f) {
+        ASSERT_EQ(shield.env.state().pos[0].y, bare.env.state().pos[0].y) << t;
+        ASSERT_EQ(shield.env.state().vel[0].y, bare.env.state().vel[0].y) << t;
+      }
+    }
+    if (push > 0.0f) {
+      EXPECT_GT(bare_hits, 0);
+      EXPECT_EQ(shield_hits, 0);
+      EXPECT_GT(closest, 0.25f + plain.usv_size);
+    }
   }
 }
 

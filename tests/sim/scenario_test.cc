@@ -52,8 +52,8 @@ TEST(ScenarioTest, DefaultsAreThePapersValues) {
 // and targets loads to the same values in every other field. Both come from scenario.proto
 // (FromProto); the field counts make a new field fail here until it is added to both.
 TEST(ScenarioTest, DefaultScenarioIsAFileThatSetsNothingElse) {
-  // 47 with base_file, which the file reader merges away (common/textproto.h).
-  EXPECT_EQ(proto::Scenario::descriptor()->field_count(), 47)
+  // 48 with base_file, which the file reader merges away (common/textproto.h).
+  EXPECT_EQ(proto::Scenario::descriptor()->field_count(), 48)
       << "a new scenario field: read it in FromProto (sim/scenario.cc) and compare it here";
   EXPECT_EQ(proto::Reward::descriptor()->field_count(), 7);
   Result<ScenarioConfig> r = ScenarioFromText(kValid, "s.textproto");
@@ -89,6 +89,7 @@ TEST(ScenarioTest, DefaultScenarioIsAFileThatSetsNothingElse) {
   EXPECT_EQ(d.residual_apf, f.residual_apf);
   EXPECT_EQ(d.residual_scale, f.residual_scale);
   EXPECT_EQ(d.obstacle_range, f.obstacle_range);
+  EXPECT_EQ(d.obstacle_shield, f.obstacle_shield);
   EXPECT_EQ(d.start_region.set, f.start_region.set);
   EXPECT_EQ(d.target_region.set, f.target_region.set);
   EXPECT_EQ(d.obstacle_region.set, f.obstacle_region.set);
@@ -351,6 +352,16 @@ TEST(ScenarioTest, AMixPassesItsActionBaseAndObstacleRangeOnAndBadSettingsAreNam
   // The PAPER observation has no obstacle slots to empty.
   EXPECT_NE(ErrorOf(std::string(kValid) + "observation: PAPER\nobstacle_range: 0.4\n")
                 .find("obstacle_range: empties obstacle slots"),
+            std::string::npos);
+}
+
+TEST(ScenarioTest, AMixPassesItsObstacleShieldOnAndTheMpeWorldRefusesIt) {
+  Result<ScenarioConfig> mix = MixOfTwoPaper2Usv("obstacle_shield: true\n");
+  ASSERT_TRUE(mix.ok()) << mix.status().message();
+  for (int m = 0; m < 2; ++m) EXPECT_TRUE(mix.value().Member(m).obstacle_shield);
+  EXPECT_FALSE(ScenarioFromText(kValid, "s").value().obstacle_shield);
+  EXPECT_NE(ErrorOf("kind: MPE_SIMPLE_SPREAD\nnum_usvs: 2\nobstacle_shield: true\n")
+                .find("obstacle_shield: APF's caps are for the USV world only"),
             std::string::npos);
 }
 
