@@ -42,6 +42,13 @@ float Brake(const ScenarioConfig& cfg, const ApfParams& p) {
   return p.brake_share * cfg.force_scale / cfg.usv_mass;
 }
 
+// The action (before the action box) whose step takes USV i from its velocity to `desired`:
+// v' = (1 - damping) v + (force_scale dt / m) a, solved for a.
+Vec2 ActionReaching(const ScenarioConfig& cfg, const WorldState& w, int i, Vec2 desired) {
+  const float gain = cfg.usv_mass / (cfg.force_scale * cfg.dt);
+  return gain * (desired - (1.0f - cfg.damping) * w.vel[i]);
+}
+
 }  // namespace
 
 void ApfActions(const ScenarioConfig& cfg, const WorldState& w, const SquareFrame& frame,
@@ -83,10 +90,7 @@ void ApfActions(const ScenarioConfig& cfg, const WorldState& w, const SquareFram
     const float speed = Norm(desired);
     const float limit = cfg.max_speed > 0.0f ? cfg.max_speed : 2.0f * params.cruise_speed;
     if (speed > limit) desired = (limit / speed) * desired;
-    // v' = (1 - damping) v + (force_scale dt / m) a, solved for a.
-    const float gain = cfg.usv_mass / (cfg.force_scale * cfg.dt);
-    Vec2 a = gain * (desired - (1.0f - cfg.damping) * w.vel[i]);
-    a = ScaleIntoActionBox(a);
+    const Vec2 a = ScaleIntoActionBox(ActionReaching(cfg, w, i, desired));
     // The env takes actions in its episode's frame (canonical_frame); APF plans in the world's.
     const Vec2 f = frame.ToFrame(a);
     actions[2 * i] = f.x;
@@ -96,14 +100,13 @@ void ApfActions(const ScenarioConfig& cfg, const WorldState& w, const SquareFram
 
 Vec2 ShieldFromObstacles(const ScenarioConfig& cfg, const WorldState& w, const ApfParams& p, int i,
                          Vec2 a) {
-  // v' = (1 - damping) v + (force_scale dt / m) a, as the env steps it.
-  const float gain = cfg.force_scale * cfg.dt / cfg.usv_mass;
-  const Vec2 kept = (1.0f - cfg.damping) * w.vel[i];
-  const Vec2 reached = kept + gain * a;
+  // The velocity a reaches this step, as the env steps it.
+  const Vec2 reached =
+      (1.0f - cfg.damping) * w.vel[i] + (cfg.force_scale * cfg.dt / cfg.usv_mass) * a;
   Vec2 desired = reached;
   CapAtObstacles(cfg, w, p, i, Brake(cfg, p), w.targets[w.assigned[i]] - w.pos[i], &desired);
   if (desired.x == reached.x && desired.y == reached.y) return a;
-  return ScaleIntoActionBox((1.0f / gain) * (desired - kept));
+  return ScaleIntoActionBox(ActionReaching(cfg, w, i, desired));
 }
 
 }  // namespace flotilla::sim
