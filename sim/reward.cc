@@ -35,6 +35,8 @@ void UsvNavigationRewards(N fixed, const ScenarioConfig& cfg, const WorldState& 
         info->components[j][kThreat] -= rc.threat_penalty * f;
       }
     }
+    const float d_target = Distance(p, w.targets[w.assigned[i]]);
+    const bool threat_counts = rc.obstacle_threat_in_target || d_target > cfg.target_size;
     for (const Obstacle& o : w.obstacles) {
       const float d = Distance(p, o.pos);
       const float contact = o.radius + cfg.usv_size;
@@ -44,10 +46,9 @@ void UsvNavigationRewards(N fixed, const ScenarioConfig& cfg, const WorldState& 
       } else if (const float f = ThreatFraction(d, contact, cfg.sigma); f > 0.0f) {
         ++info->threat_intrusions;
         ++info->obstacle_threat_intrusions;
-        comp[kThreat] -= rc.threat_penalty * f;
+        if (threat_counts) comp[kThreat] -= rc.threat_penalty * f;
       }
     }
-    const float d_target = Distance(p, w.targets[w.assigned[i]]);
     comp[kDistance] += rc.k_dis / std::max(d_target, rc.distance_floor);
   }
   float team = 0.0f;

@@ -95,9 +95,9 @@ ScenarioConfig FromProto(const proto::Scenario& p) {
   c.rho_c = p.rho_c();
   c.sigma = p.sigma();
   const proto::Reward& r = p.reward();
-  c.reward = {r.leave_penalty(), r.collision_penalty(), r.threat_penalty(),
-              r.k_dis(),         r.distance_floor(),    r.shared(),
-              r.local_ratio()};
+  c.reward = {r.leave_penalty(), r.collision_penalty(),        r.threat_penalty(),
+              r.k_dis(),         r.distance_floor(),           r.shared(),
+              r.local_ratio(),   r.obstacle_threat_in_target()};
   switch (p.observation()) {
     case proto::Scenario::LOCAL:
       c.observation = ScenarioConfig::Observation::kLocal;
@@ -302,6 +302,9 @@ Result<ScenarioConfig> Validate(const proto::Scenario& p, const TextProtoFile& w
   check.Require(
       std::isfinite(r.local_ratio()) && r.local_ratio() >= 0.0f && r.local_ratio() <= 1.0f,
       "reward.local_ratio", "must be in [0, 1]");
+  check.Require(r.obstacle_threat_in_target() || c.kind == ScenarioConfig::Kind::kUsvNavigation,
+                "reward.obstacle_threat_in_target",
+                "the MPE world has no obstacles: set kind: USV_NAVIGATION or remove it");
 
   check.Require(c.observation != ScenarioConfig::Observation::kMpe ||
                     c.kind == ScenarioConfig::Kind::kMpeSimpleSpread,

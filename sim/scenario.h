@@ -14,13 +14,14 @@ inline constexpr int kMaxObstacles = 64;
 
 // Reward weights of eq. (6)-(11); all magnitudes, applied with the signs of the paper.
 struct RewardConfig {
-  float leave_penalty;      // per step outside arena or cut off from the fleet
-  float collision_penalty;  // per step and collision (USV or obstacle)
-  float threat_penalty;     // eq. (9) weight, full at contact
-  float k_dis;              // eq. (10) numerator
-  float distance_floor;     // m, eq. (10) lower bound on d
-  bool shared;              // team reward (sum) instead of individual
-  float local_ratio;        // MPE only
+  float leave_penalty;                    // per step outside arena or cut off from the fleet
+  float collision_penalty;                // per step and collision (USV or obstacle)
+  float threat_penalty;                   // eq. (9) weight, full at contact
+  float k_dis;                            // eq. (10) numerator
+  float distance_floor;                   // m, eq. (10) lower bound on d
+  bool shared;                            // team reward (sum) instead of individual
+  float local_ratio;                      // MPE only
+  bool obstacle_threat_in_target = true;  // false: no obstacle threat inside one's own target
 };
 
 struct Circle {

@@ -81,6 +81,26 @@ TEST(RewardTest, ObstacleCollisionAndCriticalAreaCount) {
   EXPECT_NEAR(c.info.components[1][kThreat], -0.25f, 1e-5f);
 }
 
+TEST(RewardTest, ObstacleThreatCanBeWaivedInsideOnesOwnTargetOnly) {
+  ScenarioConfig cfg = TwoUsvs();
+  cfg.static_obstacles = {{{0.0f, 0.0f}, 0.25f}};
+  cfg.targets = {{0.0f, 0.34f}, {0.34f, 0.0f}};
+  // Both USVs 0.34 from the obstacle (fraction 0.5); USV 0 sits on its target, USV 1 is
+  // 0.48 m from its own, outside it (target_size 0.25).
+  const WorldState w = World(cfg, {{0.0f, 0.34f}, {0.0f, -0.34f}});
+  const Computed paid = Compute(cfg, w);
+  EXPECT_NEAR(paid.info.components[0][kThreat], -0.25f, 1e-5f);
+  EXPECT_NEAR(paid.info.components[1][kThreat], -0.25f, 1e-5f);
+  cfg.reward.obstacle_threat_in_target = false;
+  const Computed waived = Compute(cfg, w);
+  EXPECT_FLOAT_EQ(waived.info.components[0][kThreat], 0.0f);
+  EXPECT_NEAR(waived.info.components[1][kThreat], -0.25f, 1e-5f);
+  // Still counted as an intrusion, and touching the obstacle still costs the collision.
+  EXPECT_EQ(waived.info.obstacle_threat_intrusions, 2);
+  const Computed touching = Compute(cfg, World(cfg, {{0.0f, 0.2f}, {0.0f, -0.34f}}));
+  EXPECT_FLOAT_EQ(touching.info.components[0][kCollision], -1.0f);
+}
+
 TEST(RewardTest, LeavingTheArenaOrTheFleetCostsTheLeavePenalty) {
   ScenarioConfig cfg = testing::SimpleScenario(3);
   cfg.targets = {{-0.5f, 0.5f}, {0.0f, 0.5f}, {0.5f, 0.5f}};

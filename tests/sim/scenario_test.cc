@@ -55,7 +55,7 @@ TEST(ScenarioTest, DefaultScenarioIsAFileThatSetsNothingElse) {
   // 48 with base_file, which the file reader merges away (common/textproto.h).
   EXPECT_EQ(proto::Scenario::descriptor()->field_count(), 48)
       << "a new scenario field: read it in FromProto (sim/scenario.cc) and compare it here";
-  EXPECT_EQ(proto::Reward::descriptor()->field_count(), 7);
+  EXPECT_EQ(proto::Reward::descriptor()->field_count(), 8);
   Result<ScenarioConfig> r = ScenarioFromText(kValid, "s.textproto");
   ASSERT_TRUE(r.ok()) << r.status().message();
   const ScenarioConfig& f = r.value();
@@ -108,6 +108,7 @@ TEST(ScenarioTest, DefaultScenarioIsAFileThatSetsNothingElse) {
   EXPECT_EQ(d.reward.distance_floor, f.reward.distance_floor);
   EXPECT_EQ(d.reward.shared, f.reward.shared);
   EXPECT_EQ(d.reward.local_ratio, f.reward.local_ratio);
+  EXPECT_EQ(d.reward.obstacle_threat_in_target, f.reward.obstacle_threat_in_target);
   EXPECT_EQ(d.observation, f.observation);
   EXPECT_EQ(d.observed_obstacles, f.observed_obstacles);
   EXPECT_EQ(d.observed_neighbours, f.observed_neighbours);
@@ -297,6 +298,16 @@ TEST(ScenarioTest, AMixsRewardFieldsReplaceTheMembersFieldByField) {
     EXPECT_EQ(b.k_dis, a.k_dis);
   }
   EXPECT_FALSE(Mix(members + "reward { leave_penalty: -1 }\n").ok());
+  Result<ScenarioConfig> holding = Mix(members + "reward { obstacle_threat_in_target: false }\n");
+  ASSERT_TRUE(holding.ok()) << holding.status().message();
+  for (int m = 0; m < 2; ++m) {
+    EXPECT_FALSE(holding.value().Member(m).reward.obstacle_threat_in_target);
+    EXPECT_TRUE(plain.value().Member(m).reward.obstacle_threat_in_target);
+  }
+  EXPECT_NE(ErrorOf("kind: MPE_SIMPLE_SPREAD\nnum_usvs: 2\n"
+                    "reward { obstacle_threat_in_target: false }\n")
+                .find("reward.obstacle_threat_in_target: the MPE world has no obstacles"),
+            std::string::npos);
 }
 
 TEST(ScenarioTest, AMixPassesItsReassignMarginOnAndANegativeOneIsNamed) {
