@@ -65,8 +65,9 @@ def line_position(row, neighbours):
     return min(rank, len(points) - 1 - rank)
 
 
-def main():
-    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+def add_run_arguments(ap):
+    """The arguments every example of this kind takes: the policy, the scenario, the number
+    of episodes and the scenario's slot counts."""
     ap.add_argument("--policy", required=True, help="a set-based policy.pb")
     ap.add_argument("--config", required=True, help="the SLOTS scenario the policy acts in")
     ap.add_argument("--episodes", type=int, default=100)
@@ -74,16 +75,26 @@ def main():
                     help="the scenario's observed_neighbours")
     ap.add_argument("--obstacles", type=int, default=3, help="the scenario's observed_obstacles")
     ap.add_argument("--target-size", type=float, default=0.1, help="target radius, m")
-    ap.add_argument("--ranges", default="0.3,0.5",
-                    help="rim distances (m) beyond which obstacles are hidden")
-    a = ap.parse_args()
+
+
+def open_run(a):
+    """The policy and one env per episode (VecEnv seed 1) of parsed arguments a, or exits
+    with the error that names what is wrong."""
     if a.episodes < 1:
         sys.exit("--episodes: must be >= 1")
     try:
-        policy = flotilla.Policy(a.policy)
-        env = flotilla.VecEnv(a.config, num_envs=a.episodes, seed=1)
+        return flotilla.Policy(a.policy), flotilla.VecEnv(a.config, num_envs=a.episodes, seed=1)
     except ValueError as e:
         sys.exit(str(e))
+
+
+def main():
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    add_run_arguments(ap)
+    ap.add_argument("--ranges", default="0.3,0.5",
+                    help="rim distances (m) beyond which obstacles are hidden")
+    a = ap.parse_args()
+    policy, env = open_run(a)
     m, o = a.neighbours, a.obstacles
     first_obstacle = OWN + TARGET * m
     first_usv = first_obstacle + OBSTACLE * o

@@ -20,11 +20,7 @@ import sys
 
 import numpy as np
 
-import flotilla
-
-OWN = 7       # SLOTS features 0-6: flag, position (or walls), velocity, matched target
-TARGET = 3    # per other target: relative x, y, mask
-OBSTACLE = 6  # per obstacle slot: relative x, y, radius, vx, vy, mask
+from stall_attribution import OBSTACLE, OWN, TARGET, add_run_arguments, open_run
 
 
 def run_episodes(env, policy, episodes, max_steps):
@@ -65,23 +61,11 @@ def nearest_obstacle(row, first_obstacle, slots):
 
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    ap.add_argument("--policy", required=True, help="a set-based policy.pb")
-    ap.add_argument("--config", required=True, help="the SLOTS scenario the policy acts in")
-    ap.add_argument("--episodes", type=int, default=100)
+    add_run_arguments(ap)
     ap.add_argument("--max-steps", type=int, default=1000,
                     help="a bound on an episode's steps (the scenario's own ends it sooner)")
-    ap.add_argument("--neighbours", type=int, default=7,
-                    help="the scenario's observed_neighbours")
-    ap.add_argument("--obstacles", type=int, default=3, help="the scenario's observed_obstacles")
-    ap.add_argument("--target-size", type=float, default=0.1, help="target radius, m")
     a = ap.parse_args()
-    if a.episodes < 1:
-        sys.exit("--episodes: must be >= 1")
-    try:
-        policy = flotilla.Policy(a.policy)
-        env = flotilla.VecEnv(a.config, num_envs=a.episodes, seed=1)
-    except ValueError as e:
-        sys.exit(str(e))
+    policy, env = open_run(a)
     m, o = a.neighbours, a.obstacles
     if OWN + TARGET * m + OBSTACLE * o + 6 * m != env.obs_dim:
         sys.exit("--neighbours %d and --obstacles %d do not give %s's %d values per USV (set "
