@@ -30,14 +30,19 @@ OBSTACLE = 6  # per obstacle slot: relative x, y, radius, vx, vy, mask
 TARGET_RADIUS_SLACK = 1e-6
 
 
-def run_episodes(env, policy, episodes, observe=lambda obs: obs):
+def run_episodes(env, policy, episodes, observe=lambda obs: obs, frames=None, max_steps=None):
     """Last observation and success of each env's first episode; the policy sees
-    observe(obs)."""
+    observe(obs). With a list `frames`, every step's observations [E, K, D] are appended to
+    it, an ended episode repeating its final one, and the final ones last; max_steps bounds
+    the steps."""
     obs = env.reset().copy()
     done = np.zeros(episodes, bool)
     success = np.zeros(episodes, bool)
     last = np.zeros_like(obs)
-    while not done.all():
+    step = 0
+    while not done.all() and (max_steps is None or step < max_steps):
+        if frames is not None:
+            frames.append(np.where(done[:, None, None], last, obs))
         actions = np.ascontiguousarray(policy.act(np.ascontiguousarray(observe(obs))),
                                        dtype=np.float32)
         obs_next, _, terminated, truncated, info = env.step(actions)
@@ -46,6 +51,9 @@ def run_episodes(env, policy, episodes, observe=lambda obs: obs):
         success[finished] = info["episode_success"][finished] > 0
         done |= finished
         obs = obs_next.copy()
+        step += 1
+    if frames is not None:
+        frames.append(np.where(done[:, None, None], last, obs))
     return last, success
 
 
@@ -88,6 +96,19 @@ def open_run(a):
         sys.exit(str(e))
 
 
+def slot_offsets(a, env):
+    """Where the obstacle slots and the other USVs' slots start in a row, or exits when
+    --neighbours and --obstacles do not give the scenario's row size."""
+    m, o = a.neighbours, a.obstacles
+    first_obstacle = OWN + TARGET * m
+    first_usv = first_obstacle + OBSTACLE * o
+    if first_usv + 6 * m != env.obs_dim:
+        sys.exit("--neighbours %d and --obstacles %d give %d values per USV; %s has %d (a SLOTS "
+                 "scenario: set them to its observed_neighbours and observed_obstacles)"
+                 % (m, o, first_usv + 6 * m, a.config, env.obs_dim))
+    return first_obstacle, first_usv
+
+
 def main():
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     add_run_arguments(ap)
@@ -96,12 +117,7 @@ def main():
     a = ap.parse_args()
     policy, env = open_run(a)
     m, o = a.neighbours, a.obstacles
-    first_obstacle = OWN + TARGET * m
-    first_usv = first_obstacle + OBSTACLE * o
-    if first_usv + 6 * m != env.obs_dim:
-        sys.exit("--neighbours %d and --obstacles %d give %d values per USV; %s has %d (a SLOTS "
-                 "scenario: set them to its observed_neighbours and observed_obstacles)"
-                 % (m, o, first_usv + 6 * m, a.config, env.obs_dim))
+    first_obstacle, first_usv = slot_offsets(a, env)
     def hide_far_obstacles(reach):
         """Empties the obstacle slots farther than reach (m) from their rim, in place."""
         def hide(x):

@@ -16,34 +16,10 @@ line.
 
 import argparse
 import json
-import sys
 
 import numpy as np
 
-from stall_attribution import OBSTACLE, OWN, TARGET, add_run_arguments, open_run
-
-
-def run_episodes(env, policy, episodes, max_steps):
-    """Every observation [T, E, K, D] of each env's first episode (an ended episode repeats
-    its final observation) and the episodes' success."""
-    obs = env.reset().copy()
-    done = np.zeros(episodes, bool)
-    success = np.zeros(episodes, bool)
-    last = np.zeros_like(obs)
-    frames = []
-    for _ in range(max_steps):
-        if done.all():
-            break
-        frames.append(np.where(done[:, None, None], last, obs))
-        actions = np.ascontiguousarray(policy.act(np.ascontiguousarray(obs)), dtype=np.float32)
-        obs, _, terminated, truncated, info = env.step(actions)
-        finished = (terminated | truncated) & ~done
-        last[finished] = info["final_obs"][finished]
-        success[finished] = info["episode_success"][finished] > 0
-        done |= finished
-        obs = obs.copy()
-    frames.append(np.where(done[:, None, None], last, obs))
-    return np.stack(frames), success
+from stall_attribution import OBSTACLE, add_run_arguments, open_run, run_episodes, slot_offsets
 
 
 def nearest_obstacle(row, first_obstacle, slots):
@@ -66,13 +42,10 @@ def main():
                     help="a bound on an episode's steps (the scenario's own ends it sooner)")
     a = ap.parse_args()
     policy, env = open_run(a)
-    m, o = a.neighbours, a.obstacles
-    if OWN + TARGET * m + OBSTACLE * o + 6 * m != env.obs_dim:
-        sys.exit("--neighbours %d and --obstacles %d do not give %s's %d values per USV (set "
-                 "them to its observed_neighbours and observed_obstacles)"
-                 % (m, o, a.config, env.obs_dim))
-
-    frames, success = run_episodes(env, policy, a.episodes, a.max_steps)
+    first_obstacle, _ = slot_offsets(a, env)
+    recorded = []
+    _, success = run_episodes(env, policy, a.episodes, frames=recorded, max_steps=a.max_steps)
+    frames = np.stack(recorded)  # [T, E, K, D]
     distance = np.linalg.norm(frames[:, :, :, 5:7], axis=3)  # [T, E, K]
     present = frames[-1, :, :, 0] > 0
     inside = distance <= a.target_size
@@ -90,7 +63,7 @@ def main():
                 "distance_then_m": round(float(distance[t, e, i]), 3),
                 "distance_at_end_m": round(float(distance[-1, e, i]), 3),
                 "mean_speed_after": round(float(speed.mean()), 3),
-                "nearest_obstacle_then": nearest_obstacle(frames[t, e, i], OWN + TARGET * m, o),
+                "nearest_obstacle_then": nearest_obstacle(frames[t, e, i], first_obstacle, a.obstacles),
             })
     moving = sum(1 for r in leavers if r["nearest_obstacle_then"] and r["nearest_obstacle_then"][1])
     print(json.dumps({"policy": a.policy, "config": a.config, "episodes": a.episodes,
